@@ -1,0 +1,73 @@
+//! The command line. Each subcommand parses its options, calls the library and prints a
+//! human summary (or JSON with `--json`). Errors go to stderr with a non-zero exit.
+
+mod analyze;
+mod bench;
+mod collide;
+mod info;
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// Set by Ctrl-C (and SIGTERM); long runs stop at the next sample and say so.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+#[derive(Parser)]
+#[command(
+    name = "pdamp",
+    version,
+    about = "Particle damper DEM (Sánchez & Carlevaro) and TISEAN-style nonlinear time-series analysis"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (default: the bundled paper scene at 14.5 Hz).
+    Run(run::Args),
+    /// Print a scene's derived numbers: stiffness, stability bound, Rayleigh time, e(v).
+    Info(info::Args),
+    /// One head-on collision through the full engine: restitution and contact duration.
+    Collide(collide::Args),
+    /// Time-series analysis of a CSV column (spectrum, poincare, embed, mutual, fnn, lyapunov, frf-fit, amplitude).
+    Analyze(analyze::Args),
+    /// Particle-steps per second on one core, against LIGGGHTS and LAMMPS when installed.
+    Bench(bench::Args),
+}
+
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    let result = match cli.command {
+        None => run::main(run::Args::default()),
+        Some(Command::Run(a)) => run::main(a),
+        Some(Command::Info(a)) => info::main(a),
+        Some(Command::Collide(a)) => collide::main(a),
+        Some(Command::Analyze(a)) => analyze::main(a),
+        Some(Command::Bench(a)) => bench::main(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("pdamp: error: {e}");
+            2
+        }
+    }
+}
+
+/// The scene at `path`, or the bundled paper scene.
+pub(crate) fn load_scene(path: Option<&Path>) -> Result<crate::scene::Scene, String> {
+    match path {
+        Some(p) => crate::scene::Scene::load(p).map_err(|e| e.to_string()),
+        None => Ok(crate::scene::Scene::paper()),
+    }
+}
+
+pub(crate) fn scene_label(path: Option<&PathBuf>) -> String {
+    path.map(|p| p.display().to_string())
+        .unwrap_or_else(|| "scenes/paper.toml (bundled)".into())
+}

@@ -1,0 +1,130 @@
+use crate::dem::prepare;
+use crate::dem::stability;
+use crate::io::{cache, run as driver};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Default)]
+pub struct Args {
+    /// Scene file (TOML). Default: the bundled paper scene (scenes/paper.toml).
+    pub scene: Option<PathBuf>,
+    /// Excitation frequency, Hz [default: the scene's, 14.5 for the paper scene].
+    #[arg(long)]
+    pub freq: Option<f64>,
+    /// Simulated time after preparation, s [default: the scene's run.duration_s].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Time step, s [default: the scene's run.dt_s].
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Output directory [default: pdamp-out/run-<f>Hz].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write particle snapshots (CSV + VTK) every S seconds of simulated time.
+    #[arg(long, value_name = "S")]
+    pub snapshots: Option<f64>,
+    /// Run even if dt is above the stability bound (the overlap guard still stops a blow-up).
+    #[arg(long)]
+    pub force: bool,
+    /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn main(a: Args) -> Result<i32, String> {
+    let mut scene = super::load_scene(a.scene.as_deref())?;
+    if let Some(f) = a.freq {
+        scene.excitation.frequency_hz = f;
+    }
+    if let Some(d) = a.duration {
+        scene.run.duration_s = d;
+    }
+    if let Some(dt) = a.dt {
+        scene.run.dt_s = dt;
+    }
+    scene
+        .validate()
+        .map_err(|e| format!("{e} (after command-line overrides)"))?;
+    let bounds = stability::report(&scene);
+    if scene.run.dt_s > bounds.allowed_dt_s && !a.force {
+        return Err(format!(
+            "dt = {:e} s is above the allowed {:e} s ({} × the stability bound {:e} s set by {} at {:.2} m/s); \
+             see `pdamp info`, or pass --force to run anyway",
+            scene.run.dt_s, bounds.allowed_dt_s, stability::SAFETY_FACTOR, bounds.bound_dt_s, bounds.limited_by, bounds.impact_speed_m_s
+        ));
+    }
+    let out = a.out.unwrap_or_else(|| {
+        PathBuf::from(format!("pdamp-out/run-{}Hz", scene.excitation.frequency_hz))
+    });
+    let cache_dir = a.cache.unwrap_or_else(cache::default_dir);
+    eprintln!(
+        "pdamp: scene {} ({}), f = {} Hz, dt = {:e} s, {} s",
+        super::scene_label(a.scene.as_ref()),
+        scene.hash(),
+        scene.excitation.frequency_hz,
+        scene.run.dt_s,
+        scene.run.duration_s
+    );
+
+    let mut bar = crate::io::progress::Progress::new("settling");
+    let max = scene.prepare.settle_max_s;
+    let (settled, report, cached) = cache::settled(&scene, &cache_dir, |t, ke| {
+        bar.update(t / max, &format!("t = {t:.3} s KE = {ke:.2e} J"))
+    })?;
+    bar.finish();
+    eprintln!(
+        "pdamp: settled bed {} ({}): height 2<z> = {:.2} mm, top {:.2} mm, KE {:.2e} J",
+        if cached { "from cache" } else { "prepared" },
+        cache::path_for(&cache_dir, &scene).display(),
+        report.bed_height_m * 1e3,
+        report.top_m * 1e3,
+        report.kinetic_energy_j
+    );
+    let start = prepare::start_state(&scene, &settled);
+    let opts = driver::RunOptions {
+        out_dir: out.clone(),
+        snapshot_interval_s: a.snapshots,
+        show_progress: true,
+    };
+    let s = driver::run(
+        &scene,
+        start,
+        Some((report, cached)),
+        &opts,
+        &super::INTERRUPTED,
+    )?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&s).expect("serialises"));
+    } else {
+        println!(
+            "pdamp run: {} in {:.1} s wall ({:.3e} particle-steps/s)",
+            if s.complete { "complete" } else { "INCOMPLETE" },
+            s.wall_time_s,
+            s.particle_steps_per_s
+        );
+        println!(
+            "  simulated        {:.4} s of {} s at f = {} Hz ({} steps)",
+            s.simulated_s, s.duration_s, s.frequency_hz, s.steps
+        );
+        println!("  box amplitude X  {:.3} mm (half peak-to-peak, second half); empty box at this f: {:.3} mm", s.box_amplitude_half_pp_m * 1e3, s.empty_box_amplitude_m * 1e3);
+        println!(
+            "  grain dissipation {:.4} W (second half)",
+            s.grain_dissipation_w
+        );
+        println!(
+            "  energy ledger residual {:.2e} (relative), {:.2e} J",
+            s.balance_residual_rel, s.balance_residual_j
+        );
+        println!(
+            "  settled bed height {:.2} mm (paper ≈ 39 mm)",
+            report.bed_height_m * 1e3
+        );
+        println!("  results in {}/ (series.csv, summary.json)", out.display());
+        if let Some(why) = &s.stopped_because {
+            println!("  stopped: {why}");
+        }
+    }
+    Ok(if s.complete { 0 } else { 1 })
+}

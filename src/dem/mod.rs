@@ -1,0 +1,18 @@
+//! The DEM core: contact law, neighbour list, walls, integrator, energy ledger, preparation
+//! and stability bounds. No I/O happens here.
+
+pub mod collide;
+pub mod contact;
+pub mod integrator;
+pub mod ledger;
+pub mod neighbours;
+pub mod observe;
+pub mod prepare;
+pub mod rng;
+pub mod stability;
+pub mod walls;
+
+/// Three-vector of f64 used throughout the core.
+pub type Vec3 = nalgebra::Vector3<f64>;
+
+pub use integrator::{Engine, State, StepError};

@@ -1,0 +1,136 @@
+//! Neighbour search: a Verlet list with a skin, built with a cell grid (SPEC §3).
+//!
+//! The list holds every pair closer than 2R + skin when it was built; it stays valid until
+//! some sphere has moved more than skin/2 since, because then no pair outside the list can
+//! have come into contact. Brute force ([`brute_force_pairs`]) is the reference in the tests.
+
+use crate::dem::Vec3;
+
+pub struct NeighbourList {
+    /// Pair cut-off at build time, 2R + skin, m.
+    cutoff: f64,
+    /// Largest displacement since the last build before a rebuild is due, skin/2, m.
+    trigger: f64,
+    pairs: Vec<(u32, u32)>,
+    reference: Vec<Vec3>,
+    cell_head: Vec<u32>,
+    cell_next: Vec<u32>,
+    builds: u64,
+}
+
+const EMPTY: u32 = u32::MAX;
+
+/// What the displacement check found.
+pub enum Check {
+    Valid,
+    Rebuilt,
+    /// Particle index whose position is not finite.
+    NonFinite(usize),
+}
+
+impl NeighbourList {
+    pub fn new(radius: f64, skin: f64, n: usize) -> Self {
+        NeighbourList {
+            cutoff: 2.0 * radius + skin,
+            trigger: 0.5 * skin,
+            pairs: Vec::with_capacity(8 * n),
+            reference: vec![Vec3::zeros(); n],
+            cell_head: Vec::new(),
+            cell_next: vec![EMPTY; n],
+            builds: 0,
+        }
+    }
+
+    pub fn pairs(&self) -> &[(u32, u32)] {
+        &self.pairs
+    }
+
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Rebuild the list if any sphere moved more than skin/2 since the last build. A
+    /// non-finite position is reported instead (the likely cause of a blow-up).
+    pub fn update(&mut self, x: &[Vec3]) -> Check {
+        let t2 = self.trigger * self.trigger;
+        let mut stale = self.builds == 0;
+        for (i, (p, r)) in x.iter().zip(&self.reference).enumerate() {
+            let d2 = (p - r).norm_squared();
+            if !d2.is_finite() {
+                return Check::NonFinite(i);
+            }
+            stale |= d2 > t2;
+        }
+        if stale {
+            self.rebuild(x);
+            Check::Rebuilt
+        } else {
+            Check::Valid
+        }
+    }
+
+    /// Build the list now with a cell grid of cell size ≥ cut-off.
+    pub fn rebuild(&mut self, x: &[Vec3]) {
+        self.builds += 1;
+        self.pairs.clear();
+        self.reference.clear();
+        self.reference.extend_from_slice(x);
+        if x.len() < 2 {
+            return;
+        }
+        let mut lo = x[0];
+        let mut hi = x[0];
+        for p in x {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let c = self.cutoff;
+        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
+        let ncell = dims[0] * dims[1] * dims[2];
+        self.cell_head.clear();
+        self.cell_head.resize(ncell, EMPTY);
+        self.cell_next.resize(x.len(), EMPTY);
+        let cell_of = |p: &Vec3| -> [usize; 3] {
+            [0, 1, 2].map(|k| (((p[k] - lo[k]) / c) as usize).min(dims[k] - 1))
+        };
+        for (i, p) in x.iter().enumerate() {
+            let [a, b, d] = cell_of(p);
+            let id = (d * dims[1] + b) * dims[0] + a;
+            self.cell_next[i] = self.cell_head[id];
+            self.cell_head[id] = i as u32;
+        }
+        let c2 = c * c;
+        for (i, p) in x.iter().enumerate() {
+            let [a, b, d] = cell_of(p);
+            for dz in d.saturating_sub(1)..=(d + 1).min(dims[2] - 1) {
+                for dy in b.saturating_sub(1)..=(b + 1).min(dims[1] - 1) {
+                    for dx in a.saturating_sub(1)..=(a + 1).min(dims[0] - 1) {
+                        let mut j = self.cell_head[(dz * dims[1] + dy) * dims[0] + dx];
+                        while j != EMPTY {
+                            // Each pair once, with i < j.
+                            if (j as usize) > i && (x[j as usize] - p).norm_squared() < c2 {
+                                self.pairs.push((i as u32, j));
+                            }
+                            j = self.cell_next[j as usize];
+                        }
+                    }
+                }
+            }
+        }
+        // A fixed order keeps the force sums, and so the run, bit-reproducible.
+        self.pairs.sort_unstable();
+    }
+}
+
+/// All pairs i < j closer than `cutoff`, by brute force: the reference for the tests.
+pub fn brute_force_pairs(x: &[Vec3], cutoff: f64) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            if (x[i] - x[j]).norm() < cutoff {
+                out.push((i as u32, j as u32));
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,137 @@
+//! What a run records at each output sample (issue 2, item 8): box motion, the grains' centre
+//! of mass and envelope, the force on the box and the energy ledger.
+
+use crate::dem::ledger::{balance, Balance, Energies, Flows};
+use crate::dem::Engine;
+use crate::scene::Motion;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// t, s.
+    pub t: f64,
+    /// Base displacement u, m.
+    pub u: f64,
+    /// Box (floor) position z and velocity ż, m and m/s.
+    pub z: f64,
+    pub z_dot: f64,
+    /// Centre of mass of the grains (lab frame) and its velocity, m and m/s.
+    pub z_com: f64,
+    pub v_com: f64,
+    /// Lowest particle bottom and highest particle top (lab frame), m.
+    pub z_low: f64,
+    pub z_high: f64,
+    /// z-force of the grains on the walls, N.
+    pub f_part: f64,
+    pub floor_contacts: u32,
+    pub ceiling_contacts: u32,
+    pub pair_contacts: u32,
+    pub energies: Energies,
+    pub flows: Flows,
+    pub balance: Balance,
+}
+
+impl Sample {
+    /// Column names of [`Sample::values`], in order (the CSV header).
+    pub const COLUMNS: [&'static str; 25] = [
+        "t",
+        "u",
+        "z",
+        "z_dot",
+        "z_com",
+        "v_com",
+        "z_com_rel",
+        "z_low",
+        "z_high",
+        "f_part",
+        "floor_contacts",
+        "ceiling_contacts",
+        "pair_contacts",
+        "ke_trans",
+        "ke_rot",
+        "pe_grav",
+        "e_elastic",
+        "e_box_kin",
+        "e_spring",
+        "diss_normal",
+        "diss_friction",
+        "diss_damper",
+        "work_base",
+        "residual_j",
+        "residual_rel",
+    ];
+
+    pub fn values(&self) -> [f64; 25] {
+        let e = &self.energies;
+        let f = &self.flows;
+        [
+            self.t,
+            self.u,
+            self.z,
+            self.z_dot,
+            self.z_com,
+            self.v_com,
+            self.z_com - self.z,
+            self.z_low,
+            self.z_high,
+            self.f_part,
+            self.floor_contacts as f64,
+            self.ceiling_contacts as f64,
+            self.pair_contacts as f64,
+            e.kinetic_translational_j,
+            e.kinetic_rotational_j,
+            e.gravitational_j,
+            e.elastic_j,
+            e.box_kinetic_j,
+            e.spring_j,
+            f.normal_dissipated_j,
+            f.friction_dissipated_j,
+            f.damper_dissipated_j,
+            f.base_work_j,
+            self.balance.residual_j,
+            self.balance.relative,
+        ]
+    }
+}
+
+impl Engine {
+    /// Observe the current state. `start` is the energy at the start of the run.
+    pub fn sample(&self, start: &Energies) -> Sample {
+        let p = &self.params;
+        let s = &self.state;
+        let t = self.time();
+        let n = s.positions.len();
+        let (mut zc, mut vc) = (0.0, 0.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..n {
+            zc += s.positions[i].z;
+            vc += s.velocities[i].z;
+            lo = lo.min(s.positions[i].z - p.radius);
+            hi = hi.max(s.positions[i].z + p.radius);
+        }
+        let inv = if n > 0 { 1.0 / n as f64 } else { f64::NAN };
+        let u = if p.motion == Motion::Coupled {
+            p.primary.base(t).0
+        } else {
+            0.0
+        };
+        let energies = self.energies();
+        let c = self.contacts();
+        Sample {
+            t,
+            u,
+            z: s.box_z,
+            z_dot: s.box_v,
+            z_com: zc * inv,
+            v_com: vc * inv,
+            z_low: if n > 0 { lo } else { f64::NAN },
+            z_high: if n > 0 { hi } else { f64::NAN },
+            f_part: self.particle_force_on_box(),
+            floor_contacts: c.floor,
+            ceiling_contacts: c.ceiling,
+            pair_contacts: c.particle_pairs,
+            energies,
+            flows: *self.flows(),
+            balance: balance(start, &energies, self.flows()),
+        }
+    }
+}

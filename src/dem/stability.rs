@@ -1,0 +1,165 @@
+//! Stability bounds of the explicit step for this contact law, and the reference times
+//! (SPEC §3). `pdamp info` prints them; `pdamp run` refuses a δt above the bound.
+
+use crate::dem::integrator::hertz_stiffness;
+use crate::scene::{DampingVelocity, Motion, Scene};
+use crate::sdof::PrimarySystem;
+use serde::Serialize;
+
+/// The allowed δt is this fraction of the smallest bound.
+pub const SAFETY_FACTOR: f64 = 0.5;
+
+/// Bounds for one pair type at the largest expected impact speed.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PairBounds {
+    /// Reduced mass m*, kg.
+    pub reduced_mass_kg: f64,
+    /// Hertz stiffness, N m^-3/2.
+    pub k_n: f64,
+    /// Largest overlap (5 m* v² / (4 k_n))^{2/5}, m.
+    pub max_overlap_m: f64,
+    /// 2/ω with ω² = 1.5 k_n √α_max / m*, s.
+    pub hertz_dt_s: f64,
+    /// γ_n √α_max / m*, 1/s.
+    pub normal_damping_rate_per_s: f64,
+    /// Explicit bound of that damping rate: 2/rate with half-step velocities, 1/rate predicted.
+    pub normal_damping_dt_s: f64,
+    /// 2 m_t / (γ_s √α_max) (half-step), half that with predicted velocities; m_t = m/7 pp,
+    /// 2m/7 pw, s.
+    pub tangential_dt_s: f64,
+    /// Elastic Hertz contact duration 2.868 (m*²/(R* E*² v))^{1/5} at v_max, s.
+    pub contact_time_s: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StabilityReport {
+    /// Largest expected impact speed, m/s, and how it was estimated.
+    pub impact_speed_m_s: f64,
+    pub impact_speed_reason: String,
+    pub pp: PairBounds,
+    pub pw: PairBounds,
+    /// The smallest bound, s.
+    pub bound_dt_s: f64,
+    /// Which limit sets it.
+    pub limited_by: String,
+    /// The largest δt `pdamp run` accepts without `--force`: SAFETY_FACTOR × bound, s.
+    pub allowed_dt_s: f64,
+    /// Rayleigh time π R √(ρ/G) / (0.1631 ν + 0.8766), s.
+    pub rayleigh_time_s: f64,
+}
+
+/// Elastic Hertz contact duration for reduced mass, radius and modulus at speed v.
+pub fn hertz_contact_time(m_star: f64, r_star: f64, e_star: f64, v: f64) -> f64 {
+    2.868 * (m_star * m_star / (r_star * e_star * e_star * v)).powf(0.2)
+}
+
+/// Largest expected impact speed: two grains or a grain and a wall approaching each at the
+/// box's peak speed, plus a fall through the whole box height: 2 ω X + √(2 g L_z), with X the
+/// empty system's steady amplitude (coupled; its resonance peak is the worst case) or A
+/// (prescribed). A pessimistic estimate; the bounds scale only as v^{-1/5}.
+pub fn impact_speed(scene: &Scene) -> (f64, String) {
+    let fall = (2.0 * scene.physics.gravity_m_s2 * scene.enclosure.lz_m).sqrt();
+    let w = scene.omega();
+    let (box_speed, why) = match scene.primary.motion {
+        Motion::Coupled => {
+            let sys = PrimarySystem {
+                mass_kg: scene.primary.mass_kg,
+                stiffness_n_m: scene.primary.stiffness_n_m,
+                damping_n_s_m: scene.primary.damping_n_s_m,
+                base_amplitude_m: scene.excitation.amplitude_m,
+                omega_rad_s: w,
+            };
+            (w * sys.empty_amplitude(), "2 ω X_empty + √(2 g L_z)")
+        }
+        Motion::Prescribed => (
+            w * scene.primary.prescribed_amplitude_m.abs(),
+            "2 ω A + √(2 g L_z)",
+        ),
+        Motion::Fixed => (0.0, "√(2 g L_z) + 0.1 m/s (filling speeds)"),
+    };
+    let extra = if scene.primary.motion == Motion::Fixed {
+        0.1
+    } else {
+        0.0
+    };
+    ((2.0 * box_speed + fall + extra).max(1e-3), why.to_string())
+}
+
+pub fn pair_bounds(scene: &Scene, wall: bool, v: f64) -> PairBounds {
+    let p = &scene.particles;
+    let m = scene.particle_mass();
+    let (m_star, r_star, m_t) = if wall {
+        (m, p.radius_m, 2.0 * m / 7.0)
+    } else {
+        (0.5 * m, 0.5 * p.radius_m, m / 7.0)
+    };
+    let k_n = hertz_stiffness(p.youngs_modulus_pa, p.poisson_ratio, r_star);
+    let e_star = p.youngs_modulus_pa / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
+    let alpha = (5.0 * m_star * v * v / (4.0 * k_n)).powf(0.4);
+    let omega = (1.5 * k_n * alpha.sqrt() / m_star).sqrt();
+    let rate = scene.contact.normal_damping * alpha.sqrt() / m_star;
+    let predicted = scene.contact.damping_velocity == DampingVelocity::Predicted;
+    let velocity_factor = if predicted { 0.5 } else { 1.0 };
+    let gamma_s = if scene.physics.friction {
+        scene.contact.shear_damping
+    } else {
+        0.0
+    };
+    let tangential = if gamma_s > 0.0 {
+        velocity_factor * 2.0 * m_t / (gamma_s * alpha.sqrt())
+    } else {
+        f64::INFINITY
+    };
+    let normal = if rate > 0.0 {
+        velocity_factor * 2.0 / rate
+    } else {
+        f64::INFINITY
+    };
+    PairBounds {
+        reduced_mass_kg: m_star,
+        k_n,
+        max_overlap_m: alpha,
+        hertz_dt_s: 2.0 / omega,
+        normal_damping_rate_per_s: rate,
+        normal_damping_dt_s: normal,
+        tangential_dt_s: tangential,
+        contact_time_s: hertz_contact_time(m_star, r_star, e_star, v),
+    }
+}
+
+pub fn report(scene: &Scene) -> StabilityReport {
+    let (v, why) = impact_speed(scene);
+    let pp = pair_bounds(scene, false, v);
+    let pw = pair_bounds(scene, true, v);
+    let candidates = [
+        (pp.hertz_dt_s, "Hertz stiffness, particle–particle"),
+        (pp.normal_damping_dt_s, "normal damping, particle–particle"),
+        (pp.tangential_dt_s, "tangential damping, particle–particle"),
+        (pw.hertz_dt_s, "Hertz stiffness, particle–wall"),
+        (pw.normal_damping_dt_s, "normal damping, particle–wall"),
+        (pw.tangential_dt_s, "tangential damping, particle–wall"),
+    ];
+    let (bound, by) = candidates
+        .iter()
+        .fold((f64::INFINITY, ""), |acc, &(dt, name)| {
+            if dt < acc.0 {
+                (dt, name)
+            } else {
+                acc
+            }
+        });
+    let p = &scene.particles;
+    let shear_modulus = p.youngs_modulus_pa / (2.0 * (1.0 + p.poisson_ratio));
+    let rayleigh = std::f64::consts::PI * p.radius_m * (p.density_kg_m3 / shear_modulus).sqrt()
+        / (0.1631 * p.poisson_ratio + 0.8766);
+    StabilityReport {
+        impact_speed_m_s: v,
+        impact_speed_reason: why,
+        pp,
+        pw,
+        bound_dt_s: bound,
+        limited_by: by.to_string(),
+        allowed_dt_s: SAFETY_FACTOR * bound,
+        rayleigh_time_s: rayleigh,
+    }
+}

@@ -1,0 +1,124 @@
+//! The settled-state cache: runs at many frequencies start from the same bed without
+//! re-settling (issue 2, item 5). One JSON file per preparation hash, with a checksum of its
+//! payload so that a truncated or edited file is refused rather than used.
+
+use crate::dem::prepare::{self, SettleReport};
+use crate::dem::{State, Vec3};
+use crate::scene::{fnv1a, Scene};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Serialize, Deserialize)]
+struct Payload {
+    preparation_hash: String,
+    pdamp_version: String,
+    report: SettleReport,
+    /// Per particle: x y z vx vy vz wx wy wz.
+    particles: Vec<[f64; 9]>,
+    box_z: f64,
+    box_v: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct File {
+    checksum: String,
+    payload: Payload,
+}
+
+/// Where the cache lives: `$PDAMP_CACHE`, else `.pdamp-cache` in the working directory.
+pub fn default_dir() -> PathBuf {
+    std::env::var_os("PDAMP_CACHE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(".pdamp-cache"))
+}
+
+pub fn path_for(dir: &Path, scene: &Scene) -> PathBuf {
+    dir.join(format!("settled-{}.json", scene.preparation_hash()))
+}
+
+fn encode(state: &State, report: &SettleReport, scene: &Scene) -> String {
+    let particles = (0..state.positions.len())
+        .map(|i| {
+            let (x, v, w) = (state.positions[i], state.velocities[i], state.spins[i]);
+            [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z]
+        })
+        .collect();
+    let payload = Payload {
+        preparation_hash: scene.preparation_hash(),
+        pdamp_version: env!("CARGO_PKG_VERSION").to_string(),
+        report: *report,
+        particles,
+        box_z: state.box_z,
+        box_v: state.box_v,
+    };
+    let body = serde_json::to_string(&payload).expect("serialises");
+    let checksum = format!("{:016x}", fnv1a(body.as_bytes()));
+    serde_json::to_string(&File { checksum, payload }).expect("serialises")
+}
+
+/// Read a cached bed; `Err` says why it cannot be used.
+pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let file: File = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a settled-state file ({e})", path.display()))?;
+    let body = serde_json::to_string(&file.payload).expect("serialises");
+    if format!("{:016x}", fnv1a(body.as_bytes())) != file.checksum {
+        return Err(format!(
+            "{}: checksum mismatch (file corrupted or edited)",
+            path.display()
+        ));
+    }
+    let p = file.payload;
+    if p.preparation_hash != scene.preparation_hash() {
+        return Err(format!("{}: prepared for another scene", path.display()));
+    }
+    if p.particles.len() != scene.particles.count {
+        return Err(format!(
+            "{}: holds {} particles, the scene {}",
+            path.display(),
+            p.particles.len(),
+            scene.particles.count
+        ));
+    }
+    let mut s = State::at_rest(
+        p.particles
+            .iter()
+            .map(|q| Vec3::new(q[0], q[1], q[2]))
+            .collect(),
+    );
+    s.velocities = p
+        .particles
+        .iter()
+        .map(|q| Vec3::new(q[3], q[4], q[5]))
+        .collect();
+    s.spins = p
+        .particles
+        .iter()
+        .map(|q| Vec3::new(q[6], q[7], q[8]))
+        .collect();
+    s.box_z = p.box_z;
+    s.box_v = p.box_v;
+    Ok((s, p.report))
+}
+
+/// The settled bed of `scene`: from the cache if a valid entry exists, else settled now and
+/// stored. Returns whether it came from the cache.
+pub fn settled(
+    scene: &Scene,
+    dir: &Path,
+    progress: impl FnMut(f64, f64),
+) -> Result<(State, SettleReport, bool), String> {
+    let path = path_for(dir, scene);
+    if path.exists() {
+        match read(&path, scene) {
+            Ok((s, r)) => return Ok((s, r, true)),
+            Err(why) => eprintln!("pdamp: ignoring cached bed: {why}; settling again"),
+        }
+    }
+    let (state, report) = prepare::settle(scene, progress).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| format!("cannot create cache {}: {e}", dir.display()))?;
+    crate::io::write_atomic(&path, encode(&state, &report, scene).as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok((state, report, false))
+}

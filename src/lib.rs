@@ -1,0 +1,16 @@
+//! pdamp: a particle damper simulated with the Discrete Element Method, and the nonlinear
+//! time-series analysis of its motion (Sánchez & Carlevaro; SPEC.md).
+//!
+//! - [`dem`]: the physics core (contact law, neighbour list, walls, integrator, ledger,
+//!   preparation, stability). No I/O.
+//! - [`sdof`]: the primary system.
+//! - [`analysis`]: the time-series methods, pure functions over `&[f64]`.
+//! - [`scene`]: scene files and their validation.
+//! - [`io`] and [`cli`]: files, plots and the command line, at the edge.
+
+pub mod analysis;
+pub mod cli;
+pub mod dem;
+pub mod io;
+pub mod scene;
+pub mod sdof;
