@@ -160,20 +160,25 @@ fn bed_report(state: &State, radius: f64, time_s: f64, ke: f64) -> SettleReport 
     }
 }
 
-/// Place a settled bed (prepared in a fixed box at z = 0) into a run of `scene`: in coupled
-/// mode box and grains start at the static equilibrium with the grains' weight,
-/// z₀ = −N m g / K, at rest; t = 0.
+/// Place a settled bed (prepared in a fixed box at z = 0) into a run of `scene`, at t = 0:
+/// in coupled mode box and grains start at the static equilibrium with the grains' weight,
+/// z₀ = −N m g / K, at rest; in prescribed mode the grains are carried to the box's initial
+/// floor height A cos φ (the box velocity is imposed by the engine).
 pub fn start_state(scene: &Scene, settled: &State) -> State {
     let mut s = settled.clone();
     s.step = 0;
-    if scene.primary.motion == Motion::Coupled && scene.primary.stiffness_n_m > 0.0 {
-        let weight = s.positions.len() as f64 * scene.particle_mass() * scene.physics.gravity_m_s2;
-        let z0 = -weight / scene.primary.stiffness_n_m;
-        for p in &mut s.positions {
-            p.z += z0;
+    let z0 = match scene.primary.motion {
+        Motion::Coupled if scene.primary.stiffness_n_m > 0.0 => {
+            let weight = s.positions.len() as f64 * scene.particle_mass() * scene.physics.gravity_m_s2;
+            -weight / scene.primary.stiffness_n_m
         }
-        s.box_z = z0;
-        s.box_v = 0.0;
+        Motion::Prescribed => scene.primary.prescribed_amplitude_m * scene.primary.prescribed_phase_rad.cos(),
+        Motion::Coupled | Motion::Fixed => 0.0,
+    };
+    for p in &mut s.positions {
+        p.z += z0 - settled.box_z;
     }
+    s.box_z = z0;
+    s.box_v = 0.0;
     s
 }

@@ -1,0 +1,107 @@
+//! Invariants of the tangential law (paper eq. 2, SPEC §2–3):
+//! - |F_s| ≤ μ_d |F_n| for any contact (property test on the pure law) and at every contact
+//!   and step of random oblique impacts through the engine;
+//! - a sphere launched sliding on the floor decelerates at μ_d g while it slides and ends
+//!   rolling without slipping at exactly 5/7 of its initial speed.
+//! Catches: a missing min() cap, a cap on the raw instead of the clamped F_n, torque with the
+//! wrong sign or lever arm, a tangential velocity that forgets the spin.
+
+mod support;
+
+use pdamp::dem::contact::{Clamp, ContactKinematics, ContactLaw};
+use pdamp::dem::{Engine, State, Vec3};
+use pdamp::scene::{Motion, Scene};
+use proptest::prelude::*;
+
+fn vec3() -> impl Strategy<Value = Vec3> {
+    (-5.0f64..5.0, -5.0f64..5.0, -5.0f64..5.0).prop_map(|(a, b, c)| Vec3::new(a, b, c))
+}
+
+proptest! {
+    #[test]
+    fn coulomb_bound_holds_for_any_contact(
+        overlap in 1e-12f64..1e-4, n in vec3(), v in vec3(), wi in vec3(), wj in vec3(),
+        clamp in any::<bool>(), mu in 0.0f64..1.0,
+    ) {
+        prop_assume!(n.norm() > 1e-3);
+        let law = ContactLaw { k_n: 5.687e9, gamma_n: 3660.0, gamma_s: 10980.0, mu, clamp: if clamp { Clamp::On } else { Clamp::Off } };
+        let k = ContactKinematics { overlap, normal: n.normalize(), relative_velocity: v, spin_i: wi * 1e3, spin_j: wj * 1e3, lever_i: 0.003, lever_j: 0.003 };
+        let f = law.evaluate(&k);
+        prop_assert!(f.tangential.norm() <= mu * f.normal.abs() * (1.0 + 1e-12));
+        // Friction opposes the slip and only dissipates.
+        prop_assert!(f.friction_dissipation >= 0.0);
+        // The tangential force is perpendicular to n.
+        prop_assert!(f.tangential.dot(&k.normal).abs() <= 1e-9 * (1.0 + f.tangential.norm()));
+    }
+
+    #[test]
+    fn oblique_impacts_respect_the_bound_at_every_step(
+        angle in 0.05f64..1.5, speed in 0.05f64..3.0, spin in -2000.0f64..2000.0, wall in any::<bool>(),
+    ) {
+        let mut scene = support::small_scene(2);
+        scene.physics.gravity_m_s2 = 0.0;
+        let r = scene.particles.radius_m;
+        scene.enclosure.lx_m = 30.0 * r;
+        scene.enclosure.ly_m = 30.0 * r;
+        scene.enclosure.lz_m = 30.0 * r;
+        let c = 15.0 * r;
+        let dir = Vec3::new(angle.sin(), 0.0, -angle.cos());
+        let state = if wall {
+            scene.particles.count = 1;
+            let mut s = State::at_rest(vec![Vec3::new(c, c, r * 1.001)]);
+            s.velocities = vec![dir * speed];
+            s.spins = vec![Vec3::new(0.0, spin, 0.0)];
+            s
+        } else {
+            // Centres 2.001 R apart, offset 0.8 R sideways: an oblique approach for every angle.
+            let h = ((2.001f64 * r).powi(2) - (0.8 * r).powi(2)).sqrt();
+            let mut s = State::at_rest(vec![Vec3::new(c, c, c + h), Vec3::new(c + 0.8 * r, c, c)]);
+            s.velocities = vec![dir * speed, Vec3::zeros()];
+            s.spins = vec![Vec3::new(0.0, spin, 0.0), Vec3::zeros()];
+            s
+        };
+        let mut e = Engine::new(&scene, state).unwrap();
+        let mut touched = false;
+        for _ in 0..3000 {
+            e.step().unwrap();
+            let c = e.contacts();
+            touched |= c.floor + c.particle_pairs > 0;
+            prop_assert_eq!(c.coulomb_violations, 0);
+        }
+        prop_assert!(touched);
+    }
+}
+
+#[test]
+fn sliding_sphere_ends_rolling_at_five_sevenths() {
+    let mut scene: Scene = support::small_scene(1);
+    scene.primary.motion = Motion::Fixed;
+    scene.enclosure.lx_m = 0.2;
+    let r = scene.particles.radius_m;
+    let m = scene.particle_mass();
+    let g = scene.physics.gravity_m_s2;
+    let mu = scene.contact.friction;
+    // Start at the static overlap so the normal force is the weight from the first step.
+    let k_pw = pdamp::dem::integrator::hertz_stiffness(scene.particles.youngs_modulus_pa, scene.particles.poisson_ratio, r);
+    let static_overlap = (m * g / k_pw).powf(2.0 / 3.0);
+    let v0 = 0.5;
+    let mut s = State::at_rest(vec![Vec3::new(0.01, 0.5 * scene.enclosure.ly_m, r - static_overlap)]);
+    s.velocities = vec![Vec3::new(v0, 0.0, 0.0)];
+    let mut e = Engine::new(&scene, s).unwrap();
+    let dt = scene.run.dt_s;
+    // Coulomb phase: theory gives t_roll = 2 v0 / (7 μ g) = 0.0486 s; measure over 0.02 s.
+    let n1 = (0.02 / dt) as usize;
+    for _ in 0..n1 {
+        e.step().unwrap();
+    }
+    let decel = (v0 - e.state.velocities[0].x) / e.time();
+    assert!((decel - mu * g).abs() < 1e-3 * mu * g, "deceleration {decel} vs μg = {}", mu * g);
+    let n2 = (0.1 / dt) as usize;
+    for _ in 0..n2 {
+        e.step().unwrap();
+    }
+    let v = e.state.velocities[0].x;
+    let w = e.state.spins[0].y;
+    assert!((v - 5.0 / 7.0 * v0).abs() < 1e-9 * v0, "final speed {v} vs 5/7 v0 = {}", 5.0 / 7.0 * v0);
+    assert!((w * r - v).abs() < 1e-6 * v0, "not rolling: ωR = {} v = {v}", w * r);
+}
