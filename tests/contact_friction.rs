@@ -82,10 +82,18 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
     let g = scene.physics.gravity_m_s2;
     let mu = scene.contact.friction;
     // Start at the static overlap so the normal force is the weight from the first step.
-    let k_pw = pdamp::dem::integrator::hertz_stiffness(scene.particles.youngs_modulus_pa, scene.particles.poisson_ratio, r);
+    let k_pw = pdamp::dem::integrator::hertz_stiffness(
+        scene.particles.youngs_modulus_pa,
+        scene.particles.poisson_ratio,
+        r,
+    );
     let static_overlap = (m * g / k_pw).powf(2.0 / 3.0);
     let v0 = 0.5;
-    let mut s = State::at_rest(vec![Vec3::new(0.01, 0.5 * scene.enclosure.ly_m, r - static_overlap)]);
+    let mut s = State::at_rest(vec![Vec3::new(
+        0.01,
+        0.5 * scene.enclosure.ly_m,
+        r - static_overlap,
+    )]);
     s.velocities = vec![Vec3::new(v0, 0.0, 0.0)];
     let mut e = Engine::new(&scene, s).unwrap();
     let dt = scene.run.dt_s;
@@ -95,13 +103,25 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
         e.step().unwrap();
     }
     let decel = (v0 - e.state.velocities[0].x) / e.time();
-    assert!((decel - mu * g).abs() < 1e-3 * mu * g, "deceleration {decel} vs μg = {}", mu * g);
+    assert!(
+        (decel - mu * g).abs() < 1e-3 * mu * g,
+        "deceleration {decel} vs μg = {}",
+        mu * g
+    );
     let n2 = (0.1 / dt) as usize;
     for _ in 0..n2 {
         e.step().unwrap();
     }
     let v = e.state.velocities[0].x;
     let w = e.state.spins[0].y;
-    assert!((v - 5.0 / 7.0 * v0).abs() < 1e-9 * v0, "final speed {v} vs 5/7 v0 = {}", 5.0 / 7.0 * v0);
-    assert!((w * r - v).abs() < 1e-6 * v0, "not rolling: ωR = {} v = {v}", w * r);
+    assert!(
+        (v - 5.0 / 7.0 * v0).abs() < 1e-9 * v0,
+        "final speed {v} vs 5/7 v0 = {}",
+        5.0 / 7.0 * v0
+    );
+    assert!(
+        (w * r - v).abs() < 1e-6 * v0,
+        "not rolling: ωR = {} v = {v}",
+        w * r
+    );
 }

@@ -31,7 +31,8 @@ fn random_state(scene: &Scene, seed: u64, speed: f64) -> State {
         *v = Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * speed;
     }
     for w in &mut state.spins {
-        *w = Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * (speed / s.particles.radius_m);
+        *w = Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric())
+            * (speed / s.particles.radius_m);
     }
     state
 }
@@ -39,7 +40,11 @@ fn random_state(scene: &Scene, seed: u64, speed: f64) -> State {
 fn omega_max(scene: &Scene, v: f64) -> f64 {
     let m = scene.particle_mass();
     let r = scene.particles.radius_m;
-    let k = hertz_stiffness(scene.particles.youngs_modulus_pa, scene.particles.poisson_ratio, 0.5 * r);
+    let k = hertz_stiffness(
+        scene.particles.youngs_modulus_pa,
+        scene.particles.poisson_ratio,
+        0.5 * r,
+    );
     let m_star = 0.5 * m;
     let a = (5.0 * m_star * v * v / (4.0 * k)).powf(0.4);
     (1.5 * k * a.sqrt() / m_star).sqrt()
@@ -136,7 +141,10 @@ fn worst_residual(motion: Motion, dt_factor: f64) -> f64 {
         }
     }
     let flows = *e.flows();
-    assert!(flows.normal_dissipated_j > 0.0 && flows.friction_dissipated_j > 0.0, "{motion:?}: {flows:?}");
+    assert!(
+        flows.normal_dissipated_j > 0.0 && flows.friction_dissipated_j > 0.0,
+        "{motion:?}: {flows:?}"
+    );
     worst
 }
 
@@ -148,7 +156,13 @@ fn driven_ledger_closes_at_second_order() {
 
         let ratio = coarse / fine;
         println!("{motion:?}: residual {coarse:e} at dt, {fine:e} at dt/2 (ratio {ratio})");
-        assert!(coarse < 1e-6, "{motion:?}: ledger residual {coarse:e} at the paper's dt");
-        assert!((3.0..5.0).contains(&ratio), "{motion:?}: residual {coarse:e} -> {fine:e} on halving dt (ratio {ratio})");
+        assert!(
+            coarse < 1e-6,
+            "{motion:?}: ledger residual {coarse:e} at the paper's dt"
+        );
+        assert!(
+            (3.0..5.0).contains(&ratio),
+            "{motion:?}: residual {coarse:e} -> {fine:e} on halving dt (ratio {ratio})"
+        );
     }
 }

@@ -21,10 +21,17 @@ fn pair_collisions_conserve_linear_momentum() {
     let mut velocities = Vec::new();
     for k in 0..27 {
         let (a, b, c) = ((k % 3) as f64, ((k / 3) % 3) as f64, (k / 9) as f64);
-        let p = Vec3::new(28.0 * r + a * 2.05 * r, 28.0 * r + b * 2.05 * r, 28.0 * r + c * 2.05 * r);
+        let p = Vec3::new(
+            28.0 * r + a * 2.05 * r,
+            28.0 * r + b * 2.05 * r,
+            28.0 * r + c * 2.05 * r,
+        );
         positions.push(p);
         let centre = Vec3::new(30.05 * r, 30.05 * r, 30.05 * r);
-        velocities.push((centre - p) * 50.0 + Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2);
+        velocities.push(
+            (centre - p) * 50.0
+                + Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2,
+        );
     }
     let mut state = pdamp::dem::State::at_rest(positions);
     state.velocities = velocities;
@@ -35,9 +42,20 @@ fn pair_collisions_conserve_linear_momentum() {
     for _ in 0..20_000 {
         e.step().unwrap();
         contacts += e.contacts().particle_pairs;
-        assert_eq!(e.contacts().floor + e.contacts().ceiling + e.contacts().side, 0, "a wall was touched");
+        assert_eq!(
+            e.contacts().floor + e.contacts().ceiling + e.contacts().side,
+            0,
+            "a wall was touched"
+        );
     }
-    assert!(contacts > 1000, "the cluster must collide ({contacts} contact-steps)");
+    assert!(
+        contacts > 1000,
+        "the cluster must collide ({contacts} contact-steps)"
+    );
     let p1: Vec3 = e.state.velocities.iter().sum();
-    assert!((p1 - p0).norm() <= 1e-13 * scale, "momentum changed by {:e} (scale {scale:e})", (p1 - p0).norm());
+    assert!(
+        (p1 - p0).norm() <= 1e-13 * scale,
+        "momentum changed by {:e} (scale {scale:e})",
+        (p1 - p0).norm()
+    );
 }

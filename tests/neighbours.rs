@@ -11,7 +11,11 @@ use proptest::prelude::*;
 const R: f64 = 0.003;
 
 fn contacts(x: &[Vec3], pairs: &[(u32, u32)]) -> Vec<(u32, u32)> {
-    let mut c: Vec<_> = pairs.iter().copied().filter(|&(i, j)| (x[i as usize] - x[j as usize]).norm() < 2.0 * R).collect();
+    let mut c: Vec<_> = pairs
+        .iter()
+        .copied()
+        .filter(|&(i, j)| (x[i as usize] - x[j as usize]).norm() < 2.0 * R)
+        .collect();
     c.sort_unstable();
     c
 }

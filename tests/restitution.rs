@@ -70,8 +70,16 @@ fn reference_matches_spec_numbers() {
     let pw = reference_for(&scene, true, true, 1.0);
     assert!((pp.e - 0.881).abs() < 1e-3, "pp e(1 m/s) = {}", pp.e);
     assert!((pw.e - 0.925).abs() < 1e-3, "pw e(1 m/s) = {}", pw.e);
-    assert!((pp.contact_time - 19e-6).abs() < 0.5e-6, "pp t_c = {}", pp.contact_time);
-    assert!((pw.contact_time - 21e-6).abs() < 0.6e-6, "pw t_c = {}", pw.contact_time);
+    assert!(
+        (pp.contact_time - 19e-6).abs() < 0.5e-6,
+        "pp t_c = {}",
+        pp.contact_time
+    );
+    assert!(
+        (pw.contact_time - 21e-6).abs() < 0.6e-6,
+        "pw t_c = {}",
+        pw.contact_time
+    );
     let slow = reference_for(&scene, false, true, 1e-3);
     assert!((slow.e - 0.968).abs() < 1e-3, "pp e(1 mm/s) = {}", slow.e);
     // Clamp on vs off differs by 1e-5 to 1.5e-3 (SPEC §3).
@@ -95,7 +103,13 @@ fn errors_are_far_below_the_bound_and_a_wrong_law_fails() {
             let got = collide(&scene, pair, v, dt).unwrap();
             let want = reference_for(&scene, pair == Pair::Pw, true, v);
             worst = worst.max((got.e - want.e).abs());
-            println!("{pair:?} v={v:<6} e={:.8} ref={:.8} de={:.2e} dtc={:.2e} s", got.e, want.e, got.e - want.e, got.contact_time - want.contact_time);
+            println!(
+                "{pair:?} v={v:<6} e={:.8} ref={:.8} de={:.2e} dtc={:.2e} s",
+                got.e,
+                want.e,
+                got.e - want.e,
+                got.contact_time - want.contact_time
+            );
         }
     }
     println!("worst |de| = {worst:.2e}");
@@ -103,5 +117,8 @@ fn errors_are_far_below_the_bound_and_a_wrong_law_fails() {
     wrong.contact.normal_damping *= 1.01;
     let got = collide(&wrong, Pair::Pp, 1.0, dt).unwrap();
     let want = reference_for(&scene, false, true, 1.0);
-    assert!((got.e - want.e).abs() > 1e-4, "a 1 % error in gamma_n must be detectable");
+    assert!(
+        (got.e - want.e).abs() > 1e-4,
+        "a 1 % error in gamma_n must be detectable"
+    );
 }

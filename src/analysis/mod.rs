@@ -1,1 +1,38 @@
-//! Time-series analysis.
+//! Time-series analysis as the paper did it with TISEAN (SPEC §5): pure functions over
+//! `&[f64]` returning plain result structs. One file per method.
+
+pub mod amplitude;
+
+use std::fmt;
+
+/// Why an analysis could not give an answer. Each names what was wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnalysisError {
+    /// The input is not usable as given (message says which argument).
+    Input(String),
+    /// Not enough points for what was asked.
+    TooShort {
+        needed: usize,
+        got: usize,
+        what: String,
+    },
+    /// The data cannot determine the answer (constant series, rank-deficient fit...).
+    Degenerate(String),
+}
+
+impl fmt::Display for AnalysisError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AnalysisError::Input(m) => write!(f, "{m}"),
+            AnalysisError::TooShort { needed, got, what } => {
+                write!(
+                    f,
+                    "{what} needs at least {needed} points, the series has {got}"
+                )
+            }
+            AnalysisError::Degenerate(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for AnalysisError {}

@@ -47,13 +47,11 @@ pub fn main(a: Args) -> Result<i32, String> {
     scene
         .validate()
         .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    let bounds = stability::report(&scene);
-    if scene.run.dt_s > bounds.allowed_dt_s && !a.force {
-        return Err(format!(
-            "dt = {:e} s is above the allowed {:e} s ({} × the stability bound {:e} s set by {} at {:.2} m/s); \
-             see `pdamp info`, or pass --force to run anyway",
-            scene.run.dt_s, bounds.allowed_dt_s, stability::SAFETY_FACTOR, bounds.bound_dt_s, bounds.limited_by, bounds.impact_speed_m_s
-        ));
+    if let Err(e) = stability::check_time_step(&scene) {
+        if !a.force {
+            return Err(e.to_string());
+        }
+        eprintln!("pdamp: warning (--force): {e}");
     }
     let out = a.out.unwrap_or_else(|| {
         PathBuf::from(format!("pdamp-out/run-{}Hz", scene.excitation.frequency_hz))

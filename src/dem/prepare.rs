@@ -169,10 +169,13 @@ pub fn start_state(scene: &Scene, settled: &State) -> State {
     s.step = 0;
     let z0 = match scene.primary.motion {
         Motion::Coupled if scene.primary.stiffness_n_m > 0.0 => {
-            let weight = s.positions.len() as f64 * scene.particle_mass() * scene.physics.gravity_m_s2;
+            let weight =
+                s.positions.len() as f64 * scene.particle_mass() * scene.physics.gravity_m_s2;
             -weight / scene.primary.stiffness_n_m
         }
-        Motion::Prescribed => scene.primary.prescribed_amplitude_m * scene.primary.prescribed_phase_rad.cos(),
+        Motion::Prescribed => {
+            scene.primary.prescribed_amplitude_m * scene.primary.prescribed_phase_rad.cos()
+        }
         Motion::Coupled | Motion::Fixed => 0.0,
     };
     for p in &mut s.positions {

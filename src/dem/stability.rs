@@ -163,3 +163,19 @@ pub fn report(scene: &Scene) -> StabilityReport {
         rayleigh_time_s: rayleigh,
     }
 }
+
+/// Refuse a time step above the allowed one, naming the key (issue 2, item 3).
+pub fn check_time_step(scene: &Scene) -> Result<StabilityReport, crate::scene::SceneError> {
+    let r = report(scene);
+    if scene.run.dt_s > r.allowed_dt_s {
+        return Err(crate::scene::SceneError::Invalid {
+            key: "run.dt_s",
+            value: format!("{:e}", scene.run.dt_s),
+            allowed: format!(
+                "must be at most {:e} s ({SAFETY_FACTOR} × the stability bound {:e} s set by {} at the largest expected impact speed {:.2} m/s; see `pdamp info`); pass --force to run anyway",
+                r.allowed_dt_s, r.bound_dt_s, r.limited_by, r.impact_speed_m_s
+            ),
+        });
+    }
+    Ok(r)
+}

@@ -29,7 +29,13 @@ fn force(k: f64, g: f64, clamp: bool, a: f64, a_dot: f64) -> f64 {
 }
 
 /// m* α̈ = −F_n(α, α̇), α(0) = 0, α̇(0) = v.
-pub fn reference_collision(m_star: f64, k: f64, gamma: f64, clamp: bool, v: f64) -> ReferenceCollision {
+pub fn reference_collision(
+    m_star: f64,
+    k: f64,
+    gamma: f64,
+    clamp: bool,
+    v: f64,
+) -> ReferenceCollision {
     let rhs = |y: [f64; 2]| [y[1], -force(k, gamma, clamp, y[0], y[1]) / m_star];
     // Dormand–Prince 5(4) tableau.
     const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
@@ -38,12 +44,49 @@ pub fn reference_collision(m_star: f64, k: f64, gamma: f64, clamp: bool, v: f64)
         [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
         [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-        [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-        [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-        [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+        [
+            19372.0 / 6561.0,
+            -25360.0 / 2187.0,
+            64448.0 / 6561.0,
+            -212.0 / 729.0,
+            0.0,
+            0.0,
+        ],
+        [
+            9017.0 / 3168.0,
+            -355.0 / 33.0,
+            46732.0 / 5247.0,
+            49.0 / 176.0,
+            -5103.0 / 18656.0,
+            0.0,
+        ],
+        [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ],
     ];
-    const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
-    const B4: [f64; 7] = [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
+    const B5: [f64; 7] = [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+        0.0,
+    ];
+    const B4: [f64; 7] = [
+        5179.0 / 57600.0,
+        0.0,
+        7571.0 / 16695.0,
+        393.0 / 640.0,
+        -92097.0 / 339200.0,
+        187.0 / 2100.0,
+        1.0 / 40.0,
+    ];
     let _ = C;
     let step = |y: [f64; 2], h: f64| -> ([f64; 2], [f64; 2]) {
         let mut ks = [[0.0; 2]; 7];
@@ -91,7 +134,10 @@ pub fn reference_collision(m_star: f64, k: f64, gamma: f64, clamp: bool, v: f64)
                 }
             }
             let y_end = step(y, hi).0;
-            return ReferenceCollision { e: -y_end[1] / v, contact_time: t + hi };
+            return ReferenceCollision {
+                e: -y_end[1] / v,
+                contact_time: t + hi,
+            };
         }
         t += h;
         y = y_new;
@@ -104,7 +150,11 @@ pub fn reference_for(scene: &Scene, wall: bool, clamp: bool, v: f64) -> Referenc
     let m = scene.particle_mass();
     let r = scene.particles.radius_m;
     let (m_star, r_star) = if wall { (m, r) } else { (0.5 * m, 0.5 * r) };
-    let k = pdamp::dem::integrator::hertz_stiffness(scene.particles.youngs_modulus_pa, scene.particles.poisson_ratio, r_star);
+    let k = pdamp::dem::integrator::hertz_stiffness(
+        scene.particles.youngs_modulus_pa,
+        scene.particles.poisson_ratio,
+        r_star,
+    );
     reference_collision(m_star, k, scene.contact.normal_damping, clamp, v)
 }
 

@@ -1,0 +1,132 @@
+//! Invariant: the command line answers bad input with a clear error and a non-zero exit,
+//! never a panic; a run that fails midway keeps its flushed output and says it is incomplete.
+//! Catches: unwraps on user input, a guard that writes garbage instead of stopping, a summary
+//! that claims completion after a blow-up.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn pdamp() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pdamp"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pdamp-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn small_scene_file(dir: &PathBuf, n: usize) -> PathBuf {
+    let text = pdamp::scene::PAPER_SCENE.replace("count = 250", &format!("count = {n}"));
+    let p = dir.join("small.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn dt_above_the_bound_is_refused_naming_the_key() {
+    let out = pdamp()
+        .args(["run", "--dt", "1e-5", "--duration", "0.001"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("run.dt_s") && err.contains("--force"), "{err}");
+}
+
+#[test]
+fn missing_and_broken_scene_files_are_clear_errors() {
+    let d = temp("broken");
+    let out = pdamp()
+        .args(["run", d.join("nope.toml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read scene"));
+    let p = d.join("bad.toml");
+    std::fs::write(&p, "[particles]\ncount = 'x'\n").unwrap();
+    let out = pdamp()
+        .args(["info", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("count") && !err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn collide_reports_e_and_contact_time_as_json() {
+    let out = pdamp()
+        .args(["collide", "--pair", "pw", "--speed", "1", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = v["e"].as_f64().unwrap();
+    assert!((e - 0.925).abs() < 1e-3, "e = {e}");
+    assert!(v["contact_time"].as_f64().unwrap() > 2e-5);
+    let bad = pdamp().args(["collide", "--speed", "-1"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn a_forced_unstable_run_stops_with_the_guard_and_keeps_its_output() {
+    let d = temp("forced");
+    let scene = small_scene_file(&d, 40);
+    let out = pdamp()
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--dt",
+            "2e-5",
+            "--force",
+            "--duration",
+            "0.05",
+            "--freq",
+            "15",
+        ])
+        .arg("--out")
+        .arg(d.join("out"))
+        .arg("--cache")
+        .arg(d.join("cache"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("INCOMPLETE") && stdout.contains("time step is too large"),
+        "{stdout}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["complete"], false);
+    assert!(
+        summary["stopped_because"]
+            .as_str()
+            .unwrap()
+            .contains("overlap")
+            || summary["stopped_because"]
+                .as_str()
+                .unwrap()
+                .contains("non-finite")
+    );
+    let series = std::fs::read_to_string(d.join("out/series.csv")).unwrap();
+    // Header lines plus at least the initial row, every row complete and finite.
+    let rows: Vec<&str> = series
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .collect();
+    assert!(!rows.is_empty());
+    for r in rows {
+        assert_eq!(r.split(',').count(), 25, "truncated row: {r}");
+        assert!(
+            r.split(',')
+                .all(|c| c.parse::<f64>().map(|v| v.is_finite()).unwrap_or(false)),
+            "garbage row: {r}"
+        );
+    }
+}
