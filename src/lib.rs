@@ -12,5 +12,6 @@ pub mod analysis;
 pub mod cli;
 pub mod dem;
 pub mod io;
+pub mod liggghts;
 pub mod scene;
 pub mod sdof;

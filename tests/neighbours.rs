@@ -5,6 +5,7 @@
 //! twice, a rebuild trigger that lets a new contact slip through.
 
 use pdamp::dem::neighbours::{brute_force_pairs, NeighbourList};
+use pdamp::dem::walls::BoxWalls;
 use pdamp::dem::Vec3;
 use proptest::prelude::*;
 
@@ -30,7 +31,8 @@ proptest! {
     fn list_matches_brute_force(x in cloud(), moves in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0), 300)) {
         let skin = 0.2 * R;
         let mut list = NeighbourList::new(R, skin, x.len());
-        list.update(&x);
+        let walls = BoxWalls { lx: 0.03, ly: 0.03, lz: 0.06 };
+        list.update(&x, &walls, 0.0);
         prop_assert_eq!(contacts(&x, list.pairs()), contacts(&x, &brute_force_pairs(&x, 2.0 * R)));
         // Every listed pair is within the cut-off and none appears twice.
         let mut p = list.pairs().to_vec();
@@ -38,7 +40,7 @@ proptest! {
         prop_assert_eq!(p.len(), list.pairs().len());
         // Move everything by less than skin/2 (norm ≤ 0.49 skin): the old list must still hold every contact.
         let moved: Vec<Vec3> = x.iter().zip(&moves).map(|(p, m)| p + Vec3::new(m.0, m.1, m.2) * (0.49 * skin / 3f64.sqrt())).collect();
-        prop_assert!(matches!(list.update(&moved), pdamp::dem::neighbours::Check::Valid));
+        prop_assert!(matches!(list.update(&moved, &walls, 0.0), pdamp::dem::neighbours::Check::Valid));
         prop_assert_eq!(contacts(&moved, list.pairs()), contacts(&moved, &brute_force_pairs(&moved, 2.0 * R)));
     }
 }

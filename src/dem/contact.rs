@@ -94,14 +94,16 @@ impl ContactLaw {
         let arm = (c.spin_i * c.lever_i + c.spin_j * c.lever_j).cross(&n);
         let v_c = c.relative_velocity - arm;
         let v_t = v_c - n * v_c.dot(&n);
-        let speed_t = v_t.norm();
-        let (f_t, friction_power) = if speed_t > 0.0 {
-            let viscous = self.gamma_s * speed_t * sqrt_a;
-            let coulomb = self.mu * f_n.abs();
-            let magnitude = viscous.min(coulomb);
-            (v_t * (-magnitude / speed_t), magnitude * speed_t)
+        // min(γ_s |v_t| √α, μ|F_n|) decided on squares: the viscous branch needs no |v_t|,
+        // so the common slow-slip contact takes no square root or division here.
+        let slip2 = v_t.norm_squared();
+        let viscous = self.gamma_s * sqrt_a;
+        let coulomb = self.mu * f_n.abs();
+        let (f_t, friction_power) = if viscous * viscous * slip2 <= coulomb * coulomb {
+            (v_t * -viscous, viscous * slip2)
         } else {
-            (Vec3::zeros(), 0.0)
+            let slip = slip2.sqrt();
+            (v_t * (-coulomb / slip), coulomb * slip)
         };
 
         let lever_torque = (-n).cross(&f_t);

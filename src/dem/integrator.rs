@@ -246,8 +246,9 @@ pub struct Engine {
     contacts: Contacts,
 }
 
-/// Skin of the Verlet list as a fraction of R: rebuilds every ~R/10 of travel.
-const SKIN_FRACTION: f64 = 0.2;
+/// Skin of the Verlet list as a fraction of R. Measured with `pdamp bench`: 0.05 R beats 0.1 R and
+/// 0.2 R on both the settled and the shaken bed (fewer listed pairs out of contact).
+pub const SKIN_FRACTION: f64 = 0.05;
 
 impl Engine {
     /// Build the engine and evaluate the forces of the initial state.
@@ -303,6 +304,10 @@ impl Engine {
 
     pub fn forces(&self) -> &[Vec3] {
         &self.force
+    }
+
+    pub fn neighbour_pairs(&self) -> usize {
+        self.neighbours.pairs().len()
     }
 
     pub fn neighbour_builds(&self) -> u64 {
@@ -379,7 +384,10 @@ impl Engine {
     /// acceleration; trapezoidal update of the ledger flows.
     fn evaluate(&mut self, box_v_eval: f64) -> Result<(), StepError> {
         let t = self.time();
-        match self.neighbours.update(&self.state.positions) {
+        match self
+            .neighbours
+            .update(&self.state.positions, &self.params.walls, self.state.box_z)
+        {
             Check::NonFinite(particle) => {
                 return Err(StepError::NonFinite {
                     time_s: t,
@@ -463,8 +471,10 @@ impl Engine {
         let floor = self.state.box_z;
         let wall_velocity = Vec3::new(0.0, 0.0, box_v_eval);
 
-        for i in 0..x.len() {
-            for (wall, distance, n) in p.walls.distances(&x[i], floor) {
+        for &(i, wall) in self.neighbours.wall_candidates() {
+            let i = i as usize;
+            let (distance, n) = p.walls.distance(wall, &x[i], floor);
+            {
                 let overlap = r - distance;
                 if overlap <= 0.0 {
                     continue;
@@ -490,7 +500,7 @@ impl Engine {
                 if ROTATION {
                     self.torque[i] += out.torque_on_i;
                 }
-                if FRICTION && out.tangential.norm() > p.pw.mu * out.normal.abs() * (1.0 + 1e-12) {
+                if FRICTION && coulomb_exceeded(&out, p.pw.mu) {
                     contacts.coulomb_violations += 1;
                 }
                 sums.f_part -= out.force_on_i.z;
@@ -540,7 +550,7 @@ impl Engine {
                 self.torque[i] += out.torque_on_i;
                 self.torque[j] += out.torque_on_j;
             }
-            if FRICTION && out.tangential.norm() > p.pp.mu * out.normal.abs() * (1.0 + 1e-12) {
+            if FRICTION && coulomb_exceeded(&out, p.pp.mu) {
                 contacts.coulomb_violations += 1;
             }
             sums.elastic += out.elastic_energy;
@@ -579,6 +589,13 @@ impl Engine {
         }
         e
     }
+}
+
+/// |F_t| > μ|F_n| beyond round-off, compared on squares (no square root in the step loop).
+#[inline(always)]
+fn coulomb_exceeded(out: &crate::dem::contact::ContactForce, mu: f64) -> bool {
+    let cap = mu * out.normal;
+    out.tangential.norm_squared() > cap * cap * (1.0 + 1e-12)
 }
 
 #[derive(Default)]

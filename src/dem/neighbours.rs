@@ -3,7 +3,10 @@
 //! The list holds every pair closer than 2R + skin when it was built; it stays valid until
 //! some sphere has moved more than skin/2 since, because then no pair outside the list can
 //! have come into contact. Brute force ([`brute_force_pairs`]) is the reference in the tests.
+//! The same list keeps the (sphere, wall) candidates closer than R + skin in the frame of the
+//! box, valid until a sphere has moved skin/2 relative to the box.
 
+use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::Vec3;
 
 pub struct NeighbourList {
@@ -12,7 +15,11 @@ pub struct NeighbourList {
     /// Largest displacement since the last build before a rebuild is due, skin/2, m.
     trigger: f64,
     pairs: Vec<(u32, u32)>,
+    walls: Vec<(u32, Wall)>,
     reference: Vec<Vec3>,
+    /// Box floor height at the last build, m.
+    reference_floor: f64,
+    radius: f64,
     cell_head: Vec<u32>,
     cell_next: Vec<u32>,
     builds: u64,
@@ -34,7 +41,10 @@ impl NeighbourList {
             cutoff: 2.0 * radius + skin,
             trigger: 0.5 * skin,
             pairs: Vec::with_capacity(8 * n),
+            walls: Vec::with_capacity(2 * n),
             reference: vec![Vec3::zeros(); n],
+            reference_floor: 0.0,
+            radius,
             cell_head: Vec::new(),
             cell_next: vec![EMPTY; n],
             builds: 0,
@@ -45,24 +55,32 @@ impl NeighbourList {
         &self.pairs
     }
 
+    /// (sphere, wall) candidates: every wall within R + skin of the centre at the last build.
+    pub fn wall_candidates(&self) -> &[(u32, Wall)] {
+        &self.walls
+    }
+
     pub fn builds(&self) -> u64 {
         self.builds
     }
 
-    /// Rebuild the list if any sphere moved more than skin/2 since the last build. A
-    /// non-finite position is reported instead (the likely cause of a blow-up).
-    pub fn update(&mut self, x: &[Vec3]) -> Check {
+    /// Rebuild the list if any sphere moved more than skin/2 since the last build, in the lab
+    /// frame (pairs) or relative to the box (walls). A non-finite position is reported
+    /// instead (the likely cause of a blow-up).
+    pub fn update(&mut self, x: &[Vec3], walls: &BoxWalls, floor_z: f64) -> Check {
         let t2 = self.trigger * self.trigger;
+        let box_shift = Vec3::new(0.0, 0.0, floor_z - self.reference_floor);
         let mut stale = self.builds == 0;
         for (i, (p, r)) in x.iter().zip(&self.reference).enumerate() {
-            let d2 = (p - r).norm_squared();
-            if !d2.is_finite() {
+            let d = p - r;
+            let lab = d.norm_squared();
+            if !lab.is_finite() {
                 return Check::NonFinite(i);
             }
-            stale |= d2 > t2;
+            stale |= lab > t2 || (d - box_shift).norm_squared() > t2;
         }
         if stale {
-            self.rebuild(x);
+            self.rebuild(x, walls, floor_z);
             Check::Rebuilt
         } else {
             Check::Valid
@@ -70,11 +88,21 @@ impl NeighbourList {
     }
 
     /// Build the list now with a cell grid of cell size ≥ cut-off.
-    pub fn rebuild(&mut self, x: &[Vec3]) {
+    pub fn rebuild(&mut self, x: &[Vec3], walls: &BoxWalls, floor_z: f64) {
         self.builds += 1;
         self.pairs.clear();
+        self.walls.clear();
         self.reference.clear();
         self.reference.extend_from_slice(x);
+        self.reference_floor = floor_z;
+        let reach = self.radius + 2.0 * self.trigger;
+        for (i, p) in x.iter().enumerate() {
+            for (wall, distance, _) in walls.distances(p, floor_z) {
+                if distance < reach {
+                    self.walls.push((i as u32, wall));
+                }
+            }
+        }
         if x.len() < 2 {
             return;
         }

@@ -45,6 +45,20 @@ pub struct BoxWalls {
 }
 
 impl BoxWalls {
+    /// Distance from the centre `x` to one wall plane and the unit normal pointing into the
+    /// box, for a box whose floor is at height `floor_z`.
+    #[inline(always)]
+    pub fn distance(&self, wall: Wall, x: &Vec3, floor_z: f64) -> (f64, Vec3) {
+        match wall {
+            Wall::Floor => (x.z - floor_z, Vec3::new(0.0, 0.0, 1.0)),
+            Wall::Ceiling => (floor_z + self.lz - x.z, Vec3::new(0.0, 0.0, -1.0)),
+            Wall::XLow => (x.x, Vec3::new(1.0, 0.0, 0.0)),
+            Wall::XHigh => (self.lx - x.x, Vec3::new(-1.0, 0.0, 0.0)),
+            Wall::YLow => (x.y, Vec3::new(0.0, 1.0, 0.0)),
+            Wall::YHigh => (self.ly - x.y, Vec3::new(0.0, -1.0, 0.0)),
+        }
+    }
+
     /// Distance from the centre `x` to each wall plane and the unit normal pointing into the
     /// box, for a box whose floor is at height `floor_z`.
     #[inline(always)]
