@@ -2,7 +2,15 @@
 //! `&[f64]` returning plain result structs. One file per method.
 
 pub mod amplitude;
-
+pub mod boxgrid;
+pub mod embed;
+pub mod fnn;
+pub mod frf;
+pub mod lyapunov;
+pub mod mutual;
+pub mod poincare;
+pub mod series;
+pub mod spectrum;
 use std::fmt;
 
 /// Why an analysis could not give an answer. Each names what was wrong.

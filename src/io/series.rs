@@ -88,6 +88,7 @@ fn split(line: &str) -> Vec<&str> {
 }
 
 /// A parsed table: optional header and the selected columns as f64.
+#[derive(Debug)]
 pub struct Table {
     pub header: Option<Vec<String>>,
     /// (1-based line number, cells) of each data row.

@@ -1,0 +1,198 @@
+//! Stroboscopic Poincaré section (paper Figs. 3–7 b): (z, ż) sampled at t₀ + nT, T = 1/f.
+//!
+//! Interpolation between output samples: cubic Hermite when the derivative column is given
+//! (error ≤ h⁴ max|z⁗| / 384 for sample spacing h), otherwise linear (error ≤ h² max|z''| / 8);
+//! ż at the section is the Hermite derivative, or the finite difference of the two samples.
+//! The error estimate is reported, with the fourth (or second) differences of the data
+//! standing in for the derivatives.
+//!
+//! Verdict: period-k if the section repeats itself after k points to within `tol` of the
+//! trajectory's range in each coordinate (smallest k ≤ 16); otherwise the section points'
+//! correlation dimension between 2 % and 8 % of their diameter says a closed curve (torus,
+//! 0.6 < D < 1.4) or a cloud (D ≥ 1.4); with fewer than 50 points, undecided.
+
+use crate::analysis::AnalysisError;
+use serde::Serialize;
+
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum SectionVerdict {
+    Periodic { period: usize },
+    ClosedCurve { dimension: f64 },
+    Cloud { dimension: f64 },
+    Undecided { reason: String },
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Section {
+    pub t: Vec<f64>,
+    pub z: Vec<f64>,
+    pub z_dot: Vec<f64>,
+    /// Estimated interpolation error bound on z, data units.
+    pub interpolation_error: f64,
+    pub verdict: SectionVerdict,
+}
+
+/// The section of (t, z[, ż]) at t₀ + nT for all n inside the data.
+pub fn section(
+    t: &[f64],
+    z: &[f64],
+    z_dot: Option<&[f64]>,
+    period: f64,
+    t0: f64,
+    tol: f64,
+) -> Result<Section, AnalysisError> {
+    let n = t.len();
+    if n != z.len() || z_dot.is_some_and(|v| v.len() != n) {
+        return Err(AnalysisError::Input(
+            "time, position and velocity columns differ in length".into(),
+        ));
+    }
+    if n < 4 {
+        return Err(AnalysisError::TooShort {
+            needed: 4,
+            got: n,
+            what: "a Poincaré section".into(),
+        });
+    }
+    if !(period.is_finite() && period > 0.0) {
+        return Err(AnalysisError::Input(format!(
+            "the period must be finite and > 0, got {period}"
+        )));
+    }
+    if let Some(k) = (1..n).find(|&k| !(t[k] > t[k - 1])) {
+        return Err(AnalysisError::Input(format!(
+            "times must increase strictly (row {} after {})",
+            k + 1,
+            k
+        )));
+    }
+    let mut out_t = Vec::new();
+    let mut out_z = Vec::new();
+    let mut out_v = Vec::new();
+    let mut k = 0usize;
+    let first = ((t[0] - t0) / period).ceil().max(0.0) as i64;
+    let mut m = first;
+    loop {
+        let ts = t0 + m as f64 * period;
+        if ts > t[n - 1] {
+            break;
+        }
+        while k + 1 < n && t[k + 1] < ts {
+            k += 1;
+        }
+        if k + 1 >= n {
+            break;
+        }
+        let (ta, tb) = (t[k], t[k + 1]);
+        let dt = tb - ta;
+        let s = (ts - ta) / dt;
+        let (zs, vs) = match z_dot {
+            Some(v) => {
+                let (h00, h10, h01, h11) = (
+                    2.0 * s.powi(3) - 3.0 * s * s + 1.0,
+                    s.powi(3) - 2.0 * s * s + s,
+                    -2.0 * s.powi(3) + 3.0 * s * s,
+                    s.powi(3) - s * s,
+                );
+                let (d00, d10, d01, d11) = (
+                    6.0 * s * s - 6.0 * s,
+                    3.0 * s * s - 4.0 * s + 1.0,
+                    -6.0 * s * s + 6.0 * s,
+                    3.0 * s * s - 2.0 * s,
+                );
+                (
+                    h00 * z[k] + h10 * dt * v[k] + h01 * z[k + 1] + h11 * dt * v[k + 1],
+                    (d00 * z[k] + d10 * dt * v[k] + d01 * z[k + 1] + d11 * dt * v[k + 1]) / dt,
+                )
+            }
+            None => (z[k] + s * (z[k + 1] - z[k]), (z[k + 1] - z[k]) / dt),
+        };
+        out_t.push(ts);
+        out_z.push(zs);
+        out_v.push(vs);
+        m += 1;
+    }
+    let interpolation_error = if z_dot.is_some() {
+        let d4 = (2..n - 2)
+            .map(|i| (z[i - 2] - 4.0 * z[i - 1] + 6.0 * z[i] - 4.0 * z[i + 1] + z[i + 2]).abs())
+            .fold(0.0, f64::max);
+        d4 / 384.0
+    } else {
+        let d2 = (1..n - 1)
+            .map(|i| (z[i - 1] - 2.0 * z[i] + z[i + 1]).abs())
+            .fold(0.0, f64::max);
+        d2 / 8.0
+    };
+    let zr = range(z).max(f64::MIN_POSITIVE);
+    let vr = match z_dot {
+        Some(v) => range(v),
+        None => range(&out_v),
+    }
+    .max(f64::MIN_POSITIVE);
+    let verdict = classify(&out_z, &out_v, zr, vr, tol);
+    Ok(Section {
+        t: out_t,
+        z: out_z,
+        z_dot: out_v,
+        interpolation_error,
+        verdict,
+    })
+}
+
+fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict {
+    let n = z.len();
+    if n < 4 {
+        return SectionVerdict::Undecided {
+            reason: format!("{n} section points"),
+        };
+    }
+    for k in 1..=16.min(n / 3) {
+        let repeats = (0..n - k)
+            .all(|i| (z[i + k] - z[i]).abs() <= tol * zr && (v[i + k] - v[i]).abs() <= tol * vr);
+        if repeats {
+            return SectionVerdict::Periodic { period: k };
+        }
+    }
+    if n < 50 {
+        return SectionVerdict::Undecided { reason: format!("not periodic (period ≤ 16), and {n} section points are too few to tell a curve from a cloud") };
+    }
+    // Correlation dimension of the section points, normalised by their own ranges.
+    let (zs, vs) = (range(z), range(v));
+    let pts: Vec<(f64, f64)> = z
+        .iter()
+        .zip(v)
+        .map(|(a, b)| (a / zs.max(f64::MIN_POSITIVE), b / vs.max(f64::MIN_POSITIVE)))
+        .collect();
+    let (r1, r2) = (0.02, 0.08);
+    let (mut c1, mut c2) = (0u64, 0u64);
+    for i in 0..pts.len() {
+        for j in i + 1..pts.len() {
+            let d = (pts[i].0 - pts[j].0).abs().max((pts[i].1 - pts[j].1).abs());
+            c1 += (d < r1) as u64;
+            c2 += (d < r2) as u64;
+        }
+    }
+    if c1 == 0 {
+        return SectionVerdict::Undecided {
+            reason: "section points too sparse at 2 % of their diameter".into(),
+        };
+    }
+    let dimension = (c2 as f64 / c1 as f64).ln() / (r2 / r1).ln();
+    if dimension < 1.4 && dimension > 0.6 {
+        SectionVerdict::ClosedCurve { dimension }
+    } else if dimension >= 1.4 {
+        SectionVerdict::Cloud { dimension }
+    } else {
+        SectionVerdict::Undecided {
+            reason: format!(
+                "correlation dimension {dimension:.2}: clustered but not periodic within tolerance"
+            ),
+        }
+    }
+}
+
+fn range(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - v.iter().cloned().fold(f64::INFINITY, f64::min)
+}
