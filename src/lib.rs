@@ -15,3 +15,4 @@ pub mod io;
 pub mod liggghts;
 pub mod scene;
 pub mod sdof;
+pub mod systems;

@@ -158,10 +158,13 @@ pub fn kantz_curves(data: &[f64], p: &KantzParams) -> Result<Vec<Curve>, Analysi
     let blength = x.len() - (mmax - 1) * tau - smax;
     let n_ref = p.reference_points.map_or(blength, |n| n.min(blength));
     let ndim = mmax - 1; // dims 2..=mmax stored at index m-2
-    let mut grid = BoxGrid::new(7);
+                         // 1024² boxes (TISEAN uses 128²): at ε = range/1000 far fewer wrapped-in candidates.
+    let mut grid = BoxGrid::new(10);
     let mut found: Vec<Vec<usize>> = vec![Vec::new(); ndim];
     let mut sum = vec![0.0f64; smax + 1];
     let mut hits = vec![0usize; smax + 1];
+    let mut diff = vec![0.0f64; smax + 1 + (mmax - 1) * tau];
+    let mut d2 = vec![0.0f64; smax + 1];
     let mut out = Vec::new();
     for l in 0..count {
         let eps = e0 * factor.powi(l as i32);
@@ -195,15 +198,24 @@ pub fn kantz_curves(data: &[f64], p: &KantzParams) -> Result<Vec<Curve>, Analysi
                 sum.iter_mut().for_each(|s| *s = 0.0);
                 hits.iter_mut().for_each(|h| *h = 0);
                 for &j in &found[d] {
+                    // 1-D squared differences along both trajectories, once per neighbour;
+                    // d²(Δn) is their sum at stride τ, accumulated k-outer so that the Δn are
+                    // independent (vectorised) while each d² is still summed in k order.
+                    let span = smax + 1 + (m - 1) * tau;
+                    for (i, v) in diff[..span].iter_mut().enumerate() {
+                        *v = (x[act + i] - x[j + i]).powi(2);
+                    }
+                    d2.copy_from_slice(&diff[..=smax]);
+                    for k in 1..m {
+                        for (acc, v) in d2.iter_mut().zip(&diff[k * tau..k * tau + smax + 1]) {
+                            *acc += v;
+                        }
+                    }
+                    // Zero distances are dropped (SPEC §5): adding them to the sum is exact,
+                    // only the count must skip them.
                     for dn in 0..=smax {
-                        let mut dx = 0.0;
-                        for k in 0..m {
-                            dx += (x[act + dn + k * tau] - x[j + dn + k * tau]).powi(2);
-                        }
-                        if dx > 0.0 {
-                            hits[dn] += 1;
-                            sum[dn] += dx;
-                        }
+                        sum[dn] += d2[dn];
+                        hits[dn] += (d2[dn] > 0.0) as usize;
                     }
                 }
                 for dn in 0..=smax {

@@ -4,6 +4,7 @@
 mod analyze;
 mod bench;
 mod collide;
+mod generate;
 mod info;
 mod run;
 
@@ -37,6 +38,8 @@ enum Command {
     Analyze(analyze::Args),
     /// Particle-steps per second on one core, against LIGGGHTS and LAMMPS when installed.
     Bench(bench::Args),
+    /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
+    Generate(generate::Args),
 }
 
 pub fn main() -> i32 {
@@ -49,6 +52,7 @@ pub fn main() -> i32 {
         Some(Command::Collide(a)) => collide::main(a),
         Some(Command::Analyze(a)) => analyze::main(a),
         Some(Command::Bench(a)) => bench::main(a),
+        Some(Command::Generate(a)) => generate::main(a),
     };
     match result {
         Ok(code) => code,

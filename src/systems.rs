@@ -1,0 +1,119 @@
+//! Known dynamical systems, generated deterministically: the reference problems every analysis
+//! method is checked against (tests/analysis_*), and the data of the README's worked example
+//! (`pdamp generate`). Expected values and their sources are stated in the tests.
+
+/// Hénon map (a = 1.4, b = 0.3), x component, after 1000 transient iterations.
+pub fn henon(n: usize) -> Vec<f64> {
+    let (mut x, mut y) = (0.1, 0.1);
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n + 1000 {
+        let xn = 1.0 - 1.4 * x * x + y;
+        y = 0.3 * x;
+        x = xn;
+        if k >= 1000 {
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// Logistic map x → 4x(1−x), after 1000 transient iterations, started off the unstable orbits.
+pub fn logistic(n: usize) -> Vec<f64> {
+    let mut x = 0.3141592653589793;
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n + 1000 {
+        x = 4.0 * x * (1.0 - x);
+        if k >= 1000 {
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// A three-dimensional autonomous ODE integrated with classical RK4 at step h between samples
+/// every `dt` (h = dt/10): local error O(h⁵), far below what the analysis resolves.
+fn integrate(
+    f: impl Fn([f64; 3]) -> [f64; 3],
+    mut y: [f64; 3],
+    dt: f64,
+    n: usize,
+    transient: usize,
+) -> Vec<[f64; 3]> {
+    let sub = 10;
+    let h = dt / sub as f64;
+    let add =
+        |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n + transient {
+        for _ in 0..sub {
+            let k1 = f(y);
+            let k2 = f(add(y, k1, h / 2.0));
+            let k3 = f(add(y, k2, h / 2.0));
+            let k4 = f(add(y, k3, h));
+            for i in 0..3 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        if k >= transient {
+            out.push(y);
+        }
+    }
+    out
+}
+
+/// Lorenz (σ = 10, ρ = 28, β = 8/3), x sampled every `dt`, after 50 time units of transient.
+pub fn lorenz_x(n: usize, dt: f64) -> Vec<f64> {
+    let f = |v: [f64; 3]| {
+        [
+            10.0 * (v[1] - v[0]),
+            v[0] * (28.0 - v[2]) - v[1],
+            v[0] * v[1] - 8.0 / 3.0 * v[2],
+        ]
+    };
+    integrate(f, [1.0, 1.0, 20.0], dt, n, (50.0 / dt) as usize)
+        .into_iter()
+        .map(|v| v[0])
+        .collect()
+}
+
+/// Rössler (a = b = 0.2, c = 5.7), x sampled every `dt`.
+pub fn rossler_x(n: usize, dt: f64) -> Vec<f64> {
+    let f = |v: [f64; 3]| [-v[1] - v[2], v[0] + 0.2 * v[1], 0.2 + v[2] * (v[0] - 5.7)];
+    integrate(f, [1.0, 1.0, 0.0], dt, n, (100.0 / dt) as usize)
+        .into_iter()
+        .map(|v| v[0])
+        .collect()
+}
+
+/// A sine of amplitude `a` and frequency `f` Hz sampled every `dt`.
+pub fn sine(n: usize, dt: f64, f: f64, a: f64) -> Vec<f64> {
+    (0..n)
+        .map(|k| a * (2.0 * std::f64::consts::PI * f * k as f64 * dt).sin())
+        .collect()
+}
+
+/// Deterministic Gaussian noise (Box–Muller on SplitMix64), unit variance.
+pub fn noise(n: usize, seed: u64) -> Vec<f64> {
+    let mut r = crate::dem::rng::SplitMix64::new(seed);
+    (0..n)
+        .map(|_| {
+            let (u1, u2) = (r.uniform().max(1e-300), r.uniform());
+            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        })
+        .collect()
+}
+
+/// Two incommensurate sines (ratio the golden mean): a quasi-periodic signal on a torus.
+pub fn quasi_periodic(n: usize, dt: f64, f1: f64) -> (Vec<f64>, f64) {
+    let f2 = f1 * (1.0 + 5f64.sqrt()) / 2.0;
+    let w = 2.0 * std::f64::consts::PI;
+    (
+        (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (w * f1 * t).sin() + 0.6 * (w * f2 * t).sin()
+            })
+            .collect(),
+        f2,
+    )
+}
