@@ -117,7 +117,7 @@ fn series() -> impl Strategy<Value = (Vec<f64>, usize, usize)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 8, failure_persistence: None, .. ProptestConfig::default() })]
+    #![proptest_config(support::proptest_config(8))]
 
     #[test]
     fn fnn_box_search_equals_brute_force((x, tau, theiler) in series(), ratio in prop::sample::select(vec![2.0, 10.0])) {

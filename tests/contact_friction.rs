@@ -18,6 +18,8 @@ fn vec3() -> impl Strategy<Value = Vec3> {
 }
 
 proptest! {
+    #![proptest_config(support::proptest_config(128))]
+
     #[test]
     fn coulomb_bound_holds_for_any_contact(
         overlap in 1e-12f64..1e-4, n in vec3(), v in vec3(), wi in vec3(), wj in vec3(),
@@ -48,12 +50,15 @@ proptest! {
         let dir = Vec3::new(angle.sin(), 0.0, -angle.cos());
         let state = if wall {
             scene.particles.count = 1;
-            let mut s = State::at_rest(vec![Vec3::new(c, c, r * 1.001)]);
+            // Start 50 steps of normal travel above the floor, so contact comes at any angle.
+            let gap = 50.0 * speed * angle.cos() * scene.run.dt_s;
+            let mut s = State::at_rest(vec![Vec3::new(c, c, r + gap)]);
             s.velocities = vec![dir * speed];
             s.spins = vec![Vec3::new(0.0, spin, 0.0)];
             s
         } else {
-            // Centres 2.001 R apart, offset 0.8 R sideways: an oblique approach for every angle.
+            // Centres 2.001 R apart, offset 0.8 R sideways: an oblique approach for every angle
+            // (normal speed at least 0.46 of the speed: 3 µm close in < 1500 steps at 5 cm/s).
             let h = ((2.001f64 * r).powi(2) - (0.8 * r).powi(2)).sqrt();
             let mut s = State::at_rest(vec![Vec3::new(c, c, c + h), Vec3::new(c + 0.8 * r, c, c)]);
             s.velocities = vec![dir * speed, Vec3::zeros()];

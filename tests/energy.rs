@@ -82,7 +82,7 @@ fn max_rise(scene: &Scene, state: State, steps: usize) -> (f64, f64, f64) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, failure_persistence: None, .. ProptestConfig::default() })]
+    #![proptest_config(support::proptest_config(6))]
 
     #[test]
     fn dissipative_energy_never_rises(seed in 0u64..1_000_000, speed in 0.1f64..2.0, gravity in any::<bool>()) {

@@ -42,7 +42,7 @@ fn sweep() -> Vec<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, .. ProptestConfig::default() })]
+    #![proptest_config(support::proptest_config(48))]
 
     #[test]
     fn recovers_mass_and_damping(m in 1.5f64..4.0, c in 3.0f64..40.0, seed in 0u64..10_000) {

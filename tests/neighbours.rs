@@ -4,6 +4,8 @@
 //! Catches: cells one too small, a missed neighbour cell at the grid edge, pairs counted
 //! twice, a rebuild trigger that lets a new contact slip through.
 
+mod support;
+
 use pdamp::dem::neighbours::{brute_force_pairs, NeighbourList};
 use pdamp::dem::walls::BoxWalls;
 use pdamp::dem::Vec3;
@@ -27,6 +29,8 @@ fn cloud() -> impl Strategy<Value = Vec<Vec3>> {
 }
 
 proptest! {
+    #![proptest_config(support::proptest_config(128))]
+
     #[test]
     fn list_matches_brute_force(x in cloud(), moves in prop::collection::vec((-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0), 300)) {
         let skin = 0.2 * R;

@@ -171,3 +171,14 @@ pub fn small_scene(n: usize) -> Scene {
 // ---- Known systems for the analysis tests (issue 3) live in the library, `pdamp::systems`,
 // so the command line can write them too; the expected values are stated in the tests.
 pub use pdamp::systems::*;
+
+/// The one proptest configuration: a fixed seed, so every run (and CI) tries the same cases
+/// and a failure reproduces; no persistence files in the tree.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_da3b),
+        ..Default::default()
+    }
+}
