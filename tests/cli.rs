@@ -130,3 +130,50 @@ fn a_forced_unstable_run_stops_with_the_guard_and_keeps_its_output() {
         );
     }
 }
+
+#[test]
+fn analyze_reads_a_column_and_reports_json() {
+    let d = temp("analyze");
+    let data = d.join("lorenz.csv");
+    assert!(pdamp()
+        .args(["generate", "lorenz", "-n", "20000", "-o"])
+        .arg(&data)
+        .status()
+        .unwrap()
+        .success());
+    let out = pdamp()
+        .args(["analyze", "mutual"])
+        .arg(&data)
+        .args(["-c", "x", "-D", "40", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let tau = v["first_minimum"].as_u64().unwrap();
+    assert!((10..=25).contains(&tau), "first minimum {tau}");
+    assert_eq!(v["curve"].as_array().unwrap().len(), 41);
+    // An unknown column and a broken cell are errors naming them, exit 2.
+    let bad = pdamp()
+        .args(["analyze", "fnn"])
+        .arg(&data)
+        .args(["-c", "nope"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`nope`"));
+    let broken = d.join("broken.csv");
+    std::fs::write(&broken, "t,x\n0,1\n1,oops\n2,3\n").unwrap();
+    let bad = pdamp()
+        .args(["analyze", "spectrum"])
+        .arg(&broken)
+        .args(["-c", "x"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("line 3") && err.contains("oops"), "{err}");
+}

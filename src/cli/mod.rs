@@ -6,6 +6,7 @@ mod bench;
 mod collide;
 mod generate;
 mod info;
+mod liggghts;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -38,6 +39,8 @@ enum Command {
     Analyze(analyze::Args),
     /// Particle-steps per second on one core, against LIGGGHTS and LAMMPS when installed.
     Bench(bench::Args),
+    /// LIGGGHTS cross-check: write, run, regenerate reference data, compare.
+    Liggghts(liggghts::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -53,6 +56,7 @@ pub fn main() -> i32 {
         Some(Command::Analyze(a)) => analyze::main(a),
         Some(Command::Bench(a)) => bench::main(a),
         Some(Command::Generate(a)) => generate::main(a),
+        Some(Command::Liggghts(a)) => liggghts::main(a),
     };
     match result {
         Ok(code) => code,

@@ -53,9 +53,10 @@ pub fn collision_scene(base: &Scene, pair: Pair, dt: f64) -> Scene {
     s
 }
 
-/// Run one head-on collision at relative speed `speed` (m/s). The initial gap is 10.37 steps
-/// of travel, so that contact starts at an arbitrary phase inside a step.
-pub fn collide(base: &Scene, pair: Pair, speed: f64, dt: f64) -> Result<Collision, StepError> {
+/// The scene and initial state of one head-on collision at relative speed `speed` (m/s). The
+/// initial gap is 10.37 steps of travel, so that contact starts at an arbitrary phase inside
+/// a step. Shared with the LIGGGHTS decks so both codes start from the same state.
+pub fn collision_setup(base: &Scene, pair: Pair, speed: f64, dt: f64) -> (Scene, State) {
     let scene = collision_scene(base, pair, dt);
     let r = scene.particles.radius_m;
     let c = 10.0 * r;
@@ -78,44 +79,65 @@ pub fn collide(base: &Scene, pair: Pair, speed: f64, dt: f64) -> Result<Collisio
             s
         }
     };
-    let overlap = |e: &Engine| match pair {
-        Pair::Pp => 2.0 * r - (e.state.positions[1] - e.state.positions[0]).norm(),
-        Pair::Pw => r - e.state.positions[0].z,
-    };
-    let approach = |e: &Engine| match pair {
-        Pair::Pp => e.state.velocities[0].x - e.state.velocities[1].x,
-        Pair::Pw => -e.state.velocities[0].z,
-    };
-    let mut engine = Engine::new(&scene, state)?;
-    let mut prev = overlap(&engine);
-    let (mut start, mut end) = (None, None);
-    let (mut first_step, mut last_step) = (0, 0);
-    let mut max_overlap: f64 = 0.0;
-    // Generous limit: the contact lasts ~1e-4 s even at 1 mm/s.
-    let limit = ((gap / speed + 1e-2) / dt) as u64 + 1000;
-    for _ in 0..limit {
-        engine.step()?;
-        let a = overlap(&engine);
-        let t = engine.time();
-        if prev <= 0.0 && a > 0.0 && start.is_none() {
-            start = Some(t - dt * a / (a - prev));
-            first_step = engine.state.step;
-        }
-        if prev > 0.0 && a <= 0.0 && start.is_some() {
-            end = Some(t - dt * a / (a - prev));
-            last_step = engine.state.step - 1;
-            break;
-        }
-        max_overlap = max_overlap.max(a);
-        prev = a;
+    (scene, state)
+}
+
+/// Overlap and approach speed of a collision's bodies in a state.
+pub fn overlap_and_approach(pair: Pair, radius: f64, x: &[Vec3], v: &[Vec3]) -> (f64, f64) {
+    match pair {
+        Pair::Pp => (2.0 * radius - (x[1] - x[0]).norm(), v[0].x - v[1].x),
+        Pair::Pw => (radius - x[0].z, -v[0].z),
     }
-    let (start, end) = (start.unwrap_or(f64::NAN), end.unwrap_or(f64::NAN));
-    Ok(Collision {
+}
+
+/// Restitution and contact duration from a per-step record of (t, overlap) and the final
+/// approach speed; the one post-processing used for pdamp and for the peers' dumps.
+pub fn measure(pair: Pair, speed: f64, record: &[(f64, f64)], final_approach: f64) -> Collision {
+    let (mut start, mut end) = (f64::NAN, f64::NAN);
+    let (mut first, mut last) = (0usize, 0usize);
+    let mut max_overlap: f64 = 0.0;
+    for k in 1..record.len() {
+        let ((t0, a0), (t1, a1)) = (record[k - 1], record[k]);
+        if a0 <= 0.0 && a1 > 0.0 && start.is_nan() {
+            start = t1 - (t1 - t0) * a1 / (a1 - a0);
+            first = k;
+        }
+        if a0 > 0.0 && a1 <= 0.0 && !start.is_nan() && end.is_nan() {
+            end = t1 - (t1 - t0) * a1 / (a1 - a0);
+            last = k - 1;
+        }
+        if end.is_nan() {
+            max_overlap = max_overlap.max(a1);
+        }
+    }
+    Collision {
         pair,
         speed,
-        e: -approach(&engine) / speed,
+        e: -final_approach / speed,
         contact_time: end - start,
         max_overlap,
-        steps_in_contact: last_step.saturating_sub(first_step) + 1,
-    })
+        steps_in_contact: (last + 1).saturating_sub(first) as u64,
+    }
+}
+
+/// Steps enough for the approach, the contact (Hertz duration ×3) and some separation.
+pub fn collision_steps(base: &Scene, pair: Pair, speed: f64, dt: f64) -> u64 {
+    let b = crate::dem::stability::pair_bounds(base, pair == Pair::Pw, speed);
+    ((10.37 * dt + 3.0 * b.contact_time_s) / dt) as u64 + 50
+}
+
+/// Run one head-on collision through the full engine.
+pub fn collide(base: &Scene, pair: Pair, speed: f64, dt: f64) -> Result<Collision, StepError> {
+    let (scene, state) = collision_setup(base, pair, speed, dt);
+    let r = scene.particles.radius_m;
+    let mut engine = Engine::new(&scene, state)?;
+    let steps = collision_steps(base, pair, speed, dt);
+    let mut record = Vec::with_capacity(steps as usize + 1);
+    let at = |e: &Engine| overlap_and_approach(pair, r, &e.state.positions, &e.state.velocities);
+    record.push((engine.time(), at(&engine).0));
+    for _ in 0..steps {
+        engine.step()?;
+        record.push((engine.time(), at(&engine).0));
+    }
+    Ok(measure(pair, speed, &record, at(&engine).1))
 }

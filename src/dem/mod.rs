@@ -12,6 +12,11 @@ pub mod rng;
 pub mod stability;
 pub mod walls;
 
+/// Revision of the step's floating-point path, part of the settled-bed cache key. Settling is
+/// chaotic, so any change to the order or form of the force arithmetic gives another bed; bump
+/// this with such a change so that cached beds from older code are not reused.
+pub const ENGINE_REVISION: u32 = 2;
+
 /// Three-vector of f64 used throughout the core.
 pub type Vec3 = nalgebra::Vector3<f64>;
 

@@ -3,8 +3,10 @@
 //! coefficients is in [`mapping`].
 
 pub mod bench;
+pub mod cases;
 pub mod deck;
 pub mod mapping;
+pub mod reference;
 pub mod runner;
 
 /// Which peer program.

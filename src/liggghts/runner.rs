@@ -8,10 +8,22 @@ use std::process::Command;
 /// `-screen none` crashes this build once a mesh is read: SPEC §4). Returns the log text, or
 /// an error quoting the peer's own ERROR lines.
 pub fn run(peer: Peer, dir: &Path, deck: &str) -> Result<String, String> {
+    run_np(peer, dir, deck, 1)
+}
+
+/// As [`run`], with `mpirun -np N` when N > 1 (`--allow-run-as-root`: this machine runs as root).
+pub fn run_np(peer: Peer, dir: &Path, deck: &str, np: usize) -> Result<String, String> {
     let log = dir.join("log.txt");
     let out =
         std::fs::File::create(&log).map_err(|e| format!("cannot create {}: {e}", log.display()))?;
-    let status = Command::new(peer.binary())
+    let mut cmd = if np > 1 {
+        let mut c = Command::new("mpirun");
+        c.args(["--allow-run-as-root", "-np", &np.to_string(), peer.binary()]);
+        c
+    } else {
+        Command::new(peer.binary())
+    };
+    let status = cmd
         .current_dir(dir)
         .args(["-in", deck, "-log", "none"])
         .stdout(out)
@@ -71,4 +83,13 @@ pub fn loop_time(log: &str) -> Option<(f64, u64, u64)> {
         .and_then(|i| w.get(i + 1))
         .and_then(|s| s.parse().ok())?;
     Some((secs, steps, atoms))
+}
+
+/// The version banner of a LIGGGHTS or LAMMPS log (its first line naming the version).
+pub fn version(log: &str) -> String {
+    log.lines()
+        .find(|l| l.contains("Version") || l.starts_with("LAMMPS ("))
+        .unwrap_or("unknown version")
+        .trim()
+        .to_string()
 }

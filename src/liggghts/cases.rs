@@ -1,0 +1,445 @@
+//! The cross-check cases (issue 4): the same scene and initial state run by pdamp and by
+//! LIGGGHTS, both turned into a [`Trajectory`], and one function ([`evaluate`]) that reduces a
+//! trajectory to the compared quantities, so the two codes are measured identically.
+//!
+//! Cases: head-on collisions pp and pw at 0.01, 0.1, 0.3, 1 and 3 m/s (a, b); an oblique
+//! impact on the floor with spin, and a sphere sliding into rolling on the floor (c); the
+//! settled bed in the paper's box (d).
+
+use crate::dem::collide::{self, Pair};
+use crate::dem::{Engine, State, Vec3};
+use crate::scene::{DampingVelocity, LeverArm, Motion, Scene};
+use std::fmt::Write as _;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    HeadOn {
+        pair: Pair,
+        speed: f64,
+    },
+    /// A sphere hitting the floor at 45°, 1 m/s, with backspin.
+    Oblique,
+    /// A sphere launched sliding on the floor at 0.5 m/s, ending rolling.
+    Sliding,
+    /// The paper's settled bed, 0.02 s in the fixed box.
+    SettledBed,
+}
+
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub name: String,
+    pub kind: Kind,
+}
+
+pub const SPEEDS: [f64; 5] = [0.01, 0.1, 0.3, 1.0, 3.0];
+
+pub fn all() -> Vec<Case> {
+    let mut v = Vec::new();
+    for (pair, tag) in [(Pair::Pp, "pp"), (Pair::Pw, "pw")] {
+        for s in SPEEDS {
+            v.push(Case {
+                name: format!("{tag}-{s}"),
+                kind: Kind::HeadOn { pair, speed: s },
+            });
+        }
+    }
+    v.push(Case {
+        name: "oblique".into(),
+        kind: Kind::Oblique,
+    });
+    v.push(Case {
+        name: "sliding".into(),
+        kind: Kind::Sliding,
+    });
+    v.push(Case {
+        name: "settled-bed".into(),
+        kind: Kind::SettledBed,
+    });
+    v
+}
+
+pub fn find(name: &str) -> Result<Case, String> {
+    all().into_iter().find(|c| c.name == name).ok_or_else(|| {
+        format!(
+            "no case `{name}`; cases: {}",
+            all()
+                .iter()
+                .map(|c| c.name.clone())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })
+}
+
+/// Which conventions pdamp runs with: its own, or LIGGGHTS' (half-step damping velocities,
+/// lever arm R − α/2), to show that the remaining difference is round-off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Conventions {
+    Pdamp,
+    Liggghts,
+}
+
+/// A case made concrete: scene, initial state, steps, and the dump interval.
+pub struct Setup {
+    pub scene: Scene,
+    pub state: State,
+    pub steps: u64,
+    pub every: u64,
+    /// Whether the box walls exist (pp collisions have none to touch; no mesh is written).
+    pub walls: bool,
+}
+
+pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup, String> {
+    let dt = base.run.dt_s;
+    Ok(match case.kind {
+        Kind::HeadOn { pair, speed } => {
+            let (scene, state) = collide::collision_setup(base, pair, speed, dt);
+            Setup {
+                scene,
+                state,
+                steps: collide::collision_steps(base, pair, speed, dt),
+                every: 1,
+                walls: pair == Pair::Pw,
+            }
+        }
+        Kind::Oblique => {
+            let mut scene = collide::collision_scene(base, Pair::Pw, dt);
+            let r = scene.particles.radius_m;
+            let speed = 1.0;
+            let gap = 10.37 * speed * dt;
+            let mut state = State::at_rest(vec![Vec3::new(5.0 * r, 10.0 * r, r + gap)]);
+            state.velocities = vec![Vec3::new(
+                speed * 0.5f64.sqrt(),
+                0.0,
+                -speed * 0.5f64.sqrt(),
+            )];
+            state.spins = vec![Vec3::new(0.0, -200.0, 0.0)];
+            scene.enclosure.lx_m = 40.0 * r;
+            Setup {
+                scene,
+                state,
+                steps: 600,
+                every: 1,
+                walls: true,
+            }
+        }
+        Kind::Sliding => {
+            let mut scene = collide::collision_scene(base, Pair::Pw, dt);
+            scene.physics.gravity_m_s2 = base.physics.gravity_m_s2;
+            let r = scene.particles.radius_m;
+            scene.enclosure.lx_m = 0.2;
+            let m = scene.particle_mass();
+            let k = crate::dem::integrator::hertz_stiffness(
+                scene.particles.youngs_modulus_pa,
+                scene.particles.poisson_ratio,
+                r,
+            );
+            let static_overlap = (m * scene.physics.gravity_m_s2 / k).powf(2.0 / 3.0);
+            let mut state = State::at_rest(vec![Vec3::new(0.01, 10.0 * r, r - static_overlap)]);
+            state.velocities = vec![Vec3::new(0.5, 0.0, 0.0)];
+            Setup {
+                scene,
+                state,
+                steps: (0.06 / dt) as u64,
+                every: 10_000,
+                walls: true,
+            }
+        }
+        Kind::SettledBed => {
+            let mut scene = base.clone();
+            scene.primary.motion = Motion::Fixed;
+            let state = settled
+                .ok_or("the settled-bed case needs the settled bed")?
+                .clone();
+            let state = crate::dem::prepare::start_state(&scene, &state);
+            Setup {
+                scene,
+                state,
+                steps: (0.02 / dt) as u64,
+                every: 2000,
+                walls: true,
+            }
+        }
+    })
+}
+
+/// A recorded run: frames every `every` steps (step 0 included), and the z-force of the
+/// grains on the walls averaged over every step of the block that ends at each frame (NaN at
+/// frame 0). Averaging every step matters: sampling the force every 2000 steps aliased the
+/// bed's fast oscillations into a 1.6 % error of its mean (measured).
+#[derive(Clone, Debug, Default)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    pub x: Vec<Vec<Vec3>>,
+    pub v: Vec<Vec<Vec3>>,
+    pub w: Vec<Vec<Vec3>>,
+    pub wall_force_z: Vec<f64>,
+}
+
+pub fn with_conventions(scene: &Scene, c: Conventions) -> Scene {
+    let mut s = scene.clone();
+    if c == Conventions::Liggghts {
+        s.contact.damping_velocity = DampingVelocity::HalfStep;
+        s.contact.lever_arm = LeverArm::RadiusMinusHalfOverlap;
+    }
+    s
+}
+
+/// Run the case with pdamp, recording as the LIGGGHTS deck dumps.
+pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Trajectory, String> {
+    let scene = with_conventions(&setup.scene, conventions);
+    let mut e = Engine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
+    let mut tr = Trajectory::default();
+    let record = |e: &Engine, tr: &mut Trajectory, force: f64| {
+        tr.t.push(e.time());
+        tr.x.push(e.state.positions.clone());
+        tr.v.push(e.state.velocities.clone());
+        tr.w.push(e.state.spins.clone());
+        tr.wall_force_z.push(force);
+    };
+    record(&e, &mut tr, f64::NAN);
+    let mut block = 0.0;
+    for k in 1..=setup.steps {
+        e.step().map_err(|e| e.to_string())?;
+        block += e.particle_force_on_box();
+        if k % setup.every == 0 {
+            record(&e, &mut tr, block / setup.every as f64);
+            block = 0.0;
+        }
+    }
+    Ok(tr)
+}
+
+/// The compared quantities of a case, in a fixed order: (name, value, unit).
+pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(String, f64)>, String> {
+    let r = setup.scene.particles.radius_m;
+    let last = tr.t.len().checked_sub(1).ok_or("empty trajectory")?;
+    Ok(match case.kind {
+        Kind::HeadOn { pair, speed } => {
+            let record: Vec<(f64, f64)> = (0..tr.t.len())
+                .map(|k| {
+                    (
+                        tr.t[k],
+                        collide::overlap_and_approach(pair, r, &tr.x[k], &tr.v[k]).0,
+                    )
+                })
+                .collect();
+            let c = collide::measure(
+                pair,
+                speed,
+                &record,
+                collide::overlap_and_approach(pair, r, &tr.x[last], &tr.v[last]).1,
+            );
+            if !c.contact_time.is_finite() {
+                return Err(format!(
+                    "{}: the spheres did not separate in {} steps",
+                    case.name, setup.steps
+                ));
+            }
+            vec![
+                ("e".into(), c.e),
+                ("contact_time_s".into(), c.contact_time),
+                ("max_overlap_m".into(), c.max_overlap),
+            ]
+        }
+        Kind::Oblique | Kind::Sliding => {
+            let (v, w) = (tr.v[last][0], tr.w[last][0]);
+            vec![("vx".into(), v.x), ("vz".into(), v.z), ("wy".into(), w.y)]
+        }
+        Kind::SettledBed => {
+            let from = tr.t.len() / 2;
+            let n = (tr.t.len() - from) as f64;
+            let floor = setup.state.box_z;
+            let height = (from..tr.t.len())
+                .map(|k| {
+                    2.0 * tr.x[k].iter().map(|p| p.z - floor).sum::<f64>() / tr.x[k].len() as f64
+                })
+                .sum::<f64>()
+                / n;
+            let force = tr.wall_force_z[from..].iter().sum::<f64>() / n;
+            let weight = setup.state.positions.len() as f64
+                * setup.scene.particle_mass()
+                * setup.scene.physics.gravity_m_s2;
+            vec![
+                ("bed_height_m".into(), height),
+                ("wall_force_z_n".into(), force),
+                ("weight_n".into(), -weight),
+            ]
+        }
+    })
+}
+
+/// The LIGGGHTS deck of a case: the benchmark deck's physics plus a per-frame dump of every
+/// atom (17 significant digits) and, with walls, the mesh force.
+pub fn deck(setup: &Setup) -> String {
+    let s = &setup.scene;
+    let c = crate::liggghts::mapping::coefficients(s);
+    let skin = crate::dem::integrator::SKIN_FRACTION * s.particles.radius_m;
+    let limit = if s.contact.clamp == crate::dem::contact::Clamp::On {
+        "on"
+    } else {
+        "off"
+    };
+    let mut d = format!(
+        "# LIGGGHTS deck written by pdamp {} (SPEC §4 mapping)\n\
+atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n\
+read_data particles.data\nneighbor {skin:e} bin\nneigh_modify delay 0\n\
+fix m1 all property/global kn peratomtypepair 2 {kn:e} {kn:e} {kn:e} {kn:e}\n\
+fix m2 all property/global kt peratomtypepair 2 0 0 0 0\n\
+fix m3 all property/global gamman peratomtypepair 2 {gnpp:e} {gnpw:e} {gnpw:e} {gnpw:e}\n\
+fix m4 all property/global gammat peratomtypepair 2 {gtpp:e} {gtpw:e} {gtpw:e} {gtpw:e}\n\
+fix m5 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}\n\
+pair_style gran model hertz/stiffness tangential no_history limitForce {limit}\npair_coeff * *\n\
+timestep {dt:e}\n",
+        env!("CARGO_PKG_VERSION"),
+        kn = c.kn, gnpp = c.gamman_pp, gnpw = c.gamman_pw, gtpp = c.gammat_pp, gtpw = c.gammat_pw, mu = c.friction, dt = s.run.dt_s,
+    );
+    if s.physics.gravity_m_s2 > 0.0 {
+        let _ = writeln!(
+            d,
+            "fix gravi all gravity {:e} vector 0.0 0.0 -1.0",
+            s.physics.gravity_m_s2
+        );
+    }
+    if setup.walls {
+        let _ = write!(d, "fix box all mesh/surface/stress file box.stl type 2\n\
+fix walls all wall/gran model hertz/stiffness tangential no_history mesh n_meshes 1 meshes box limitForce {limit}\n");
+    }
+    let _ = write!(
+        d,
+        "fix integr all nve/sphere\n\
+dump traj all custom {every} traj.dump id x y z vx vy vz omegax omegay omegaz\n\
+dump_modify traj sort id format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\n",
+        every = setup.every
+    );
+    if setup.walls {
+        // The mean over each block of `every` steps, printed at its end (ave/time's own file
+        // output has 6 digits only).
+        let _ = write!(d, "variable fz equal f_box[3]\nfix favg all ave/time 1 {e} {e} v_fz\nvariable favg equal f_favg\nfix wallforce all print {e} \"${{favg}}\" file wall_force.txt screen no title none\n", e = setup.every);
+    }
+    let _ = write!(
+        d,
+        "thermo 100000\nthermo_modify lost error norm no\nrun {}\n",
+        setup.steps
+    );
+    d
+}
+
+/// Write a case's deck, data file and mesh into `dir`.
+pub fn write(setup: &Setup, dir: &std::path::Path) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let w = |name: &str, text: String| {
+        std::fs::write(dir.join(name), text)
+            .map_err(|e| format!("cannot write {}/{name}: {e}", dir.display()))
+    };
+    w(
+        "particles.data",
+        crate::liggghts::deck::data_file(&setup.scene, &setup.state),
+    )?;
+    if setup.walls {
+        w(
+            "box.stl",
+            crate::liggghts::deck::box_stl(&setup.scene, setup.state.box_z),
+        )?;
+    }
+    w("in.case", deck(setup))
+}
+
+/// Read a LIGGGHTS case directory back into a trajectory. Errors name the file and line.
+pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> {
+    let path = dir.join("traj.dump");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut tr = Trajectory::default();
+    let mut lines = text.lines().enumerate();
+    let n_atoms = setup.state.positions.len();
+    let bad = |k: usize, what: &str| format!("{}:{}: {what}", path.display(), k + 1);
+    while let Some((k, line)) = lines.next() {
+        if line.trim() != "ITEM: TIMESTEP" {
+            return Err(bad(
+                k,
+                &format!("expected `ITEM: TIMESTEP`, found `{line}`"),
+            ));
+        }
+        let (k1, step) = lines
+            .next()
+            .ok_or_else(|| bad(k, "truncated after TIMESTEP"))?;
+        let step: u64 = step
+            .trim()
+            .parse()
+            .map_err(|_| bad(k1, "timestep is not an integer"))?;
+        let mut atoms = 0usize;
+        loop {
+            let (k2, l) = lines
+                .next()
+                .ok_or_else(|| bad(k1, "truncated frame header"))?;
+            if l.starts_with("ITEM: NUMBER OF ATOMS") {
+                let (k3, n) = lines.next().ok_or_else(|| bad(k2, "truncated"))?;
+                atoms = n
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(k3, "atom count is not an integer"))?;
+            } else if l.starts_with("ITEM: ATOMS") {
+                break;
+            }
+        }
+        if atoms != n_atoms {
+            return Err(format!(
+                "{}: frame at step {step} has {atoms} atoms, the case {n_atoms}",
+                path.display()
+            ));
+        }
+        let (mut x, mut v, mut w) = (
+            vec![Vec3::zeros(); atoms],
+            vec![Vec3::zeros(); atoms],
+            vec![Vec3::zeros(); atoms],
+        );
+        for _ in 0..atoms {
+            let (k4, l) = lines.next().ok_or_else(|| bad(k1, "truncated atom rows"))?;
+            let f: Vec<f64> = l
+                .split_whitespace()
+                .map(|c| c.parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| bad(k4, "non-numeric atom row"))?;
+            if f.len() != 10 {
+                return Err(bad(k4, &format!("{} columns, expected 10", f.len())));
+            }
+            let id = f[0] as usize;
+            if id == 0 || id > atoms {
+                return Err(bad(k4, &format!("atom id {id} out of range")));
+            }
+            x[id - 1] = Vec3::new(f[1], f[2], f[3]);
+            v[id - 1] = Vec3::new(f[4], f[5], f[6]);
+            w[id - 1] = Vec3::new(f[7], f[8], f[9]);
+        }
+        tr.t.push(step as f64 * setup.scene.run.dt_s);
+        tr.x.push(x);
+        tr.v.push(v);
+        tr.w.push(w);
+    }
+    let expected = (setup.steps / setup.every + 1) as usize;
+    if tr.t.len() != expected {
+        return Err(format!(
+            "{}: {} frames, expected {expected} (run incomplete?)",
+            path.display(),
+            tr.t.len()
+        ));
+    }
+    if setup.walls {
+        let p = dir.join("wall_force.txt");
+        let text =
+            std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+        // One block mean per line, at steps every, 2·every, …
+        let f: Vec<f64> = text
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("{}: expected one number per line", p.display()))?;
+        tr.wall_force_z = std::iter::once(f64::NAN).chain(f).collect();
+        tr.wall_force_z.truncate(tr.t.len());
+    } else {
+        tr.wall_force_z = vec![0.0; tr.t.len()];
+    }
+    Ok(tr)
+}

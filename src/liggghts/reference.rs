@@ -1,0 +1,158 @@
+//! Committed LIGGGHTS reference data (`reference/liggghts/`) and the comparison with pdamp.
+//!
+//! One file per case, `<case>.csv`: a provenance header (LIGGGHTS version, input hash, pdamp
+//! version, date, command) and rows `quantity,value`. The input hash is the FNV-1a hash of the
+//! deck and the data file; the comparison recomputes it from pdamp's own setup and refuses
+//! stale data instead of comparing different runs.
+
+use crate::liggghts::cases::{self, Case, Conventions, Kind, Setup};
+use crate::scene::fnv1a;
+use std::path::Path;
+
+/// Hash of what LIGGGHTS is given for a case.
+pub fn input_hash(setup: &Setup) -> String {
+    let text = cases::deck(setup) + &crate::liggghts::deck::data_file(&setup.scene, &setup.state);
+    format!("{:016x}", fnv1a(text.as_bytes()))
+}
+
+pub struct Reference {
+    pub input_hash: String,
+    pub liggghts_version: String,
+    pub values: Vec<(String, f64)>,
+}
+
+pub fn format(case: &Case, setup: &Setup, version: &str, values: &[(String, f64)]) -> String {
+    let mut s = format!(
+        "# LIGGGHTS reference for pdamp case `{}` (issue 4)\n# liggghts: {version}\n# input_hash: {}\n# pdamp: {}\n# date: {}\n# command: pdamp liggghts regen --case {}\nquantity,value\n",
+        case.name, input_hash(setup), env!("CARGO_PKG_VERSION"), crate::io::utc_now(), case.name
+    );
+    for (q, v) in values {
+        s.push_str(&format!("{q},{v:e}\n"));
+    }
+    s
+}
+
+pub fn parse(path: &Path) -> Result<Reference, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut r = Reference {
+        input_hash: String::new(),
+        liggghts_version: String::new(),
+        values: vec![],
+    };
+    for (k, line) in text.lines().enumerate() {
+        if let Some(h) = line.strip_prefix("# input_hash: ") {
+            r.input_hash = h.trim().to_string();
+        } else if let Some(v) = line.strip_prefix("# liggghts: ") {
+            r.liggghts_version = v.trim().to_string();
+        } else if line.starts_with('#') || line == "quantity,value" || line.trim().is_empty() {
+            continue;
+        } else {
+            let (q, v) = line.split_once(',').ok_or_else(|| {
+                format!("{}:{}: expected `quantity,value`", path.display(), k + 1)
+            })?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .map_err(|_| format!("{}:{}: `{v}` is not a number", path.display(), k + 1))?;
+            r.values.push((q.to_string(), v));
+        }
+    }
+    if r.input_hash.is_empty() {
+        return Err(format!(
+            "{}: no `# input_hash:` provenance line",
+            path.display()
+        ));
+    }
+    Ok(r)
+}
+
+/// One row of the comparison table.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    pub case: String,
+    pub quantity: String,
+    pub conventions: String,
+    pub pdamp: f64,
+    pub liggghts: f64,
+    pub difference: f64,
+    pub tolerance: f64,
+    pub pass: bool,
+}
+
+/// Absolute tolerance of a quantity. With LIGGGHTS' conventions pdamp reproduces LIGGGHTS to
+/// round-off (measured: differences 0 to 4e-16 in every collision, the oblique impact and the
+/// slide), so those rows get round-off tolerances. With pdamp's own conventions the remaining
+/// difference is the two conventions, measured and explained:
+/// - e: within 1e-4 (issue 4's bound; measured ≤ 1.9e-5);
+/// - contact time: 1e-3 relative. LIGGGHTS' damping sees half-step velocities, a first-order
+///   error: its contacts end 1.0–5.0e-4 (relative) early at the paper's δt, and the gap halves
+///   with δt (tests/liggghts_reference.rs), while pdamp's durations are within 1e-5 of the
+///   exact ODE (tests/restitution.rs). Issue 4's 1e-4 holds for durations only between the two
+///   codes with the same conventions;
+/// - oblique and sliding velocities and spins: 1e-2 relative; LIGGGHTS' lever arm R − α/2 and
+///   half-step damping change the outgoing spin of the oblique impact by 5e-3 and vx by 1e-3
+///   (measured), and leave its rolling speed 1e-6 off 5/7 v₀, which pdamp meets exactly;
+/// - settled bed: 1 % of the value (bed height and mean wall force; measured 1e-7 and 5e-6).
+pub fn tolerance(case: &Case, quantity: &str, value: f64, c: Conventions) -> f64 {
+    let tight = c == Conventions::Liggghts;
+    match (case.kind, quantity) {
+        (Kind::HeadOn { .. }, "e") => {
+            if tight {
+                1e-9
+            } else {
+                1e-4
+            }
+        }
+        (Kind::HeadOn { .. }, _) => value.abs() * if tight { 1e-9 } else { 1e-3 },
+        (Kind::Oblique | Kind::Sliding, _) => {
+            value.abs().max(1e-3) * if tight { 1e-8 } else { 1e-2 }
+        }
+        (Kind::SettledBed, _) => 0.01 * value.abs(),
+    }
+}
+
+/// Compare pdamp (both conventions) with the committed reference of `case`.
+pub fn compare(case: &Case, setup: &Setup, reference: &Reference) -> Result<Vec<Row>, String> {
+    let hash = input_hash(setup);
+    if hash != reference.input_hash {
+        return Err(format!(
+            "reference for `{}` is stale: it was made from inputs {} but pdamp now writes {hash}; run `pdamp liggghts regen --case {}`",
+            case.name, reference.input_hash, case.name
+        ));
+    }
+    let mut rows = Vec::new();
+    let convs: &[Conventions] = if case.kind == Kind::SettledBed {
+        &[Conventions::Pdamp]
+    } else {
+        &[Conventions::Pdamp, Conventions::Liggghts]
+    };
+    for &c in convs {
+        let tr = cases::run_pdamp(setup, c)?;
+        let ours = cases::evaluate(case, setup, &tr)?;
+        for ((q, p), (rq, l)) in ours.iter().zip(&reference.values) {
+            if q != rq {
+                return Err(format!(
+                    "reference for `{}` lists `{rq}` where pdamp computes `{q}`",
+                    case.name
+                ));
+            }
+            if q == "weight_n" || q == "max_overlap_m" {
+                continue;
+            }
+            let tol = tolerance(case, q, *l, c);
+            let d = p - l;
+            rows.push(Row {
+                case: case.name.clone(),
+                quantity: q.clone(),
+                conventions: format!("{c:?}").to_lowercase(),
+                pdamp: *p,
+                liggghts: *l,
+                difference: d,
+                tolerance: tol,
+                pass: d.abs() <= tol,
+            });
+        }
+    }
+    Ok(rows)
+}
