@@ -8,6 +8,9 @@
 //! - [`scene`]: scene files and their validation.
 //! - [`io`] and [`cli`]: files, plots and the command line, at the edge.
 
+// `!(x > 0.0)` is how the code rejects NaN together with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod analysis;
 pub mod cli;
 pub mod dem;

@@ -6,6 +6,7 @@
 //! - Lorenz (10, 28, 8/3): exponent 0.9056 per time unit (Sprott 2003); embedding dimension 3
 //!   for x (Kennel et al. 1992 with R_tol = 10).
 //! - Sine, noisy sine, two incommensurate sines: no positive exponent (zero exponents only).
+//!
 //! Catches: a wrong log base or factor ½, neighbours counted in the wrong norm, a Theiler
 //! window off by one, a scaling region chosen in the transient, a verdict that reads any
 //! positive slope as chaos.

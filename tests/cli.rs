@@ -17,7 +17,7 @@ fn temp(name: &str) -> PathBuf {
     d
 }
 
-fn small_scene_file(dir: &PathBuf, n: usize) -> PathBuf {
+fn small_scene_file(dir: &std::path::Path, n: usize) -> PathBuf {
     let text = pdamp::scene::PAPER_SCENE.replace("count = 250", &format!("count = {n}"));
     let p = dir.join("small.toml");
     std::fs::write(&p, text).unwrap();

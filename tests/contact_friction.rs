@@ -3,6 +3,7 @@
 //!   and step of random oblique impacts through the engine;
 //! - a sphere launched sliding on the floor decelerates at μ_d g while it slides and ends
 //!   rolling without slipping at exactly 5/7 of its initial speed.
+//!
 //! Catches: a missing min() cap, a cap on the raw instead of the clamped F_n, torque with the
 //! wrong sign or lever arm, a tangential velocity that forgets the spin.
 

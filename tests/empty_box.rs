@@ -28,7 +28,7 @@ fn relative_error(freq: f64, velocity: DampingVelocity) -> f64 {
     let (mut t, mut z) = (Vec::new(), Vec::new());
     while e.state.step < total {
         e.step().unwrap();
-        if e.state.step % 37 == 0 {
+        if e.state.step.is_multiple_of(37) {
             t.push(e.time());
             z.push(e.state.box_z);
         }

@@ -4,6 +4,7 @@
 //!    initial states; that bound is far below the energy one collision dissipates.
 //! 2. With damping and friction off, energy is conserved to the same bound.
 //! 3. In a driven run (coupled and prescribed) the ledger balance closes.
+//!
 //! Catches: a damping force that injects energy, an unpaired action–reaction, a sign error
 //! in a ledger flow, a wrong elastic-energy formula, a wall that does work while at rest.
 //!

@@ -146,7 +146,16 @@ pub fn main(a: Args) -> Result<i32, String> {
             let table = table(&rows);
             print!("{table}");
             if write_table {
-                let text = format!("# LIGGGHTS cross-check\n\nEvery case's reference data (`<case>.csv`) was produced by `pdamp liggghts regen` from decks that\npdamp writes (`pdamp liggghts write --case NAME`); this table by `pdamp liggghts compare\n--write-table`. `pdamp` rows use pdamp's conventions (predicted damping velocity, lever arm R),\n`liggghts` rows pdamp run with LIGGGHTS' (half-step velocity, lever arm R − α/2). Tolerances are\nexplained in `src/liggghts/reference.rs`.\n\n{table}");
+                let text = format!("# LIGGGHTS cross-check\n\nEvery case's reference data (`<case>.csv`) was produced by `pdamp liggghts regen` from decks that\npdamp writes (`pdamp liggghts write --case NAME`); this table by `pdamp liggghts compare\n--write-table`. `pdamp` rows use pdamp's conventions (predicted damping velocity, lever arm R),\n`liggghts` rows pdamp run with LIGGGHTS' (half-step velocity, lever arm R − α/2). Tolerances are\nexplained in `src/liggghts/reference.rs`.\n\n\
+What it shows: with the same conventions the two codes agree to round-off in every collision,\n\
+the oblique impact and the slide, so the mapping of SPEC §4 and both implementations of eqs. 1–2\n\
+are the same physics. With pdamp's own conventions e agrees within 1e-4; LIGGGHTS' contacts end\n\
+slightly early (its damping sees half-step velocities, a first-order error that halves with δt,\n\
+tested), and its R − α/2 lever arm changes the oblique spin by a few 1e-3; the settled bed's\n\
+height and mean wall force agree within 1 % and the wall force equals the weight within 1 %.\n\n\
+Regenerate with `pdamp liggghts regen` (needs `liggghts`; a failed case leaves its file as it\n\
+was), compare with `pdamp liggghts compare --write-table`; `cargo test` checks the same without\n\
+LIGGGHTS, and reruns three cases live when it is installed.\n\n{table}");
                 std::fs::write(refdir.join("README.md"), text)
                     .map_err(|e| format!("cannot write the table: {e}"))?;
             }

@@ -30,7 +30,7 @@ pub fn vtk(state: &State, t: f64, radius: f64) -> String {
     for x in &state.positions {
         let _ = writeln!(s, "{:e} {:e} {:e}", x.x, x.y, x.z);
     }
-    let _ = write!(s, "VERTICES {n} {}\n", 2 * n);
+    let _ = writeln!(s, "VERTICES {n} {}", 2 * n);
     for i in 0..n {
         let _ = writeln!(s, "1 {i}");
     }

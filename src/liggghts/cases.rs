@@ -272,38 +272,9 @@ pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(Stri
 /// The LIGGGHTS deck of a case: the benchmark deck's physics plus a per-frame dump of every
 /// atom (17 significant digits) and, with walls, the mesh force.
 pub fn deck(setup: &Setup) -> String {
-    let s = &setup.scene;
-    let c = crate::liggghts::mapping::coefficients(s);
-    let skin = crate::dem::integrator::SKIN_FRACTION * s.particles.radius_m;
-    let limit = if s.contact.clamp == crate::dem::contact::Clamp::On {
-        "on"
-    } else {
-        "off"
-    };
-    let mut d = format!(
-        "# LIGGGHTS deck written by pdamp {} (SPEC §4 mapping)\n\
-atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n\
-read_data particles.data\nneighbor {skin:e} bin\nneigh_modify delay 0\n\
-fix m1 all property/global kn peratomtypepair 2 {kn:e} {kn:e} {kn:e} {kn:e}\n\
-fix m2 all property/global kt peratomtypepair 2 0 0 0 0\n\
-fix m3 all property/global gamman peratomtypepair 2 {gnpp:e} {gnpw:e} {gnpw:e} {gnpw:e}\n\
-fix m4 all property/global gammat peratomtypepair 2 {gtpp:e} {gtpw:e} {gtpw:e} {gtpw:e}\n\
-fix m5 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}\n\
-pair_style gran model hertz/stiffness tangential no_history limitForce {limit}\npair_coeff * *\n\
-timestep {dt:e}\n",
-        env!("CARGO_PKG_VERSION"),
-        kn = c.kn, gnpp = c.gamman_pp, gnpw = c.gamman_pw, gtpp = c.gammat_pp, gtpw = c.gammat_pw, mu = c.friction, dt = s.run.dt_s,
-    );
-    if s.physics.gravity_m_s2 > 0.0 {
-        let _ = writeln!(
-            d,
-            "fix gravi all gravity {:e} vector 0.0 0.0 -1.0",
-            s.physics.gravity_m_s2
-        );
-    }
+    let mut d = crate::liggghts::deck::liggghts_preamble(&setup.scene);
     if setup.walls {
-        let _ = write!(d, "fix box all mesh/surface/stress file box.stl type 2\n\
-fix walls all wall/gran model hertz/stiffness tangential no_history mesh n_meshes 1 meshes box limitForce {limit}\n");
+        d += &crate::liggghts::deck::liggghts_walls(&setup.scene);
     }
     let _ = write!(
         d,

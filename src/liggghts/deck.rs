@@ -109,33 +109,56 @@ fn wiggle(scene: &Scene) -> Option<(f64, f64)> {
     })
 }
 
-fn liggghts_deck(scene: &Scene, steps: u64) -> String {
+/// The part of every LIGGGHTS deck that states the physics: atoms read from
+/// `particles.data`, the SPEC §4 coefficients, the pair style with the clamp as `limitForce`,
+/// the time step, and gravity when the scene has it.
+pub fn liggghts_preamble(scene: &Scene) -> String {
     let c = coefficients(scene);
     let skin = crate::dem::integrator::SKIN_FRACTION * scene.particles.radius_m;
-    let limit = if scene.contact.clamp == Clamp::On {
-        "on"
-    } else {
-        "off"
-    };
     let mut s = format!(
         "# LIGGGHTS deck written by pdamp {} for scene {} (SPEC §4 mapping)\n\
 atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n\
-read_data particles.data\n\
-neighbor {skin:e} bin\nneigh_modify delay 0\n\
+read_data particles.data\nneighbor {skin:e} bin\nneigh_modify delay 0\n\
 fix m1 all property/global kn peratomtypepair 2 {kn:e} {kn:e} {kn:e} {kn:e}\n\
 fix m2 all property/global kt peratomtypepair 2 0 0 0 0\n\
 fix m3 all property/global gamman peratomtypepair 2 {gnpp:e} {gnpw:e} {gnpw:e} {gnpw:e}\n\
 fix m4 all property/global gammat peratomtypepair 2 {gtpp:e} {gtpw:e} {gtpw:e} {gtpw:e}\n\
 fix m5 all property/global coefficientFriction peratomtypepair 2 {mu} {mu} {mu} {mu}\n\
 pair_style gran model hertz/stiffness tangential no_history limitForce {limit}\npair_coeff * *\n\
-timestep {dt:e}\n\
-fix gravi all gravity {g:e} vector 0.0 0.0 -1.0\n\
-fix box all mesh/surface file box.stl type 2\n\
-fix walls all wall/gran model hertz/stiffness tangential no_history mesh n_meshes 1 meshes box limitForce {limit}\n",
+timestep {dt:e}\n",
         env!("CARGO_PKG_VERSION"), scene.hash(),
         kn = c.kn, gnpp = c.gamman_pp, gnpw = c.gamman_pw, gtpp = c.gammat_pp, gtpw = c.gammat_pw, mu = c.friction,
-        dt = scene.run.dt_s, g = scene.physics.gravity_m_s2,
+        limit = limit_force(scene), dt = scene.run.dt_s,
     );
+    if scene.physics.gravity_m_s2 > 0.0 {
+        let _ = writeln!(
+            s,
+            "fix gravi all gravity {:e} vector 0.0 0.0 -1.0",
+            scene.physics.gravity_m_s2
+        );
+    }
+    s
+}
+
+/// The box as a mesh (`box.stl`, type 2) and the wall contacts with the same law.
+pub fn liggghts_walls(scene: &Scene) -> String {
+    format!(
+        "fix box all mesh/surface/stress file box.stl type 2\n\
+fix walls all wall/gran model hertz/stiffness tangential no_history mesh n_meshes 1 meshes box limitForce {}\n",
+        limit_force(scene)
+    )
+}
+
+fn limit_force(scene: &Scene) -> &'static str {
+    if scene.contact.clamp == Clamp::On {
+        "on"
+    } else {
+        "off"
+    }
+}
+
+fn liggghts_deck(scene: &Scene, steps: u64) -> String {
+    let mut s = liggghts_preamble(scene) + &liggghts_walls(scene);
     if let Some((a, period)) = wiggle(scene) {
         let _ = writeln!(
             s,

@@ -170,6 +170,7 @@ pub fn small_scene(n: usize) -> Scene {
 
 // ---- Known systems for the analysis tests (issue 3) live in the library, `pdamp::systems`,
 // so the command line can write them too; the expected values are stated in the tests.
+#[allow(unused_imports)]
 pub use pdamp::systems::*;
 
 /// The one proptest configuration: a fixed seed, so every run (and CI) tries the same cases
