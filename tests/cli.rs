@@ -177,3 +177,114 @@ fn analyze_reads_a_column_and_reports_json() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("line 3") && err.contains("oops"), "{err}");
 }
+
+/// Ctrl-C (SIGINT) and SIGTERM stop a run at the next sample: exit 1, the series flushed with
+/// whole rows, the summary marked incomplete with the reason.
+#[test]
+fn a_signal_stops_the_run_and_keeps_its_output() {
+    for signal in ["INT", "TERM"] {
+        let d = temp(&format!("signal-{signal}"));
+        let scene = small_scene_file(&d, 30);
+        let mut child = pdamp()
+            .args([
+                "run",
+                scene.to_str().unwrap(),
+                "--duration",
+                "100",
+                "--freq",
+                "10",
+            ])
+            .arg("--out")
+            .arg(d.join("out"))
+            .arg("--cache")
+            .arg(d.join("cache"))
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the run has written rows (settling done), then signal it.
+        let series = d.join("out/series.csv");
+        let start = std::time::Instant::now();
+        while std::fs::read_to_string(&series)
+            .map(|s| s.lines().count() < 5)
+            .unwrap_or(true)
+        {
+            assert!(
+                start.elapsed().as_secs() < 120,
+                "the run never started writing"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+        assert!(Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "SIG{signal}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["complete"], false);
+        assert!(
+            summary["stopped_because"]
+                .as_str()
+                .unwrap()
+                .contains("interrupted"),
+            "{summary}"
+        );
+        let text = std::fs::read_to_string(&series).unwrap();
+        for r in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
+            assert_eq!(r.split(',').count(), 25, "SIG{signal}: truncated row {r}");
+        }
+    }
+}
+
+/// A Ctrl-C while the bed settles stops the settling too (it used to run on to the end).
+#[test]
+fn a_signal_during_settling_stops_it() {
+    let d = temp("signal-settle");
+    let text = pdamp::scene::PAPER_SCENE
+        .replace("settle_min_s = 0.25", "settle_min_s = 2.5")
+        .replace("settle_max_s = 3.0", "settle_max_s = 30.0");
+    let scene = d.join("slow.toml");
+    std::fs::write(&scene, text).unwrap();
+    let child = pdamp()
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(d.join("out"))
+        .arg("--cache")
+        .arg(d.join("cache"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let t = std::time::Instant::now();
+    let out = child.wait_with_output().unwrap();
+    assert!(
+        t.elapsed().as_secs() < 20,
+        "settling went on after the signal"
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("settling interrupted"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        !d.join("cache").exists() || std::fs::read_dir(d.join("cache")).unwrap().count() == 0,
+        "an interrupted bed was cached"
+    );
+}

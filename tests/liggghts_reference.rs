@@ -18,7 +18,7 @@ fn check(name: &str) {
     let case = cases::find(name).unwrap();
     // Settled now, not from a cache: the bed must be this code's (settling is chaotic).
     let bed = (case.kind == Kind::SettledBed)
-        .then(|| pdamp::dem::prepare::settle(&scene, |_, _| {}).unwrap().0);
+        .then(|| pdamp::dem::prepare::settle(&scene, |_, _| true).unwrap().0);
     let setup = cases::setup(&case, &scene, bed.as_ref()).unwrap();
     let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
     assert!(

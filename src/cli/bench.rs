@@ -69,7 +69,9 @@ pub fn measure(
 
 pub fn main(a: Args) -> Result<i32, String> {
     let base = super::load_scene(a.scene.as_deref())?;
-    let (settled, report, _) = cache::settled(&base, &cache::default_dir(), |_, _| {})?;
+    let (settled, report, _) = cache::settled(&base, &cache::default_dir(), |_, _| {
+        !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+    })?;
     eprintln!(
         "pdamp bench: {} particles, dt = {:e} s, {} s per measurement, best of {}",
         base.particles.count, base.run.dt_s, a.duration, a.repeats

@@ -62,9 +62,11 @@ fn selected(case: &Option<String>) -> Result<Vec<Case>, String> {
 /// The paper scene's settled bed, settled now (never from the cache: the reference must come
 /// from the current code's bed, and settling is chaotic, so any change to the step changes it).
 fn settled(scene: &Scene) -> Result<State, String> {
-    Ok(crate::dem::prepare::settle(scene, |_, _| {})
-        .map_err(|e| e.to_string())?
-        .0)
+    Ok(crate::dem::prepare::settle(scene, |_, _| {
+        !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+    })
+    .map_err(|e| e.to_string())?
+    .0)
 }
 
 fn setup(case: &Case, scene: &Scene) -> Result<cases::Setup, String> {

@@ -69,7 +69,8 @@ pub fn main(a: Args) -> Result<i32, String> {
     let mut bar = crate::io::progress::Progress::new("settling");
     let max = scene.prepare.settle_max_s;
     let (settled, report, cached) = cache::settled(&scene, &cache_dir, |t, ke| {
-        bar.update(t / max, &format!("t = {t:.3} s KE = {ke:.2e} J"))
+        bar.update(t / max, &format!("t = {t:.3} s KE = {ke:.2e} J"));
+        !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
     })?;
     bar.finish();
     eprintln!(

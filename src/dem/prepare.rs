@@ -78,12 +78,17 @@ pub enum SettleError {
         kinetic_energy_j: f64,
         threshold_j: f64,
     },
+    /// The progress callback asked to stop (Ctrl-C, SIGTERM).
+    Interrupted {
+        at_s: f64,
+    },
 }
 
 impl fmt::Display for SettleError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SettleError::Step(e) => write!(f, "while settling: {e}"),
+            SettleError::Interrupted { at_s } => write!(f, "settling interrupted at t = {at_s:.4} s; nothing was cached"),
             SettleError::NotSettled { after_s, kinetic_energy_j, threshold_j } => write!(
                 f,
                 "bed not settled after prepare.settle_max_s = {after_s} s: kinetic energy \
@@ -103,11 +108,12 @@ pub fn settling_scene(scene: &Scene) -> Scene {
     s
 }
 
-/// Fill and settle. `progress` is called now and then with the simulated time and the
-/// kinetic energy; it is where a driver shows progress.
+/// Fill and settle. `progress` is called every millisecond of simulated time with the time
+/// and the kinetic energy, and returns whether to go on: it is where a driver shows progress
+/// and passes on a Ctrl-C.
 pub fn settle(
     scene: &Scene,
-    mut progress: impl FnMut(f64, f64),
+    mut progress: impl FnMut(f64, f64) -> bool,
 ) -> Result<(State, SettleReport), SettleError> {
     let s = settling_scene(scene);
     let mut engine = Engine::new(&s, fill(&s)).map_err(SettleError::Step)?;
@@ -121,7 +127,11 @@ pub fn settle(
         }
         let e = engine.energies();
         let ke = e.kinetic_translational_j + e.kinetic_rotational_j;
-        progress(engine.time(), ke);
+        if !progress(engine.time(), ke) {
+            return Err(SettleError::Interrupted {
+                at_s: engine.time(),
+            });
+        }
         let n = engine.state.step;
         if n >= min_steps && ke < s.prepare.settle_kinetic_energy_j {
             let mut state = engine.state.clone();

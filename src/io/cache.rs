@@ -106,7 +106,7 @@ pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), String>
 pub fn settled(
     scene: &Scene,
     dir: &Path,
-    progress: impl FnMut(f64, f64),
+    progress: impl FnMut(f64, f64) -> bool,
 ) -> Result<(State, SettleReport, bool), String> {
     let path = path_for(dir, scene);
     if path.exists() {
