@@ -371,6 +371,7 @@ impl Scene {
     /// Hash of what the settled bed depends on (not the excitation or the run).
     pub fn preparation_hash(&self) -> String {
         let key = (
+            crate::dem::ENGINE_REVISION,
             &self.particles,
             &self.contact,
             &self.enclosure,
