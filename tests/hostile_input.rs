@@ -1,0 +1,157 @@
+//! Invariant: every reader answers hostile input with an error, never a panic, a hang or a
+//! silently wrong value (issue 8, item 1, for the readers that exist so far): scene TOML,
+//! time-series tables, LIGGGHTS reference files, LIGGGHTS dumps and the settled-bed cache.
+//! Inputs: arbitrary bytes and UTF-8, and structured mutations of valid files (a key line
+//! deleted, duplicated or renamed; a number replaced by nan, inf, 1e308, -0 or nothing; a
+//! truncation; CRLF line ends; a BOM). A harmless mutation must parse to the original value;
+//! a harmful one must give an error that names the key, the line or the file.
+//! Catches: unwrap/expect/indexing on untrusted input, a NaN accepted as a parameter, a
+//! checksum that does not cover the payload.
+
+mod support;
+
+use pdamp::io::series::{Column, Table};
+use pdamp::scene::{Scene, PAPER_SCENE};
+use proptest::prelude::*;
+
+fn mutate(text: &str, line: usize, how: u8, value: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let k = line % lines.len();
+    let mut out: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    match how % 6 {
+        0 => {
+            out.remove(k);
+        }
+        1 => out.insert(k, lines[k].to_string()),
+        2 => out[k] = lines[k].replacen(|c: char| c.is_ascii_lowercase(), "Z", 1),
+        3 => {
+            if let Some((key, _)) = lines[k].split_once('=') {
+                out[k] = format!("{key}= {value}");
+            }
+        }
+        4 => return out.join("\r\n"),
+        _ => return format!("\u{feff}{}", out.join("\n")),
+    }
+    out.join("\n")
+}
+
+proptest! {
+    #![proptest_config(support::proptest_config(256))]
+
+    #[test]
+    fn scene_reader_never_panics_on_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        let _ = Scene::from_toml(&String::from_utf8_lossy(&bytes));
+    }
+
+    #[test]
+    fn scene_mutations_are_harmless_or_named(line in 0usize..200, how in any::<u8>(), value in prop::sample::select(vec!["nan", "inf", "-inf", "1e308", "-0.0", "", "\"x\"", "-1"])) {
+        let text = mutate(PAPER_SCENE, line, how, value);
+        match Scene::from_toml(&text) {
+            Ok(s) => {
+                // Accepted: then it must be valid, finite and, if only layout changed, the same scene.
+                prop_assert!(s.validate().is_ok());
+                prop_assert!(s.run.dt_s.is_finite() && s.particles.radius_m.is_finite());
+                if how % 6 >= 4 {
+                    prop_assert_eq!(s, Scene::paper());
+                }
+            }
+            Err(e) => {
+                let m = e.to_string();
+                prop_assert!(m.contains("scene key `") || m.contains("line") || m.contains("missing field") || m.contains("unknown field") || m.contains("duplicate"), "unhelpful: {}", m);
+            }
+        }
+    }
+
+    #[test]
+    fn table_reader_never_panics(text in "\\PC{0,300}", col in 0usize..5) {
+        if let Ok(t) = Table::parse(&text) {
+            match t.column(&Column::Index(col)) {
+                Ok(v) => prop_assert!(v.iter().all(|x| x.is_finite())),
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+            let _ = t.column(&Column::Name("z_com".into()));
+        }
+    }
+
+    #[test]
+    fn reference_reader_never_panics(text in "\\PC{0,300}") {
+        let dir = std::env::temp_dir().join(format!("pdamp-hostile-ref-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("case.csv");
+        std::fs::write(&p, &text).unwrap();
+        let _ = pdamp::liggghts::reference::parse(&p);
+    }
+}
+
+/// The settled-bed cache: cut at every 1/16 of its length and with one byte flipped at each
+/// of 64 places, every file is refused (checksum or format), none is read as a bed.
+#[test]
+fn corrupted_cache_files_are_refused() {
+    let mut scene = support::small_scene(20);
+    scene.prepare.settle_min_s = 0.01;
+    scene.prepare.settle_kinetic_energy_j = 1.0;
+    let dir = std::env::temp_dir().join(format!("pdamp-hostile-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (state, _, _) = pdamp::io::cache::settled(&scene, &dir, |_, _| true).unwrap();
+    let path = pdamp::io::cache::path_for(&dir, &scene);
+    let good = std::fs::read(&path).unwrap();
+    assert_eq!(pdamp::io::cache::read(&path, &scene).unwrap().0, state);
+    let bad = dir.join("bad.json");
+    for k in 0..16 {
+        std::fs::write(&bad, &good[..good.len() * k / 16]).unwrap();
+        assert!(
+            pdamp::io::cache::read(&bad, &scene).is_err(),
+            "truncated at {k}/16 accepted"
+        );
+    }
+    for k in 0..64 {
+        let mut b = good.clone();
+        let i = (k * 7919) % b.len();
+        b[i] ^= 0x04;
+        std::fs::write(&bad, &b).unwrap();
+        if let Ok((s, _)) = pdamp::io::cache::read(&bad, &scene) {
+            // Only a flip that leaves the payload's meaning intact may pass (e.g. in JSON layout).
+            assert_eq!(s, state, "byte {i} flipped: a different bed was accepted");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// LIGGGHTS dumps cut anywhere are refused with the file and line, not misread.
+#[test]
+fn truncated_dumps_are_refused() {
+    let scene = Scene::paper();
+    let case = pdamp::liggghts::cases::find("pp-1").unwrap();
+    let setup = pdamp::liggghts::cases::setup(&case, &scene, None).unwrap();
+    let tr =
+        pdamp::liggghts::cases::run_pdamp(&setup, pdamp::liggghts::cases::Conventions::Liggghts)
+            .unwrap();
+    let mut dump = String::new();
+    for k in 0..tr.t.len() {
+        dump += &format!("ITEM: TIMESTEP\n{k}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS id x y z vx vy vz omegax omegay omegaz\n");
+        for (i, (x, v)) in tr.x[k].iter().zip(&tr.v[k]).enumerate() {
+            dump += &format!(
+                "{} {} {} {} {} {} {} 0 0 0\n",
+                i + 1,
+                x.x,
+                x.y,
+                x.z,
+                v.x,
+                v.y,
+                v.z
+            );
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("pdamp-hostile-dump-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("traj.dump"), &dump).unwrap();
+    let read = pdamp::liggghts::cases::read(&setup, &dir).unwrap();
+    assert_eq!(read.x, tr.x, "a well-formed dump must read back exactly");
+    for k in 1..16 {
+        let cut = dump.len() * k / 16;
+        std::fs::write(dir.join("traj.dump"), &dump[..cut]).unwrap();
+        let e = pdamp::liggghts::cases::read(&setup, &dir).unwrap_err();
+        assert!(e.contains("traj.dump"), "cut at {k}/16: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
