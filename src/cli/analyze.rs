@@ -31,7 +31,7 @@ struct Input {
     /// Write the curve (or points) as CSV to this path.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Draw the result to this path (.svg).
+    /// Draw the result to this path (.svg, or .png with rsvg-convert).
     #[arg(long)]
     plot: Option<PathBuf>,
 }
@@ -79,8 +79,10 @@ enum Method {
     Embed {
         #[command(flatten)]
         input: Input,
+        /// Embedding dimension m (minimum, for fnn and lyapunov; TISEAN -m).
         #[arg(short = 'm', long = "dim", default_value_t = 3)]
         dim: usize,
+        /// Delay τ in samples (TISEAN -d).
         #[arg(short = 'd', long = "delay", default_value_t = 1)]
         delay: usize,
     },
@@ -88,8 +90,10 @@ enum Method {
     Mutual {
         #[command(flatten)]
         input: Input,
+        /// Number of equal boxes over the data range (TISEAN -b).
         #[arg(short = 'b', long = "bins", default_value_t = 16)]
         bins: usize,
+        /// Largest delay τ (TISEAN -D).
         #[arg(short = 'D', long = "max-delay", default_value_t = 20)]
         max_delay: usize,
     },
@@ -97,15 +101,19 @@ enum Method {
     Fnn {
         #[command(flatten)]
         input: Input,
+        /// Embedding dimension m (minimum, for fnn and lyapunov; TISEAN -m).
         #[arg(short = 'm', long = "dim", default_value_t = 1)]
         dim: usize,
+        /// Largest embedding dimension M (TISEAN -M).
         #[arg(short = 'M', long = "max-dim", default_value_t = 5)]
         max_dim: usize,
+        /// Delay τ in samples (TISEAN -d).
         #[arg(short = 'd', long = "delay", default_value_t = 1)]
         delay: usize,
         /// Escape ratio R of the table (TISEAN -f).
         #[arg(short = 'f', long = "ratio", default_value_t = 2.0)]
         ratio: f64,
+        /// Theiler window: neighbours closer in time than this are excluded (TISEAN -t).
         #[arg(short = 't', long = "theiler", default_value_t = 0)]
         theiler: usize,
         /// Escape ratio of the table the dimension is chosen from (Kennel's R_tol).
@@ -122,10 +130,13 @@ enum Method {
     Lyapunov {
         #[command(flatten)]
         input: Input,
+        /// Embedding dimension m (minimum, for fnn and lyapunov; TISEAN -m).
         #[arg(short = 'm', long = "dim", default_value_t = 2)]
         dim: usize,
+        /// Largest embedding dimension M (TISEAN -M).
         #[arg(short = 'M', long = "max-dim", default_value_t = 2)]
         max_dim: usize,
+        /// Delay τ in samples (TISEAN -d).
         #[arg(short = 'd', long = "delay", default_value_t = 1)]
         delay: usize,
         /// Smallest ε, data units [default: range/1000].
@@ -140,6 +151,7 @@ enum Method {
         /// S_max: largest Δn.
         #[arg(short = 's', long = "steps", default_value_t = 50)]
         steps: usize,
+        /// Theiler window: neighbours closer in time than this are excluded (TISEAN -t).
         #[arg(short = 't', long = "theiler", default_value_t = 0)]
         theiler: usize,
         /// Number of reference points [default: all].
@@ -156,10 +168,13 @@ enum Method {
         /// Frequency column, Hz.
         #[arg(long, default_value = "f_hz")]
         freq_column: String,
+        /// Spring K, N/m (fixed).
         #[arg(short = 'K', long, default_value_t = 21_500.0)]
         stiffness: f64,
+        /// Base amplitude U, m (fixed).
         #[arg(short = 'U', long, default_value_t = 0.0045)]
         base_amplitude: f64,
+        /// Damper C, N s/m (fixed in the M_eff-only fit, the start of the joint one).
         #[arg(short = 'C', long, default_value_t = 7.6)]
         damping: f64,
         /// Residuals: relative (default; X spans decades) or absolute.
@@ -170,8 +185,10 @@ enum Method {
     Amplitude {
         #[command(flatten)]
         input: Input,
+        /// The known frequency, Hz.
         #[arg(long)]
         freq: f64,
+        /// Time column (name or index).
         #[arg(long, default_value = "t")]
         time_column: String,
     },
