@@ -358,6 +358,17 @@ impl Scene {
         4.0 / 3.0 * std::f64::consts::PI * r * r * r * self.particles.density_kg_m3
     }
 
+    /// The primary system and its base excitation (eq. 3).
+    pub fn primary_system(&self) -> crate::sdof::PrimarySystem {
+        crate::sdof::PrimarySystem {
+            mass_kg: self.primary.mass_kg,
+            stiffness_n_m: self.primary.stiffness_n_m,
+            damping_n_s_m: self.primary.damping_n_s_m,
+            base_amplitude_m: self.excitation.amplitude_m,
+            omega_rad_s: self.omega(),
+        }
+    }
+
     /// Angular excitation frequency ω, rad/s.
     pub fn omega(&self) -> f64 {
         2.0 * std::f64::consts::PI * self.excitation.frequency_hz

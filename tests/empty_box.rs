@@ -19,7 +19,7 @@ fn relative_error(freq: f64, velocity: DampingVelocity) -> f64 {
     scene.primary.motion = Motion::Coupled;
     scene.excitation.frequency_hz = freq;
     scene.contact.damping_velocity = velocity;
-    let sys = pdamp::dem::integrator::Params::from_scene(&scene).primary;
+    let sys = scene.primary_system();
     let mut state = State::at_rest(vec![]);
     (state.box_z, state.box_v) = sys.steady_state(0.0);
     let mut e = Engine::new(&scene, state).unwrap();

@@ -134,8 +134,12 @@ pub struct Params {
 /// the same material. For two equal spheres R* = R/2, which is the paper's (2/3) E √(R/2) / (1−ν²);
 /// for a sphere on a flat wall R* = R (SPEC §2).
 pub fn hertz_stiffness(youngs_pa: f64, poisson: f64, reduced_radius_m: f64) -> f64 {
-    let e_star = youngs_pa / (2.0 * (1.0 - poisson * poisson));
-    4.0 / 3.0 * e_star * reduced_radius_m.sqrt()
+    4.0 / 3.0 * effective_modulus(youngs_pa, poisson) * reduced_radius_m.sqrt()
+}
+
+/// E* = E / (2(1−ν²)), Pa, for two bodies of the same material (SPEC §2).
+pub fn effective_modulus(youngs_pa: f64, poisson: f64) -> f64 {
+    youngs_pa / (2.0 * (1.0 - poisson * poisson))
 }
 
 impl Params {
@@ -176,13 +180,7 @@ impl Params {
                 lz: scene.enclosure.lz_m,
             },
             motion: scene.primary.motion,
-            primary: PrimarySystem {
-                mass_kg: scene.primary.mass_kg,
-                stiffness_n_m: scene.primary.stiffness_n_m,
-                damping_n_s_m: scene.primary.damping_n_s_m,
-                base_amplitude_m: scene.excitation.amplitude_m,
-                omega_rad_s: scene.omega(),
-            },
+            primary: scene.primary_system(),
             prescribed_amplitude: scene.primary.prescribed_amplitude_m,
             prescribed_phase: scene.primary.prescribed_phase_rad,
             max_overlap: scene.run.max_overlap_fraction * p.radius_m,

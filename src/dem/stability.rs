@@ -3,7 +3,6 @@
 
 use crate::dem::integrator::hertz_stiffness;
 use crate::scene::{DampingVelocity, Motion, Scene};
-use crate::sdof::PrimarySystem;
 use serde::Serialize;
 
 /// The allowed δt is this fraction of the smallest bound.
@@ -61,16 +60,10 @@ pub fn impact_speed(scene: &Scene) -> (f64, String) {
     let fall = (2.0 * scene.physics.gravity_m_s2 * scene.enclosure.lz_m).sqrt();
     let w = scene.omega();
     let (box_speed, why) = match scene.primary.motion {
-        Motion::Coupled => {
-            let sys = PrimarySystem {
-                mass_kg: scene.primary.mass_kg,
-                stiffness_n_m: scene.primary.stiffness_n_m,
-                damping_n_s_m: scene.primary.damping_n_s_m,
-                base_amplitude_m: scene.excitation.amplitude_m,
-                omega_rad_s: w,
-            };
-            (w * sys.empty_amplitude(), "2 ω X_empty + √(2 g L_z)")
-        }
+        Motion::Coupled => (
+            w * scene.primary_system().empty_amplitude(),
+            "2 ω X_empty + √(2 g L_z)",
+        ),
         Motion::Prescribed => (
             w * scene.primary.prescribed_amplitude_m.abs(),
             "2 ω A + √(2 g L_z)",
@@ -94,7 +87,7 @@ pub fn pair_bounds(scene: &Scene, wall: bool, v: f64) -> PairBounds {
         (0.5 * m, 0.5 * p.radius_m, m / 7.0)
     };
     let k_n = hertz_stiffness(p.youngs_modulus_pa, p.poisson_ratio, r_star);
-    let e_star = p.youngs_modulus_pa / (2.0 * (1.0 - p.poisson_ratio * p.poisson_ratio));
+    let e_star = crate::dem::integrator::effective_modulus(p.youngs_modulus_pa, p.poisson_ratio);
     let alpha = (5.0 * m_star * v * v / (4.0 * k_n)).powf(0.4);
     let omega = (1.5 * k_n * alpha.sqrt() / m_star).sqrt();
     let rate = scene.contact.normal_damping * alpha.sqrt() / m_star;

@@ -71,7 +71,7 @@ pub fn run(
         .snapshot_interval_s
         .map(|s| ((s / dt).round() as u64).max(1));
     let n = state.positions.len();
-    let sys = crate::dem::integrator::Params::from_scene(scene).primary;
+    let sys = scene.primary_system();
     let mut summary = RunSummary {
         pdamp_version: env!("CARGO_PKG_VERSION").to_string(),
         scene_hash: scene.hash(),
