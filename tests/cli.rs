@@ -185,7 +185,7 @@ fn a_signal_stops_the_run_and_keeps_its_output() {
     for signal in ["INT", "TERM"] {
         let d = temp(&format!("signal-{signal}"));
         let scene = small_scene_file(&d, 30);
-        let mut child = pdamp()
+        let child = pdamp()
             .args([
                 "run",
                 scene.to_str().unwrap(),

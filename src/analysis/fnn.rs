@@ -69,33 +69,6 @@ pub struct Fnn {
     pub rule: String,
 }
 
-/// The nearest neighbour of reference n in the max norm over m coordinates, with 0 < d ≤
-/// `limit`, |n − j| > theiler, among candidates j < `candidates`. By brute force; the
-/// reference for the box search in the tests.
-pub fn nearest_brute(
-    x: &[f64],
-    n: usize,
-    m: usize,
-    tau: usize,
-    theiler: usize,
-    candidates: usize,
-    limit: f64,
-) -> Option<(usize, f64)> {
-    let mut best: Option<(usize, f64)> = None;
-    for j in 0..candidates {
-        if n.abs_diff(j) <= theiler {
-            continue;
-        }
-        let d = (0..m)
-            .map(|k| (x[n + k * tau] - x[j + k * tau]).abs())
-            .fold(0.0, f64::max);
-        if d > 0.0 && d <= limit && best.is_none_or(|(_, b)| d < b) {
-            best = Some((j, d));
-        }
-    }
-    best
-}
-
 /// The fraction table at `p.ratio`, and the dimension chosen at `p.dimension_ratio`.
 pub fn false_nearest(data: &[f64], p: &FnnParams) -> Result<Fnn, AnalysisError> {
     let fractions = table(data, p, p.ratio)?;

@@ -300,14 +300,6 @@ impl Engine {
         self.f_part
     }
 
-    pub fn forces(&self) -> &[Vec3] {
-        &self.force
-    }
-
-    pub fn neighbour_pairs(&self) -> usize {
-        self.neighbours.pairs().len()
-    }
-
     pub fn neighbour_builds(&self) -> u64 {
         self.neighbours.builds()
     }

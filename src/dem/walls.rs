@@ -15,15 +15,6 @@ pub enum Wall {
 }
 
 impl Wall {
-    pub const ALL: [Wall; 6] = [
-        Wall::Floor,
-        Wall::Ceiling,
-        Wall::XLow,
-        Wall::XHigh,
-        Wall::YLow,
-        Wall::YHigh,
-    ];
-
     pub fn name(self) -> &'static str {
         match self {
             Wall::Floor => "floor",
