@@ -26,7 +26,7 @@ fn same_scene_same_bytes() {
             &RunOptions {
                 out_dir: d.clone(),
                 snapshot_interval_s: None,
-                show_progress: false,
+                ..Default::default()
             },
             &never,
         )

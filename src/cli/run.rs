@@ -28,12 +28,33 @@ pub struct Args {
     /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
     #[arg(long)]
     pub cache: Option<PathBuf>,
+    /// Write a checkpoint every S seconds of simulated time (and on Ctrl-C/SIGTERM).
+    #[arg(long, value_name = "S")]
+    pub checkpoint_every: Option<f64>,
+    /// Continue the run in DIR from its checkpoint; the scene and options come from there.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "freq", "duration", "dt", "out", "snapshots", "checkpoint_every"])]
+    pub resume: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
+    if let Some(dir) = &a.resume {
+        let opts = driver::RunOptions {
+            show_progress: true,
+            ..Default::default()
+        };
+        eprintln!("pdamp: resuming {} from its checkpoint", dir.display());
+        let s = driver::resume(dir, &opts, &super::INTERRUPTED)?;
+        print_summary(&s, a.json, dir, None);
+        return Ok(if s.complete { 0 } else { 1 });
+    }
+    if let Some(s) = a.checkpoint_every {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(format!("--checkpoint-every must be a positive time in s, got {s}"));
+        }
+    }
     let mut scene = super::load_scene(a.scene.as_deref())?;
     if let Some(f) = a.freq {
         scene.excitation.frequency_hz = f;
@@ -86,6 +107,8 @@ pub fn main(a: Args) -> Result<i32, String> {
         out_dir: out.clone(),
         snapshot_interval_s: a.snapshots,
         show_progress: true,
+        checkpoint_every_s: a.checkpoint_every,
+        step_counter: None,
     };
     let s = driver::run(
         &scene,
@@ -94,36 +117,40 @@ pub fn main(a: Args) -> Result<i32, String> {
         &opts,
         &super::INTERRUPTED,
     )?;
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&s).expect("serialises"));
-    } else {
-        println!(
-            "pdamp run: {} in {:.1} s wall ({:.3e} particle-steps/s)",
-            if s.complete { "complete" } else { "INCOMPLETE" },
-            s.wall_time_s,
-            s.particle_steps_per_s
-        );
-        println!(
-            "  simulated        {:.4} s of {} s at f = {} Hz ({} steps)",
-            s.simulated_s, s.duration_s, s.frequency_hz, s.steps
-        );
-        println!("  box amplitude X  {:.3} mm (half peak-to-peak, second half); empty box at this f: {:.3} mm", s.box_amplitude_half_pp_m * 1e3, s.empty_box_amplitude_m * 1e3);
-        println!(
-            "  grain dissipation {:.4} W (second half)",
-            s.grain_dissipation_w
-        );
-        println!(
-            "  energy ledger residual {:.2e} (relative), {:.2e} J",
-            s.balance_residual_rel, s.balance_residual_j
-        );
-        println!(
-            "  settled bed height {:.2} mm (paper ≈ 39 mm)",
-            report.bed_height_m * 1e3
-        );
-        println!("  results in {}/ (series.csv, summary.json)", out.display());
-        if let Some(why) = &s.stopped_because {
-            println!("  stopped: {why}");
-        }
-    }
+    print_summary(&s, a.json, &out, Some(report.bed_height_m));
     Ok(if s.complete { 0 } else { 1 })
+}
+
+fn print_summary(s: &driver::RunSummary, json: bool, out: &std::path::Path, bed_m: Option<f64>) {
+    if json {
+        println!("{}", serde_json::to_string_pretty(s).expect("serialises"));
+        return;
+    }
+    println!(
+        "pdamp run: {} in {:.1} s wall ({:.3e} particle-steps/s)",
+        if s.complete { "complete" } else { "INCOMPLETE" },
+        s.wall_time_s,
+        s.particle_steps_per_s
+    );
+    println!(
+        "  simulated        {:.4} s of {} s at f = {} Hz ({} steps)",
+        s.simulated_s, s.duration_s, s.frequency_hz, s.steps
+    );
+    println!(
+        "  box amplitude X  {:.3} mm (half peak-to-peak, second half); empty box at this f: {:.3} mm",
+        s.box_amplitude_half_pp_m * 1e3,
+        s.empty_box_amplitude_m * 1e3
+    );
+    println!("  grain dissipation {:.4} W (second half)", s.grain_dissipation_w);
+    println!(
+        "  energy ledger residual {:.2e} (relative), {:.2e} J",
+        s.balance_residual_rel, s.balance_residual_j
+    );
+    if let Some(h) = bed_m {
+        println!("  settled bed height {:.2} mm (paper ≈ 39 mm)", h * 1e3);
+    }
+    println!("  results in {}/ (series.csv, summary.json)", out.display());
+    if let Some(why) = &s.stopped_because {
+        println!("  stopped: {why}");
+    }
 }

@@ -15,6 +15,7 @@ use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::Vec3;
 use crate::scene::{DampingVelocity, LeverArm, Motion, Scene};
 use crate::sdof::PrimarySystem;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// The dynamic state: everything needed to continue a run bit-identically.
@@ -215,7 +216,7 @@ impl Params {
 }
 
 /// Counters a test or a driver can read after each step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Contacts {
     pub particle_pairs: u32,
     pub floor: u32,
@@ -223,6 +224,29 @@ pub struct Contacts {
     pub side: u32,
     /// Contacts at which |F_t| exceeded μ|F_n| (must stay 0; checked by the tests).
     pub coulomb_violations: u64,
+}
+
+/// What the next step reads besides the [`State`]: the forces of the last evaluation, made with
+/// the predicted velocities and so not recomputable from the state, and the ledger's running
+/// sums. `State` + `Carry` continue a run bit-identically ([`Engine::resume`]). The neighbour
+/// list is not carried: its pairs are sorted and non-touching pairs add nothing, so a list
+/// rebuilt at the resume sums the same contacts in the same order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Carry {
+    /// Force on each grain at the last evaluation, N.
+    pub force: Vec<[f64; 3]>,
+    /// Torque on each grain at the last evaluation, N m.
+    pub torque: Vec<[f64; 3]>,
+    /// Primary mass acceleration, m/s².
+    pub box_accel: f64,
+    /// z-force of the grains on the walls, N.
+    pub f_part: f64,
+    /// Elastic energy in the contacts, J.
+    pub elastic_j: f64,
+    /// Powers at the last evaluation (normal, friction, damper, base), W.
+    pub powers_w: [f64; 4],
+    pub flows: Flows,
+    pub contacts: Contacts,
 }
 
 /// The DEM engine: parameters, state, and the buffers the step reuses.
@@ -280,6 +304,50 @@ impl Engine {
         // The flows integrate from this state on (trapezoidal rule between evaluations).
         engine.flows = Flows::default();
         Ok(engine)
+    }
+
+    /// What, with the state, continues this run bit-identically.
+    pub fn carry(&self) -> Carry {
+        let arr = |v: &Vec3| [v.x, v.y, v.z];
+        Carry {
+            force: self.force.iter().map(arr).collect(),
+            torque: self.torque.iter().map(arr).collect(),
+            box_accel: self.box_accel,
+            f_part: self.f_part,
+            elastic_j: self.elastic,
+            powers_w: self.powers,
+            flows: self.flows,
+            contacts: self.contacts,
+        }
+    }
+
+    /// Continue a run from a state and its carry, without re-evaluating the forces.
+    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<Engine, String> {
+        let n = state.positions.len();
+        if carry.force.len() != n || carry.torque.len() != n {
+            return Err(format!(
+                "the carry holds forces for {} and torques for {} grains, the state {n}",
+                carry.force.len(),
+                carry.torque.len()
+            ));
+        }
+        let params = Params::from_scene(scene);
+        let vec = |a: &[f64; 3]| Vec3::new(a[0], a[1], a[2]);
+        Ok(Engine {
+            neighbours: NeighbourList::new(params.radius, SKIN_FRACTION * params.radius, n),
+            params,
+            force: carry.force.iter().map(vec).collect(),
+            torque: carry.torque.iter().map(vec).collect(),
+            v_eval: state.velocities.clone(),
+            w_eval: state.spins.clone(),
+            state,
+            box_accel: carry.box_accel,
+            f_part: carry.f_part,
+            elastic: carry.elastic_j,
+            powers: carry.powers_w,
+            flows: carry.flows,
+            contacts: carry.contacts,
+        })
     }
 
     /// Simulated time t = step · δt, s.

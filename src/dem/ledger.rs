@@ -1,10 +1,10 @@
 //! The energy ledger (SPEC §2): energies held by the system now, and energy dissipated or put
 //! in by the base, integrated over time. The balance residual says how well they close.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Energies integrated over time since the start of the run, J.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Flows {
     /// Dissipated by normal damping (and by the clamp cutting the elastic force).
     pub normal_dissipated_j: f64,
@@ -23,7 +23,7 @@ impl Flows {
 }
 
 /// Energies held at one instant, J.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Energies {
     pub kinetic_translational_j: f64,
     pub kinetic_rotational_j: f64,
@@ -62,7 +62,7 @@ impl Energies {
 }
 
 /// Energy balance between two instants.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Balance {
     /// (E_now − E_start) + dissipated − work in, J. Zero for exact integration.
     pub residual_j: f64,

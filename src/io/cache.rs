@@ -37,12 +37,7 @@ pub fn path_for(dir: &Path, scene: &Scene) -> PathBuf {
 }
 
 fn encode(state: &State, report: &SettleReport, scene: &Scene) -> String {
-    let particles = (0..state.positions.len())
-        .map(|i| {
-            let (x, v, w) = (state.positions[i], state.velocities[i], state.spins[i]);
-            [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z]
-        })
-        .collect();
+    let particles = particle_rows(state);
     let payload = Payload {
         preparation_hash: scene.preparation_hash(),
         pdamp_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -80,25 +75,28 @@ pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), String>
             scene.particles.count
         ));
     }
-    let mut s = State::at_rest(
-        p.particles
-            .iter()
-            .map(|q| Vec3::new(q[0], q[1], q[2]))
-            .collect(),
-    );
-    s.velocities = p
-        .particles
-        .iter()
-        .map(|q| Vec3::new(q[3], q[4], q[5]))
-        .collect();
-    s.spins = p
-        .particles
-        .iter()
-        .map(|q| Vec3::new(q[6], q[7], q[8]))
-        .collect();
+    let mut s = state_from_rows(&p.particles);
     s.box_z = p.box_z;
     s.box_v = p.box_v;
     Ok((s, p.report))
+}
+
+/// Per particle: x y z vx vy vz wx wy wz (the cache's and the checkpoint's layout).
+pub(crate) fn particle_rows(state: &State) -> Vec<[f64; 9]> {
+    (0..state.positions.len())
+        .map(|i| {
+            let (x, v, w) = (state.positions[i], state.velocities[i], state.spins[i]);
+            [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z]
+        })
+        .collect()
+}
+
+/// The grains of [`particle_rows`], box at rest at step 0.
+pub(crate) fn state_from_rows(rows: &[[f64; 9]]) -> State {
+    let mut s = State::at_rest(rows.iter().map(|q| Vec3::new(q[0], q[1], q[2])).collect());
+    s.velocities = rows.iter().map(|q| Vec3::new(q[3], q[4], q[5])).collect();
+    s.spins = rows.iter().map(|q| Vec3::new(q[6], q[7], q[8])).collect();
+    s
 }
 
 /// The settled bed of `scene`: from the cache if a valid entry exists, else settled now and

@@ -5,21 +5,29 @@
 use crate::dem::observe::Sample;
 use crate::dem::prepare::SettleReport;
 use crate::dem::{Engine, State};
+use crate::io::checkpoint::{self, Checkpoint, Driver};
 use crate::io::progress::Progress;
 use crate::io::snapshot;
 use crate::scene::Scene;
-use serde::Serialize;
-use std::fs::File;
+use serde::{Deserialize, Serialize};
+use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
+#[derive(Default)]
 pub struct RunOptions {
     pub out_dir: PathBuf,
     /// Write a particle snapshot (CSV and VTK) every this many seconds of simulated time.
     pub snapshot_interval_s: Option<f64>,
     pub show_progress: bool,
+    /// Write `checkpoint.json` every this many seconds of simulated time, and when
+    /// interrupted; `pdamp run --resume` continues from it.
+    pub checkpoint_every_s: Option<f64>,
+    /// Steps taken so far, for a caller that draws its own progress (the sweep).
+    pub step_counter: Option<Arc<AtomicU64>>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -33,8 +41,11 @@ pub struct RunSummary {
     pub duration_s: f64,
     pub settled: Option<SettleReport>,
     pub settled_from_cache: bool,
+    /// The step this invocation resumed from (`pdamp run --resume`), if it did.
+    pub resumed_from_step: Option<u64>,
     pub steps: u64,
     pub simulated_s: f64,
+    /// Wall time of this invocation, s.
     pub wall_time_s: f64,
     pub particle_steps_per_s: f64,
     /// Relative ledger residual at the end (see `dem::ledger::balance`).
@@ -64,44 +75,20 @@ pub fn run(
     std::fs::create_dir_all(&opts.out_dir)
         .map_err(|e| format!("cannot create {}: {e}", opts.out_dir.display()))?;
     let series_path = opts.out_dir.join("series.csv");
-    let dt = scene.run.dt_s;
-    let total_steps = (scene.run.duration_s / dt).round() as u64;
-    let every = ((scene.run.output_interval_s / dt).round() as u64).max(1);
-    let snap_every = opts
-        .snapshot_interval_s
-        .map(|s| ((s / dt).round() as u64).max(1));
-    let n = state.positions.len();
-    let sys = scene.primary_system();
-    let mut summary = RunSummary {
-        pdamp_version: env!("CARGO_PKG_VERSION").to_string(),
-        scene_hash: scene.hash(),
-        frequency_hz: scene.excitation.frequency_hz,
-        motion: format!("{:?}", scene.primary.motion).to_lowercase(),
-        particles: n,
-        dt_s: dt,
-        duration_s: scene.run.duration_s,
-        settled: settled.map(|s| s.0),
-        settled_from_cache: settled.map(|s| s.1).unwrap_or(false),
-        steps: 0,
-        simulated_s: 0.0,
-        wall_time_s: 0.0,
-        particle_steps_per_s: 0.0,
-        balance_residual_rel: 0.0,
-        balance_residual_j: 0.0,
-        box_amplitude_half_pp_m: f64::NAN,
-        empty_box_amplitude_m: sys.empty_amplitude(),
-        grain_dissipation_w: f64::NAN,
-        complete: false,
-        stopped_because: None,
-        files: vec!["series.csv".into(), "summary.json".into()],
-    };
-
-    let mut out = match File::create(&series_path) {
-        Ok(f) => BufWriter::new(f),
-        Err(e) => return Err(format!("cannot create {}: {e}", series_path.display())),
-    };
-    let started = Instant::now();
-    let mut engine = match Engine::new(scene, state) {
+    let total_steps = total_steps(scene);
+    let mut files = vec!["series.csv".into(), "summary.json".into(), "scene.toml".into()];
+    if opts.checkpoint_every_s.is_some() {
+        files.push(checkpoint::FILE_NAME.into());
+    }
+    let mut summary = new_summary(scene, state.positions.len(), settled, files.clone());
+    summary.stopped_because = Some("still running, or killed".into());
+    write_summary(&opts.out_dir, &summary);
+    crate::io::write_atomic(&opts.out_dir.join("scene.toml"), scene.to_toml().as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", opts.out_dir.join("scene.toml").display()))?;
+    let file = File::create(&series_path)
+        .map_err(|e| format!("cannot create {}: {e}", series_path.display()))?;
+    let mut out = Counting::new(file);
+    let engine = match Engine::new(scene, state) {
         Ok(e) => e,
         Err(e) => {
             summary.stopped_because = Some(e.to_string());
@@ -110,24 +97,156 @@ pub fn run(
         }
     };
     let start = engine.energies();
-    let mut progress = Progress::new("run");
-    let mut stats = SecondHalf::new(total_steps / 2);
-    let mut stop: Option<String> = None;
+    let mut stop = None;
     if let Err(e) =
         write_header(&mut out, scene).and_then(|_| write_row(&mut out, &engine.sample(&start)))
     {
         stop = Some(format!("cannot write {}: {e}", series_path.display()));
     }
+    let driver = Driver {
+        start,
+        stats: SecondHalf::new(total_steps / 2),
+        series_bytes: 0,
+        files,
+    };
+    Ok(drive(scene, engine, driver, out, summary, stop, opts, interrupt))
+}
+
+/// Continue the run in `dir` from its checkpoint. The rows series.csv holds beyond the
+/// checkpoint are cut first, so the file ends up bit-identical to an uninterrupted run's.
+pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<RunSummary, String> {
+    let cp = checkpoint::read(dir)?;
+    let scene = Scene::from_toml(&cp.scene_toml)
+        .map_err(|e| format!("{}: its scene: {e}", checkpoint::path_in(dir).display()))?;
+    if scene.hash() != cp.scene_hash {
+        return Err(format!(
+            "{}: its scene does not hash to the recorded {}",
+            checkpoint::path_in(dir).display(),
+            cp.scene_hash
+        ));
+    }
+    let series_path = dir.join("series.csv");
+    let file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(&series_path)
+        .map_err(|e| format!("cannot open {}: {e}", series_path.display()))?;
+    let len = file
+        .metadata()
+        .map_err(|e| format!("{}: {e}", series_path.display()))?
+        .len();
+    if len < cp.driver.series_bytes {
+        return Err(format!(
+            "{} holds {len} bytes, fewer than the {} the checkpoint wrote; it cannot be continued",
+            series_path.display(),
+            cp.driver.series_bytes
+        ));
+    }
+    file.set_len(cp.driver.series_bytes)
+        .map_err(|e| format!("cannot truncate {}: {e}", series_path.display()))?;
+    let mut out = Counting::new(file);
+    out.seek_end().map_err(|e| format!("{}: {e}", series_path.display()))?;
+    let state = cp.state();
+    let settled = cp.settled.map(|r| (r, cp.settled_from_cache));
+    let mut summary = new_summary(&scene, state.positions.len(), settled, cp.driver.files.clone());
+    summary.resumed_from_step = Some(cp.step);
+    let engine = Engine::resume(&scene, state, cp.carry.clone())?;
+    let opts = RunOptions {
+        out_dir: dir.to_path_buf(),
+        snapshot_interval_s: cp.snapshot_interval_s,
+        show_progress: opts.show_progress,
+        checkpoint_every_s: Some(cp.checkpoint_every_s),
+        step_counter: opts.step_counter.clone(),
+    };
+    Ok(drive(&scene, engine, cp.driver, out, summary, None, &opts, interrupt))
+}
+
+fn total_steps(scene: &Scene) -> u64 {
+    (scene.run.duration_s / scene.run.dt_s).round() as u64
+}
+
+fn new_summary(
+    scene: &Scene,
+    n: usize,
+    settled: Option<(SettleReport, bool)>,
+    files: Vec<String>,
+) -> RunSummary {
+    RunSummary {
+        pdamp_version: env!("CARGO_PKG_VERSION").to_string(),
+        scene_hash: scene.hash(),
+        frequency_hz: scene.excitation.frequency_hz,
+        motion: format!("{:?}", scene.primary.motion).to_lowercase(),
+        particles: n,
+        dt_s: scene.run.dt_s,
+        duration_s: scene.run.duration_s,
+        settled: settled.map(|s| s.0),
+        settled_from_cache: settled.map(|s| s.1).unwrap_or(false),
+        resumed_from_step: None,
+        steps: 0,
+        simulated_s: 0.0,
+        wall_time_s: 0.0,
+        particle_steps_per_s: 0.0,
+        balance_residual_rel: 0.0,
+        balance_residual_j: 0.0,
+        box_amplitude_half_pp_m: f64::NAN,
+        empty_box_amplitude_m: scene.primary_system().empty_amplitude(),
+        grain_dissipation_w: f64::NAN,
+        complete: false,
+        stopped_because: None,
+        files,
+    }
+}
+
+/// The step loop of a fresh or a resumed run.
+#[allow(clippy::too_many_arguments)]
+fn drive(
+    scene: &Scene,
+    mut engine: Engine,
+    mut driver: Driver,
+    mut out: Counting,
+    mut summary: RunSummary,
+    mut stop: Option<String>,
+    opts: &RunOptions,
+    interrupt: &AtomicBool,
+) -> RunSummary {
+    let series_path = opts.out_dir.join("series.csv");
+    let dt = scene.run.dt_s;
+    let total_steps = total_steps(scene);
+    let every = ((scene.run.output_interval_s / dt).round() as u64).max(1);
+    let per = |s: Option<f64>| s.map(|s| ((s / dt).round() as u64).max(1));
+    let snap_every = per(opts.snapshot_interval_s);
+    let checkpoint_every = per(opts.checkpoint_every_s);
+    let n = engine.state.positions.len();
+    let first_step = engine.state.step;
+    let started = Instant::now();
+    let mut progress = Progress::new("run");
     let mut last_flush = Instant::now();
+    let settled = summary.settled.map(|r| (r, summary.settled_from_cache));
+    let save = |engine: &Engine, driver: &mut Driver, out: &mut Counting| -> Result<(), String> {
+        out.sync()
+            .map_err(|e| format!("cannot write {}: {e}", series_path.display()))?;
+        driver.series_bytes = out.bytes;
+        let cp = Checkpoint::new(
+            scene.to_toml(),
+            scene.hash(),
+            opts.snapshot_interval_s,
+            opts.checkpoint_every_s.unwrap_or(0.0),
+            settled,
+            &engine.state,
+            engine.carry(),
+            driver.clone(),
+        );
+        checkpoint::write(&opts.out_dir, &cp)
+    };
     while stop.is_none() && engine.state.step < total_steps {
         if let Err(e) = engine.step() {
             stop = Some(e.to_string());
             break;
         }
         let k = engine.state.step;
-        stats.observe(k, &engine);
+        driver.stats.observe(k, &engine);
         if k % every == 0 || k == total_steps {
-            let row = engine.sample(&start);
+            let row = engine.sample(&driver.start);
             if let Err(e) = write_row(&mut out, &row) {
                 stop = Some(format!("cannot write {}: {e}", series_path.display()));
                 break;
@@ -135,6 +254,9 @@ pub fn run(
             if last_flush.elapsed().as_secs_f64() > 2.0 {
                 let _ = out.flush();
                 last_flush = Instant::now();
+            }
+            if let Some(c) = &opts.step_counter {
+                c.store(k, Ordering::Relaxed);
             }
             if interrupt.load(Ordering::SeqCst) {
                 stop = Some(format!("interrupted at t = {:.6} s", engine.time()));
@@ -148,8 +270,26 @@ pub fn run(
         }
         if let Some(se) = snap_every {
             if k % se == 0 {
-                if let Err(e) = write_snapshot(&opts.out_dir, &engine, k / se, &mut summary.files) {
+                if let Err(e) = write_snapshot(&opts.out_dir, &engine, k / se, &mut driver.files) {
                     stop = Some(e);
+                }
+            }
+        }
+        let interrupted = stop.is_some() && interrupt.load(Ordering::SeqCst);
+        if let Some(ce) = checkpoint_every {
+            if (k % ce == 0 || interrupted) && k < total_steps {
+                if let Err(e) = save(&engine, &mut driver, &mut out) {
+                    stop.get_or_insert(e);
+                } else {
+                    summary.steps = k;
+                    summary.simulated_s = engine.time();
+                    summary.stopped_because = Some(format!(
+                        "{}; checkpoint at t = {:.6} s: `pdamp run --resume {}` continues",
+                        stop.as_deref().unwrap_or("still running, or killed"),
+                        engine.time(),
+                        opts.out_dir.display()
+                    ));
+                    write_summary(&opts.out_dir, &summary);
                 }
             }
         }
@@ -161,23 +301,77 @@ pub fn run(
         stop.get_or_insert(format!("cannot write {}: {e}", series_path.display()));
     }
     let wall = started.elapsed().as_secs_f64();
-    let last = engine.sample(&start);
+    let last = engine.sample(&driver.start);
+    let steps_here = engine.state.step - first_step;
     summary.steps = engine.state.step;
     summary.simulated_s = engine.time();
     summary.wall_time_s = wall;
     summary.particle_steps_per_s = if wall > 0.0 {
-        (n as u64 * engine.state.step) as f64 / wall
+        (n as u64 * steps_here) as f64 / wall
     } else {
         0.0
     };
     summary.balance_residual_rel = last.balance.relative;
     summary.balance_residual_j = last.balance.residual_j;
-    summary.box_amplitude_half_pp_m = stats.half_peak_to_peak();
-    summary.grain_dissipation_w = stats.grain_power(&engine);
+    summary.box_amplitude_half_pp_m = driver.stats.half_peak_to_peak();
+    summary.grain_dissipation_w = driver.stats.grain_power(&engine);
+    summary.files = driver.files.clone();
     summary.complete = stop.is_none();
+    if summary.complete && checkpoint_every.is_some() {
+        // A complete run has nothing to resume; its checkpoint would only mislead.
+        let _ = std::fs::remove_file(checkpoint::path_in(&opts.out_dir));
+        summary.files.retain(|f| f != checkpoint::FILE_NAME);
+    }
+    if let (Some(why), Some(_)) = (&stop, checkpoint_every) {
+        if checkpoint::path_in(&opts.out_dir).exists() && !why.contains("checkpoint") {
+            stop = Some(format!(
+                "{why}; the last checkpoint is kept: `pdamp run --resume {}` continues from it",
+                opts.out_dir.display()
+            ));
+        }
+    }
     summary.stopped_because = stop;
     write_summary(&opts.out_dir, &summary);
-    Ok(summary)
+    summary
+}
+
+/// The series file with a count of the bytes written, so that a checkpoint can say where the
+/// file ended.
+struct Counting {
+    inner: BufWriter<File>,
+    bytes: u64,
+}
+
+impl Counting {
+    fn new(file: File) -> Counting {
+        Counting {
+            inner: BufWriter::new(file),
+            bytes: 0,
+        }
+    }
+
+    fn seek_end(&mut self) -> std::io::Result<()> {
+        use std::io::Seek;
+        self.bytes = self.inner.get_mut().seek(std::io::SeekFrom::End(0))?;
+        Ok(())
+    }
+
+    fn sync(&mut self) -> std::io::Result<()> {
+        self.inner.flush()?;
+        self.inner.get_ref().sync_data()
+    }
+}
+
+impl Write for Counting {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 fn write_header(out: &mut impl Write, scene: &Scene) -> std::io::Result<()> {
@@ -234,10 +428,11 @@ pub fn write_summary(dir: &Path, summary: &RunSummary) {
 }
 
 /// Box extremes and grain dissipation over the second half of the run, seen every step.
-struct SecondHalf {
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SecondHalf {
     from_step: u64,
-    z_min: f64,
-    z_max: f64,
+    /// (lowest, highest) box z seen so far, m.
+    extremes: Option<(f64, f64)>,
     dissipated_at_start: Option<(f64, f64)>,
 }
 
@@ -245,8 +440,7 @@ impl SecondHalf {
     fn new(from_step: u64) -> Self {
         SecondHalf {
             from_step,
-            z_min: f64::INFINITY,
-            z_max: f64::NEG_INFINITY,
+            extremes: None,
             dissipated_at_start: None,
         }
     }
@@ -257,8 +451,10 @@ impl SecondHalf {
             return;
         }
         let z = e.state.box_z;
-        self.z_min = self.z_min.min(z);
-        self.z_max = self.z_max.max(z);
+        self.extremes = Some(match self.extremes {
+            Some((lo, hi)) => (lo.min(z), hi.max(z)),
+            None => (z, z),
+        });
         if self.dissipated_at_start.is_none() {
             let f = e.flows();
             self.dissipated_at_start =
@@ -267,7 +463,7 @@ impl SecondHalf {
     }
 
     fn half_peak_to_peak(&self) -> f64 {
-        0.5 * (self.z_max - self.z_min)
+        self.extremes.map_or(f64::NAN, |(lo, hi)| 0.5 * (hi - lo))
     }
 
     fn grain_power(&self, e: &Engine) -> f64 {

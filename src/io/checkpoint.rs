@@ -1,0 +1,156 @@
+//! Checkpoints of a run (issue 6, item 2): the state, the engine's carry and what the driver has
+//! accumulated, so that `pdamp run --resume DIR` continues bit-identically. One JSON file with a
+//! checksum of its payload, written atomically: a run killed while writing keeps the previous
+//! checkpoint, and a damaged file is refused rather than resumed from.
+
+use crate::dem::integrator::Carry;
+use crate::dem::ledger::Energies;
+use crate::dem::prepare::SettleReport;
+use crate::dem::State;
+use crate::io::cache::{particle_rows, state_from_rows};
+use crate::scene::fnv1a;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+pub const FILE_NAME: &str = "checkpoint.json";
+const FORMAT: &str = "pdamp-checkpoint 1";
+
+/// What the driver has accumulated up to the checkpoint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Driver {
+    /// Energies at t = 0, the ledger's reference.
+    pub start: Energies,
+    /// Box extremes and dissipation over the second half (see `io::run`).
+    pub stats: crate::io::run::SecondHalf,
+    /// Length of series.csv at the checkpoint, bytes; rows after it are cut on resume.
+    pub series_bytes: u64,
+    pub files: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub format: String,
+    pub pdamp_version: String,
+    /// [`crate::dem::ENGINE_REVISION`] of the writer: another revision would not continue
+    /// bit-identically.
+    pub engine_revision: u32,
+    /// The scene of the run, whole: the resumed run needs no other input.
+    pub scene_toml: String,
+    pub scene_hash: String,
+    pub snapshot_interval_s: Option<f64>,
+    pub checkpoint_every_s: f64,
+    pub settled: Option<SettleReport>,
+    pub settled_from_cache: bool,
+    pub step: u64,
+    pub box_z: f64,
+    pub box_v: f64,
+    /// Per particle: x y z vx vy vz wx wy wz.
+    pub particles: Vec<[f64; 9]>,
+    pub carry: Carry,
+    pub driver: Driver,
+}
+
+#[derive(Serialize, Deserialize)]
+struct File {
+    checksum: String,
+    payload: Checkpoint,
+}
+
+impl Checkpoint {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        scene_toml: String,
+        scene_hash: String,
+        snapshot_interval_s: Option<f64>,
+        checkpoint_every_s: f64,
+        settled: Option<(SettleReport, bool)>,
+        state: &State,
+        carry: Carry,
+        driver: Driver,
+    ) -> Checkpoint {
+        Checkpoint {
+            format: FORMAT.into(),
+            pdamp_version: env!("CARGO_PKG_VERSION").into(),
+            engine_revision: crate::dem::ENGINE_REVISION,
+            scene_toml,
+            scene_hash,
+            snapshot_interval_s,
+            checkpoint_every_s,
+            settled: settled.map(|s| s.0),
+            settled_from_cache: settled.is_some_and(|s| s.1),
+            step: state.step,
+            box_z: state.box_z,
+            box_v: state.box_v,
+            particles: particle_rows(state),
+            carry,
+            driver,
+        }
+    }
+
+    pub fn state(&self) -> State {
+        let mut s = state_from_rows(&self.particles);
+        s.box_z = self.box_z;
+        s.box_v = self.box_v;
+        s.step = self.step;
+        s
+    }
+}
+
+pub fn path_in(dir: &Path) -> PathBuf {
+    dir.join(FILE_NAME)
+}
+
+pub fn write(dir: &Path, cp: &Checkpoint) -> Result<(), String> {
+    let body = serde_json::to_string(cp).expect("serialises");
+    let checksum = format!("{:016x}", fnv1a(body.as_bytes()));
+    let text = serde_json::to_string(&File {
+        checksum,
+        payload: cp.clone(),
+    })
+    .expect("serialises");
+    let path = path_in(dir);
+    crate::io::write_atomic(&path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The checkpoint in `dir`; `Err` names the file and what is wrong with it.
+pub fn read(dir: &Path) -> Result<Checkpoint, String> {
+    let path = path_in(dir);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "{}: {e} (was the run started with --checkpoint-every?)",
+            path.display()
+        )
+    })?;
+    let file: File = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a pdamp checkpoint ({e})", path.display()))?;
+    let body = serde_json::to_string(&file.payload).expect("serialises");
+    if format!("{:016x}", fnv1a(body.as_bytes())) != file.checksum {
+        return Err(format!(
+            "{}: checksum mismatch (file corrupted or edited)",
+            path.display()
+        ));
+    }
+    let cp = file.payload;
+    if cp.format != FORMAT {
+        return Err(format!(
+            "{}: format {:?}, this pdamp reads {FORMAT:?}",
+            path.display(),
+            cp.format
+        ));
+    }
+    if cp.pdamp_version != env!("CARGO_PKG_VERSION")
+        || cp.engine_revision != crate::dem::ENGINE_REVISION
+    {
+        return Err(format!(
+            "{}: written by pdamp {} (engine revision {}), this is {} (revision {}); a \
+             resumed run would not be bit-identical",
+            path.display(),
+            cp.pdamp_version,
+            cp.engine_revision,
+            env!("CARGO_PKG_VERSION"),
+            crate::dem::ENGINE_REVISION
+        ));
+    }
+    Ok(cp)
+}

@@ -1,0 +1,159 @@
+//! Invariant: a run continued from its checkpoint writes the same bytes as a run that was never
+//! stopped (issue 6, item 2), whether it was stopped by a signal or killed with SIGKILL between
+//! checkpoints; a damaged checkpoint is refused, never resumed from.
+//! Catches: forces re-evaluated at the resume with the wrong velocities, ledger sums restarted
+//! from zero, rows written after the checkpoint left in the file, statistics of the second half
+//! lost, a checkpoint half-written when the process died.
+
+mod support;
+
+use pdamp::io::run::{resume, run, RunOptions};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pdamp-ckpt-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn physics(summary: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+    let o = v.as_object_mut().unwrap();
+    for k in ["wall_time_s", "particle_steps_per_s", "resumed_from_step", "settled_from_cache"] {
+        o.remove(k);
+    }
+    v
+}
+
+#[test]
+fn an_interrupted_run_resumes_bit_identically() {
+    let mut scene = support::small_scene(60);
+    scene.primary.motion = pdamp::scene::Motion::Coupled;
+    scene.run.duration_s = 0.012;
+    scene.run.output_interval_s = 2e-4;
+    let opts = |d: &Path| RunOptions {
+        out_dir: d.to_path_buf(),
+        checkpoint_every_s: Some(0.003),
+        ..Default::default()
+    };
+    let start = || pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
+    let whole = temp("whole");
+    let s = run(&scene, start(), None, &opts(&whole), &AtomicBool::new(false)).unwrap();
+    assert!(s.complete, "{:?}", s.stopped_because);
+    assert!(
+        !whole.join("checkpoint.json").exists(),
+        "a complete run keeps no checkpoint"
+    );
+
+    // Stopped at its first sample by an interrupt, then resumed, interrupted, resumed again.
+    let parts = temp("parts");
+    let s = run(&scene, start(), None, &opts(&parts), &AtomicBool::new(true)).unwrap();
+    assert!(!s.complete);
+    assert!(s.stopped_because.as_deref().unwrap().contains("--resume"));
+    let s = resume(&parts, &RunOptions::default(), &AtomicBool::new(true)).unwrap();
+    assert!(!s.complete);
+    // Rows written after the checkpoint by a process that then died: cut on resume.
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(parts.join("series.csv"))
+        .unwrap();
+    std::io::Write::write_all(&mut f, b"0.5,1.25,3").unwrap();
+    let s = resume(&parts, &RunOptions::default(), &AtomicBool::new(false)).unwrap();
+    assert!(s.complete, "{:?}", s.stopped_because);
+    assert!(s.resumed_from_step.unwrap() > 0);
+
+    let a = std::fs::read(whole.join("series.csv")).unwrap();
+    let b = std::fs::read(parts.join("series.csv")).unwrap();
+    assert!(a.len() > 3000);
+    assert!(a == b, "the resumed series differs from the uninterrupted one");
+    assert_eq!(
+        physics(&whole.join("summary.json")),
+        physics(&parts.join("summary.json"))
+    );
+}
+
+#[test]
+fn a_damaged_checkpoint_is_refused() {
+    let mut scene = support::small_scene(30);
+    scene.run.duration_s = 0.01;
+    let d = temp("damaged");
+    let state = pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
+    let o = RunOptions {
+        out_dir: d.clone(),
+        checkpoint_every_s: Some(0.002),
+        ..Default::default()
+    };
+    run(&scene, state, None, &o, &AtomicBool::new(true)).unwrap();
+    let path = d.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    // One digit of one number changed: still JSON, no longer the checkpoint that was written.
+    let from = text.find("\"step\":").unwrap() + 7;
+    let at = from + text[from..].find(|c: char| !c.is_ascii_digit()).unwrap() - 1;
+    let mut bytes = text.into_bytes();
+    bytes[at] = if bytes[at] == b'1' { b'2' } else { b'1' };
+    std::fs::write(&path, &bytes).unwrap();
+    let e = resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    assert!(e.contains("checksum"), "{e}");
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let e = resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    assert!(e.contains("not a pdamp checkpoint"), "{e}");
+    let e = resume(&temp("none"), &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    assert!(e.contains("--checkpoint-every"), "{e}");
+}
+
+/// SIGKILL between checkpoints: the rows after the last checkpoint are lost and redone.
+#[test]
+fn a_run_killed_with_sigkill_resumes_bit_identically() {
+    let d = temp("kill");
+    let scene = d.join("small.toml");
+    std::fs::write(
+        &scene,
+        pdamp::scene::PAPER_SCENE
+            .replace("count = 250", "count = 40")
+            .replace("output_interval_s = 2.5e-4", "output_interval_s = 1e-4"),
+    )
+    .unwrap();
+    let pdamp = || Command::new(env!("CARGO_BIN_EXE_pdamp"));
+    let args = |out: &str| {
+        let mut c = pdamp();
+        c.args(["run", scene.to_str().unwrap(), "--duration", "0.04", "--freq", "12"])
+            .args(["--checkpoint-every", "0.004", "--out"])
+            .arg(d.join(out))
+            .arg("--cache")
+            .arg(d.join("cache"))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        c
+    };
+    assert!(args("whole").status().unwrap().success());
+    let mut child = args("killed").spawn().unwrap();
+    let cp = d.join("killed/checkpoint.json");
+    let started = std::time::Instant::now();
+    while !cp.exists() {
+        assert!(started.elapsed().as_secs() < 300, "no checkpoint was written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "the run ended before it could be killed; make it longer");
+    let summary = std::fs::read_to_string(d.join("killed/summary.json")).unwrap();
+    assert!(summary.contains("\"complete\": false"), "{summary}");
+    let out = pdamp()
+        .args(["run", "--resume"])
+        .arg(d.join("killed"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let a = std::fs::read(d.join("whole/series.csv")).unwrap();
+    let b = std::fs::read(d.join("killed/series.csv")).unwrap();
+    assert!(a == b, "the series resumed after SIGKILL differs");
+    assert_eq!(
+        physics(&d.join("whole/summary.json")),
+        physics(&d.join("killed/summary.json"))
+    );
+}
