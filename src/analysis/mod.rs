@@ -9,6 +9,8 @@ pub mod frf;
 pub mod lyapunov;
 pub mod mutual;
 pub mod poincare;
+pub mod regime;
+pub mod response;
 pub mod series;
 pub mod spectrum;
 use std::fmt;

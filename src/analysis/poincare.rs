@@ -14,7 +14,7 @@
 use crate::analysis::AnalysisError;
 use serde::Serialize;
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SectionVerdict {
     Periodic { period: usize },

@@ -22,7 +22,7 @@ pub enum Window {
     Rectangular,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum PeakKind {
     Fundamental,
@@ -32,7 +32,7 @@ pub enum PeakKind {
     Unclassified,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Peak {
     pub frequency_hz: f64,
     pub amplitude: f64,

@@ -8,6 +8,7 @@ mod generate;
 mod info;
 mod liggghts;
 mod run;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -41,6 +42,8 @@ enum Command {
     Bench(bench::Args),
     /// LIGGGHTS cross-check: write, run, regenerate reference data, compare.
     Liggghts(liggghts::Args),
+    /// The paper's frequency sweep: parallel, resumable, or as a Slurm job array; `collect`.
+    Sweep(sweep::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -57,6 +60,7 @@ pub fn main() -> i32 {
         Some(Command::Bench(a)) => bench::main(a),
         Some(Command::Generate(a)) => generate::main(a),
         Some(Command::Liggghts(a)) => liggghts::main(a),
+        Some(Command::Sweep(a)) => sweep::main(a),
     };
     match result {
         Ok(code) => code,

@@ -195,3 +195,27 @@ pub fn start_state(scene: &Scene, settled: &State) -> State {
     s.box_v = 0.0;
     s
 }
+
+/// [`start_state`], and on top of it, in coupled mode, the box and the grains moving together
+/// on the steady state of the lumped system (eq. 4 with mass M + N m) at t = 0. The sweep
+/// starts here: where the bed rides on the floor (low f) this is the steady state already,
+/// and elsewhere the transient is only what the grains change, not the free vibration of the
+/// primary system (decay time 2M/C = 0.62 s for the paper) that a start at rest excites.
+pub fn lumped_start(scene: &Scene, settled: &State) -> State {
+    let mut s = start_state(scene, settled);
+    if scene.primary.motion != Motion::Coupled {
+        return s;
+    }
+    let mut lumped = scene.primary_system();
+    lumped.mass_kg += s.positions.len() as f64 * scene.particle_mass();
+    let (z, v) = lumped.steady_state(0.0);
+    for p in &mut s.positions {
+        p.z += z;
+    }
+    for u in &mut s.velocities {
+        u.z += v;
+    }
+    s.box_z += z;
+    s.box_v = v;
+    s
+}

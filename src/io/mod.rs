@@ -8,6 +8,7 @@ pub mod progress;
 pub mod run;
 pub mod series;
 pub mod snapshot;
+pub mod sweep;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};

@@ -1,0 +1,234 @@
+//! `pdamp sweep`: the paper's frequency sweep, local or as a Slurm job array, and `collect`.
+
+use crate::io::sweep::{self, Event, Outcome, Plan};
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    pub command: Option<Sub>,
+    /// Scene file (TOML). Default: the bundled paper scene.
+    pub scene: Option<PathBuf>,
+    /// Frequencies, Hz: from:to:step (both ends included), a list, or both ("1:30:1,5.5").
+    #[arg(long, default_value = "0.5:30:0.5")]
+    pub freqs: String,
+    /// Simulated time per frequency, s [default: the scene's run.duration_s].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Start of the steady-state window, s (checked: see README) [default: duration/3].
+    #[arg(long)]
+    pub transient: Option<f64>,
+    /// Time step, s [default: the scene's run.dt_s].
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Frequencies run at once [default: all cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "pdamp-out/sweep")]
+    pub out: PathBuf,
+    /// Checkpoint each run every S s of simulated time: a killed sweep resumes mid-frequency.
+    #[arg(long, value_name = "S")]
+    pub checkpoint_every: Option<f64>,
+    /// Write a cluster job instead of running: `--emit slurm DIR` writes DIR/sweep.slurm.
+    #[arg(long, num_args = 2, value_names = ["KIND", "DIR"])]
+    pub emit: Option<Vec<String>>,
+    /// Run only the frequency at this index of the plan in --out (a Slurm array task).
+    #[arg(long)]
+    pub task: Option<usize>,
+    /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache; with --emit and
+    /// --task: DIR/cache].
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Allow a time step above the stability bound.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(clap::Subcommand)]
+pub enum Sub {
+    /// Merge the finished frequencies of DIR into sweep.csv and sweep.json; name the missing.
+    Collect {
+        dir: PathBuf,
+        /// Redo each frequency's analysis from its series.csv first.
+        #[arg(long)]
+        reanalyse: bool,
+    },
+}
+
+pub fn main(a: Args) -> Result<i32, String> {
+    if let Some(Sub::Collect { dir, reanalyse }) = &a.command {
+        return collect(dir, *reanalyse);
+    }
+    if let Some(k) = a.task {
+        return task(&a, k);
+    }
+    let mut scene = super::load_scene(a.scene.as_deref())?;
+    if let Some(d) = a.duration {
+        scene.run.duration_s = d;
+    }
+    if let Some(dt) = a.dt {
+        scene.run.dt_s = dt;
+    }
+    let freqs = sweep::parse_frequencies(&a.freqs)?;
+    scene.excitation.frequency_hz = freqs[0];
+    scene
+        .validate()
+        .map_err(|e| format!("{e} (after command-line overrides)"))?;
+    if let Err(e) = crate::dem::stability::check_time_step(&scene) {
+        if !a.force {
+            return Err(e.to_string());
+        }
+        eprintln!("pdamp: warning (--force): {e}");
+    }
+    if let Some(s) = a.checkpoint_every {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(format!("--checkpoint-every must be a positive time in s, got {s}"));
+        }
+    }
+    let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
+    let plan = Plan::new(&scene, freqs, transient, a.checkpoint_every)?;
+
+    if let Some(emit) = &a.emit {
+        if emit[0] != "slurm" {
+            return Err(format!("--emit {}: the only kind is slurm", emit[0]));
+        }
+        let dir = PathBuf::from(&emit[1]);
+        let plan = sweep::open(&dir, &plan)?;
+        let bin = std::env::current_exe().map_err(|e| format!("cannot find this binary: {e}"))?;
+        let script = dir.join("sweep.slurm");
+        crate::io::write_atomic(&script, sweep::slurm_script(&plan, &dir, &bin).as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", script.display()))?;
+        println!(
+            "pdamp sweep: {} frequencies planned in {}\n  submit:  sbatch {}\n  merge:   pdamp sweep collect {}",
+            plan.frequencies_hz.len(),
+            dir.display(),
+            script.display(),
+            dir.display()
+        );
+        return Ok(0);
+    }
+
+    let plan = sweep::open(&a.out, &plan)?;
+    let cache_dir = a.cache.clone().unwrap_or_else(crate::io::cache::default_dir);
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let steps = (scene.run.duration_s / scene.run.dt_s).round();
+    eprintln!(
+        "pdamp sweep: {} frequencies {}–{} Hz, {} s each at dt = {:e} s ({:.2e} particle-steps each), transient {} s, {} jobs, into {}",
+        plan.frequencies_hz.len(),
+        plan.frequencies_hz[0],
+        plan.frequencies_hz[plan.frequencies_hz.len() - 1],
+        scene.run.duration_s,
+        scene.run.dt_s,
+        steps * scene.particles.count as f64,
+        plan.transient_s,
+        jobs,
+        a.out.display()
+    );
+    let bed = settle(&plan, &cache_dir)?;
+    let mut bar = crate::io::progress::Progress::new("sweep");
+    let results = sweep::run_local(&plan, &bed, &a.out, jobs, &super::INTERRUPTED, |ev| match ev {
+        Event::Progress(f) => bar.update(f, ""),
+        Event::Finished { f_hz, outcome } => report(f_hz, outcome),
+    });
+    bar.finish();
+    let c = sweep::collect(&a.out, false)?;
+    print_collected(&c, &a.out);
+    let failed = results
+        .iter()
+        .filter(|(_, o)| matches!(o, Outcome::Failed(_) | Outcome::Interrupted(_)))
+        .count();
+    if super::INTERRUPTED.load(Ordering::SeqCst) || failed > 0 || !c.missing.is_empty() {
+        eprintln!(
+            "pdamp sweep: INCOMPLETE: {} frequencies missing; rerun the same command to continue",
+            c.missing.len()
+        );
+        return Ok(1);
+    }
+    Ok(0)
+}
+
+fn settle(plan: &Plan, cache_dir: &std::path::Path) -> Result<sweep::Bed, String> {
+    let scene = plan.scene()?;
+    let mut bar = crate::io::progress::Progress::new("settling");
+    let max = scene.prepare.settle_max_s;
+    let bed = sweep::bed(plan, cache_dir, |t, ke| {
+        bar.update(t / max, &format!("t = {t:.3} s KE = {ke:.2e} J"));
+        !super::INTERRUPTED.load(Ordering::SeqCst)
+    })?;
+    bar.finish();
+    Ok(bed)
+}
+
+fn task(a: &Args, k: usize) -> Result<i32, String> {
+    let plan = sweep::read_plan(&a.out)?;
+    let f = *plan.frequencies_hz.get(k).ok_or_else(|| {
+        format!(
+            "--task {k}: the plan in {} has {} frequencies (tasks 0–{})",
+            a.out.display(),
+            plan.frequencies_hz.len(),
+            plan.frequencies_hz.len().saturating_sub(1)
+        )
+    })?;
+    let cache_dir = a.cache.clone().unwrap_or_else(|| a.out.join("cache"));
+    let bed = settle(&plan, &cache_dir)?;
+    let outcome = sweep::run_frequency(&plan, f, &bed, &a.out, &super::INTERRUPTED, None);
+    report(f, &outcome);
+    Ok(match outcome {
+        Outcome::Done(_) | Outcome::Skipped => 0,
+        _ => 1,
+    })
+}
+
+fn report(f_hz: f64, o: &Outcome) {
+    match o {
+        Outcome::Skipped => eprintln!("pdamp sweep: {f_hz} Hz already complete, skipped"),
+        Outcome::Done(r) => eprintln!(
+            "pdamp sweep: {f_hz} Hz done: X = {:.3} mm, η = {:.3}, {} ({})",
+            r.x_first_harmonic_m * 1e3,
+            r.loss_factor,
+            r.regime,
+            r.evidence
+        ),
+        Outcome::Failed(why) => eprintln!("pdamp sweep: {f_hz} Hz FAILED: {why}"),
+        Outcome::Interrupted(why) => eprintln!("pdamp sweep: {f_hz} Hz interrupted: {why}"),
+    }
+}
+
+fn collect(dir: &std::path::Path, reanalyse: bool) -> Result<i32, String> {
+    let c = sweep::collect(dir, reanalyse)?;
+    print_collected(&c, dir);
+    Ok(if c.missing.is_empty() { 0 } else { 1 })
+}
+
+fn print_collected(c: &sweep::Collected, dir: &std::path::Path) {
+    println!(
+        "pdamp sweep: {} of {} frequencies in {}/sweep.csv",
+        c.rows.len(),
+        c.plan.frequencies_hz.len(),
+        dir.display()
+    );
+    for (f, why) in &c.missing {
+        println!("  missing {f} Hz: {why}");
+    }
+    if let Some(m) = &c.fit_mass {
+        println!(
+            "  FRF fit, K U C fixed: M_eff = {:.4} ± {:.4} kg",
+            m.m_eff, m.m_eff_se
+        );
+    }
+    if let Some(m) = &c.fit_mass_damping {
+        println!(
+            "  FRF fit: M_eff = {:.4} ± {:.4} kg, C_eff = {:.2} ± {:.2} N s/m",
+            m.m_eff, m.m_eff_se, m.c_eff, m.c_eff_se
+        );
+    }
+    if let Some(e) = &c.fit_error {
+        println!("  FRF fit: {e}");
+    }
+}

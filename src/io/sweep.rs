@@ -1,0 +1,659 @@
+//! The frequency sweep (issue 6): one coupled run per frequency, all from the same settled bed,
+//! in parallel, each into its own directory. A run writes into `f-XXX.XXXHz.partial/` and is
+//! renamed to `f-XXX.XXXHz/` once complete and analysed, so a finished directory is always
+//! whole. `plan.json` pins the scene and the parameters: rerunning skips what is done, redoes
+//! (or, with checkpoints, resumes) the rest, and refuses to mix in runs of another plan.
+//! Every run starts on the lumped steady state ([`prepare::lumped_start`]).
+//! The same plan runs on a cluster as a Slurm job array ([`slurm_script`]), one task per
+//! frequency; [`collect`] merges whatever has finished.
+
+use crate::analysis::frf::{self, FitMode, FrfFit, FrfModel, Weighting};
+use crate::analysis::response::{self, Response, RunSeries, Setting};
+use crate::dem::prepare::{self, SettleReport};
+use crate::dem::State;
+use crate::io::run::{self as driver, RunOptions};
+use crate::io::series::{Column, Table};
+use crate::scene::{fnv1a, Scene};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+const FORMAT: &str = "pdamp-sweep 1";
+pub const PLAN_FILE: &str = "plan.json";
+
+/// What a sweep is: the scene (its frequency is replaced by each of the list), the list, and
+/// how the steady state is analysed. Two plans with the same key give the same results.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    pub format: String,
+    pub pdamp_version: String,
+    pub engine_revision: u32,
+    pub scene_toml: String,
+    /// Hash of the scene with the frequency set to 0 (the sweep's identity).
+    pub scene_key: String,
+    pub frequencies_hz: Vec<f64>,
+    pub transient_s: f64,
+    pub checkpoint_every_s: Option<f64>,
+}
+
+impl Plan {
+    pub fn new(
+        scene: &Scene,
+        frequencies_hz: Vec<f64>,
+        transient_s: f64,
+        checkpoint_every_s: Option<f64>,
+    ) -> Result<Plan, String> {
+        if frequencies_hz.is_empty() {
+            return Err("--freqs: no frequencies".into());
+        }
+        if !(transient_s >= 0.0 && transient_s < scene.run.duration_s) {
+            return Err(format!(
+                "--transient {transient_s} s must be ≥ 0 and shorter than the run ({} s)",
+                scene.run.duration_s
+            ));
+        }
+        let mut base = scene.clone();
+        base.excitation.frequency_hz = 0.0;
+        Ok(Plan {
+            format: FORMAT.into(),
+            pdamp_version: env!("CARGO_PKG_VERSION").into(),
+            engine_revision: crate::dem::ENGINE_REVISION,
+            scene_key: format!("{:016x}", fnv1a(base.to_toml().as_bytes())),
+            scene_toml: scene.to_toml(),
+            frequencies_hz,
+            transient_s,
+            checkpoint_every_s,
+        })
+    }
+
+    pub fn scene(&self) -> Result<Scene, String> {
+        Scene::from_toml(&self.scene_toml).map_err(|e| format!("{PLAN_FILE}: its scene: {e}"))
+    }
+
+    /// The scene of one frequency of the sweep.
+    pub fn scene_at(&self, f_hz: f64) -> Result<Scene, String> {
+        let mut s = self.scene()?;
+        s.excitation.frequency_hz = f_hz;
+        Ok(s)
+    }
+
+    /// How this plan differs from `other` in what decides the results (None: it does not).
+    fn conflict(&self, other: &Plan) -> Option<String> {
+        if self.scene_key != other.scene_key {
+            return Some(format!(
+                "another scene (key {} here, {} in the directory)",
+                self.scene_key, other.scene_key
+            ));
+        }
+        if self.transient_s != other.transient_s {
+            return Some(format!(
+                "another --transient ({} s here, {} s there)",
+                self.transient_s, other.transient_s
+            ));
+        }
+        if self.engine_revision != other.engine_revision || self.pdamp_version != other.pdamp_version
+        {
+            return Some(format!(
+                "another pdamp (engine revision {} here, {} there)",
+                self.engine_revision, other.engine_revision
+            ));
+        }
+        None
+    }
+}
+
+/// "0.5:30:0.5" (from:to:step, both ends included), "5.5,14.5", or both: "1:30:1,5.5,10.5".
+/// Sorted, duplicates (within 1 µHz) removed.
+pub fn parse_frequencies(spec: &str) -> Result<Vec<f64>, String> {
+    let num = |s: &str| -> Result<f64, String> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("--freqs: {s:?} is not a number"))?;
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("--freqs: {s:?} must be a frequency > 0 Hz"))
+        }
+    };
+    let mut out = Vec::new();
+    for part in spec.split(',').filter(|p| !p.trim().is_empty()) {
+        let fields: Vec<&str> = part.split(':').collect();
+        match fields.as_slice() {
+            [one] => out.push(num(one)?),
+            [a, b, step] => {
+                let (a, b, step) = (num(a)?, num(b)?, num(step)?);
+                if b < a {
+                    return Err(format!("--freqs: {part:?} runs backwards"));
+                }
+                let n = ((b - a) / step + 1e-9).floor() as usize;
+                if n > 100_000 {
+                    return Err(format!("--freqs: {part:?} gives {n} frequencies"));
+                }
+                // f = a + k·step, not an accumulated sum, so 0.5:30:0.5 gives 30 exactly.
+                out.extend((0..=n).map(|k| a + k as f64 * step));
+            }
+            _ => {
+                return Err(format!(
+                    "--freqs: {part:?} is neither a frequency nor from:to:step"
+                ))
+            }
+        }
+    }
+    out.sort_by(|a, b| a.total_cmp(b));
+    out.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    if out.is_empty() {
+        return Err("--freqs: no frequencies".into());
+    }
+    Ok(out)
+}
+
+/// Directory of one frequency: `f-014.500Hz`.
+pub fn dir_name(f_hz: f64) -> String {
+    format!("f-{f_hz:07.3}Hz")
+}
+
+/// Create `out` with `plan.json`, or check that the plan already there is the same sweep.
+/// A plan with more (or other) frequencies but the same key is merged: the list grows.
+pub fn open(out: &Path, plan: &Plan) -> Result<Plan, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let path = out.join(PLAN_FILE);
+    let merged = match read_plan(out) {
+        Ok(old) => {
+            if let Some(why) = plan.conflict(&old) {
+                return Err(format!(
+                    "{} holds a sweep of {why}; use another --out, or remove it",
+                    out.display()
+                ));
+            }
+            let mut m = old.clone();
+            m.frequencies_hz.extend(&plan.frequencies_hz);
+            m.frequencies_hz.sort_by(|a, b| a.total_cmp(b));
+            m.frequencies_hz.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+            m.checkpoint_every_s = plan.checkpoint_every_s;
+            m
+        }
+        Err(_) if !path.exists() => plan.clone(),
+        Err(e) => return Err(e),
+    };
+    crate::io::write_atomic(
+        &path,
+        serde_json::to_string_pretty(&merged)
+            .expect("serialises")
+            .as_bytes(),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(merged)
+}
+
+pub fn read_plan(out: &Path) -> Result<Plan, String> {
+    let path = out.join(PLAN_FILE);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let plan: Plan = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a pdamp sweep plan ({e})", path.display()))?;
+    if plan.format != FORMAT {
+        return Err(format!("{}: format {:?}, expected {FORMAT:?}", path.display(), plan.format));
+    }
+    Ok(plan)
+}
+
+/// What became of one frequency.
+#[derive(Clone, Debug)]
+pub enum Outcome {
+    /// Complete already (from an earlier invocation).
+    Skipped,
+    Done(Box<Response>),
+    /// The run or its analysis failed; the partial directory is kept.
+    Failed(String),
+    /// Stopped by a signal; resumable if checkpoints were on.
+    Interrupted(String),
+}
+
+/// The settled bed every frequency starts from.
+pub struct Bed {
+    pub state: State,
+    pub report: SettleReport,
+    pub from_cache: bool,
+}
+
+/// Run (or resume, or skip) one frequency of `plan` in `out`.
+pub fn run_frequency(
+    plan: &Plan,
+    f_hz: f64,
+    bed: &Bed,
+    out: &Path,
+    interrupt: &AtomicBool,
+    steps: Option<Arc<AtomicU64>>,
+) -> Outcome {
+    let done = out.join(dir_name(f_hz));
+    if done.join("analysis.json").exists() {
+        return Outcome::Skipped;
+    }
+    let partial = out.join(format!("{}.partial", dir_name(f_hz)));
+    let scene = match plan.scene_at(f_hz) {
+        Ok(s) => s,
+        Err(e) => return Outcome::Failed(e),
+    };
+    let opts = RunOptions {
+        out_dir: partial.clone(),
+        checkpoint_every_s: plan.checkpoint_every_s,
+        step_counter: steps,
+        ..Default::default()
+    };
+    let resumable = plan.checkpoint_every_s.is_some()
+        && crate::io::checkpoint::read(&partial).is_ok_and(|cp| cp.scene_hash == scene.hash());
+    let summary = if resumable {
+        driver::resume(&partial, &opts, interrupt)
+    } else {
+        let _ = std::fs::remove_dir_all(&partial);
+        let start = prepare::lumped_start(&scene, &bed.state);
+        driver::run(
+            &scene,
+            start,
+            Some((bed.report, bed.from_cache)),
+            &opts,
+            interrupt,
+        )
+    };
+    let summary = match summary {
+        Ok(s) => s,
+        Err(e) => return Outcome::Failed(e),
+    };
+    if !summary.complete {
+        let why = summary.stopped_because.unwrap_or_default();
+        return if interrupt.load(Ordering::SeqCst) {
+            Outcome::Interrupted(why)
+        } else {
+            Outcome::Failed(why)
+        };
+    }
+    let response = match analyse_dir(&partial, plan, f_hz) {
+        Ok(r) => r,
+        Err(e) => return Outcome::Failed(format!("analysis: {e}")),
+    };
+    let text = serde_json::to_string_pretty(&response).expect("serialises");
+    if let Err(e) = crate::io::write_atomic(&partial.join("analysis.json"), text.as_bytes()) {
+        return Outcome::Failed(format!("cannot write analysis.json: {e}"));
+    }
+    let _ = std::fs::remove_dir_all(&done);
+    if let Err(e) = std::fs::rename(&partial, &done) {
+        return Outcome::Failed(format!(
+            "cannot rename {} to {}: {e}",
+            partial.display(),
+            done.display()
+        ));
+    }
+    Outcome::Done(Box::new(response))
+}
+
+/// The steady-state analysis of the run in `dir` (issue 6, item 3).
+pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, String> {
+    let path = dir.join("series.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let table = Table::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let col = |name: &str| {
+        table
+            .column(&Column::Name(name.into()))
+            .map_err(|e| format!("{}: {e}", path.display()))
+    };
+    let normal = col("diss_normal")?;
+    let friction = col("diss_friction")?;
+    let series = RunSeries {
+        t: col("t")?,
+        z: col("z")?,
+        z_com: col("z_com")?,
+        v_com: col("v_com")?,
+        floor_contacts: col("floor_contacts")?,
+        ceiling_contacts: col("ceiling_contacts")?,
+        grain_dissipated_j: normal.iter().zip(&friction).map(|(a, b)| a + b).collect(),
+    };
+    let scene = plan.scene_at(f_hz)?;
+    let setting = Setting {
+        frequency_hz: f_hz,
+        transient_s: plan.transient_s,
+        stiffness_n_m: scene.primary.stiffness_n_m,
+        impact_contacts: (scene.particles.count as f64 / 50.0).ceil().max(1.0),
+    };
+    response::analyse(&series, &setting).map_err(|e| e.to_string())
+}
+
+/// Progress of a whole sweep, reported to the caller as frequencies finish.
+pub enum Event<'a> {
+    Finished { f_hz: f64, outcome: &'a Outcome },
+    /// Fraction of all steps of the sweep done.
+    Progress(f64),
+}
+
+/// Run the frequencies of `plan` not yet complete, `jobs` at a time.
+pub fn run_local(
+    plan: &Plan,
+    bed: &Bed,
+    out: &Path,
+    jobs: usize,
+    interrupt: &AtomicBool,
+    mut on_event: impl FnMut(Event),
+) -> Vec<(f64, Outcome)> {
+    let scene = match plan.scene() {
+        Ok(s) => s,
+        Err(e) => return vec![(0.0, Outcome::Failed(e))],
+    };
+    let steps_per_run = (scene.run.duration_s / scene.run.dt_s).round() as u64;
+    let todo: Vec<f64> = plan.frequencies_hz.clone();
+    let total = (steps_per_run * todo.len() as u64).max(1);
+    let next = AtomicUsize::new(0);
+    let finished_steps = AtomicU64::new(0);
+    let counters: Vec<Arc<AtomicU64>> = (0..jobs).map(|_| Arc::new(AtomicU64::new(0))).collect();
+    let results: Mutex<Vec<(f64, Outcome)>> = Mutex::new(Vec::new());
+    let (tx, rx) = std::sync::mpsc::channel::<(f64, Outcome)>();
+    std::thread::scope(|s| {
+        for c in &counters {
+            let (tx, c) = (tx.clone(), c.clone());
+            let (next, todo, finished_steps) = (&next, &todo, &finished_steps);
+            s.spawn(move || loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= todo.len() || interrupt.load(Ordering::SeqCst) {
+                    break;
+                }
+                c.store(0, Ordering::Relaxed);
+                let outcome = run_frequency(plan, todo[i], bed, out, interrupt, Some(c.clone()));
+                c.store(0, Ordering::Relaxed);
+                finished_steps.fetch_add(steps_per_run, Ordering::Relaxed);
+                if tx.send((todo[i], outcome)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        loop {
+            match rx.recv_timeout(std::time::Duration::from_millis(500)) {
+                Ok((f, o)) => {
+                    on_event(Event::Finished { f_hz: f, outcome: &o });
+                    results.lock().expect("not poisoned").push((f, o));
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+            }
+            let running: u64 = counters.iter().map(|c| c.load(Ordering::Relaxed)).sum();
+            let done = finished_steps.load(Ordering::Relaxed) + running;
+            on_event(Event::Progress(done as f64 / total as f64));
+        }
+    });
+    let mut r = results.into_inner().expect("not poisoned");
+    r.sort_by(|a, b| a.0.total_cmp(&b.0));
+    r
+}
+
+/// One finished frequency, as collected.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub response: Response,
+    pub empty_box_amplitude_m: f64,
+    pub balance_residual_rel: f64,
+    pub wall_time_s: f64,
+    pub particle_steps_per_s: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Collected {
+    pub plan: Plan,
+    pub rows: Vec<Row>,
+    /// Frequencies of the plan with no finished directory, and what is known about each.
+    pub missing: Vec<(f64, String)>,
+    /// M_eff with K, U, C fixed (the paper), and (M_eff, C_eff); None with too few points.
+    pub fit_mass: Option<FrfFit>,
+    pub fit_mass_damping: Option<FrfFit>,
+    pub fit_error: Option<String>,
+}
+
+/// Merge the finished frequencies in `out` into `sweep.csv` and `sweep.json`; with
+/// `reanalyse`, redo each analysis from its series first.
+pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
+    let plan = read_plan(out)?;
+    let scene = plan.scene()?;
+    let mut rows = Vec::new();
+    let mut missing = Vec::new();
+    for &f in &plan.frequencies_hz {
+        let dir = out.join(dir_name(f));
+        if !dir.join("analysis.json").exists() {
+            let partial = out.join(format!("{}.partial", dir_name(f)));
+            let why = std::fs::read_to_string(partial.join("summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                .and_then(|v| v["stopped_because"].as_str().map(String::from))
+                .unwrap_or_else(|| "not started".into());
+            missing.push((f, why));
+            continue;
+        }
+        let response: Response = if reanalyse {
+            let r = analyse_dir(&dir, &plan, f)?;
+            let text = serde_json::to_string_pretty(&r).expect("serialises");
+            crate::io::write_atomic(&dir.join("analysis.json"), text.as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", dir.join("analysis.json").display()))?;
+            r
+        } else {
+            read_json(&dir.join("analysis.json"))?
+        };
+        let s: serde_json::Value = read_json(&dir.join("summary.json"))?;
+        let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+        rows.push(Row {
+            response,
+            empty_box_amplitude_m: num("empty_box_amplitude_m"),
+            balance_residual_rel: num("balance_residual_rel"),
+            wall_time_s: num("wall_time_s"),
+            particle_steps_per_s: num("particle_steps_per_s"),
+        });
+    }
+    let f: Vec<f64> = rows.iter().map(|r| r.response.frequency_hz).collect();
+    let x: Vec<f64> = rows.iter().map(|r| r.response.x_first_harmonic_m).collect();
+    let model = FrfModel {
+        stiffness: scene.primary.stiffness_n_m,
+        base_amplitude: scene.excitation.amplitude_m,
+        damping: scene.primary.damping_n_s_m,
+    };
+    let (mut fit_mass, mut fit_mass_damping, mut fit_error) = (None, None, None);
+    if rows.len() >= 3 {
+        match frf::fit(&f, &x, &model, FitMode::MassOnly, Weighting::Relative) {
+            Ok(v) => fit_mass = Some(v),
+            Err(e) => fit_error = Some(format!("M_eff: {e}")),
+        }
+        match frf::fit(&f, &x, &model, FitMode::MassAndDamping, Weighting::Relative) {
+            Ok(v) => fit_mass_damping = Some(v),
+            Err(e) => {
+                let prev = fit_error.take().map(|p| format!("{p}; ")).unwrap_or_default();
+                fit_error = Some(format!("{prev}(M_eff, C_eff): {e}"));
+            }
+        }
+    } else {
+        fit_error = Some(format!("{} finished frequencies, the fit needs 3", rows.len()));
+    }
+    let c = Collected {
+        plan,
+        rows,
+        missing,
+        fit_mass,
+        fit_mass_damping,
+        fit_error,
+    };
+    crate::io::write_atomic(&out.join("sweep.csv"), csv_text(&c).as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.csv").display()))?;
+    let json = serde_json::json!({
+        "provenance": {
+            "pdamp_version": env!("CARGO_PKG_VERSION"),
+            "engine_revision": crate::dem::ENGINE_REVISION,
+            "collected_utc": crate::io::utc_now(),
+            "command": format!("pdamp sweep collect {}", out.display()),
+        },
+        "plan": c.plan,
+        "missing": c.missing,
+        "fit_mass_only": c.fit_mass,
+        "fit_mass_and_damping": c.fit_mass_damping,
+        "fit_error": c.fit_error,
+        "rows": c.rows,
+    });
+    crate::io::write_atomic(
+        &out.join("sweep.json"),
+        serde_json::to_string_pretty(&json).expect("serialises").as_bytes(),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.json").display()))?;
+    Ok(c)
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Columns of sweep.csv: physics only (no wall times), so that the same plan gives the same
+/// bytes wherever it ran.
+pub const CSV_COLUMNS: [&str; 26] = [
+    "frequency_hz",
+    "x_half_pp_m",
+    "x_first_harmonic_m",
+    "x_phase_rad",
+    "empty_box_amplitude_m",
+    "steady",
+    "steady_change",
+    "grain_energy_per_cycle_j",
+    "grain_power_w",
+    "loss_factor",
+    "floor_impacts_per_period",
+    "ceiling_impacts_per_period",
+    "peak1_hz",
+    "peak1_kind",
+    "peak2_hz",
+    "peak2_kind",
+    "peak3_hz",
+    "peak3_kind",
+    "section",
+    "section_points",
+    "mi_delay_periods",
+    "fnn_dimension",
+    "mle_verdict",
+    "mle_per_s",
+    "regime",
+    "evidence",
+];
+
+fn csv_text(c: &Collected) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut head = format!(
+        "# pdamp {} sweep of scene key {} (transient {} s); SI units; rows from `pdamp sweep collect`\n",
+        env!("CARGO_PKG_VERSION"),
+        c.plan.scene_key,
+        c.plan.transient_s
+    );
+    if !c.missing.is_empty() {
+        head.push_str(&format!(
+            "# INCOMPLETE: {} of {} frequencies missing\n",
+            c.missing.len(),
+            c.plan.frequencies_hz.len()
+        ));
+    }
+    w.write_record(CSV_COLUMNS).expect("in memory");
+    let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+    for row in &c.rows {
+        let r = &row.response;
+        let peak = |k: usize| {
+            r.peaks.get(k).map_or((String::new(), String::new()), |p| {
+                (p.frequency_hz.to_string(), peak_kind(&p.kind))
+            })
+        };
+        let (p1, k1) = peak(0);
+        let (p2, k2) = peak(1);
+        let (p3, k3) = peak(2);
+        let section = serde_json::to_value(&r.section).expect("serialises")["kind"]
+            .as_str()
+            .unwrap_or("")
+            .to_string();
+        w.write_record([
+            r.frequency_hz.to_string(),
+            r.x_half_pp_m.to_string(),
+            r.x_first_harmonic_m.to_string(),
+            r.x_phase_rad.to_string(),
+            row.empty_box_amplitude_m.to_string(),
+            r.steady.to_string(),
+            r.steady_change.to_string(),
+            r.grain_energy_per_cycle_j.to_string(),
+            r.grain_power_w.to_string(),
+            r.loss_factor.to_string(),
+            r.floor_impacts_per_period.to_string(),
+            r.ceiling_impacts_per_period.to_string(),
+            p1,
+            k1,
+            p2,
+            k2,
+            p3,
+            k3,
+            section,
+            r.section_points.to_string(),
+            opt(r.mi_delay_periods),
+            r.fnn_dimension.map_or(String::new(), |d| d.to_string()),
+            r.mle_verdict.describe().to_string(),
+            opt(r.mle_per_s),
+            r.regime.to_string(),
+            r.evidence.clone(),
+        ])
+        .expect("in memory");
+    }
+    let body = String::from_utf8(w.into_inner().expect("in memory")).expect("utf-8");
+    head + &body
+}
+
+fn peak_kind(k: &crate::analysis::spectrum::PeakKind) -> String {
+    use crate::analysis::spectrum::PeakKind::*;
+    match k {
+        Fundamental => "f".into(),
+        Harmonic { k } => format!("{k}f"),
+        Subharmonic { p, q } => format!("{p}/{q}f"),
+        Incommensurate => "incommensurate".into(),
+        Unclassified => "unclassified".into(),
+    }
+}
+
+/// A Slurm job-array script for `plan` in `out`: one task per frequency, each running this
+/// binary on the plan; a resubmitted array skips the finished tasks.
+pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> String {
+    let n = plan.frequencies_hz.len();
+    let out = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
+    let list: Vec<String> = plan.frequencies_hz.iter().map(|f| f.to_string()).collect();
+    format!(
+        "#!/bin/bash\n\
+         # pdamp sweep of scene key {key}: {n} frequencies, one array task each.\n\
+         # Submit: sbatch {script}   Merge what has finished: pdamp sweep collect {dir}\n\
+         # Frequencies (task index = position): {list}\n\
+         #SBATCH --job-name=pdamp-sweep\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --ntasks=1\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --output={dir}/slurm-%A_%a.log\n\
+         set -eu\n\
+         exec {bin} sweep --task \"$SLURM_ARRAY_TASK_ID\" --out {dir}\n",
+        key = plan.scene_key,
+        script = out.join("sweep.slurm").display(),
+        dir = out.display(),
+        list = list.join(" "),
+        last = n - 1,
+        bin = binary.display(),
+    )
+}
+
+/// The settled bed of `plan`'s scene, from the cache in `cache_dir` or settled now.
+pub fn bed(
+    plan: &Plan,
+    cache_dir: &Path,
+    progress: impl FnMut(f64, f64) -> bool,
+) -> Result<Bed, String> {
+    let scene = plan.scene()?;
+    let (state, report, from_cache) = crate::io::cache::settled(&scene, cache_dir, progress)?;
+    Ok(Bed {
+        state,
+        report,
+        from_cache,
+    })
+}
+
+/// Directory of a frequency's finished run.
+pub fn finished_dir(out: &Path, f_hz: f64) -> PathBuf {
+    out.join(dir_name(f_hz))
+}
