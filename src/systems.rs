@@ -117,3 +117,33 @@ pub fn quasi_periodic(n: usize, dt: f64, f1: f64) -> (Vec<f64>, f64) {
         f2,
     )
 }
+
+/// Ueda's forced Duffing oscillator x'' + k x' + x³ = B cos t (forcing 1/2π Hz), by RK4 with
+/// 200 steps per sample interval `dt`, from (x, v) = (1, 0) after 100 forcing periods of
+/// transient. Returns (x, v). k = 0.05, B = 7.5 is Ueda's chaotic attractor (Ueda 1979;
+/// λ ≈ 0.1 per time unit); at B = 0.5 the motion is a period-1 orbit.
+pub fn duffing(n: usize, dt: f64, k: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
+    let f = |t: f64, x: f64, v: f64| (v, -k * v - x * x * x + b * t.cos());
+    let h = dt / 200.0;
+    let (mut t, mut x, mut v) = (0.0, 1.0, 0.0);
+    let skip = (100.0 * 2.0 * std::f64::consts::PI / dt).round() as usize;
+    let mut xs = Vec::with_capacity(n);
+    let mut vs = Vec::with_capacity(n);
+    for sample in 0..skip + n {
+        if sample >= skip {
+            xs.push(x);
+            vs.push(v);
+        }
+        for _ in 0..200 {
+            let (a1, b1) = f(t, x, v);
+            let (a2, b2) = f(t + 0.5 * h, x + 0.5 * h * a1, v + 0.5 * h * b1);
+            let (a3, b3) = f(t + 0.5 * h, x + 0.5 * h * a2, v + 0.5 * h * b2);
+            let (a4, b4) = f(t + h, x + h * a3, v + h * b3);
+            x += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+            // Time as step count × h would drift less, but t only enters cos t here.
+            t += h;
+        }
+    }
+    (xs, vs)
+}

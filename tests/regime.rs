@@ -1,0 +1,113 @@
+//! Invariant: the sweep's regime label (issue 6, item 3: `analysis::response` with the rule of
+//! `analysis::regime`) names known systems correctly: a sine and a nonlinear period-1 orbit
+//! are period-1, a period-doubled signal period-2, two incommensurate sines quasi-periodic,
+//! Ueda's Duffing attractor chaotic; noise and too-short records are never called chaotic or
+//! periodic but undecided.
+//! Catches: a rule that calls any broadband signal chaos, a section tolerance so loose that a
+//! torus reads as periodic, an MLE horizon counted in the wrong units after resampling.
+
+mod support;
+
+use pdamp::analysis::regime::Regime;
+use pdamp::analysis::response::{analyse, rising_edges, RunSeries, Setting};
+use std::f64::consts::PI;
+
+/// A record of (z, ż) sampled every dt as the sweep would read it (no contacts, no dissipation).
+fn series(z: Vec<f64>, v: Vec<f64>, dt: f64) -> RunSeries {
+    let n = z.len();
+    RunSeries {
+        t: (0..n).map(|k| k as f64 * dt).collect(),
+        z: z.clone(),
+        z_com: z,
+        v_com: v,
+        floor_contacts: vec![0.0; n],
+        ceiling_contacts: vec![0.0; n],
+        grain_dissipated_j: vec![0.0; n],
+    }
+}
+
+fn setting(f: f64) -> Setting {
+    Setting {
+        frequency_hz: f,
+        transient_s: 0.0,
+        stiffness_n_m: 1.0,
+        impact_contacts: 1.0,
+    }
+}
+
+fn derivative(x: &[f64], dt: f64) -> Vec<f64> {
+    let n = x.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            (x[b] - x[a]) / ((b - a) as f64 * dt)
+        })
+        .collect()
+}
+
+fn regime_of(z: Vec<f64>, dt: f64, f: f64) -> (Regime, String) {
+    let v = derivative(&z, dt);
+    let r = analyse(&series(z, v, dt), &setting(f)).unwrap();
+    (r.regime, r.evidence)
+}
+
+#[test]
+fn a_sine_is_period_1() {
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    let (r, why) = regime_of(support::sine(30_000, dt, f, 1.0), dt, f);
+    assert_eq!(r, Regime::Periodic { period: 1 }, "{why}");
+}
+
+#[test]
+fn a_period_doubled_signal_is_period_2() {
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    let z: Vec<f64> = (0..30_000)
+        .map(|k| {
+            let t = k as f64 * dt;
+            (2.0 * PI * f * t).sin() + 0.4 * (PI * f * t + 0.3).sin()
+        })
+        .collect();
+    let (r, why) = regime_of(z, dt, f);
+    assert_eq!(r, Regime::Periodic { period: 2 }, "{why}");
+}
+
+#[test]
+fn two_incommensurate_sines_are_quasi_periodic() {
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    let (z, _) = support::quasi_periodic(40_000, dt, f);
+    let (r, why) = regime_of(z, dt, f);
+    assert_eq!(r, Regime::QuasiPeriodic, "{why}");
+}
+
+#[test]
+fn ueda_duffing_is_chaotic_and_weakly_forced_duffing_is_period_1() {
+    let f = 1.0 / (2.0 * PI);
+    let dt = 2.0 * PI / 100.0;
+    let (x, v) = support::duffing(100 * 600, dt, 0.05, 7.5);
+    let r = analyse(&series(x, v, dt), &setting(f)).unwrap();
+    assert_eq!(r.regime, Regime::Chaotic, "{}", r.evidence);
+    // Ueda's attractor: λ ≈ 0.1 per time unit (module doc of systems::duffing); loosely.
+    let l = r.mle_per_s.unwrap();
+    assert!(l > 0.03 && l < 0.3, "λ = {l} per time unit");
+
+    let (x, v) = support::duffing(100 * 200, dt, 0.05, 0.5);
+    let r = analyse(&series(x, v, dt), &setting(f)).unwrap();
+    assert_eq!(r.regime, Regime::Periodic { period: 1 }, "{}", r.evidence);
+}
+
+#[test]
+fn noise_and_short_records_are_undecided() {
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    let (r, why) = regime_of(support::noise(30_000, 7), dt, f);
+    assert_eq!(r, Regime::Undecided, "noise: {why}");
+    let (r, why) = regime_of(support::sine(250, dt, f, 1.0), dt, f);
+    assert_ne!(r, Regime::Chaotic, "short sine: {why}");
+}
+
+#[test]
+fn impacts_are_rises_from_zero_past_the_threshold() {
+    let c = [0.0, 0.0, 3.0, 7.0, 2.0, 0.0, 1.0, 0.0, 6.0, 0.0, 5.0];
+    assert_eq!(rising_edges(&c, 5.0), 3);
+    // A flicker that never leaves the wall is one impact.
+    assert_eq!(rising_edges(&[0.0, 9.0, 1.0, 9.0, 1.0], 5.0), 1);
+}

@@ -1,0 +1,167 @@
+//! Invariant: a sweep's results depend only on its plan (issue 6, items 1, 2 and 4): the same
+//! plan gives the same sweep.csv bytes with one job or two, a rerun skips what is complete,
+//! a sweep killed with SIGKILL and rerun ends with the same bytes as one never stopped, and a
+//! directory holding another scene's sweep is refused rather than mixed.
+//! Catches: results that depend on thread scheduling, a partial directory mistaken for a
+//! finished one, a rerun that silently mixes two scenes, frequency lists built by summation.
+
+use pdamp::io::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pdamp-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SMALL: [(&str, &str); 4] = [
+    ("count = 250", "count = 40"),
+    ("dt_s = 8.75e-8 ", "dt_s = 3.5e-7 "),
+    ("duration_s = 0.25 ", "duration_s = 0.06 "),
+    ("settle_min_s = 0.25", "settle_min_s = 0.1"),
+];
+
+fn small_scene() -> pdamp::scene::Scene {
+    let mut text = pdamp::scene::PAPER_SCENE.to_string();
+    for (a, b) in SMALL {
+        assert!(text.contains(a), "the paper scene no longer has {a:?}");
+        text = text.replace(a, b);
+    }
+    pdamp::scene::Scene::from_toml(&text).unwrap()
+}
+
+fn bed(scene: &pdamp::scene::Scene) -> Bed {
+    let (state, report) = pdamp::dem::prepare::settle(scene, |_, _| true).unwrap();
+    Bed {
+        state,
+        report,
+        from_cache: false,
+    }
+}
+
+#[test]
+fn frequency_lists_are_exact_and_bad_ones_are_named() {
+    let f = parse_frequencies("0.5:30:0.5").unwrap();
+    assert_eq!(f.len(), 60);
+    assert_eq!(f[59], 30.0);
+    assert_eq!(f[20], 10.5);
+    assert_eq!(
+        parse_frequencies("14.5, 5.5,1:3:1,5.5").unwrap(),
+        vec![1.0, 2.0, 3.0, 5.5, 14.5]
+    );
+    for (bad, says) in [
+        ("", "no frequencies"),
+        ("ten", "\"ten\" is not a number"),
+        ("0", "> 0"),
+        ("5:1:1", "backwards"),
+        ("1:2", "neither"),
+        ("-3", "> 0"),
+        ("nan", "> 0"),
+    ] {
+        let e = parse_frequencies(bad).unwrap_err();
+        assert!(e.contains(says), "{bad:?}: {e}");
+    }
+}
+
+#[test]
+fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
+    let scene = small_scene();
+    let plan = Plan::new(&scene, vec![9.0, 14.5, 21.0], 0.02, None).unwrap();
+    let b = bed(&scene);
+    let never = AtomicBool::new(false);
+    let mut csv = Vec::new();
+    for jobs in [1, 2] {
+        let out = temp(&format!("jobs{jobs}"));
+        let plan = open(&out, &plan).unwrap();
+        let r = run_local(&plan, &b, &out, jobs, &never, |_| {});
+        assert!(
+            r.iter().all(|(_, o)| matches!(o, Outcome::Done(_))),
+            "{r:?}"
+        );
+        let c = collect(&out, false).unwrap();
+        assert!(c.missing.is_empty());
+        csv.push(std::fs::read(out.join("sweep.csv")).unwrap());
+        // Rerun: nothing is redone.
+        let r = run_local(&plan, &b, &out, jobs, &never, |_| {});
+        assert!(r.iter().all(|(_, o)| matches!(o, Outcome::Skipped)), "{r:?}");
+        // Collecting again, reanalysing from the series, gives the same file.
+        collect(&out, true).unwrap();
+        assert_eq!(std::fs::read(out.join("sweep.csv")).unwrap(), csv[csv.len() - 1]);
+    }
+    assert!(csv[0] == csv[1], "one job and two jobs wrote different sweeps");
+    let text = String::from_utf8(csv[0].clone()).unwrap();
+    assert_eq!(text.lines().filter(|l| !l.starts_with('#')).count(), 4);
+}
+
+#[test]
+fn another_scene_in_the_same_directory_is_refused() {
+    let scene = small_scene();
+    let out = temp("mixed");
+    open(&out, &Plan::new(&scene, vec![10.0], 0.02, None).unwrap()).unwrap();
+    let mut other = scene.clone();
+    other.enclosure.lz_m = 0.1;
+    let e = open(&out, &Plan::new(&other, vec![10.0], 0.02, None).unwrap()).unwrap_err();
+    assert!(e.contains("another scene"), "{e}");
+    let e = open(&out, &Plan::new(&scene, vec![10.0], 0.03, None).unwrap()).unwrap_err();
+    assert!(e.contains("--transient"), "{e}");
+    // Same scene, more frequencies: the plan grows.
+    let p = open(&out, &Plan::new(&scene, vec![12.0], 0.02, None).unwrap()).unwrap();
+    assert_eq!(p.frequencies_hz, vec![10.0, 12.0]);
+}
+
+fn sweep_cmd(scene: &Path, out: &Path, cache: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_pdamp"));
+    c.args(["sweep", scene.to_str().unwrap(), "--freqs", "10,13,16,19"])
+        .args(["--duration", "0.08", "--transient", "0.02", "--jobs", "2"])
+        .args(["--checkpoint-every", "0.01", "--out"])
+        .arg(out)
+        .arg("--cache")
+        .arg(cache)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    c
+}
+
+/// kill -9 at some moment: at most the frequencies in flight are redone, and with
+/// checkpoints they continue where they were; the merged result is the same bytes.
+#[test]
+fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
+    let d = temp("kill");
+    let scene = d.join("small.toml");
+    let mut text = pdamp::scene::PAPER_SCENE.to_string();
+    for (a, b) in SMALL {
+        text = text.replace(a, b);
+    }
+    std::fs::write(&scene, text).unwrap();
+    let cache = d.join("cache");
+    assert!(sweep_cmd(&scene, &d.join("whole"), &cache)
+        .status()
+        .unwrap()
+        .success());
+    let killed = d.join("killed");
+    let mut child = sweep_cmd(&scene, &killed, &cache).spawn().unwrap();
+    // Wait for a checkpoint inside a frequency in flight, then kill.
+    let started = std::time::Instant::now();
+    let in_flight = || {
+        std::fs::read_dir(&killed).ok().is_some_and(|rd| {
+            rd.flatten()
+                .any(|e| e.path().join("checkpoint.json").exists())
+        })
+    };
+    while !in_flight() {
+        assert!(started.elapsed().as_secs() < 300, "no checkpoint appeared");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    assert!(!child.wait().unwrap().success(), "the sweep ended before the kill");
+    let status = sweep_cmd(&scene, &killed, &cache).status().unwrap();
+    assert!(status.success());
+    assert!(
+        std::fs::read(d.join("whole/sweep.csv")).unwrap()
+            == std::fs::read(killed.join("sweep.csv")).unwrap(),
+        "the sweep resumed after SIGKILL differs from the uninterrupted one"
+    );
+}
