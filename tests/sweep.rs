@@ -76,7 +76,7 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
     for jobs in [1, 2] {
         let out = temp(&format!("jobs{jobs}"));
         let plan = open(&out, &plan).unwrap();
-        let r = run_local(&plan, &b, &out, jobs, &never, |_| {});
+        let r = run_local(&plan, &plan.frequencies_hz, &b, &out, jobs, &never, |_| {});
         assert!(
             r.iter().all(|(_, o)| matches!(o, Outcome::Done(_))),
             "{r:?}"
@@ -85,7 +85,7 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
         assert!(c.missing.is_empty());
         csv.push(std::fs::read(out.join("sweep.csv")).unwrap());
         // Rerun: nothing is redone.
-        let r = run_local(&plan, &b, &out, jobs, &never, |_| {});
+        let r = run_local(&plan, &plan.frequencies_hz, &b, &out, jobs, &never, |_| {});
         assert!(r.iter().all(|(_, o)| matches!(o, Outcome::Skipped)), "{r:?}");
         // Collecting again, reanalysing from the series, gives the same file.
         collect(&out, true).unwrap();

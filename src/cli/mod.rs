@@ -4,6 +4,7 @@
 mod analyze;
 mod bench;
 mod collide;
+mod figures;
 mod generate;
 mod info;
 mod liggghts;
@@ -44,6 +45,8 @@ enum Command {
     Liggghts(liggghts::Args),
     /// The paper's frequency sweep: parallel, resumable, or as a Slurm job array; `collect`.
     Sweep(sweep::Args),
+    /// The paper's figures (FRF, per-frequency details, attractors) from a sweep directory.
+    Figures(figures::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -61,6 +64,7 @@ pub fn main() -> i32 {
         Some(Command::Generate(a)) => generate::main(a),
         Some(Command::Liggghts(a)) => liggghts::main(a),
         Some(Command::Sweep(a)) => sweep::main(a),
+        Some(Command::Figures(a)) => figures::main(a),
     };
     match result {
         Ok(code) => code,

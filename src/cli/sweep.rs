@@ -89,7 +89,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
-    let plan = Plan::new(&scene, freqs, transient, a.checkpoint_every)?;
+    let plan = Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?;
 
     if let Some(emit) = &a.emit {
         if emit[0] != "slurm" {
@@ -120,9 +120,9 @@ pub fn main(a: Args) -> Result<i32, String> {
     let steps = (scene.run.duration_s / scene.run.dt_s).round();
     eprintln!(
         "pdamp sweep: {} frequencies {}–{} Hz, {} s each at dt = {:e} s ({:.2e} particle-steps each), transient {} s, {} jobs, into {}",
-        plan.frequencies_hz.len(),
-        plan.frequencies_hz[0],
-        plan.frequencies_hz[plan.frequencies_hz.len() - 1],
+        freqs.len(),
+        freqs[0],
+        freqs[freqs.len() - 1],
         scene.run.duration_s,
         scene.run.dt_s,
         steps * scene.particles.count as f64,
@@ -132,7 +132,7 @@ pub fn main(a: Args) -> Result<i32, String> {
     );
     let bed = settle(&plan, &cache_dir)?;
     let mut bar = crate::io::progress::Progress::new("sweep");
-    let results = sweep::run_local(&plan, &bed, &a.out, jobs, &super::INTERRUPTED, |ev| match ev {
+    let results = sweep::run_local(&plan, &freqs, &bed, &a.out, jobs, &super::INTERRUPTED, |ev| match ev {
         Event::Progress(f) => bar.update(f, ""),
         Event::Finished { f_hz, outcome } => report(f_hz, outcome),
     });
@@ -143,10 +143,15 @@ pub fn main(a: Args) -> Result<i32, String> {
         .iter()
         .filter(|(_, o)| matches!(o, Outcome::Failed(_) | Outcome::Interrupted(_)))
         .count();
-    if super::INTERRUPTED.load(Ordering::SeqCst) || failed > 0 || !c.missing.is_empty() {
+    let asked_missing = c
+        .missing
+        .iter()
+        .filter(|(f, _)| freqs.iter().any(|g| (g - f).abs() < 1e-6))
+        .count();
+    if super::INTERRUPTED.load(Ordering::SeqCst) || failed > 0 || asked_missing > 0 {
         eprintln!(
-            "pdamp sweep: INCOMPLETE: {} frequencies missing; rerun the same command to continue",
-            c.missing.len()
+            "pdamp sweep: INCOMPLETE: {asked_missing} of the {} frequencies asked for are missing; rerun the same command to continue",
+            freqs.len()
         );
         return Ok(1);
     }

@@ -2,6 +2,7 @@
 //! and the readers of the analysis input.
 
 pub mod cache;
+pub mod figures;
 pub mod checkpoint;
 pub mod plot;
 pub mod progress;

@@ -325,9 +325,10 @@ pub enum Event<'a> {
     Progress(f64),
 }
 
-/// Run the frequencies of `plan` not yet complete, `jobs` at a time.
+/// Run those of `frequencies` (of `plan`) not yet complete, `jobs` at a time.
 pub fn run_local(
     plan: &Plan,
+    frequencies: &[f64],
     bed: &Bed,
     out: &Path,
     jobs: usize,
@@ -339,7 +340,7 @@ pub fn run_local(
         Err(e) => return vec![(0.0, Outcome::Failed(e))],
     };
     let steps_per_run = (scene.run.duration_s / scene.run.dt_s).round() as u64;
-    let todo: Vec<f64> = plan.frequencies_hz.clone();
+    let todo: Vec<f64> = frequencies.to_vec();
     let total = (steps_per_run * todo.len() as u64).max(1);
     let next = AtomicUsize::new(0);
     let finished_steps = AtomicU64::new(0);

@@ -1,0 +1,253 @@
+//! The paper's figures from a sweep directory (issue 6, item 5): Fig. 2 (the FRF with the
+//! regime bands and the MLE), Figs. 3–7 (per frequency: (a) box walls, bed band and z_com over
+//! a few periods, (b) the Poincaré section, (c) the spectrum) and Fig. 8 (reconstructed
+//! attractors). SVG always, PNG beside it when `rsvg-convert` is there.
+
+use crate::analysis::frf::{self, FrfModel};
+use crate::analysis::poincare::section;
+use crate::analysis::regime::Regime;
+use crate::analysis::response::SECTION_TOLERANCE;
+use crate::analysis::spectrum::{spectrum, Window};
+use crate::io::plot::{compose, save_svg, Figure};
+use crate::io::series::{Column, Table};
+use crate::io::sweep::{self, Collected};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The frequencies of the paper's Figs. 3–7, Hz.
+pub const DETAIL_HZ: [f64; 9] = [5.5, 7.5, 8.0, 10.0, 10.5, 11.0, 13.0, 14.5, 21.0];
+/// The frequencies of the paper's Fig. 8, Hz.
+pub const ATTRACTOR_HZ: [f64; 4] = [5.5, 13.0, 14.5, 21.0];
+
+/// Draw every figure the sweep in `dir` has data for into `out`; returns the files written
+/// and the frequencies that were asked for but are not in the sweep.
+pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>), String> {
+    let c = sweep::collect(dir, false)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    let mut absent = Vec::new();
+    let p = out.join("fig2-frf.svg");
+    save_svg(&frf_figure(&c)?.svg(), &p, png)?;
+    written.push(p);
+    for f in DETAIL_HZ {
+        let Some(run) = Run::load(dir, &c, f)? else {
+            absent.push(f);
+            continue;
+        };
+        let p = out.join(format!("fig-detail-{}.svg", sweep::dir_name(f)));
+        save_svg(&compose(&run.detail_panels(), 3), &p, png)?;
+        written.push(p);
+    }
+    let mut panels = Vec::new();
+    for f in ATTRACTOR_HZ {
+        if let Some(run) = Run::load(dir, &c, f)? {
+            panels.push(run.attractor());
+        }
+    }
+    if !panels.is_empty() {
+        let p = out.join("fig8-attractors.svg");
+        save_svg(&compose(&panels, 2), &p, png)?;
+        written.push(p);
+    }
+    Ok((written, absent))
+}
+
+/// Shade of a regime band: periodic clear, quasi-periodic (the transition) dark, chaotic
+/// mid, undecided faint (as the paper's Fig. 2: dark grey transition, grey chaos).
+fn shade(r: &Regime) -> f64 {
+    match r {
+        Regime::Periodic { .. } => 0.0,
+        Regime::QuasiPeriodic => 0.35,
+        Regime::Chaotic => 0.2,
+        Regime::Undecided => 0.06,
+    }
+}
+
+fn frf_figure(c: &Collected) -> Result<Figure, String> {
+    let scene = c.plan.scene()?;
+    let f: Vec<f64> = c.rows.iter().map(|r| r.response.frequency_hz).collect();
+    let (lo, hi) = (
+        f.first().copied().unwrap_or(0.5),
+        f.last().copied().unwrap_or(30.0),
+    );
+    let grains = scene.particles.count as f64 * scene.particle_mass();
+    let model = FrfModel {
+        stiffness: scene.primary.stiffness_n_m,
+        base_amplitude: scene.excitation.amplitude_m,
+        damping: scene.primary.damping_n_s_m,
+    };
+    let curve = |m: f64, cc: f64| -> Vec<(f64, f64)> {
+        (0..=600)
+            .map(|k| lo + (hi - lo) * k as f64 / 600.0)
+            .map(|x| (x, 1e3 * frf::response(&model, m, cc, 2.0 * PI * x)))
+            .collect()
+    };
+    let mut fig = Figure::new(
+        "FRF of the primary system (shaded: dark quasi-periodic, grey chaotic, faint undecided)",
+        "excitation frequency f (Hz)",
+        "box amplitude X (mm)",
+    )
+    .with_size(900.0, 560.0)
+    .with_x_range(lo, hi);
+    for (i, r) in c.rows.iter().enumerate() {
+        let here = r.response.frequency_hz;
+        let left = if i > 0 { 0.5 * (here + f[i - 1]) } else { here };
+        let right = if i + 1 < f.len() { 0.5 * (here + f[i + 1]) } else { here };
+        let o = shade(&r.response.regime);
+        if o > 0.0 {
+            fig = fig.band(left, right, &format!("{here} Hz: {}", r.response.regime), o);
+        }
+    }
+    fig = fig.line(
+        &format!("no damper, mass M + N m = {:.3} kg", model_mass(&scene) + grains),
+        curve(model_mass(&scene) + grains, model.damping),
+    );
+    if let Some(m) = &c.fit_mass_damping {
+        fig = fig.line(
+            &format!("fit: M_eff {:.3} kg, C_eff {:.1} N s/m", m.m_eff, m.c_eff),
+            curve(m.m_eff, m.c_eff),
+        );
+    }
+    fig = fig.scatter(
+        "pdamp, first harmonic",
+        c.rows
+            .iter()
+            .map(|r| (r.response.frequency_hz, 1e3 * r.response.x_first_harmonic_m))
+            .collect(),
+    );
+    let mle: Vec<(f64, f64)> = c
+        .rows
+        .iter()
+        .filter_map(|r| r.response.mle_per_s.map(|l| (r.response.frequency_hz, l)))
+        .collect();
+    Ok(fig.right_diamonds("MLE (positive verdicts)", "MLE λ (1/s)", mle))
+}
+
+fn model_mass(scene: &crate::scene::Scene) -> f64 {
+    scene.primary.mass_kg
+}
+
+/// The columns of one frequency's run that the figures read, over the steady window.
+struct Run {
+    f: f64,
+    lz: f64,
+    t: Vec<f64>,
+    z: Vec<f64>,
+    z_com: Vec<f64>,
+    v_com: Vec<f64>,
+    z_low: Vec<f64>,
+    z_high: Vec<f64>,
+    /// MI delay in samples of this series.
+    tau: usize,
+    regime: String,
+}
+
+impl Run {
+    fn load(dir: &Path, c: &Collected, f: f64) -> Result<Option<Run>, String> {
+        let Some(row) = c
+            .rows
+            .iter()
+            .find(|r| (r.response.frequency_hz - f).abs() < 1e-6)
+        else {
+            return Ok(None);
+        };
+        let path = sweep::finished_dir(dir, f).join("series.csv");
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let table = Table::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let col = |n: &str| {
+            table
+                .column(&Column::Name(n.into()))
+                .map_err(|e| format!("{}: {e}", path.display()))
+        };
+        let t = col("t")?;
+        let from = t.iter().position(|&x| x >= c.plan.transient_s).unwrap_or(0);
+        let cut = |v: Vec<f64>| v[from..].to_vec();
+        let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1).max(1) as f64;
+        let tau = row
+            .response
+            .mi_delay_periods
+            .map(|p| (p / (f * dt)).round() as usize)
+            .unwrap_or((0.25 / (f * dt)).round() as usize)
+            .max(1);
+        Ok(Some(Run {
+            f,
+            lz: c.plan.scene()?.enclosure.lz_m,
+            z: cut(col("z")?),
+            z_com: cut(col("z_com")?),
+            v_com: cut(col("v_com")?),
+            z_low: cut(col("z_low")?),
+            z_high: cut(col("z_high")?),
+            t: cut(t),
+            tau,
+            regime: row.response.regime.to_string(),
+        }))
+    }
+
+    fn detail_panels(&self) -> Vec<Figure> {
+        let n = self.t.len();
+        let periods = 4.0;
+        let t_end = self.t[n - 1];
+        let from = self
+            .t
+            .iter()
+            .position(|&x| x >= t_end - periods / self.f)
+            .unwrap_or(0);
+        let pick = |v: &[f64], shift: f64| -> Vec<(f64, f64)> {
+            (from..n).map(|i| (self.t[i], 1e3 * (v[i] + shift))).collect()
+        };
+        let title = |k: &str, what: &str| format!("({k}) f = {} Hz, {}: {what}", self.f, self.regime);
+        let a = Figure::new(&title("a", "box and bed"), "t (s)", "z (mm)")
+            .with_size(560.0, 400.0)
+            .area("bed: lowest to highest grain", &pick(&self.z_low, 0.0), &pick(&self.z_high, 0.0))
+            .line("floor", pick(&self.z, 0.0))
+            .line("ceiling", pick(&self.z, self.lz))
+            .line("z_com", pick(&self.z_com, 0.0));
+        let b = match section(&self.t, &self.z_com, Some(&self.v_com), 1.0 / self.f, 0.0, SECTION_TOLERANCE) {
+            Ok(s) => Figure::new(
+                &title("b", &format!("Poincaré section, {} points", s.z.len())),
+                "z_com (mm)",
+                "v_com (m/s)",
+            )
+            .scatter("t = n/f", s.z.iter().zip(&s.z_dot).map(|(z, v)| (1e3 * z, *v)).collect()),
+            Err(e) => Figure::new(&title("b", &format!("no section: {e}")), "z_com (mm)", "v_com (m/s)"),
+        }
+        .with_size(560.0, 400.0);
+        let dt = (self.t[n - 1] - self.t[0]) / (n - 1) as f64;
+        let c = match spectrum(&self.z_com, dt, Window::Hann, Some(self.f), 0.02) {
+            Ok(s) => {
+                let fmax = 5.0 * self.f;
+                let mut fig = Figure::new(&title("c", "spectrum of z_com"), "frequency (Hz)", "amplitude (m)")
+                    .line(
+                        "Hann window",
+                        s.frequency_hz
+                            .iter()
+                            .zip(&s.amplitude)
+                            .skip(1)
+                            .take_while(|(f, _)| **f <= fmax)
+                            .map(|(f, a)| (*f, *a))
+                            .collect(),
+                    );
+                fig.log_y = true;
+                fig
+            }
+            Err(e) => Figure::new(&title("c", &format!("no spectrum: {e}")), "frequency (Hz)", "amplitude (m)"),
+        }
+        .with_size(560.0, 400.0);
+        vec![a, b, c]
+    }
+
+    fn attractor(&self) -> Figure {
+        let x = &self.z_com;
+        let pts: Vec<(f64, f64)> = (0..x.len().saturating_sub(self.tau))
+            .map(|i| (1e3 * x[i], 1e3 * x[i + self.tau]))
+            .collect();
+        Figure::new(
+            &format!("f = {} Hz ({}): delay {} samples", self.f, self.regime, self.tau),
+            "z_com(t) (mm)",
+            "z_com(t + τ) (mm)",
+        )
+        .with_size(520.0, 480.0)
+        .line("reconstructed attractor", pts)
+    }
+}
