@@ -23,6 +23,7 @@ fn series(z: Vec<f64>, v: Vec<f64>, dt: f64) -> RunSeries {
         floor_contacts: vec![0.0; n],
         ceiling_contacts: vec![0.0; n],
         grain_dissipated_j: vec![0.0; n],
+        f_part: vec![0.0; n],
     }
 }
 
@@ -110,4 +111,23 @@ fn impacts_are_rises_from_zero_past_the_threshold() {
     assert_eq!(rising_edges(&c, 5.0), 3);
     // A flicker that never leaves the wall is one impact.
     assert_eq!(rising_edges(&[0.0, 9.0, 1.0, 9.0, 1.0], 5.0), 1);
+}
+
+/// M_g = F̂/(ω² Ẑ): a mass bolted to the box is its mass; a dashpot c is −ω Im M_g = c.
+#[test]
+fn effective_mass_of_a_bolted_mass_and_of_a_dashpot() {
+    let (f, dt, a) = (10.0, 1.0 / 1000.0, 0.01);
+    let w = 2.0 * PI * f;
+    let z: Vec<f64> = (0..20_000).map(|k| a * (w * k as f64 * dt).cos()).collect();
+    let v = derivative(&z, dt);
+    let (m, c, weight) = (0.25, 3.0, 2.45);
+    let mut s = series(z.clone(), v, dt);
+    s.f_part = s
+        .t
+        .iter()
+        .map(|t| m * w * w * a * (w * t).cos() + c * w * a * (w * t).sin() + weight)
+        .collect();
+    let r = analyse(&s, &setting(f)).unwrap();
+    assert!((r.grain_mass_re_kg - m).abs() < 1e-6 * m, "{}", r.grain_mass_re_kg);
+    assert!((-w * r.grain_mass_im_kg - c).abs() < 1e-6 * c, "{}", r.grain_mass_im_kg);
 }

@@ -165,3 +165,32 @@ fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
         "the sweep resumed after SIGKILL differs from the uninterrupted one"
     );
 }
+
+/// `pdamp gap-scan`: one row per height that fits, the one that does not is named, and the
+/// run says it is incomplete.
+#[test]
+fn gap_scan_reports_each_height_and_names_the_one_that_cannot_be_filled() {
+    let d = temp("gap");
+    let scene = d.join("small.toml");
+    let mut text = pdamp::scene::PAPER_SCENE.to_string();
+    for (a, b) in SMALL {
+        text = text.replace(a, b);
+    }
+    std::fs::write(&scene, text).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_pdamp"))
+        .args(["gap-scan", scene.to_str().unwrap(), "--freq", "14.5"])
+        .args(["--lz", "0.01:0.05:3", "--transient", "0.02", "--svg-only", "--out"])
+        .arg(d.join("out"))
+        .arg("--cache")
+        .arg(d.join("cache"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("particles.count") && err.contains("INCOMPLETE"), "{err}");
+    let csv = std::fs::read_to_string(d.join("out/gap-scan.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert!(rows[0].starts_with("0.03,") && rows[1].starts_with("0.05,"), "{csv}");
+    assert!(d.join("out/gap-scan.svg").exists());
+}

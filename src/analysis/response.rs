@@ -43,6 +43,8 @@ pub struct RunSeries {
     pub ceiling_contacts: Vec<f64>,
     /// Energy dissipated by the grains since t = 0 (normal + friction), J.
     pub grain_dissipated_j: Vec<f64>,
+    /// z-force of the grains on the box, N.
+    pub f_part: Vec<f64>,
 }
 
 /// What is known about the system beyond the series.
@@ -75,6 +77,12 @@ pub struct Response {
     pub grain_energy_per_cycle_j: f64,
     /// Grain dissipation, W.
     pub grain_power_w: f64,
+    /// Effective mass of the grains, M_g = F̂ / (ω² Ẑ) from the first harmonics of their
+    /// force on the box and of the box motion (a mass m bolted to the box gives M_g = m):
+    /// the real part acts as mass, kg; c_g = −ω Im M_g is the equivalent viscous damping,
+    /// N s/m (> 0 when the grains take energy out).
+    pub grain_mass_re_kg: f64,
+    pub grain_mass_im_kg: f64,
     /// η = W_cycle / (2π · ½ K X₁²): the loss factor of an equivalent viscous damper.
     pub loss_factor: f64,
     pub floor_impacts_per_period: f64,
@@ -125,6 +133,9 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
     let a2 = amplitude(&t[half..], &z[half..], omega)?.first_harmonic;
     let steady_change = (a2 - a1).abs() / amp.first_harmonic.max(f64::MIN_POSITIVE);
 
+    let force = amplitude(&t, &w(&s.f_part), omega)?;
+    let ratio = force.first_harmonic / (omega * omega * amp.first_harmonic.max(f64::MIN_POSITIVE));
+    let dphi = force.phase_rad - amp.phase_rad;
     let d = &s.grain_dissipated_j;
     let power = (d[d.len() - 1] - d[from]) / span;
     let per_cycle = power / f;
@@ -173,6 +184,8 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
         steady,
         grain_energy_per_cycle_j: per_cycle,
         grain_power_w: power,
+        grain_mass_re_kg: ratio * dphi.cos(),
+        grain_mass_im_kg: ratio * dphi.sin(),
         loss_factor: per_cycle / (2.0 * std::f64::consts::PI * strain),
         floor_impacts_per_period: impacts(&s.floor_contacts),
         ceiling_impacts_per_period: impacts(&s.ceiling_contacts),

@@ -5,6 +5,7 @@ mod analyze;
 mod bench;
 mod collide;
 mod figures;
+mod gapscan;
 mod generate;
 mod info;
 mod liggghts;
@@ -47,6 +48,8 @@ enum Command {
     Sweep(sweep::Args),
     /// The paper's figures (FRF, per-frequency details, attractors) from a sweep directory.
     Figures(figures::Args),
+    /// The damper at one frequency for a range of box heights: X, power, effective mass.
+    GapScan(gapscan::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -65,6 +68,7 @@ pub fn main() -> i32 {
         Some(Command::Liggghts(a)) => liggghts::main(a),
         Some(Command::Sweep(a)) => sweep::main(a),
         Some(Command::Figures(a)) => figures::main(a),
+        Some(Command::GapScan(a)) => gapscan::main(a),
     };
     match result {
         Ok(code) => code,

@@ -3,6 +3,7 @@
 
 pub mod cache;
 pub mod figures;
+pub mod gapscan;
 pub mod checkpoint;
 pub mod plot;
 pub mod progress;

@@ -307,6 +307,7 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
         floor_contacts: col("floor_contacts")?,
         ceiling_contacts: col("ceiling_contacts")?,
         grain_dissipated_j: normal.iter().zip(&friction).map(|(a, b)| a + b).collect(),
+        f_part: col("f_part")?,
     };
     let scene = plan.scene_at(f_hz)?;
     let setting = Setting {
@@ -507,7 +508,7 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, String> {
 
 /// Columns of sweep.csv: physics only (no wall times), so that the same plan gives the same
 /// bytes wherever it ran.
-pub const CSV_COLUMNS: [&str; 26] = [
+pub const CSV_COLUMNS: [&str; 28] = [
     "frequency_hz",
     "x_half_pp_m",
     "x_first_harmonic_m",
@@ -517,6 +518,8 @@ pub const CSV_COLUMNS: [&str; 26] = [
     "steady_change",
     "grain_energy_per_cycle_j",
     "grain_power_w",
+    "grain_mass_re_kg",
+    "grain_mass_im_kg",
     "loss_factor",
     "floor_impacts_per_period",
     "ceiling_impacts_per_period",
@@ -577,6 +580,8 @@ fn csv_text(c: &Collected) -> String {
             r.steady_change.to_string(),
             r.grain_energy_per_cycle_j.to_string(),
             r.grain_power_w.to_string(),
+            r.grain_mass_re_kg.to_string(),
+            r.grain_mass_im_kg.to_string(),
             r.loss_factor.to_string(),
             r.floor_impacts_per_period.to_string(),
             r.ceiling_impacts_per_period.to_string(),

@@ -1,0 +1,106 @@
+//! `pdamp gap-scan`: the damper at one frequency for a range of box heights.
+
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene file (TOML). Default: the bundled paper scene.
+    pub scene: Option<PathBuf>,
+    /// Excitation frequency, Hz.
+    #[arg(long, default_value_t = 14.5)]
+    pub freq: f64,
+    /// Box heights FROM:TO:N, m (both ends included).
+    #[arg(long, default_value = "0.06:0.18:7")]
+    pub lz: String,
+    /// Simulated time per height, s [default: the scene's run.duration_s].
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Start of the steady-state window, s [default: duration/3].
+    #[arg(long)]
+    pub transient: Option<f64>,
+    /// Time step, s [default: the scene's run.dt_s].
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Heights run at once [default: all cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[arg(long, default_value = "pdamp-out/gap-scan")]
+    pub out: PathBuf,
+    /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// SVG only (no PNG through rsvg-convert).
+    #[arg(long)]
+    pub svg_only: bool,
+}
+
+pub fn main(a: Args) -> Result<i32, String> {
+    let mut scene = super::load_scene(a.scene.as_deref())?;
+    if let Some(d) = a.duration {
+        scene.run.duration_s = d;
+    }
+    if let Some(dt) = a.dt {
+        scene.run.dt_s = dt;
+    }
+    scene.excitation.frequency_hz = a.freq;
+    scene
+        .validate()
+        .map_err(|e| format!("{e} (after command-line overrides)"))?;
+    crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
+    let heights = crate::io::gapscan::parse_heights(&a.lz)?;
+    let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cache = a.cache.clone().unwrap_or_else(crate::io::cache::default_dir);
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
+    eprintln!(
+        "pdamp gap-scan: {} heights {}–{} m at {} Hz, {} s each (each settles its own bed), {} jobs",
+        heights.len(),
+        heights[0],
+        heights[heights.len() - 1],
+        a.freq,
+        scene.run.duration_s,
+        jobs
+    );
+    let results = crate::io::gapscan::run(
+        &scene,
+        a.freq,
+        &heights,
+        transient,
+        jobs,
+        &a.out,
+        &cache,
+        &super::INTERRUPTED,
+        |lz, r| match r {
+            Ok(row) => eprintln!(
+                "pdamp gap-scan: Lz = {lz:.4} m (gap {:.1} mm): X = {:.2} mm, P = {:.3} W, {}",
+                row.gap_m * 1e3,
+                row.response.x_first_harmonic_m * 1e3,
+                row.response.grain_power_w,
+                row.response.regime
+            ),
+            Err(e) => eprintln!("pdamp gap-scan: Lz = {lz:.4} m FAILED: {e}"),
+        },
+    );
+    let rows: Vec<_> = results.iter().filter_map(|r| r.as_ref().ok().cloned()).collect();
+    crate::io::gapscan::write(&a.out, &scene, a.freq, &rows, !a.svg_only)?;
+    if let Some(b) = rows
+        .iter()
+        .min_by(|x, y| x.response.x_first_harmonic_m.total_cmp(&y.response.x_first_harmonic_m))
+    {
+        println!(
+            "pdamp gap-scan: smallest X = {:.2} mm at Lz = {:.4} m (gap {:.1} mm); results in {}/gap-scan.csv, .json, .svg",
+            b.response.x_first_harmonic_m * 1e3,
+            b.lz_m,
+            b.gap_m * 1e3,
+            a.out.display()
+        );
+    }
+    let failed = results.len() - rows.len();
+    if failed > 0 {
+        eprintln!("pdamp gap-scan: INCOMPLETE: {failed} heights failed; rerun to retry them");
+        return Ok(1);
+    }
+    Ok(0)
+}
