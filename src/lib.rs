@@ -3,7 +3,7 @@
 //!
 //! - [`dem`]: the physics core (contact law, neighbour list, walls, integrator, ledger,
 //!   preparation, stability). No I/O.
-//! - [`sdof`]: the primary system.
+//! - [`sdof`]: the primary system; [`models`]: the cheaper damper models (lumped, impact).
 //! - [`analysis`]: the time-series methods, pure functions over `&[f64]`.
 //! - [`scene`]: scene files and their validation.
 //! - [`io`] and [`cli`]: files, plots and the command line, at the edge.
@@ -16,6 +16,7 @@ pub mod cli;
 pub mod dem;
 pub mod io;
 pub mod liggghts;
+pub mod models;
 pub mod scene;
 pub mod sdof;
 pub mod systems;

@@ -9,6 +9,7 @@ mod gapscan;
 mod generate;
 mod info;
 mod liggghts;
+mod models;
 mod run;
 mod sweep;
 
@@ -50,6 +51,8 @@ enum Command {
     Figures(figures::Args),
     /// The damper at one frequency for a range of box heights: X, power, effective mass.
     GapScan(gapscan::Args),
+    /// The cheaper damper models (lumped, impact) against a DEM sweep, with their cost.
+    Models(models::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -69,6 +72,7 @@ pub fn main() -> i32 {
         Some(Command::Sweep(a)) => sweep::main(a),
         Some(Command::Figures(a)) => figures::main(a),
         Some(Command::GapScan(a)) => gapscan::main(a),
+        Some(Command::Models(a)) => models::main(a),
     };
     match result {
         Ok(code) => code,

@@ -12,17 +12,18 @@ pub struct Args {
     /// Scene file (TOML). Default: the bundled paper scene.
     pub scene: Option<PathBuf>,
     /// Frequencies, Hz: from:to:step (both ends included), a list, or both ("1:30:1,5.5").
-    #[arg(long, default_value = "0.5:30:0.5")]
+    /// The default is the short sweep; the paper's is 0.5:30:0.5 (README: cost).
+    #[arg(long, default_value = "5:25:1")]
     pub freqs: String,
-    /// Simulated time per frequency, s [default: the scene's run.duration_s].
-    #[arg(long)]
-    pub duration: Option<f64>,
+    /// Simulated time per frequency, s (the paper ran 196.83 s; README: cost).
+    #[arg(long, default_value_t = 0.6)]
+    pub duration: f64,
     /// Start of the steady-state window, s (checked: see README) [default: duration/3].
     #[arg(long)]
     pub transient: Option<f64>,
-    /// Time step, s [default: the scene's run.dt_s].
-    #[arg(long)]
-    pub dt: Option<f64>,
+    /// Time step, s [default: 1.75e-7, twice the paper's: reference/paper/dt-convergence.csv].
+    #[arg(long, default_value_t = SWEEP_DT_S)]
+    pub dt: f64,
     /// Frequencies run at once [default: all cores].
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -45,7 +46,16 @@ pub struct Args {
     /// Allow a time step above the stability bound.
     #[arg(long)]
     pub force: bool,
+    /// Do not draw the figures at the end (`pdamp figures` draws them later).
+    #[arg(long)]
+    pub no_figures: bool,
 }
+
+/// The sweep's time step: twice the paper's 8.75e-8 s. Measured against it
+/// (reference/paper/dt-convergence.csv): X within 2e-5 at 21 Hz (periodic) and within the
+/// chaotic spread (5e-3) at 14.5 Hz, grain power within 2e-3; at 3.5e-7 s X is 2 % off at
+/// 21 Hz. Half the cost of the paper's step for an error below what the sweep resolves.
+pub const SWEEP_DT_S: f64 = 1.75e-7;
 
 #[derive(clap::Subcommand)]
 pub enum Sub {
@@ -66,12 +76,8 @@ pub fn main(a: Args) -> Result<i32, String> {
         return task(&a, k);
     }
     let mut scene = super::load_scene(a.scene.as_deref())?;
-    if let Some(d) = a.duration {
-        scene.run.duration_s = d;
-    }
-    if let Some(dt) = a.dt {
-        scene.run.dt_s = dt;
-    }
+    scene.run.duration_s = a.duration;
+    scene.run.dt_s = a.dt;
     let freqs = sweep::parse_frequencies(&a.freqs)?;
     scene.excitation.frequency_hz = freqs[0];
     scene
@@ -212,6 +218,29 @@ fn collect(dir: &std::path::Path, reanalyse: bool) -> Result<i32, String> {
 }
 
 fn print_collected(c: &sweep::Collected, dir: &std::path::Path) {
+    println!("   f (Hz)   X (mm)  X/X_lumped  η       floor/T ceil/T  MLE (1/s)  regime");
+    let scene = c.plan.scene().ok();
+    for r in &c.rows {
+        let q = &r.response;
+        let lumped = scene.as_ref().map_or(f64::NAN, |s| {
+            let mut p = s.primary_system();
+            p.mass_kg += s.particles.count as f64 * s.particle_mass();
+            p.omega_rad_s = 2.0 * std::f64::consts::PI * q.frequency_hz;
+            p.empty_amplitude()
+        });
+        println!(
+            "  {:7.2}  {:7.3}  {:9.3}  {:6.4}  {:6.2}  {:6.2}  {:>9}  {}{}",
+            q.frequency_hz,
+            q.x_first_harmonic_m * 1e3,
+            q.x_first_harmonic_m / lumped,
+            q.loss_factor,
+            q.floor_impacts_per_period,
+            q.ceiling_impacts_per_period,
+            q.mle_per_s.map_or("-".into(), |l| format!("{l:.2}")),
+            q.regime,
+            if q.steady { "" } else { " (not steady)" }
+        );
+    }
     println!(
         "pdamp sweep: {} of {} frequencies in {}/sweep.csv",
         c.rows.len(),

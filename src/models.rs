@@ -1,0 +1,231 @@
+//! The damper model hierarchy below the DEM (issue 7, item 5): models that cost less and
+//! know less, to be checked against `dem` for where they are good enough.
+//!
+//! - `lumped`: the grains as a mass bolted to the box: eq. 4 with M + N m. Exact while the
+//!   bed rides on the floor (box acceleration below g).
+//! - `impact`: the bed as one rigid body of mass N m in the gap Lz − h_bed, the classical
+//!   single-mass impact damper. It flies under gravity, hits floor and ceiling with the
+//!   restitution e(v) of the scene's sphere–wall contact at the impact speed (from the DEM
+//!   engine, `dem::collide`), momentum conserved, and rides on the floor while pressed to it.
+//!
+//! No I/O here; `pdamp models` runs them against a sweep.
+
+use crate::sdof::PrimarySystem;
+
+/// X of the lumped model at ω, m.
+pub fn lumped_amplitude(primary: &PrimarySystem, grain_mass_kg: f64, omega: f64) -> f64 {
+    PrimarySystem::amplitude(
+        primary.stiffness_n_m,
+        primary.damping_n_s_m,
+        primary.mass_kg + grain_mass_kg,
+        primary.base_amplitude_m,
+        omega,
+    )
+}
+
+/// Restitution against impact speed, interpolated in log v from a table.
+#[derive(Clone, Debug)]
+pub struct Restitution {
+    /// (speed m/s, e), speeds increasing.
+    pub table: Vec<(f64, f64)>,
+}
+
+impl Restitution {
+    pub fn at(&self, v: f64) -> f64 {
+        let t = &self.table;
+        if v <= t[0].0 {
+            return t[0].1;
+        }
+        if v >= t[t.len() - 1].0 {
+            return t[t.len() - 1].1;
+        }
+        let k = t.partition_point(|p| p.0 <= v);
+        let (a, b) = (t[k - 1], t[k]);
+        let s = (v.ln() - a.0.ln()) / (b.0.ln() - a.0.ln());
+        a.1 + s * (b.1 - a.1)
+    }
+}
+
+/// The single-mass impact damper.
+#[derive(Clone, Debug)]
+pub struct ImpactDamper {
+    pub primary: PrimarySystem,
+    /// Bed mass N m, kg.
+    pub bed_mass_kg: f64,
+    /// Free travel of the bed between floor and ceiling, Lz − h_bed, m.
+    pub gap_m: f64,
+    pub gravity_m_s2: f64,
+    pub restitution: Restitution,
+}
+
+/// The impact damper's record, sampled every `sample_dt`.
+#[derive(Clone, Debug, Default)]
+pub struct ImpactRecord {
+    pub t: Vec<f64>,
+    /// Box z (from the static equilibrium with the bed resting), m.
+    pub z: Vec<f64>,
+    /// Bed bottom relative to the floor, m.
+    pub y_rel: Vec<f64>,
+    /// Energy lost in impacts since t = 0, J.
+    pub dissipated_j: Vec<f64>,
+    pub floor_impacts: u64,
+    pub ceiling_impacts: u64,
+}
+
+/// Relative speeds below this after an impact with the floor: the bed rides on it.
+const STICK_SPEED_M_S: f64 = 1e-4;
+
+impl ImpactDamper {
+    /// Integrate for `duration_s` with step `h` (RK4 for the box, exact parabolas for the
+    /// bed), starting on the lumped steady state with the bed on the floor. Impacts are
+    /// applied at the step where the bed crosses a wall (timing error ≤ h).
+    pub fn run(&self, duration_s: f64, h: f64, sample_dt: f64) -> ImpactRecord {
+        let p = &self.primary;
+        let (m, g) = (self.bed_mass_kg, self.gravity_m_s2);
+        let mut lumped = *p;
+        lumped.mass_kg += m;
+        let (mut z, mut zd) = lumped.steady_state(0.0);
+        // Bed bottom relative to the floor, and its velocity relative to the box.
+        let (mut y, mut yd) = (0.0, 0.0);
+        let mut stuck = true;
+        let mut rec = ImpactRecord::default();
+        let mut dissipated = 0.0;
+        let steps = (duration_s / h).round() as u64;
+        let every = ((sample_dt / h).round() as u64).max(1);
+        let mu = p.mass_kg * m / (p.mass_kg + m);
+        for k in 0..=steps {
+            let t = k as f64 * h;
+            if k % every == 0 {
+                rec.t.push(t);
+                rec.z.push(z);
+                rec.y_rel.push(y);
+                rec.dissipated_j.push(dissipated);
+            }
+            if k == steps {
+                break;
+            }
+            // Box: RK4. z is measured from the static equilibrium with the bed resting, so
+            // riding, (M + m) z'' = F; in flight the spring's share of the bed's weight
+            // pushes the box up: M z'' = F + m g.
+            let riding = stuck;
+            let acc = |t: f64, z: f64, zd: f64| {
+                let f = p.spring_damper_force(z, zd, t);
+                if riding {
+                    f / (p.mass_kg + m)
+                } else {
+                    (f + m * g) / p.mass_kg
+                }
+            };
+            let (k1z, k1v) = (zd, acc(t, z, zd));
+            let (k2z, k2v) = (zd + 0.5 * h * k1v, acc(t + 0.5 * h, z + 0.5 * h * k1z, zd + 0.5 * h * k1v));
+            let (k3z, k3v) = (zd + 0.5 * h * k2v, acc(t + 0.5 * h, z + 0.5 * h * k2z, zd + 0.5 * h * k2v));
+            let (k4z, k4v) = (zd + h * k3v, acc(t + h, z + h * k3z, zd + h * k3v));
+            let z_new = z + h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
+            let zd_new = zd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+            if stuck {
+                // Riding: the floor pushes with m(g + z''); it lets go when z'' < −g.
+                let a = (zd_new - zd) / h;
+                z = z_new;
+                zd = zd_new;
+                if a < -g {
+                    stuck = false;
+                    yd = 0.0;
+                }
+                continue;
+            }
+            // Bed in flight (lab frame): its absolute velocity is zd + yd.
+            let v_abs = zd + yd;
+            let y_abs = z + y;
+            let y_abs_new = y_abs + v_abs * h - 0.5 * g * h * h;
+            let v_abs_new = v_abs - g * h;
+            z = z_new;
+            zd = zd_new;
+            y = y_abs_new - z;
+            yd = v_abs_new - zd;
+            let hit_floor = y <= 0.0 && yd < 0.0;
+            let hit_ceiling = y >= self.gap_m && yd > 0.0;
+            if hit_floor || hit_ceiling {
+                let vr = yd;
+                let e = self.restitution.at(vr.abs());
+                dissipated += 0.5 * mu * vr * vr * (1.0 - e * e);
+                let momentum = p.mass_kg * zd + m * (zd + yd);
+                let vr_after = -e * vr;
+                let bed_abs = (momentum + p.mass_kg * vr_after) / (p.mass_kg + m);
+                zd = (momentum - m * vr_after) / (p.mass_kg + m);
+                yd = bed_abs - zd;
+                y = y.clamp(0.0, self.gap_m);
+                if hit_floor {
+                    rec.floor_impacts += 1;
+                    if yd.abs() < STICK_SPEED_M_S {
+                        stuck = true;
+                        y = 0.0;
+                        yd = 0.0;
+                    }
+                } else {
+                    rec.ceiling_impacts += 1;
+                }
+            }
+        }
+        rec
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn primary(f: f64) -> PrimarySystem {
+        PrimarySystem {
+            mass_kg: 2.37,
+            stiffness_n_m: 21500.0,
+            damping_n_s_m: 7.6,
+            base_amplitude_m: 0.0045,
+            omega_rad_s: 2.0 * std::f64::consts::PI * f,
+        }
+    }
+
+    /// Below the lift-off frequency the impact damper is the lumped system.
+    #[test]
+    fn a_bed_that_never_lifts_off_is_the_lumped_mass() {
+        let f = 4.0;
+        let d = ImpactDamper {
+            primary: primary(f),
+            bed_mass_kg: 0.227,
+            gap_m: 0.08,
+            gravity_m_s2: 9.8,
+            restitution: Restitution { table: vec![(1e-3, 0.9), (1.0, 0.8)] },
+        };
+        let r = d.run(2.0, 1e-5, 1e-3);
+        assert_eq!(r.floor_impacts + r.ceiling_impacts, 0);
+        let w = 2.0 * std::f64::consts::PI * f;
+        let a = crate::analysis::amplitude::amplitude(&r.t, &r.z, w).unwrap();
+        let x = lumped_amplitude(&d.primary, d.bed_mass_kg, w);
+        assert!((a.first_harmonic - x).abs() < 1e-6 * x, "{} vs {x}", a.first_harmonic);
+    }
+
+    /// Perfectly elastic impacts dissipate nothing; with e < 1 the loss is counted.
+    #[test]
+    fn elastic_impacts_lose_nothing_and_inelastic_ones_count_their_loss() {
+        for (e, lossless) in [(1.0, true), (0.5, false)] {
+            let d = ImpactDamper {
+                primary: primary(14.5),
+                bed_mass_kg: 0.227,
+                gap_m: 0.02,
+                gravity_m_s2: 9.8,
+                restitution: Restitution { table: vec![(1e-3, e), (1.0, e)] },
+            };
+            let r = d.run(1.0, 2e-6, 1e-3);
+            assert!(r.floor_impacts > 5, "{}", r.floor_impacts);
+            let lost = *r.dissipated_j.last().unwrap();
+            assert_eq!(lost == 0.0, lossless, "e = {e}: lost {lost} J");
+        }
+    }
+
+    #[test]
+    fn restitution_interpolates_in_log_speed_and_clamps() {
+        let r = Restitution { table: vec![(0.01, 0.9), (1.0, 0.7)] };
+        assert_eq!(r.at(1e-4), 0.9);
+        assert_eq!(r.at(10.0), 0.7);
+        assert!((r.at(0.1) - 0.8).abs() < 1e-12);
+    }
+}
