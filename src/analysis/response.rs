@@ -11,7 +11,9 @@
 //! period (every k-th output sample), so that delays and the Kantz horizon are counted in the
 //! same units at every frequency: τ is the first minimum of the mutual information (16 boxes),
 //! m the FNN dimension (issue 3's rule, Theiler window τ), Kantz at m and m + 1 over three
-//! periods with a Theiler window of one period.
+//! periods with a Theiler window of one period, ε over TISEAN's 0.1–1 % of the range, or, where
+//! no neighbours are that close, 0.5–5 % (the bed's noisy, high-dimensional attractor in a few
+//! thousand points: without it every such row read "too short").
 
 use crate::analysis::amplitude::amplitude;
 use crate::analysis::fnn::{false_nearest, FnnParams};
@@ -222,19 +224,34 @@ fn nonlinear(
         },
     )?;
     let m = fnn.dimension.unwrap_or(3).max(2);
-    let curves = kantz_curves(
-        y,
-        &KantzParams {
-            min_dim: m,
-            max_dim: m + 1,
-            delay: tau,
-            steps: 3 * period,
-            theiler: period,
-            reference_points: Some(4000),
-            ..KantzParams::default()
-        },
-    )?;
-    Ok((tau, fnn.dimension, fit(&curves)))
+    let range = y.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - y.iter().cloned().fold(f64::INFINITY, f64::min);
+    // TISEAN's ε (0.1–1 % of the range) first; where no neighbours are that close (the
+    // bed's noisy, high-dimensional attractor in a few thousand points), 0.5–5 %.
+    let mut result = None;
+    for (lo, hi) in [(1000.0, 100.0), (200.0, 20.0)] {
+        let curves = kantz_curves(
+            y,
+            &KantzParams {
+                min_dim: m,
+                max_dim: m + 1,
+                delay: tau,
+                steps: 3 * period,
+                theiler: period,
+                reference_points: Some(4000),
+                eps_min: Some(range / lo),
+                eps_max: Some(range / hi),
+                ..KantzParams::default()
+            },
+        )?;
+        let f = fit(&curves);
+        let done = f.verdict != Verdict::TooShort;
+        result = Some(f);
+        if done {
+            break;
+        }
+    }
+    Ok((tau, fnn.dimension, result.expect("the loop runs")))
 }
 
 /// Times the count rises from 0 to at least `threshold` (then must fall to 0 again).
