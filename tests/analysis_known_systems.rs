@@ -189,7 +189,7 @@ fn poincare_sine_is_one_cluster_and_quasi_periodic_a_closed_curve() {
         .collect();
     let s = section(&t, &z, Some(&v), 1.0 / f, 0.0, 1e-3).unwrap();
     assert!(
-        matches!(s.verdict, SectionVerdict::Periodic { period: 1 }),
+        matches!(s.verdict, SectionVerdict::Periodic { period: 1, .. }),
         "{:?}",
         s.verdict
     );

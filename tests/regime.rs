@@ -9,7 +9,7 @@
 mod support;
 
 use pdamp::analysis::regime::Regime;
-use pdamp::analysis::response::{analyse, rising_edges, RunSeries, Setting};
+use pdamp::analysis::response::{analyse, impacts, RunSeries, Setting};
 use std::f64::consts::PI;
 
 /// A record of (z, ż) sampled every dt as the sweep would read it (no contacts, no dissipation).
@@ -32,7 +32,6 @@ fn setting(f: f64) -> Setting {
         frequency_hz: f,
         transient_s: 0.0,
         stiffness_n_m: 1.0,
-        impact_contacts: 1.0,
     }
 }
 
@@ -106,11 +105,15 @@ fn noise_and_short_records_are_undecided() {
 }
 
 #[test]
-fn impacts_are_rises_from_zero_past_the_threshold() {
-    let c = [0.0, 0.0, 3.0, 7.0, 2.0, 0.0, 1.0, 0.0, 6.0, 0.0, 5.0];
-    assert_eq!(rising_edges(&c, 5.0), 3);
-    // A flicker that never leaves the wall is one impact.
-    assert_eq!(rising_edges(&[0.0, 9.0, 1.0, 9.0, 1.0], 5.0), 1);
+fn an_impact_is_a_burst_of_contact_after_a_quiet_time() {
+    let c = [0.0, 0.0, 3.0, 7.0, 0.0, 1.0, 0.0, 0.0, 0.0, 6.0, 0.0, 5.0];
+    // Quiet time 3: the burst at 2–5 is one impact (the gap at 4 is too short), 9 is another,
+    // 11 follows too soon.
+    assert_eq!(impacts(&c, 3), 2);
+    assert_eq!(impacts(&c, 1), 4);
+    // A record that starts in contact counts that contact.
+    assert_eq!(impacts(&[4.0, 4.0, 0.0], 5), 1);
+    assert_eq!(impacts(&[0.0; 9], 2), 0);
 }
 
 /// M_g = F̂/(ω² Ẑ): a mass bolted to the box is its mass; a dashpot c is −ω Im M_g = c.

@@ -7,7 +7,8 @@
 //! standing in for the derivatives.
 //!
 //! Verdict: period-k if the section repeats itself after k points to within `tol` of the
-//! trajectory's range in each coordinate (smallest k ≤ 16); otherwise the section points'
+//! trajectory's range in each coordinate (smallest k ≤ 16), or if its points form k clusters
+//! visited in turn, each within 5 % of the range and told apart (`noisy_period`); otherwise the section points'
 //! correlation dimension between 2 % and 8 % of their diameter says a closed curve (torus,
 //! 0.6 < D < 1.4) or a cloud (D ≥ 1.4); with fewer than 50 points, undecided.
 
@@ -17,7 +18,13 @@ use serde::Serialize;
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum SectionVerdict {
-    Periodic { period: usize },
+    /// `jitter`: largest deviation of a point from its cluster's mean, as a fraction of the
+    /// trajectory's range in that coordinate (0 for a section that repeats within `tol`).
+    Periodic {
+        period: usize,
+        #[serde(default)]
+        jitter: f64,
+    },
     ClosedCurve { dimension: f64 },
     Cloud { dimension: f64 },
     Undecided { reason: String },
@@ -151,8 +158,14 @@ fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict 
         let repeats = (0..n - k)
             .all(|i| (z[i + k] - z[i]).abs() <= tol * zr && (v[i + k] - v[i]).abs() <= tol * vr);
         if repeats {
-            return SectionVerdict::Periodic { period: k };
+            return SectionVerdict::Periodic {
+                period: k,
+                jitter: 0.0,
+            };
         }
+    }
+    if let Some((period, jitter)) = noisy_period(z, v, zr, vr) {
+        return SectionVerdict::Periodic { period, jitter };
     }
     if n < 50 {
         return SectionVerdict::Undecided { reason: format!("not periodic (period ≤ 16), and {n} section points are too few to tell a curve from a cloud") };
@@ -190,6 +203,45 @@ fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict 
             ),
         }
     }
+}
+
+/// Largest jitter of a noisy period-k section, fraction of the trajectory's range.
+pub const CLUSTER_TOLERANCE: f64 = 0.05;
+
+/// Period-k within noise: the points n ≡ r (mod k) stay within [`CLUSTER_TOLERANCE`] of their
+/// class mean (in units of the trajectory's range), and the k means lie at least four jitters
+/// apart, so that the k clusters are told apart (smallest such k ≤ 16, from 3k points on).
+/// A granular bed's period-2 (paper §4.2, 10 Hz) repeats to a few tenths of a mm, not exactly.
+fn noisy_period(z: &[f64], v: &[f64], zr: f64, vr: f64) -> Option<(usize, f64)> {
+    let n = z.len();
+    for k in 1..=16.min(n / 3) {
+        let mean = |x: &[f64], r: usize| {
+            let c: Vec<f64> = x.iter().skip(r).step_by(k).copied().collect();
+            c.iter().sum::<f64>() / c.len() as f64
+        };
+        let means: Vec<(f64, f64)> = (0..k).map(|r| (mean(z, r) / zr, mean(v, r) / vr)).collect();
+        let jitter = (0..n)
+            .map(|i| {
+                let (mz, mv) = means[i % k];
+                (z[i] / zr - mz).abs().max((v[i] / vr - mv).abs())
+            })
+            .fold(0.0, f64::max);
+        if jitter > CLUSTER_TOLERANCE {
+            continue;
+        }
+        let apart = (0..k)
+            .flat_map(|a| (a + 1..k).map(move |b| (a, b)))
+            .map(|(a, b)| {
+                (means[a].0 - means[b].0)
+                    .abs()
+                    .max((means[a].1 - means[b].1).abs())
+            })
+            .fold(f64::INFINITY, f64::min);
+        if k == 1 || apart >= 4.0 * jitter {
+            return Some((k, jitter));
+        }
+    }
+    None
 }
 
 fn range(v: &[f64]) -> f64 {

@@ -53,7 +53,10 @@ pub fn classify(section: &SectionVerdict, peaks: &[Peak], mle: Verdict) -> (Regi
             .all(|p| matches!(p.kind, PeakKind::Fundamental | PeakKind::Harmonic { .. }));
     let positive = mle == Verdict::PositiveExponent;
     let sec = match section {
-        SectionVerdict::Periodic { period } => format!("section period-{period}"),
+        SectionVerdict::Periodic { period, jitter } if *jitter > 0.0 => {
+            format!("section period-{period} (jitter {:.1} % of the range)", 100.0 * jitter)
+        }
+        SectionVerdict::Periodic { period, .. } => format!("section period-{period}"),
         SectionVerdict::ClosedCurve { dimension } => format!("section a closed curve (D = {dimension:.2})"),
         SectionVerdict::Cloud { dimension } => format!("section a cloud (D = {dimension:.2})"),
         SectionVerdict::Undecided { reason } => format!("section undecided ({reason})"),
@@ -66,7 +69,7 @@ pub fn classify(section: &SectionVerdict, peaks: &[Peak], mle: Verdict) -> (Regi
     let regime = match section {
         SectionVerdict::Periodic { .. } if positive => Regime::Undecided,
         _ if positive => Regime::Chaotic,
-        SectionVerdict::Periodic { period } if incommensurate == 0 => {
+        SectionVerdict::Periodic { period, .. } if incommensurate == 0 => {
             Regime::Periodic { period: *period }
         }
         SectionVerdict::ClosedCurve { .. } => Regime::QuasiPeriodic,

@@ -31,6 +31,8 @@ pub const STEADY_TOLERANCE: f64 = 0.05;
 pub const SAMPLES_PER_PERIOD: f64 = 40.0;
 /// Poincaré periodicity tolerance, fraction of the trajectory's range (`analyze poincare --tol`).
 pub const SECTION_TOLERANCE: f64 = 0.02;
+/// Phases at which the Poincaré section is tried (see `analyse`).
+pub const SECTION_PHASES: usize = 8;
 /// Spectral peaks below this fraction of the largest are not reported.
 pub const PEAK_FLOOR: f64 = 0.02;
 
@@ -56,9 +58,6 @@ pub struct Setting {
     pub transient_s: f64,
     /// Primary stiffness K, N/m (for the loss factor).
     pub stiffness_n_m: f64,
-    /// Grains in the box: an impact is a rise of the wall's contact count from 0 to at least
-    /// `impact_contacts` (a few grains touching alone is not the bed hitting the wall).
-    pub impact_contacts: f64,
 }
 
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
@@ -93,6 +92,9 @@ pub struct Response {
     pub peaks: Vec<Peak>,
     pub section: SectionVerdict,
     pub section_points: usize,
+    /// Phase of the section in forcing periods (t = (n + phase)/f).
+    #[serde(default)]
+    pub section_phase: f64,
     pub mi_delay_periods: Option<f64>,
     pub fnn_dimension: Option<usize>,
     pub mle_verdict: Verdict,
@@ -142,12 +144,28 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
     let power = (d[d.len() - 1] - d[from]) / span;
     let per_cycle = power / f;
     let strain = 0.5 * set.stiffness_n_m * amp.first_harmonic * amp.first_harmonic;
-    let impacts = |c: &[f64]| rising_edges(&c[from..], set.impact_contacts) as f64 / periods;
+    let quiet = ((0.25 / (f * ((t[n - 1] - t[0]) / (n - 1) as f64))).round() as usize).max(1);
+    let impacts = |c: &[f64]| impacts(&c[from..], quiet) as f64 / periods;
 
     let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
     let spec = spectrum(&zc, dt, Window::Hann, Some(f), PEAK_FLOOR)?;
     let peaks: Vec<Peak> = spec.peaks.into_iter().take(8).collect();
-    let sec = section(&t, &zc, Some(&vc), 1.0 / f, 0.0, SECTION_TOLERANCE)?;
+    // A period-k orbit is period-k at every phase of the section, but near an impact ż jumps
+    // and a little timing jitter scatters it: the section is read at SECTION_PHASES phases
+    // and a periodic one, if any, is kept (the earliest); otherwise phase 0's verdict.
+    let mut sec = section(&t, &zc, Some(&vc), 1.0 / f, 0.0, SECTION_TOLERANCE)?;
+    let mut section_phase = 0.0;
+    if !matches!(sec.verdict, SectionVerdict::Periodic { .. }) {
+        for k in 1..SECTION_PHASES {
+            let phase = k as f64 / SECTION_PHASES as f64;
+            let other = section(&t, &zc, Some(&vc), 1.0 / f, phase / f, SECTION_TOLERANCE)?;
+            if matches!(other.verdict, SectionVerdict::Periodic { .. }) {
+                sec = other;
+                section_phase = phase;
+                break;
+            }
+        }
+    }
 
     // z_com every k-th sample: SAMPLES_PER_PERIOD per forcing period.
     let k = ((1.0 / (f * dt * SAMPLES_PER_PERIOD)).round() as usize).max(1);
@@ -193,6 +211,7 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
         ceiling_impacts_per_period: impacts(&s.ceiling_contacts),
         peaks,
         section_points: sec.z.len(),
+        section_phase,
         section: sec.verdict,
         mi_delay_periods: tau.map(|t| t as f64 / per_period),
         fnn_dimension: dim,
@@ -254,17 +273,22 @@ fn nonlinear(
     Ok((tau, fnn.dimension, result.expect("the loop runs")))
 }
 
-/// Times the count rises from 0 to at least `threshold` (then must fall to 0 again).
-pub fn rising_edges(count: &[f64], threshold: f64) -> usize {
-    let mut armed = count.first().is_none_or(|&c| c == 0.0);
-    let mut edges = 0;
+/// Impacts on a wall: bursts of contact (count > 0) that follow at least `quiet` samples with
+/// no contact (the sweep uses a quarter forcing period). A dense bed lands once and leaves
+/// once; a dilute one (gas-like, paper §4.5) touches with a few grains at a time for a while,
+/// which is still one impact of the bed, not one per grain.
+pub fn impacts(count: &[f64], quiet: usize) -> usize {
+    let mut zeros = quiet;
+    let mut found = 0;
     for &c in count {
         if c == 0.0 {
-            armed = true;
-        } else if armed && c >= threshold {
-            edges += 1;
-            armed = false;
+            zeros += 1;
+        } else {
+            if zeros >= quiet {
+                found += 1;
+            }
+            zeros = 0;
         }
     }
-    edges
+    found
 }

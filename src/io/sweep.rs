@@ -314,7 +314,6 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
         frequency_hz: f_hz,
         transient_s: plan.transient_s,
         stiffness_n_m: scene.primary.stiffness_n_m,
-        impact_contacts: (scene.particles.count as f64 / 50.0).ceil().max(1.0),
     };
     response::analyse(&series, &setting).map_err(|e| e.to_string())
 }
