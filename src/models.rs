@@ -117,8 +117,14 @@ impl ImpactDamper {
                 }
             };
             let (k1z, k1v) = (zd, acc(t, z, zd));
-            let (k2z, k2v) = (zd + 0.5 * h * k1v, acc(t + 0.5 * h, z + 0.5 * h * k1z, zd + 0.5 * h * k1v));
-            let (k3z, k3v) = (zd + 0.5 * h * k2v, acc(t + 0.5 * h, z + 0.5 * h * k2z, zd + 0.5 * h * k2v));
+            let (k2z, k2v) = (
+                zd + 0.5 * h * k1v,
+                acc(t + 0.5 * h, z + 0.5 * h * k1z, zd + 0.5 * h * k1v),
+            );
+            let (k3z, k3v) = (
+                zd + 0.5 * h * k2v,
+                acc(t + 0.5 * h, z + 0.5 * h * k2z, zd + 0.5 * h * k2v),
+            );
             let (k4z, k4v) = (zd + h * k3v, acc(t + h, z + h * k3z, zd + h * k3v));
             let z_new = z + h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
             let zd_new = zd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
@@ -193,14 +199,20 @@ mod tests {
             bed_mass_kg: 0.227,
             gap_m: 0.08,
             gravity_m_s2: 9.8,
-            restitution: Restitution { table: vec![(1e-3, 0.9), (1.0, 0.8)] },
+            restitution: Restitution {
+                table: vec![(1e-3, 0.9), (1.0, 0.8)],
+            },
         };
         let r = d.run(2.0, 1e-5, 1e-3);
         assert_eq!(r.floor_impacts + r.ceiling_impacts, 0);
         let w = 2.0 * std::f64::consts::PI * f;
         let a = crate::analysis::amplitude::amplitude(&r.t, &r.z, w).unwrap();
         let x = lumped_amplitude(&d.primary, d.bed_mass_kg, w);
-        assert!((a.first_harmonic - x).abs() < 1e-6 * x, "{} vs {x}", a.first_harmonic);
+        assert!(
+            (a.first_harmonic - x).abs() < 1e-6 * x,
+            "{} vs {x}",
+            a.first_harmonic
+        );
     }
 
     /// Perfectly elastic impacts dissipate nothing; with e < 1 the loss is counted.
@@ -212,7 +224,9 @@ mod tests {
                 bed_mass_kg: 0.227,
                 gap_m: 0.02,
                 gravity_m_s2: 9.8,
-                restitution: Restitution { table: vec![(1e-3, e), (1.0, e)] },
+                restitution: Restitution {
+                    table: vec![(1e-3, e), (1.0, e)],
+                },
             };
             let r = d.run(1.0, 2e-6, 1e-3);
             assert!(r.floor_impacts > 5, "{}", r.floor_impacts);
@@ -223,7 +237,9 @@ mod tests {
 
     #[test]
     fn restitution_interpolates_in_log_speed_and_clamps() {
-        let r = Restitution { table: vec![(0.01, 0.9), (1.0, 0.7)] };
+        let r = Restitution {
+            table: vec![(0.01, 0.9), (1.0, 0.7)],
+        };
         assert_eq!(r.at(1e-4), 0.9);
         assert_eq!(r.at(10.0), 0.7);
         assert!((r.at(0.1) - 0.8).abs() < 1e-12);

@@ -23,7 +23,12 @@ fn physics(summary: &Path) -> serde_json::Value {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
     let o = v.as_object_mut().unwrap();
-    for k in ["wall_time_s", "particle_steps_per_s", "resumed_from_step", "settled_from_cache"] {
+    for k in [
+        "wall_time_s",
+        "particle_steps_per_s",
+        "resumed_from_step",
+        "settled_from_cache",
+    ] {
         o.remove(k);
     }
     v
@@ -42,7 +47,14 @@ fn an_interrupted_run_resumes_bit_identically() {
     };
     let start = || pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
     let whole = temp("whole");
-    let s = run(&scene, start(), None, &opts(&whole), &AtomicBool::new(false)).unwrap();
+    let s = run(
+        &scene,
+        start(),
+        None,
+        &opts(&whole),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
     assert!(s.complete, "{:?}", s.stopped_because);
     assert!(
         !whole.join("checkpoint.json").exists(),
@@ -69,7 +81,10 @@ fn an_interrupted_run_resumes_bit_identically() {
     let a = std::fs::read(whole.join("series.csv")).unwrap();
     let b = std::fs::read(parts.join("series.csv")).unwrap();
     assert!(a.len() > 3000);
-    assert!(a == b, "the resumed series differs from the uninterrupted one");
+    assert!(
+        a == b,
+        "the resumed series differs from the uninterrupted one"
+    );
     assert_eq!(
         physics(&whole.join("summary.json")),
         physics(&parts.join("summary.json"))
@@ -101,7 +116,12 @@ fn a_damaged_checkpoint_is_refused() {
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let e = resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
     assert!(e.contains("not a pdamp checkpoint"), "{e}");
-    let e = resume(&temp("none"), &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    let e = resume(
+        &temp("none"),
+        &RunOptions::default(),
+        &AtomicBool::new(false),
+    )
+    .unwrap_err();
     assert!(e.contains("--checkpoint-every"), "{e}");
 }
 
@@ -120,13 +140,20 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
     let pdamp = || Command::new(env!("CARGO_BIN_EXE_pdamp"));
     let args = |out: &str| {
         let mut c = pdamp();
-        c.args(["run", scene.to_str().unwrap(), "--duration", "0.04", "--freq", "12"])
-            .args(["--checkpoint-every", "0.004", "--out"])
-            .arg(d.join(out))
-            .arg("--cache")
-            .arg(d.join("cache"))
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null());
+        c.args([
+            "run",
+            scene.to_str().unwrap(),
+            "--duration",
+            "0.04",
+            "--freq",
+            "12",
+        ])
+        .args(["--checkpoint-every", "0.004", "--out"])
+        .arg(d.join(out))
+        .arg("--cache")
+        .arg(d.join("cache"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
         c
     };
     assert!(args("whole").status().unwrap().success());
@@ -134,13 +161,19 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
     let cp = d.join("killed/checkpoint.json");
     let started = std::time::Instant::now();
     while !cp.exists() {
-        assert!(started.elapsed().as_secs() < 300, "no checkpoint was written");
+        assert!(
+            started.elapsed().as_secs() < 300,
+            "no checkpoint was written"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     std::thread::sleep(std::time::Duration::from_millis(150));
     child.kill().unwrap(); // SIGKILL
     let status = child.wait().unwrap();
-    assert!(!status.success(), "the run ended before it could be killed; make it longer");
+    assert!(
+        !status.success(),
+        "the run ended before it could be killed; make it longer"
+    );
     let summary = std::fs::read_to_string(d.join("killed/summary.json")).unwrap();
     assert!(summary.contains("\"complete\": false"), "{summary}");
     let out = pdamp()
@@ -148,7 +181,11 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
         .arg(d.join("killed"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let a = std::fs::read(d.join("whole/series.csv")).unwrap();
     let b = std::fs::read(d.join("killed/series.csv")).unwrap();
     assert!(a == b, "the series resumed after SIGKILL differs");

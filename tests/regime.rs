@@ -125,12 +125,39 @@ fn effective_mass_of_a_bolted_mass_and_of_a_dashpot() {
     let v = derivative(&z, dt);
     let (m, c, weight) = (0.25, 3.0, 2.45);
     let mut s = series(z.clone(), v, dt);
-    s.f_part = s
-        .t
-        .iter()
-        .map(|t| m * w * w * a * (w * t).cos() + c * w * a * (w * t).sin() + weight)
-        .collect();
+    s.f_part =
+        s.t.iter()
+            .map(|t| m * w * w * a * (w * t).cos() + c * w * a * (w * t).sin() + weight)
+            .collect();
     let r = analyse(&s, &setting(f)).unwrap();
-    assert!((r.grain_mass_re_kg - m).abs() < 1e-6 * m, "{}", r.grain_mass_re_kg);
-    assert!((-w * r.grain_mass_im_kg - c).abs() < 1e-6 * c, "{}", r.grain_mass_im_kg);
+    assert!(
+        (r.grain_mass_re_kg - m).abs() < 1e-6 * m,
+        "{}",
+        r.grain_mass_re_kg
+    );
+    assert!(
+        (-w * r.grain_mass_im_kg - c).abs() < 1e-6 * c,
+        "{}",
+        r.grain_mass_im_kg
+    );
+}
+
+#[test]
+fn a_run_with_columns_of_different_lengths_is_an_error_not_a_panic() {
+    let dt = 1e-3;
+    let z = support::sine(2000, dt, 10.0, 1.0);
+    let mut s = series(z.clone(), derivative(&z, dt), dt);
+    s.f_part.truncate(100);
+    let e = analyse(&s, &setting(10.0)).unwrap_err().to_string();
+    assert!(e.contains("differ in length"), "{e}");
+    let e = analyse(
+        &series(z.clone(), z, dt),
+        &Setting {
+            transient_s: 5.0,
+            ..setting(10.0)
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("before the transient"), "{e}");
 }

@@ -42,24 +42,25 @@ impl Cluster {
     }
 
     fn start(dir: &Path) -> Cluster {
-        let host = String::from_utf8(
-            Command::new("hostname")
-                .arg("-s")
-                .output()
-                .unwrap()
-                .stdout,
-        )
-        .unwrap()
-        .trim()
-        .to_string();
+        let host = String::from_utf8(Command::new("hostname").arg("-s").output().unwrap().stdout)
+            .unwrap()
+            .trim()
+            .to_string();
         for d in ["state", "spool", "munge", "log"] {
             std::fs::create_dir_all(dir.join(d)).unwrap();
         }
         let key = dir.join("munge/munge.key");
-        let bytes: Vec<u8> = (0..1024u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+        let bytes: Vec<u8> = (0..1024u32)
+            .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+            .collect();
         std::fs::write(&key, bytes).unwrap();
         let chmod = |mode: &str, p: &Path| {
-            assert!(Command::new("chmod").arg(mode).arg(p).status().unwrap().success())
+            assert!(Command::new("chmod")
+                .arg(mode)
+                .arg(p)
+                .status()
+                .unwrap()
+                .success())
         };
         chmod("400", &key);
         chmod("700", &dir.join("munge"));
@@ -74,8 +75,14 @@ impl Cluster {
                 .args(["--foreground", "--force"])
                 .arg(format!("--key-file={}", key.display()))
                 .arg(format!("--socket={}", socket.display()))
-                .arg(format!("--pid-file={}", dir.join("munge/munged.pid").display()))
-                .arg(format!("--log-file={}", dir.join("log/munged.log").display()))
+                .arg(format!(
+                    "--pid-file={}",
+                    dir.join("munge/munged.pid").display()
+                ))
+                .arg(format!(
+                    "--log-file={}",
+                    dir.join("log/munged.log").display()
+                ))
                 .arg(format!("--seed-file={}", dir.join("munge/seed").display()))
                 .stdout(log("munged.out"))
                 .stderr(log("munged.err"))
@@ -84,7 +91,10 @@ impl Cluster {
         );
         let t = Instant::now();
         while !socket.exists() {
-            assert!(t.elapsed() < Duration::from_secs(20), "munged did not start");
+            assert!(
+                t.elapsed() < Duration::from_secs(20),
+                "munged did not start"
+            );
             std::thread::sleep(Duration::from_millis(50));
         }
         let port = 20000 + (std::process::id() % 20000) as u16;
@@ -121,7 +131,11 @@ impl Cluster {
         // Wait for the node to be up.
         let t = Instant::now();
         loop {
-            let out = cluster.slurm("sinfo").args(["-h", "-o", "%t"]).output().unwrap();
+            let out = cluster
+                .slurm("sinfo")
+                .args(["-h", "-o", "%t"])
+                .output()
+                .unwrap();
             let state = String::from_utf8_lossy(&out.stdout).trim().to_string();
             if state == "idle" || state == "mix" || state == "alloc" {
                 break;
@@ -144,12 +158,25 @@ impl Cluster {
 
     /// Submit and wait for every task of the array to leave the queue.
     fn run_array(&self, script: &Path) {
-        let out = self.slurm("sbatch").arg("--parsable").arg(script).output().unwrap();
-        assert!(out.status.success(), "sbatch: {}", String::from_utf8_lossy(&out.stderr));
+        let out = self
+            .slurm("sbatch")
+            .arg("--parsable")
+            .arg(script)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "sbatch: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let job = String::from_utf8(out.stdout).unwrap().trim().to_string();
         let t = Instant::now();
         loop {
-            let q = self.slurm("squeue").args(["-h", "-j", &job]).output().unwrap();
+            let q = self
+                .slurm("squeue")
+                .args(["-h", "-j", &job])
+                .output()
+                .unwrap();
             if String::from_utf8_lossy(&q.stdout).trim().is_empty() {
                 break;
             }
@@ -186,7 +213,14 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
     )
     .unwrap();
     let pdamp = || Command::new(env!("CARGO_BIN_EXE_pdamp"));
-    let common = ["--freqs", "9,14.5,21", "--duration", "0.06", "--transient", "0.02"];
+    let common = [
+        "--freqs",
+        "9,14.5,21",
+        "--duration",
+        "0.06",
+        "--transient",
+        "0.02",
+    ];
 
     let local = d.join("local");
     let out = pdamp()
@@ -199,7 +233,11 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
         .arg(d.join("local-cache"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 
     let cluster = Cluster::start(&d.join("slurm"));
     let remote = d.join("remote");
@@ -212,10 +250,18 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
         .arg(&remote)
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let script = remote.join("sweep.slurm");
     cluster.run_array(&script);
-    let out = pdamp().args(["sweep", "collect"]).arg(&remote).output().unwrap();
+    let out = pdamp()
+        .args(["sweep", "collect"])
+        .arg(&remote)
+        .output()
+        .unwrap();
     let logs: String = std::fs::read_dir(&remote)
         .unwrap()
         .flatten()
@@ -242,7 +288,10 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
         .unwrap()
         .modified()
         .unwrap();
-    assert_eq!(before, after, "a resubmitted array redid a finished frequency");
+    assert_eq!(
+        before, after,
+        "a resubmitted array redid a finished frequency"
+    );
     drop(cluster);
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -86,12 +86,21 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
         csv.push(std::fs::read(out.join("sweep.csv")).unwrap());
         // Rerun: nothing is redone.
         let r = run_local(&plan, &plan.frequencies_hz, &b, &out, jobs, &never, |_| {});
-        assert!(r.iter().all(|(_, o)| matches!(o, Outcome::Skipped)), "{r:?}");
+        assert!(
+            r.iter().all(|(_, o)| matches!(o, Outcome::Skipped)),
+            "{r:?}"
+        );
         // Collecting again, reanalysing from the series, gives the same file.
         collect(&out, true).unwrap();
-        assert_eq!(std::fs::read(out.join("sweep.csv")).unwrap(), csv[csv.len() - 1]);
+        assert_eq!(
+            std::fs::read(out.join("sweep.csv")).unwrap(),
+            csv[csv.len() - 1]
+        );
     }
-    assert!(csv[0] == csv[1], "one job and two jobs wrote different sweeps");
+    assert!(
+        csv[0] == csv[1],
+        "one job and two jobs wrote different sweeps"
+    );
     let text = String::from_utf8(csv[0].clone()).unwrap();
     assert_eq!(text.lines().filter(|l| !l.starts_with('#')).count(), 4);
 }
@@ -156,7 +165,10 @@ fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     child.kill().unwrap();
-    assert!(!child.wait().unwrap().success(), "the sweep ended before the kill");
+    assert!(
+        !child.wait().unwrap().success(),
+        "the sweep ended before the kill"
+    );
     let status = sweep_cmd(&scene, &killed, &cache).status().unwrap();
     assert!(status.success());
     assert!(
@@ -179,7 +191,14 @@ fn gap_scan_reports_each_height_and_names_the_one_that_cannot_be_filled() {
     std::fs::write(&scene, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_pdamp"))
         .args(["gap-scan", scene.to_str().unwrap(), "--freq", "14.5"])
-        .args(["--lz", "0.01:0.05:3", "--transient", "0.02", "--svg-only", "--out"])
+        .args([
+            "--lz",
+            "0.01:0.05:3",
+            "--transient",
+            "0.02",
+            "--svg-only",
+            "--out",
+        ])
         .arg(d.join("out"))
         .arg("--cache")
         .arg(d.join("cache"))
@@ -187,10 +206,20 @@ fn gap_scan_reports_each_height_and_names_the_one_that_cannot_be_filled() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("particles.count") && err.contains("INCOMPLETE"), "{err}");
+    assert!(
+        err.contains("particles.count") && err.contains("INCOMPLETE"),
+        "{err}"
+    );
     let csv = std::fs::read_to_string(d.join("out/gap-scan.csv")).unwrap();
-    let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+    let rows: Vec<&str> = csv
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .collect();
     assert_eq!(rows.len(), 2, "{csv}");
-    assert!(rows[0].starts_with("0.03,") && rows[1].starts_with("0.05,"), "{csv}");
+    assert!(
+        rows[0].starts_with("0.03,") && rows[1].starts_with("0.05,"),
+        "{csv}"
+    );
     assert!(d.join("out/gap-scan.svg").exists());
 }

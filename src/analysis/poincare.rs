@@ -25,9 +25,15 @@ pub enum SectionVerdict {
         #[serde(default)]
         jitter: f64,
     },
-    ClosedCurve { dimension: f64 },
-    Cloud { dimension: f64 },
-    Undecided { reason: String },
+    ClosedCurve {
+        dimension: f64,
+    },
+    Cloud {
+        dimension: f64,
+    },
+    Undecided {
+        reason: String,
+    },
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -54,10 +54,15 @@ pub fn classify(section: &SectionVerdict, peaks: &[Peak], mle: Verdict) -> (Regi
     let positive = mle == Verdict::PositiveExponent;
     let sec = match section {
         SectionVerdict::Periodic { period, jitter } if *jitter > 0.0 => {
-            format!("section period-{period} (jitter {:.1} % of the range)", 100.0 * jitter)
+            format!(
+                "section period-{period} (jitter {:.1} % of the range)",
+                100.0 * jitter
+            )
         }
         SectionVerdict::Periodic { period, .. } => format!("section period-{period}"),
-        SectionVerdict::ClosedCurve { dimension } => format!("section a closed curve (D = {dimension:.2})"),
+        SectionVerdict::ClosedCurve { dimension } => {
+            format!("section a closed curve (D = {dimension:.2})")
+        }
         SectionVerdict::Cloud { dimension } => format!("section a cloud (D = {dimension:.2})"),
         SectionVerdict::Undecided { reason } => format!("section undecided ({reason})"),
     };

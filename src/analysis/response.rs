@@ -109,15 +109,35 @@ pub struct Response {
 pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> {
     let f = set.frequency_hz;
     if !(f.is_finite() && f > 0.0) {
-        return Err(AnalysisError::Input(format!("the frequency must be > 0, got {f}")));
+        return Err(AnalysisError::Input(format!(
+            "the frequency must be > 0, got {f}"
+        )));
     }
-    let from = s.t.iter().position(|&t| t >= set.transient_s).ok_or_else(|| {
-        AnalysisError::Input(format!(
-            "the run ends at t = {:.4} s, before the transient {} s is over",
-            s.t.last().copied().unwrap_or(0.0),
-            set.transient_s
-        ))
-    })?;
+    let n = s.t.len();
+    let lengths = [
+        s.z.len(),
+        s.z_com.len(),
+        s.v_com.len(),
+        s.floor_contacts.len(),
+        s.ceiling_contacts.len(),
+        s.grain_dissipated_j.len(),
+        s.f_part.len(),
+    ];
+    if lengths.iter().any(|&l| l != n) {
+        return Err(AnalysisError::Input(format!(
+            "the run's columns differ in length: {n} times, others {lengths:?}"
+        )));
+    }
+    let from =
+        s.t.iter()
+            .position(|&t| t >= set.transient_s)
+            .ok_or_else(|| {
+                AnalysisError::Input(format!(
+                    "the run ends at t = {:.4} s, before the transient {} s is over",
+                    s.t.last().copied().unwrap_or(0.0),
+                    set.transient_s
+                ))
+            })?;
     let w = |v: &[f64]| v[from..].to_vec();
     let (t, z, zc, vc) = (w(&s.t), w(&s.z), w(&s.z_com), w(&s.v_com));
     let n = t.len();

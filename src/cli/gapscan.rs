@@ -52,8 +52,12 @@ pub fn main(a: Args) -> Result<i32, String> {
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let cache = a.cache.clone().unwrap_or_else(crate::io::cache::default_dir);
-    std::fs::create_dir_all(&a.out).map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
+    let cache = a
+        .cache
+        .clone()
+        .unwrap_or_else(crate::io::cache::default_dir);
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
     eprintln!(
         "pdamp gap-scan: {} heights {}–{} m at {} Hz, {} s each (each settles its own bed), {} jobs",
         heights.len(),
@@ -83,12 +87,16 @@ pub fn main(a: Args) -> Result<i32, String> {
             Err(e) => eprintln!("pdamp gap-scan: Lz = {lz:.4} m FAILED: {e}"),
         },
     );
-    let rows: Vec<_> = results.iter().filter_map(|r| r.as_ref().ok().cloned()).collect();
-    crate::io::gapscan::write(&a.out, &scene, a.freq, &rows, !a.svg_only)?;
-    if let Some(b) = rows
+    let rows: Vec<_> = results
         .iter()
-        .min_by(|x, y| x.response.x_first_harmonic_m.total_cmp(&y.response.x_first_harmonic_m))
-    {
+        .filter_map(|r| r.as_ref().ok().cloned())
+        .collect();
+    crate::io::gapscan::write(&a.out, &scene, a.freq, &rows, !a.svg_only)?;
+    if let Some(b) = rows.iter().min_by(|x, y| {
+        x.response
+            .x_first_harmonic_m
+            .total_cmp(&y.response.x_first_harmonic_m)
+    }) {
         println!(
             "pdamp gap-scan: smallest X = {:.2} mm at Lz = {:.4} m (gap {:.1} mm); results in {}/gap-scan.csv, .json, .svg",
             b.response.x_first_harmonic_m * 1e3,

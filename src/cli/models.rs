@@ -77,7 +77,11 @@ pub fn main(a: Args) -> Result<i32, String> {
         let t0 = Instant::now();
         let rec = model.run(duration, a.step, 1.0 / (f * 64.0));
         let impact_wall = t0.elapsed().as_secs_f64();
-        let from = rec.t.iter().position(|&t| t >= c.plan.transient_s).unwrap_or(0);
+        let from = rec
+            .t
+            .iter()
+            .position(|&t| t >= c.plan.transient_s)
+            .unwrap_or(0);
         let x_impact = crate::analysis::amplitude::amplitude(&rec.t[from..], &rec.z[from..], w)
             .map(|a| a.first_harmonic)
             .unwrap_or(f64::NAN);
@@ -102,8 +106,20 @@ pub fn main(a: Args) -> Result<i32, String> {
         "box amplitude X (mm)",
     )
     .with_size(900.0, 560.0)
-    .line(&format!("lumped: M + N m = {:.3} kg", scene.primary.mass_kg + bed_mass), lumped_pts)
-    .line(&format!("impact: one body, gap {:.1} mm, e(v) of the contact law", gap * 1e3), impact_pts)
+    .line(
+        &format!(
+            "lumped: M + N m = {:.3} kg",
+            scene.primary.mass_kg + bed_mass
+        ),
+        lumped_pts,
+    )
+    .line(
+        &format!(
+            "impact: one body, gap {:.1} mm, e(v) of the contact law",
+            gap * 1e3
+        ),
+        impact_pts,
+    )
     .scatter("dem (sweep)", dem_pts);
     save_svg(&fig.svg(), &out.join("models.svg"), true)?;
     let ranges = |pick: fn(&(f64, bool, bool)) -> bool| -> String {

@@ -52,7 +52,9 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
     if let Some(s) = a.checkpoint_every {
         if !(s.is_finite() && s > 0.0) {
-            return Err(format!("--checkpoint-every must be a positive time in s, got {s}"));
+            return Err(format!(
+                "--checkpoint-every must be a positive time in s, got {s}"
+            ));
         }
     }
     let mut scene = super::load_scene(a.scene.as_deref())?;
@@ -141,7 +143,10 @@ fn print_summary(s: &driver::RunSummary, json: bool, out: &std::path::Path, bed_
         s.box_amplitude_half_pp_m * 1e3,
         s.empty_box_amplitude_m * 1e3
     );
-    println!("  grain dissipation {:.4} W (second half)", s.grain_dissipation_w);
+    println!(
+        "  grain dissipation {:.4} W (second half)",
+        s.grain_dissipation_w
+    );
     println!(
         "  energy ledger residual {:.2e} (relative), {:.2e} J",
         s.balance_residual_rel, s.balance_residual_j

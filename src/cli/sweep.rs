@@ -91,7 +91,9 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
     if let Some(s) = a.checkpoint_every {
         if !(s.is_finite() && s > 0.0) {
-            return Err(format!("--checkpoint-every must be a positive time in s, got {s}"));
+            return Err(format!(
+                "--checkpoint-every must be a positive time in s, got {s}"
+            ));
         }
     }
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
@@ -118,7 +120,10 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
 
     let plan = sweep::open(&a.out, &plan)?;
-    let cache_dir = a.cache.clone().unwrap_or_else(crate::io::cache::default_dir);
+    let cache_dir = a
+        .cache
+        .clone()
+        .unwrap_or_else(crate::io::cache::default_dir);
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -138,10 +143,18 @@ pub fn main(a: Args) -> Result<i32, String> {
     );
     let bed = settle(&plan, &cache_dir)?;
     let mut bar = crate::io::progress::Progress::new("sweep");
-    let results = sweep::run_local(&plan, &freqs, &bed, &a.out, jobs, &super::INTERRUPTED, |ev| match ev {
-        Event::Progress(f) => bar.update(f, ""),
-        Event::Finished { f_hz, outcome } => report(f_hz, outcome),
-    });
+    let results = sweep::run_local(
+        &plan,
+        &freqs,
+        &bed,
+        &a.out,
+        jobs,
+        &super::INTERRUPTED,
+        |ev| match ev {
+            Event::Progress(f) => bar.update(f, ""),
+            Event::Finished { f_hz, outcome } => report(f_hz, outcome),
+        },
+    );
     bar.finish();
     let c = sweep::collect(&a.out, false)?;
     print_collected(&c, &a.out);

@@ -92,14 +92,21 @@ fn frf_figure(c: &Collected) -> Result<Figure, String> {
     for (i, r) in c.rows.iter().enumerate() {
         let here = r.response.frequency_hz;
         let left = if i > 0 { 0.5 * (here + f[i - 1]) } else { here };
-        let right = if i + 1 < f.len() { 0.5 * (here + f[i + 1]) } else { here };
+        let right = if i + 1 < f.len() {
+            0.5 * (here + f[i + 1])
+        } else {
+            here
+        };
         let o = shade(&r.response.regime);
         if o > 0.0 {
             fig = fig.band(left, right, &format!("{here} Hz: {}", r.response.regime), o);
         }
     }
     fig = fig.line(
-        &format!("no damper, mass M + N m = {:.3} kg", model_mass(&scene) + grains),
+        &format!(
+            "no damper, mass M + N m = {:.3} kg",
+            model_mass(&scene) + grains
+        ),
         curve(model_mass(&scene) + grains, model.damping),
     );
     if let Some(m) = &c.fit_mass_damping {
@@ -194,44 +201,76 @@ impl Run {
             .position(|&x| x >= t_end - periods / self.f)
             .unwrap_or(0);
         let pick = |v: &[f64], shift: f64| -> Vec<(f64, f64)> {
-            (from..n).map(|i| (self.t[i], 1e3 * (v[i] + shift))).collect()
+            (from..n)
+                .map(|i| (self.t[i], 1e3 * (v[i] + shift)))
+                .collect()
         };
-        let title = |k: &str, what: &str| format!("({k}) f = {} Hz, {}: {what}", self.f, self.regime);
+        let title =
+            |k: &str, what: &str| format!("({k}) f = {} Hz, {}: {what}", self.f, self.regime);
         let a = Figure::new(&title("a", "box and bed"), "t (s)", "z (mm)")
             .with_size(560.0, 400.0)
-            .area("bed: lowest to highest grain", &pick(&self.z_low, 0.0), &pick(&self.z_high, 0.0))
+            .area(
+                "bed: lowest to highest grain",
+                &pick(&self.z_low, 0.0),
+                &pick(&self.z_high, 0.0),
+            )
             .line("floor", pick(&self.z, 0.0))
             .line("ceiling", pick(&self.z, self.lz))
             .line("z_com", pick(&self.z_com, 0.0));
-        let b = match section(&self.t, &self.z_com, Some(&self.v_com), 1.0 / self.f, 0.0, SECTION_TOLERANCE) {
+        let b = match section(
+            &self.t,
+            &self.z_com,
+            Some(&self.v_com),
+            1.0 / self.f,
+            0.0,
+            SECTION_TOLERANCE,
+        ) {
             Ok(s) => Figure::new(
                 &title("b", &format!("Poincaré section, {} points", s.z.len())),
                 "z_com (mm)",
                 "v_com (m/s)",
             )
-            .scatter("t = n/f", s.z.iter().zip(&s.z_dot).map(|(z, v)| (1e3 * z, *v)).collect()),
-            Err(e) => Figure::new(&title("b", &format!("no section: {e}")), "z_com (mm)", "v_com (m/s)"),
+            .scatter(
+                "t = n/f",
+                s.z.iter()
+                    .zip(&s.z_dot)
+                    .map(|(z, v)| (1e3 * z, *v))
+                    .collect(),
+            ),
+            Err(e) => Figure::new(
+                &title("b", &format!("no section: {e}")),
+                "z_com (mm)",
+                "v_com (m/s)",
+            ),
         }
         .with_size(560.0, 400.0);
         let dt = (self.t[n - 1] - self.t[0]) / (n - 1) as f64;
         let c = match spectrum(&self.z_com, dt, Window::Hann, Some(self.f), 0.02) {
             Ok(s) => {
                 let fmax = 5.0 * self.f;
-                let mut fig = Figure::new(&title("c", "spectrum of z_com"), "frequency (Hz)", "amplitude (m)")
-                    .line(
-                        "Hann window",
-                        s.frequency_hz
-                            .iter()
-                            .zip(&s.amplitude)
-                            .skip(1)
-                            .take_while(|(f, _)| **f <= fmax)
-                            .map(|(f, a)| (*f, *a))
-                            .collect(),
-                    );
+                let mut fig = Figure::new(
+                    &title("c", "spectrum of z_com"),
+                    "frequency (Hz)",
+                    "amplitude (m)",
+                )
+                .line(
+                    "Hann window",
+                    s.frequency_hz
+                        .iter()
+                        .zip(&s.amplitude)
+                        .skip(1)
+                        .take_while(|(f, _)| **f <= fmax)
+                        .map(|(f, a)| (*f, *a))
+                        .collect(),
+                );
                 fig.log_y = true;
                 fig
             }
-            Err(e) => Figure::new(&title("c", &format!("no spectrum: {e}")), "frequency (Hz)", "amplitude (m)"),
+            Err(e) => Figure::new(
+                &title("c", &format!("no spectrum: {e}")),
+                "frequency (Hz)",
+                "amplitude (m)",
+            ),
         }
         .with_size(560.0, 400.0);
         vec![a, b, c]
@@ -243,7 +282,10 @@ impl Run {
             .map(|i| (1e3 * x[i], 1e3 * x[i + self.tau]))
             .collect();
         Figure::new(
-            &format!("f = {} Hz ({}): delay {} samples", self.f, self.regime, self.tau),
+            &format!(
+                "f = {} Hz ({}): delay {} samples",
+                self.f, self.regime, self.tau
+            ),
             "z_com(t) (mm)",
             "z_com(t + τ) (mm)",
         )

@@ -37,7 +37,9 @@ pub fn parse_heights(spec: &str) -> Result<Vec<f64>, String> {
     Ok(if n == 1 {
         vec![a]
     } else {
-        (0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect()
+        (0..n)
+            .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
+            .collect()
     })
 }
 
@@ -63,7 +65,15 @@ pub fn run(
                 if i >= heights.len() || interrupt.load(Ordering::SeqCst) {
                     break;
                 }
-                let r = one(scene, f_hz, heights[i], transient_s, out, cache_dir, interrupt);
+                let r = one(
+                    scene,
+                    f_hz,
+                    heights[i],
+                    transient_s,
+                    out,
+                    cache_dir,
+                    interrupt,
+                );
                 report(heights[i], &r);
                 rows.lock().expect("not poisoned").push((i, r));
             });
@@ -107,7 +117,13 @@ fn one(
 }
 
 /// gap-scan.csv, gap-scan.json and the figure (SVG, PNG beside it when `png`).
-pub fn write(out: &Path, scene: &Scene, f_hz: f64, rows: &[GapRow], png: bool) -> Result<(), String> {
+pub fn write(
+    out: &Path,
+    scene: &Scene,
+    f_hz: f64,
+    rows: &[GapRow],
+    png: bool,
+) -> Result<(), String> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "lz_m",
@@ -151,9 +167,11 @@ pub fn write(out: &Path, scene: &Scene, f_hz: f64, rows: &[GapRow], png: bool) -
     let body = String::from_utf8(w.into_inner().expect("in memory")).expect("utf-8");
     crate::io::write_atomic(&out.join("gap-scan.csv"), (head + &body).as_bytes())
         .map_err(|e| format!("cannot write gap-scan.csv: {e}"))?;
-    let best = rows
-        .iter()
-        .min_by(|a, b| a.response.x_first_harmonic_m.total_cmp(&b.response.x_first_harmonic_m));
+    let best = rows.iter().min_by(|a, b| {
+        a.response
+            .x_first_harmonic_m
+            .total_cmp(&b.response.x_first_harmonic_m)
+    });
     let json = serde_json::json!({
         "provenance": {"pdamp_version": env!("CARGO_PKG_VERSION"), "utc": crate::io::utc_now(), "scene_hash": scene.hash()},
         "frequency_hz": f_hz,
@@ -162,7 +180,9 @@ pub fn write(out: &Path, scene: &Scene, f_hz: f64, rows: &[GapRow], png: bool) -
     });
     crate::io::write_atomic(
         &out.join("gap-scan.json"),
-        serde_json::to_string_pretty(&json).expect("serialises").as_bytes(),
+        serde_json::to_string_pretty(&json)
+            .expect("serialises")
+            .as_bytes(),
     )
     .map_err(|e| format!("cannot write gap-scan.json: {e}"))?;
     let mm = |f: &dyn Fn(&GapRow) -> f64| -> Vec<(f64, f64)> {
@@ -174,14 +194,21 @@ pub fn write(out: &Path, scene: &Scene, f_hz: f64, rows: &[GapRow], png: bool) -
         "X (mm)",
     )
     .with_size(560.0, 400.0)
-    .line("first harmonic", mm(&|r| 1e3 * r.response.x_first_harmonic_m))
+    .line(
+        "first harmonic",
+        mm(&|r| 1e3 * r.response.x_first_harmonic_m),
+    )
     .scatter("", mm(&|r| 1e3 * r.response.x_first_harmonic_m));
     let b = Figure::new("grains' dissipated power", "gap Lz − bed top (mm)", "P (W)")
         .with_size(560.0, 400.0)
         .line("normal + friction", mm(&|r| r.response.grain_power_w));
-    let c = Figure::new("grains' effective mass M_g = F/(ω²Z)", "gap Lz − bed top (mm)", "kg")
-        .with_size(560.0, 400.0)
-        .line("Re M_g", mm(&|r| r.response.grain_mass_re_kg))
-        .line("−Im M_g", mm(&|r| -r.response.grain_mass_im_kg));
+    let c = Figure::new(
+        "grains' effective mass M_g = F/(ω²Z)",
+        "gap Lz − bed top (mm)",
+        "kg",
+    )
+    .with_size(560.0, 400.0)
+    .line("Re M_g", mm(&|r| r.response.grain_mass_re_kg))
+    .line("−Im M_g", mm(&|r| -r.response.grain_mass_im_kg));
     save_svg(&compose(&[a, b, c], 3), &out.join("gap-scan.svg"), png)
 }

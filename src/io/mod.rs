@@ -2,9 +2,9 @@
 //! and the readers of the analysis input.
 
 pub mod cache;
+pub mod checkpoint;
 pub mod figures;
 pub mod gapscan;
-pub mod checkpoint;
 pub mod plot;
 pub mod progress;
 pub mod run;

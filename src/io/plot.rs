@@ -178,7 +178,11 @@ impl Figure {
         if y1 == y0 {
             y1 = y0 + 1.0;
         }
-        let pad = if self.y_range.is_some() { 0.0 } else { 0.04 * (y1 - y0) };
+        let pad = if self.y_range.is_some() {
+            0.0
+        } else {
+            0.04 * (y1 - y0)
+        };
         let (y0, y1) = (y0 - pad, y1 + pad);
         let sx = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
         let sy = |y: f64| h - b - (ty(y) - y0) / (y1 - y0) * (h - t - b);
@@ -274,9 +278,19 @@ impl Figure {
     }
 
     /// The right-hand axis and its series (linear), legend entries after the left ones.
-    fn right_axis(&self, s: &mut String, (_l, r, t, b): (f64, f64, f64, f64), sx: impl Fn(f64) -> f64) {
+    fn right_axis(
+        &self,
+        s: &mut String,
+        (_l, r, t, b): (f64, f64, f64, f64),
+        sx: impl Fn(f64) -> f64,
+    ) {
         let (w, h) = self.size;
-        let ys = self.right.iter().flat_map(|q| q.points.iter()).map(|p| p.1).filter(|y| y.is_finite());
+        let ys = self
+            .right
+            .iter()
+            .flat_map(|q| q.points.iter())
+            .map(|p| p.1)
+            .filter(|y| y.is_finite());
         let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
         for y in ys {
             y0 = y0.min(y);
@@ -300,7 +314,11 @@ impl Figure {
         let _ = writeln!(s, "<text x=\"{}\" y=\"{ym}\" text-anchor=\"middle\" transform=\"rotate(90 {} {ym})\">{}</text>", w - 14.0, w - 14.0, esc(&self.y2_label));
         for (k, ser) in self.right.iter().enumerate() {
             let c = COLOURS[(self.series.len() + k) % COLOURS.len()];
-            for &(x, y) in ser.points.iter().filter(|(x, y)| x.is_finite() && y.is_finite()) {
+            for &(x, y) in ser
+                .points
+                .iter()
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+            {
                 let (cx, cy) = (sx(x), sy(y));
                 let _ = writeln!(s, "<polygon fill=\"{c}\" points=\"{:.1},{:.1} {:.1},{:.1} {:.1},{:.1} {:.1},{:.1}\"/>", cx, cy - 5.0, cx + 5.0, cy, cx, cy + 5.0, cx - 5.0, cy);
             }
@@ -342,15 +360,17 @@ impl Figure {
 /// Panels side by side (`columns` per row) in one SVG, each panel at its own size.
 pub fn compose(panels: &[Figure], columns: usize) -> String {
     let columns = columns.max(1);
-    let (pw, ph) = panels
-        .iter()
-        .fold((0.0f64, 0.0f64), |(w, h), p| (w.max(p.size.0), h.max(p.size.1)));
+    let (pw, ph) = panels.iter().fold((0.0f64, 0.0f64), |(w, h), p| {
+        (w.max(p.size.0), h.max(p.size.1))
+    });
     let rows = panels.len().div_ceil(columns);
     let (w, h) = (pw * columns.min(panels.len()) as f64, ph * rows as f64);
     let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n");
     for (k, p) in panels.iter().enumerate() {
         let (x, y) = ((k % columns) as f64 * pw, (k / columns) as f64 * ph);
-        let inner = p.svg().replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{y}\" "), 1);
+        let inner = p
+            .svg()
+            .replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{y}\" "), 1);
         s.push_str(&inner);
     }
     s.push_str("</svg>\n");
@@ -368,9 +388,18 @@ pub fn save_svg(svg: &str, path: &std::path::Path, png: bool) -> Result<(), Stri
             .arg("-o")
             .arg(&out)
             .output()
-            .map_err(|_| format!("PNG of {} needs `rsvg-convert` (apt-get install -y librsvg2-bin)", path.display()))?;
+            .map_err(|_| {
+                format!(
+                    "PNG of {} needs `rsvg-convert` (apt-get install -y librsvg2-bin)",
+                    path.display()
+                )
+            })?;
         if !o.status.success() {
-            return Err(format!("rsvg-convert failed for {}: {}", out.display(), String::from_utf8_lossy(&o.stderr)));
+            return Err(format!(
+                "rsvg-convert failed for {}: {}",
+                out.display(),
+                String::from_utf8_lossy(&o.stderr)
+            ));
         }
     }
     Ok(())

@@ -76,15 +76,25 @@ pub fn run(
         .map_err(|e| format!("cannot create {}: {e}", opts.out_dir.display()))?;
     let series_path = opts.out_dir.join("series.csv");
     let total_steps = total_steps(scene);
-    let mut files = vec!["series.csv".into(), "summary.json".into(), "scene.toml".into()];
+    let mut files = vec![
+        "series.csv".into(),
+        "summary.json".into(),
+        "scene.toml".into(),
+    ];
     if opts.checkpoint_every_s.is_some() {
         files.push(checkpoint::FILE_NAME.into());
     }
     let mut summary = new_summary(scene, state.positions.len(), settled, files.clone());
     summary.stopped_because = Some("still running, or killed".into());
     write_summary(&opts.out_dir, &summary);
-    crate::io::write_atomic(&opts.out_dir.join("scene.toml"), scene.to_toml().as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", opts.out_dir.join("scene.toml").display()))?;
+    crate::io::write_atomic(&opts.out_dir.join("scene.toml"), scene.to_toml().as_bytes()).map_err(
+        |e| {
+            format!(
+                "cannot write {}: {e}",
+                opts.out_dir.join("scene.toml").display()
+            )
+        },
+    )?;
     let file = File::create(&series_path)
         .map_err(|e| format!("cannot create {}: {e}", series_path.display()))?;
     let mut out = Counting::new(file);
@@ -109,7 +119,9 @@ pub fn run(
         series_bytes: 0,
         files,
     };
-    Ok(drive(scene, engine, driver, out, summary, stop, opts, interrupt))
+    Ok(drive(
+        scene, engine, driver, out, summary, stop, opts, interrupt,
+    ))
 }
 
 /// Continue the run in `dir` from its checkpoint. The rows series.csv holds beyond the
@@ -145,10 +157,16 @@ pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<R
     file.set_len(cp.driver.series_bytes)
         .map_err(|e| format!("cannot truncate {}: {e}", series_path.display()))?;
     let mut out = Counting::new(file);
-    out.seek_end().map_err(|e| format!("{}: {e}", series_path.display()))?;
+    out.seek_end()
+        .map_err(|e| format!("{}: {e}", series_path.display()))?;
     let state = cp.state();
     let settled = cp.settled.map(|r| (r, cp.settled_from_cache));
-    let mut summary = new_summary(&scene, state.positions.len(), settled, cp.driver.files.clone());
+    let mut summary = new_summary(
+        &scene,
+        state.positions.len(),
+        settled,
+        cp.driver.files.clone(),
+    );
     summary.resumed_from_step = Some(cp.step);
     let engine = Engine::resume(&scene, state, cp.carry.clone())?;
     let opts = RunOptions {
@@ -158,7 +176,9 @@ pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<R
         checkpoint_every_s: Some(cp.checkpoint_every_s),
         step_counter: opts.step_counter.clone(),
     };
-    Ok(drive(&scene, engine, cp.driver, out, summary, None, &opts, interrupt))
+    Ok(drive(
+        &scene, engine, cp.driver, out, summary, None, &opts, interrupt,
+    ))
 }
 
 fn total_steps(scene: &Scene) -> u64 {

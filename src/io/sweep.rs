@@ -92,7 +92,8 @@ impl Plan {
                 self.transient_s, other.transient_s
             ));
         }
-        if self.engine_revision != other.engine_revision || self.pdamp_version != other.pdamp_version
+        if self.engine_revision != other.engine_revision
+            || self.pdamp_version != other.pdamp_version
         {
             return Some(format!(
                 "another pdamp (engine revision {} here, {} there)",
@@ -193,7 +194,11 @@ pub fn read_plan(out: &Path) -> Result<Plan, String> {
     let plan: Plan = serde_json::from_str(&text)
         .map_err(|e| format!("{}: not a pdamp sweep plan ({e})", path.display()))?;
     if plan.format != FORMAT {
-        return Err(format!("{}: format {:?}, expected {FORMAT:?}", path.display(), plan.format));
+        return Err(format!(
+            "{}: format {:?}, expected {FORMAT:?}",
+            path.display(),
+            plan.format
+        ));
     }
     Ok(plan)
 }
@@ -320,7 +325,10 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
 
 /// Progress of a whole sweep, reported to the caller as frequencies finish.
 pub enum Event<'a> {
-    Finished { f_hz: f64, outcome: &'a Outcome },
+    Finished {
+        f_hz: f64,
+        outcome: &'a Outcome,
+    },
     /// Fraction of all steps of the sweep done.
     Progress(f64),
 }
@@ -369,7 +377,10 @@ pub fn run_local(
         loop {
             match rx.recv_timeout(std::time::Duration::from_millis(500)) {
                 Ok((f, o)) => {
-                    on_event(Event::Finished { f_hz: f, outcome: &o });
+                    on_event(Event::Finished {
+                        f_hz: f,
+                        outcome: &o,
+                    });
                     results.lock().expect("not poisoned").push((f, o));
                 }
                 Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
@@ -429,8 +440,9 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         let response: Response = if reanalyse {
             let r = analyse_dir(&dir, &plan, f)?;
             let text = serde_json::to_string_pretty(&r).expect("serialises");
-            crate::io::write_atomic(&dir.join("analysis.json"), text.as_bytes())
-                .map_err(|e| format!("cannot write {}: {e}", dir.join("analysis.json").display()))?;
+            crate::io::write_atomic(&dir.join("analysis.json"), text.as_bytes()).map_err(|e| {
+                format!("cannot write {}: {e}", dir.join("analysis.json").display())
+            })?;
             r
         } else {
             read_json(&dir.join("analysis.json"))?
@@ -461,12 +473,18 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         match frf::fit(&f, &x, &model, FitMode::MassAndDamping, Weighting::Relative) {
             Ok(v) => fit_mass_damping = Some(v),
             Err(e) => {
-                let prev = fit_error.take().map(|p| format!("{p}; ")).unwrap_or_default();
+                let prev = fit_error
+                    .take()
+                    .map(|p| format!("{p}; "))
+                    .unwrap_or_default();
                 fit_error = Some(format!("{prev}(M_eff, C_eff): {e}"));
             }
         }
     } else {
-        fit_error = Some(format!("{} finished frequencies, the fit needs 3", rows.len()));
+        fit_error = Some(format!(
+            "{} finished frequencies, the fit needs 3",
+            rows.len()
+        ));
     }
     let c = Collected {
         plan,
@@ -494,7 +512,9 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
     });
     crate::io::write_atomic(
         &out.join("sweep.json"),
-        serde_json::to_string_pretty(&json).expect("serialises").as_bytes(),
+        serde_json::to_string_pretty(&json)
+            .expect("serialises")
+            .as_bytes(),
     )
     .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.json").display()))?;
     Ok(c)
