@@ -74,3 +74,21 @@ fn methods_refuse_bad_series() {
     )
     .is_err());
 }
+
+/// A delay longer than the series allows for the candidates (N − (M+1)τ < 1) is too short,
+/// not a capacity overflow (found by the sweep on a 0.06 s window).
+#[test]
+fn false_nearest_with_a_long_delay_on_a_short_series_is_too_short() {
+    let x: Vec<f64> = (0..49).map(|k| (k as f64 * 0.7).sin()).collect();
+    for delay in 1..=12 {
+        let p = fnn::FnnParams {
+            max_dim: 6,
+            delay,
+            theiler: delay,
+            ..fnn::FnnParams::default()
+        };
+        if let Err(e) = fnn::false_nearest(&x, &p) {
+            assert!(e.to_string().contains("needs at least"), "τ = {delay}: {e}");
+        }
+    }
+}

@@ -99,11 +99,12 @@ pub fn table(data: &[f64], p: &FnnParams, ratio: f64) -> Result<Vec<FnnRow>, Ana
             "the escape ratio must be > 0, got {ratio}"
         )));
     }
+    // Candidates j < N − (M+1)τ must exist: (M+1)τ + 3 points at least.
     check_embedding(
         data.len(),
         p.max_dim + 1,
         p.delay,
-        1,
+        p.delay + 1,
         "false nearest neighbours",
     )?;
     let r = rescale(data)?;

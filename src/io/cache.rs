@@ -4,7 +4,7 @@
 
 use crate::dem::prepare::{self, SettleReport};
 use crate::dem::{State, Vec3};
-use crate::scene::{fnv1a, Scene};
+use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -17,12 +17,6 @@ struct Payload {
     particles: Vec<[f64; 9]>,
     box_z: f64,
     box_v: f64,
-}
-
-#[derive(Serialize, Deserialize)]
-struct File {
-    checksum: String,
-    payload: Payload,
 }
 
 /// Where the cache lives: `$PDAMP_CACHE`, else `.pdamp-cache` in the working directory.
@@ -46,24 +40,12 @@ fn encode(state: &State, report: &SettleReport, scene: &Scene) -> String {
         box_z: state.box_z,
         box_v: state.box_v,
     };
-    let body = serde_json::to_string(&payload).expect("serialises");
-    let checksum = format!("{:016x}", fnv1a(body.as_bytes()));
-    serde_json::to_string(&File { checksum, payload }).expect("serialises")
+    crate::io::checked_json(&payload)
 }
 
 /// Read a cached bed; `Err` says why it cannot be used.
 pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let file: File = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a settled-state file ({e})", path.display()))?;
-    let body = serde_json::to_string(&file.payload).expect("serialises");
-    if format!("{:016x}", fnv1a(body.as_bytes())) != file.checksum {
-        return Err(format!(
-            "{}: checksum mismatch (file corrupted or edited)",
-            path.display()
-        ));
-    }
-    let p = file.payload;
+    let p: Payload = crate::io::read_checked(path, "a settled-state file")?;
     if p.preparation_hash != scene.preparation_hash() {
         return Err(format!("{}: prepared for another scene", path.display()));
     }

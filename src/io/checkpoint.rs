@@ -8,7 +8,6 @@ use crate::dem::ledger::Energies;
 use crate::dem::prepare::SettleReport;
 use crate::dem::State;
 use crate::io::cache::{particle_rows, state_from_rows};
-use crate::scene::fnv1a;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -48,12 +47,6 @@ pub struct Checkpoint {
     pub particles: Vec<[f64; 9]>,
     pub carry: Carry,
     pub driver: Driver,
-}
-
-#[derive(Serialize, Deserialize)]
-struct File {
-    checksum: String,
-    payload: Checkpoint,
 }
 
 impl Checkpoint {
@@ -101,13 +94,7 @@ pub fn path_in(dir: &Path) -> PathBuf {
 }
 
 pub fn write(dir: &Path, cp: &Checkpoint) -> Result<(), String> {
-    let body = serde_json::to_string(cp).expect("serialises");
-    let checksum = format!("{:016x}", fnv1a(body.as_bytes()));
-    let text = serde_json::to_string(&File {
-        checksum,
-        payload: cp.clone(),
-    })
-    .expect("serialises");
+    let text = crate::io::checked_json(cp);
     let path = path_in(dir);
     crate::io::write_atomic(&path, text.as_bytes())
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
@@ -116,22 +103,13 @@ pub fn write(dir: &Path, cp: &Checkpoint) -> Result<(), String> {
 /// The checkpoint in `dir`; `Err` names the file and what is wrong with it.
 pub fn read(dir: &Path) -> Result<Checkpoint, String> {
     let path = path_in(dir);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        format!(
-            "{}: {e} (was the run started with --checkpoint-every?)",
-            path.display()
-        )
-    })?;
-    let file: File = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a pdamp checkpoint ({e})", path.display()))?;
-    let body = serde_json::to_string(&file.payload).expect("serialises");
-    if format!("{:016x}", fnv1a(body.as_bytes())) != file.checksum {
+    if !path.exists() {
         return Err(format!(
-            "{}: checksum mismatch (file corrupted or edited)",
+            "{}: no checkpoint (was the run started with --checkpoint-every?)",
             path.display()
         ));
     }
-    let cp = file.payload;
+    let cp: Checkpoint = crate::io::read_checked(&path, "a pdamp checkpoint")?;
     if cp.format != FORMAT {
         return Err(format!(
             "{}: format {:?}, this pdamp reads {FORMAT:?}",

@@ -16,6 +16,40 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
+/// JSON of `payload` wrapped with an FNV-1a checksum of its serialisation (the settled-bed
+/// cache and the checkpoints): a file cut short or edited is refused by [`read_checked`].
+pub(crate) fn checked_json<T: serde::Serialize>(payload: &T) -> String {
+    let body = serde_json::to_string(payload).expect("serialises");
+    let checksum = format!("{:016x}", crate::scene::fnv1a(body.as_bytes()));
+    format!(
+        "{{\"checksum\":{},\"payload\":{body}}}",
+        serde_json::Value::String(checksum)
+    )
+}
+
+/// The payload of a [`checked_json`] file; `what` names the kind of file in the error.
+pub(crate) fn read_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
+    path: &Path,
+    what: &str,
+) -> Result<T, String> {
+    #[derive(serde::Deserialize)]
+    struct Checked<T> {
+        checksum: String,
+        payload: T,
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let file: Checked<T> =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not {what} ({e})", path.display()))?;
+    let body = serde_json::to_string(&file.payload).expect("serialises");
+    if format!("{:016x}", crate::scene::fnv1a(body.as_bytes())) != file.checksum {
+        return Err(format!(
+            "{}: checksum mismatch (file corrupted or edited)",
+            path.display()
+        ));
+    }
+    Ok(file.payload)
+}
+
 /// Write a text file atomically: to a temporary name, flushed and synced, then renamed.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension("tmp-write");

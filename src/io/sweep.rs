@@ -365,7 +365,13 @@ pub fn run_local(
                     break;
                 }
                 c.store(0, Ordering::Relaxed);
-                let outcome = run_frequency(plan, todo[i], bed, out, interrupt, Some(c.clone()));
+                // A bug in one frequency's run or analysis must not take the sweep down.
+                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_frequency(plan, todo[i], bed, out, interrupt, Some(c.clone()))
+                }))
+                .unwrap_or_else(|_| {
+                    Outcome::Failed("internal error (a pdamp bug; the message is above)".into())
+                });
                 c.store(0, Ordering::Relaxed);
                 finished_steps.fetch_add(steps_per_run, Ordering::Relaxed);
                 if tx.send((todo[i], outcome)).is_err() {
