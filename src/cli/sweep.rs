@@ -130,7 +130,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         .max(1);
     let steps = (scene.run.duration_s / scene.run.dt_s).round();
     eprintln!(
-        "pdamp sweep: {} frequencies {}–{} Hz, {} s each at dt = {:e} s ({:.2e} particle-steps each), transient {} s, {} jobs, into {}",
+        "pdamp sweep: {} frequencies {}–{} Hz, {} s each at dt = {:e} s ({:.2e} particle-steps each), transient {:.4} s, {} jobs, into {}",
         freqs.len(),
         freqs[0],
         freqs[freqs.len() - 1],

@@ -102,12 +102,10 @@ fn frf_figure(c: &Collected) -> Result<Figure, String> {
             fig = fig.band(left, right, &format!("{here} Hz: {}", r.response.regime), o);
         }
     }
+    let lumped = scene.primary.mass_kg + grains;
     fig = fig.line(
-        &format!(
-            "no damper, mass M + N m = {:.3} kg",
-            model_mass(&scene) + grains
-        ),
-        curve(model_mass(&scene) + grains, model.damping),
+        &format!("no damper, mass M + N m = {lumped:.3} kg"),
+        curve(lumped, model.damping),
     );
     if let Some(m) = &c.fit_mass_damping {
         fig = fig.line(
@@ -128,10 +126,6 @@ fn frf_figure(c: &Collected) -> Result<Figure, String> {
         .filter_map(|r| r.response.mle_per_s.map(|l| (r.response.frequency_hz, l)))
         .collect();
     Ok(fig.right_diamonds("MLE (positive verdicts)", "MLE λ (1/s)", mle))
-}
-
-fn model_mass(scene: &crate::scene::Scene) -> f64 {
-    scene.primary.mass_kg
 }
 
 /// The columns of one frequency's run that the figures read, over the steady window.
