@@ -236,10 +236,11 @@ fn print_collected(c: &sweep::Collected, dir: &std::path::Path) {
     for r in &c.rows {
         let q = &r.response;
         let lumped = scene.as_ref().map_or(f64::NAN, |s| {
-            let mut p = s.primary_system();
-            p.mass_kg += s.particles.count as f64 * s.particle_mass();
-            p.omega_rad_s = 2.0 * std::f64::consts::PI * q.frequency_hz;
-            p.empty_amplitude()
+            crate::models::lumped_amplitude(
+                &s.primary_system(),
+                s.particles.count as f64 * s.particle_mass(),
+                2.0 * std::f64::consts::PI * q.frequency_hz,
+            )
         });
         println!(
             "  {:7.2}  {:7.3}  {:9.3}  {:6.4}  {:6.2}  {:6.2}  {:>9}  {}{}",
