@@ -150,6 +150,8 @@ fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
         .status()
         .unwrap()
         .success());
+    // A sweep ends with its figures (SVG always; PNG when rsvg-convert is installed).
+    assert!(d.join("whole/figures/fig2-frf.svg").exists());
     let killed = d.join("killed");
     let mut child = sweep_cmd(&scene, &killed, &cache).spawn().unwrap();
     // Wait for a checkpoint inside a frequency in flight, then kill.

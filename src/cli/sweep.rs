@@ -158,6 +158,16 @@ pub fn main(a: Args) -> Result<i32, String> {
     bar.finish();
     let c = sweep::collect(&a.out, false)?;
     print_collected(&c, &a.out);
+    if !a.no_figures && !c.rows.is_empty() {
+        match crate::io::figures::draw(&a.out, &a.out.join("figures"), true) {
+            Ok((files, _)) => println!(
+                "  figures: {} files in {}/figures (fig2-frf.png is the FRF)",
+                files.len(),
+                a.out.display()
+            ),
+            Err(e) => eprintln!("pdamp sweep: figures not drawn: {e}"),
+        }
+    }
     let failed = results
         .iter()
         .filter(|(_, o)| matches!(o, Outcome::Failed(_) | Outcome::Interrupted(_)))
