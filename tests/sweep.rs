@@ -24,13 +24,25 @@ const SMALL: [(&str, &str); 4] = [
     ("settle_min_s = 0.25", "settle_min_s = 0.1"),
 ];
 
-fn small_scene() -> pdamp::scene::Scene {
+/// The paper scene with the SMALL replacements, as TOML.
+fn small_scene_text() -> String {
     let mut text = pdamp::scene::PAPER_SCENE.to_string();
     for (a, b) in SMALL {
         assert!(text.contains(a), "the paper scene no longer has {a:?}");
         text = text.replace(a, b);
     }
-    pdamp::scene::Scene::from_toml(&text).unwrap()
+    text
+}
+
+fn small_scene() -> pdamp::scene::Scene {
+    pdamp::scene::Scene::from_toml(&small_scene_text()).unwrap()
+}
+
+/// The small scene written to `dir/small.toml`, for the command-line tests.
+fn small_scene_file(dir: &Path) -> PathBuf {
+    let path = dir.join("small.toml");
+    std::fs::write(&path, small_scene_text()).unwrap();
+    path
 }
 
 fn bed(scene: &pdamp::scene::Scene) -> Bed {
@@ -139,12 +151,7 @@ fn sweep_cmd(scene: &Path, out: &Path, cache: &Path) -> Command {
 #[test]
 fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
     let d = temp("kill");
-    let scene = d.join("small.toml");
-    let mut text = pdamp::scene::PAPER_SCENE.to_string();
-    for (a, b) in SMALL {
-        text = text.replace(a, b);
-    }
-    std::fs::write(&scene, text).unwrap();
+    let scene = small_scene_file(&d);
     let cache = d.join("cache");
     assert!(sweep_cmd(&scene, &d.join("whole"), &cache)
         .status()
@@ -185,12 +192,7 @@ fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
 #[test]
 fn gap_scan_reports_each_height_and_names_the_one_that_cannot_be_filled() {
     let d = temp("gap");
-    let scene = d.join("small.toml");
-    let mut text = pdamp::scene::PAPER_SCENE.to_string();
-    for (a, b) in SMALL {
-        text = text.replace(a, b);
-    }
-    std::fs::write(&scene, text).unwrap();
+    let scene = small_scene_file(&d);
     let out = Command::new(env!("CARGO_BIN_EXE_pdamp"))
         .args(["gap-scan", scene.to_str().unwrap(), "--freq", "14.5"])
         .args([
