@@ -11,6 +11,7 @@
 // `!(x > 0.0)` is how the code rejects NaN together with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod accuracy;
 pub mod analysis;
 pub mod cli;
 pub mod dem;

@@ -60,6 +60,25 @@ pub enum DampingVelocity {
     HalfStep,
 }
 
+/// How the equations of motion are stepped (SPEC §3; issue 7 compares them).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Velocity Verlet, kick–drift–kick; the damping velocity as `contact.damping_velocity`.
+    #[default]
+    Verlet,
+    /// Gear's fifth-order predictor–corrector (5-value Nordsieck form, one force evaluation per
+    /// step at the predicted state), as in the DEM comparisons of Kruggel-Emden et al. (2008);
+    /// rotation by the 4-value first-order corrector. `damping_velocity` does not apply.
+    Gear,
+}
+
+impl Integrator {
+    fn is_verlet(&self) -> bool {
+        *self == Integrator::Verlet
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
@@ -144,6 +163,10 @@ pub struct Run {
     pub output_interval_s: f64,
     /// Refuse to start when an overlap exceeds this fraction of R (SPEC §3 guard).
     pub max_overlap_fraction: f64,
+    /// `verlet` (default; left out of the canonical form, so older scenes keep their hash)
+    /// or `gear`.
+    #[serde(default, skip_serializing_if = "Integrator::is_verlet")]
+    pub integrator: Integrator,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -194,3 +194,54 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
         physics(&d.join("killed/summary.json"))
     );
 }
+
+/// Cut at every 1/16 of its length, and one byte flipped at 64 places: every damaged checkpoint
+/// is refused with a message naming the file, or, where a flipped last digit rounds to the same
+/// double, reads back as exactly the checkpoint that was written (issue 8, item 3).
+#[test]
+fn every_cut_and_every_flip_of_a_checkpoint_is_caught() {
+    let mut scene = support::small_scene(20);
+    scene.run.duration_s = 0.01;
+    let d = temp("cut-flip");
+    let state = pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
+    let o = RunOptions {
+        out_dir: d.clone(),
+        checkpoint_every_s: Some(0.002),
+        ..Default::default()
+    };
+    // Stopped by the interrupt at the first sample: the checkpoint stays.
+    run(&scene, state, None, &o, &AtomicBool::new(true)).unwrap();
+    let text = std::fs::read_to_string(d.join("checkpoint.json")).unwrap();
+    let good = pdamp::io::checkpoint::parse(&text, "cp.json").unwrap();
+    let same = |cp: &pdamp::io::checkpoint::Checkpoint| {
+        serde_json::to_string(cp).unwrap() == serde_json::to_string(&good).unwrap()
+    };
+    for k in 0..16 {
+        let cut = &text[..text.len() * k / 16];
+        let e = pdamp::io::checkpoint::parse(cut, "cp.json").unwrap_err();
+        assert!(e.starts_with("cp.json"), "cut at {k}/16: {e}");
+    }
+    let (mut refused, mut same_value) = (0, 0);
+    for k in 0..64 {
+        let at = text.len() * k / 64 + 7;
+        let mut bytes = text.clone().into_bytes();
+        bytes[at] ^= 0x01;
+        let Ok(flipped) = String::from_utf8(bytes) else {
+            continue;
+        };
+        match pdamp::io::checkpoint::parse(&flipped, "cp.json") {
+            Err(e) => {
+                assert!(e.starts_with("cp.json"), "flip at {at}: {e}");
+                refused += 1;
+            }
+            Ok(cp) => {
+                assert!(
+                    same(&cp),
+                    "flip at byte {at} was read as another checkpoint"
+                );
+                same_value += 1;
+            }
+        }
+    }
+    assert!(refused >= 56, "{refused} refused, {same_value} harmless");
+}

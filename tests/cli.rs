@@ -178,8 +178,9 @@ fn analyze_reads_a_column_and_reports_json() {
     assert!(err.contains("line 3") && err.contains("oops"), "{err}");
 }
 
-/// Ctrl-C (SIGINT) and SIGTERM stop a run at the next sample: exit 1, the series flushed with
-/// whole rows, the summary marked incomplete with the reason.
+/// Ctrl-C (SIGINT) and SIGTERM (what Slurm sends before it kills) stop a run at the next
+/// sample: exit 1, the series flushed with whole rows, a final checkpoint at that step, the
+/// summary marked incomplete with the reason.
 #[test]
 fn a_signal_stops_the_run_and_keeps_its_output() {
     for signal in ["INT", "TERM"] {
@@ -193,6 +194,8 @@ fn a_signal_stops_the_run_and_keeps_its_output() {
                 "100",
                 "--freq",
                 "10",
+                "--checkpoint-every",
+                "1000",
             ])
             .arg("--out")
             .arg(d.join("out"))
@@ -242,6 +245,10 @@ fn a_signal_stops_the_run_and_keeps_its_output() {
         for r in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
             assert_eq!(r.split(',').count(), 25, "SIG{signal}: truncated row {r}");
         }
+        // The signal, not the (1000 s) schedule, wrote a final checkpoint at the stop.
+        let cp = pdamp::io::checkpoint::read(&d.join("out")).unwrap();
+        assert_eq!(cp.step, summary["steps"].as_u64().unwrap(), "SIG{signal}");
+        assert!(cp.step > 0);
     }
 }
 
@@ -287,4 +294,42 @@ fn a_signal_during_settling_stops_it() {
         !d.join("cache").exists() || std::fs::read_dir(d.join("cache")).unwrap().count() == 0,
         "an interrupted bed was cached"
     );
+}
+
+/// Disk full, simulated by a file-size limit (`ulimit -f`, SIGXFSZ ignored so that writes fail
+/// with EFBIG as on a full disk): the run ends with exit 1 and a message naming the file, the
+/// series keeps only whole rows, and the summary says the run is incomplete.
+#[test]
+fn a_full_disk_ends_the_run_with_its_output_intact() {
+    let d = temp("disk-full");
+    let scene = small_scene_file(&d, 30);
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec {} run {} --duration 2 --freq 10 --out {} --cache {}",
+        env!("CARGO_BIN_EXE_pdamp"),
+        scene.display(),
+        d.join("out").display(),
+        d.join("cache").display()
+    );
+    let out = Command::new("sh").args(["-c", &script]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("cannot write") && err.contains("series.csv"),
+        "the message does not name the file: {err}"
+    );
+    let text = std::fs::read_to_string(d.join("out/series.csv")).unwrap();
+    assert!(text.len() <= 64 * 512 && text.ends_with('\n'));
+    let rows: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert!(rows.len() > 10, "nothing was kept");
+    for r in &rows[1..] {
+        assert_eq!(r.split(',').count(), 25, "a partial row was kept: {r}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["complete"], false);
+    assert!(summary["stopped_because"]
+        .as_str()
+        .unwrap()
+        .contains("cannot write"));
 }

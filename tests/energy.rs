@@ -4,6 +4,8 @@
 //!    initial states; that bound is far below the energy one collision dissipates.
 //! 2. With damping and friction off, energy is conserved to the same bound.
 //! 3. In a driven run (coupled and prescribed) the ledger balance closes.
+//! 4. Up to the δt `pdamp run` allows, with every integrator of the chart (issue 7), the
+//!    undriven dissipative box never gains energy beyond that bound.
 //!
 //! Catches: a damping force that injects energy, an unpaired action–reaction, a sign error
 //! in a ledger flow, a wrong elastic-energy formula, a wall that does work while at rest.
@@ -113,6 +115,43 @@ proptest! {
             worst = worst.max((e.energies().grains() - start.grains()).abs());
         }
         prop_assert!(worst <= eps_rel * scale, "drift {worst:e} J, bound {:e} J", eps_rel * scale);
+    }
+}
+
+proptest! {
+    #![proptest_config(support::proptest_config(8))]
+
+    /// Issue 7, item 4: at any δt up to the one `pdamp run` allows (SPEC §3), with any of the
+    /// chart's integrators, the undriven dissipative box never holds more energy than it
+    /// started with, beyond the step's energy fluctuation bound, and ends with less.
+    #[test]
+    fn below_the_bound_the_undriven_box_never_gains_energy(
+        seed in 0u64..1_000_000,
+        speed in 0.1f64..2.0,
+        fraction in 0.0f64..1.0,
+        variant in prop::sample::select(pdamp::accuracy::Variant::ALL.to_vec()),
+    ) {
+        let mut scene = variant.apply(&box_scene(40, true, true));
+        let allowed = pdamp::dem::stability::report(&scene).allowed_dt_s;
+        let dt = scene.run.dt_s + fraction * (allowed - scene.run.dt_s);
+        scene.run.dt_s = dt;
+        let v_max = 2.0 * 3f64.sqrt() * speed + 1.0;
+        let eps_rel = (omega_max(&scene, v_max) * dt).powi(2) / 4.0;
+        let mut e = Engine::new(&scene, random_state(&scene, seed, speed)).unwrap();
+        let start = e.energies();
+        let motion0 = start.kinetic_translational_j + start.kinetic_rotational_j + start.elastic_j;
+        let mut gain: f64 = 0.0;
+        for _ in 0..(0.01 / dt) as usize {
+            e.step().unwrap();
+            gain = gain.max(e.energies().grains() - start.grains());
+        }
+        prop_assert!(
+            gain <= eps_rel * motion0,
+            "{}: δt = {dt:e} s gained {gain:e} J; bound {:e} J",
+            variant.name(),
+            eps_rel * motion0
+        );
+        prop_assert!(e.energies().grains() < start.grains());
     }
 }
 

@@ -1,7 +1,8 @@
 //! Invariant: a sweep's results depend only on its plan (issue 6, items 1, 2 and 4): the same
 //! plan gives the same sweep.csv bytes with one job or two, a rerun skips what is complete,
-//! a sweep killed with SIGKILL and rerun ends with the same bytes as one never stopped, and a
-//! directory holding another scene's sweep is refused rather than mixed.
+//! a sweep killed with SIGKILL and rerun ends with the same bytes as one never stopped, a
+//! damaged frequency is left out of sweep.csv and redone (issue 8, item 3), and a directory
+//! holding another scene's sweep is refused rather than mixed.
 //! Catches: results that depend on thread scheduling, a partial directory mistaken for a
 //! finished one, a rerun that silently mixes two scenes, frequency lists built by summation.
 
@@ -104,6 +105,25 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
         );
         // Collecting again, reanalysing from the series, gives the same file.
         collect(&out, true).unwrap();
+        assert_eq!(
+            std::fs::read(out.join("sweep.csv")).unwrap(),
+            csv[csv.len() - 1]
+        );
+        // One digit of a finished frequency's analysis changed: collect leaves that frequency
+        // out and says why; the next sweep redoes it and the file is whole again.
+        let damaged = pdamp::io::sweep::finished_dir(&out, 14.5).join("analysis.json");
+        let text = std::fs::read_to_string(&damaged).unwrap();
+        let at = text.find("\"x_first_harmonic_m\": ").unwrap() + 22;
+        let mut bytes = text.into_bytes();
+        bytes[at + 3] = if bytes[at + 3] == b'7' { b'3' } else { b'7' };
+        std::fs::write(&damaged, &bytes).unwrap();
+        let c = collect(&out, false).unwrap();
+        assert_eq!(c.missing.len(), 1, "{:?}", c.missing);
+        assert!(c.missing[0].1.contains("checksum"), "{:?}", c.missing);
+        assert!(c.rows.iter().all(|r| r.response.frequency_hz != 14.5));
+        let r = run_local(&plan, &plan.frequencies_hz, &b, &out, jobs, &never, |_| {});
+        assert!(matches!(r[1], (_, Outcome::Done(_))), "{r:?}");
+        collect(&out, false).unwrap();
         assert_eq!(
             std::fs::read(out.join("sweep.csv")).unwrap(),
             csv[csv.len() - 1]

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod bench;
+mod chart;
 mod collide;
 mod figures;
 mod gapscan;
@@ -53,6 +54,8 @@ enum Command {
     GapScan(gapscan::Args),
     /// The cheaper damper models (lumped, impact) against a DEM sweep, with their cost.
     Models(models::Args),
+    /// Speed against accuracy: every integrator over a ladder of δt until it fails (issue 7).
+    Chart(chart::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -73,6 +76,7 @@ pub fn main() -> i32 {
         Some(Command::Figures(a)) => figures::main(a),
         Some(Command::GapScan(a)) => gapscan::main(a),
         Some(Command::Models(a)) => models::main(a),
+        Some(Command::Chart(a)) => chart::main(a),
     };
     match result {
         Ok(code) => code,

@@ -1,5 +1,7 @@
 //! The step: velocity Verlet (kick–drift–kick) for the grains' translation and rotation and
-//! for the primary mass, all in one step (SPEC §3).
+//! for the primary mass, all in one step (SPEC §3); or, when the scene asks for it, Gear's
+//! predictor–corrector ([`Integrator::Gear`]), the higher-order scheme of the DEM literature
+//! that the speed–accuracy chart (issue 7) sets against Verlet.
 //!
 //! Forces that depend on velocity (normal damping, friction, the damper C) need a velocity at
 //! the force evaluation at t(n+1), where Verlet only has v(n+½). The scene chooses
@@ -13,7 +15,7 @@ use crate::dem::ledger::{Energies, Flows};
 use crate::dem::neighbours::{Check, NeighbourList};
 use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::Vec3;
-use crate::scene::{DampingVelocity, LeverArm, Motion, Scene};
+use crate::scene::{DampingVelocity, Integrator, LeverArm, Motion, Scene};
 use crate::sdof::PrimarySystem;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -247,6 +249,75 @@ pub struct Carry {
     pub powers_w: [f64; 4],
     pub flows: Flows,
     pub contacts: Contacts,
+    /// Gear's higher derivatives ([`Integrator::Gear`] only).
+    #[serde(default)]
+    pub gear: Option<GearHistory>,
+}
+
+/// Gear's Nordsieck vector beyond the state's x, v and ω: the scaled higher derivatives
+/// h^k/k! d^k x/dt^k (translation, k = 2..4, m), h^k/k! d^k ω/dt^k (rotation, k = 1..3,
+/// rad/s) and the primary mass's [h²/2 z̈, h³/6 z⃛, h⁴/24 z⁗], m.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GearHistory {
+    pub x: [Vec<[f64; 3]>; 3],
+    pub w: [Vec<[f64; 3]>; 3],
+    pub z: [f64; 3],
+}
+
+/// Corrector coefficients of the 5-value Gear method for a second-order equation whose force
+/// depends on the velocity (c0 = 19/90 rather than 19/120; Gear 1971; Allen & Tildesley,
+/// Appendix E), and of the 4-value method for the first-order rotation equation.
+const GEAR_X: [f64; 5] = [19.0 / 90.0, 3.0 / 4.0, 1.0, 1.0 / 2.0, 1.0 / 12.0];
+const GEAR_W: [f64; 4] = [3.0 / 8.0, 1.0, 3.0 / 4.0, 1.0 / 6.0];
+
+/// [`GearHistory`] in the engine's vector form.
+struct Gear {
+    x: [Vec<Vec3>; 3],
+    w: [Vec<Vec3>; 3],
+    z: [f64; 3],
+}
+
+impl Gear {
+    /// The history of a start from rest of the higher derivatives: the second derivative from
+    /// the forces, the rest zero.
+    fn start(force: &[Vec3], torque: &[Vec3], box_accel: f64, p: &Params) -> Gear {
+        let (h, n) = (p.dt, force.len());
+        let h2 = 0.5 * h * h;
+        Gear {
+            x: [
+                force.iter().map(|f| f * (h2 / p.mass)).collect(),
+                vec![Vec3::zeros(); n],
+                vec![Vec3::zeros(); n],
+            ],
+            w: [
+                torque.iter().map(|t| t * (h / p.inertia)).collect(),
+                vec![Vec3::zeros(); n],
+                vec![Vec3::zeros(); n],
+            ],
+            z: [h2 * box_accel, 0.0, 0.0],
+        }
+    }
+
+    fn history(&self) -> GearHistory {
+        let arr = |v: &Vec<Vec3>| v.iter().map(|v| [v.x, v.y, v.z]).collect();
+        GearHistory {
+            x: [arr(&self.x[0]), arr(&self.x[1]), arr(&self.x[2])],
+            w: [arr(&self.w[0]), arr(&self.w[1]), arr(&self.w[2])],
+            z: self.z,
+        }
+    }
+
+    fn from_history(g: &GearHistory, n: usize) -> Result<Gear, String> {
+        if g.x.iter().chain(&g.w).any(|v| v.len() != n) {
+            return Err(format!("the Gear history does not hold {n} grains"));
+        }
+        let vec = |v: &Vec<[f64; 3]>| v.iter().map(|a| Vec3::new(a[0], a[1], a[2])).collect();
+        Ok(Gear {
+            x: [vec(&g.x[0]), vec(&g.x[1]), vec(&g.x[2])],
+            w: [vec(&g.w[0]), vec(&g.w[1]), vec(&g.w[2])],
+            z: g.z,
+        })
+    }
 }
 
 /// The DEM engine: parameters, state, and the buffers the step reuses.
@@ -266,6 +337,8 @@ pub struct Engine {
     flows: Flows,
     neighbours: NeighbourList,
     contacts: Contacts,
+    /// Gear's history, present exactly when the scene's integrator is Gear.
+    gear: Option<Gear>,
 }
 
 /// Skin of the Verlet list as a fraction of R. Measured with `pdamp bench`: 0.05 R beats 0.1 R and
@@ -291,6 +364,7 @@ impl Engine {
             powers: [0.0; 4],
             flows: Flows::default(),
             contacts: Contacts::default(),
+            gear: None,
         };
         if engine.params.motion != Motion::Coupled {
             let (z, v) = engine.params.imposed_box(engine.time());
@@ -303,6 +377,15 @@ impl Engine {
         engine.evaluate(box_v)?;
         // The flows integrate from this state on (trapezoidal rule between evaluations).
         engine.flows = Flows::default();
+        if scene.run.integrator == Integrator::Gear {
+            let p = &engine.params;
+            engine.gear = Some(Gear::start(
+                &engine.force,
+                &engine.torque,
+                engine.box_accel,
+                p,
+            ));
+        }
         Ok(engine)
     }
 
@@ -318,6 +401,7 @@ impl Engine {
             powers_w: self.powers,
             flows: self.flows,
             contacts: self.contacts,
+            gear: self.gear.as_ref().map(Gear::history),
         }
     }
 
@@ -331,9 +415,20 @@ impl Engine {
                 carry.torque.len()
             ));
         }
+        let gear = match (&carry.gear, scene.run.integrator) {
+            (Some(g), Integrator::Gear) => Some(Gear::from_history(g, n)?),
+            (None, Integrator::Verlet) => None,
+            _ => {
+                return Err(format!(
+                    "the carry does not match the scene's integrator {:?}",
+                    scene.run.integrator
+                ))
+            }
+        };
         let params = Params::from_scene(scene);
         let vec = |a: &[f64; 3]| Vec3::new(a[0], a[1], a[2]);
         Ok(Engine {
+            gear,
             neighbours: NeighbourList::new(params.radius, SKIN_FRACTION * params.radius, n),
             params,
             force: carry.force.iter().map(vec).collect(),
@@ -372,8 +467,88 @@ impl Engine {
         self.neighbours.builds()
     }
 
-    /// One velocity Verlet step.
+    /// One step of the scene's integrator.
     pub fn step(&mut self) -> Result<(), StepError> {
+        if self.gear.is_some() {
+            return self.gear_step();
+        }
+        self.verlet_step()
+    }
+
+    /// One step of Gear's predictor–corrector: predict the Nordsieck vector by its Taylor
+    /// (Pascal) matrix, evaluate the forces once at the predicted positions and velocities,
+    /// correct every component by its coefficient times the acceleration mismatch.
+    fn gear_step(&mut self) -> Result<(), StepError> {
+        let mut g = self.gear.take().expect("gear_step with a Gear history");
+        let dt = self.params.dt;
+        let rotation = self.params.rotation;
+        let s = &mut self.state;
+        for i in 0..s.positions.len() {
+            let (a2, a3, a4) = (g.x[0][i], g.x[1][i], g.x[2][i]);
+            s.positions[i] += s.velocities[i] * dt + a2 + a3 + a4;
+            s.velocities[i] += (a2 * 2.0 + a3 * 3.0 + a4 * 4.0) / dt;
+            g.x[0][i] = a2 + a3 * 3.0 + a4 * 6.0;
+            g.x[1][i] = a3 + a4 * 4.0;
+            self.v_eval[i] = s.velocities[i];
+        }
+        if rotation {
+            for i in 0..s.spins.len() {
+                let (b1, b2, b3) = (g.w[0][i], g.w[1][i], g.w[2][i]);
+                s.spins[i] += b1 + b2 + b3;
+                g.w[0][i] = b1 + b2 * 2.0 + b3 * 3.0;
+                g.w[1][i] = b2 + b3 * 3.0;
+                self.w_eval[i] = s.spins[i];
+            }
+        }
+        s.step += 1;
+        let box_v_eval = match self.params.motion {
+            Motion::Coupled => {
+                let [z2, z3, z4] = g.z;
+                s.box_z += s.box_v * dt + z2 + z3 + z4;
+                s.box_v += (2.0 * z2 + 3.0 * z3 + 4.0 * z4) / dt;
+                g.z = [z2 + 3.0 * z3 + 6.0 * z4, z3 + 4.0 * z4, z4];
+                s.box_v
+            }
+            Motion::Prescribed | Motion::Fixed => {
+                let (z, v) = self.params.imposed_box(s.step as f64 * dt);
+                s.box_z = z;
+                s.box_v = v;
+                v
+            }
+        };
+        let evaluated = self.evaluate(box_v_eval);
+        let p = &self.params;
+        let h2 = 0.5 * dt * dt;
+        let s = &mut self.state;
+        for i in 0..s.positions.len() {
+            let d = self.force[i] * (h2 / p.mass) - g.x[0][i];
+            s.positions[i] += d * GEAR_X[0];
+            s.velocities[i] += d * (GEAR_X[1] / dt);
+            g.x[0][i] += d;
+            g.x[1][i] += d * GEAR_X[3];
+            g.x[2][i] += d * GEAR_X[4];
+        }
+        if rotation {
+            for i in 0..s.spins.len() {
+                let d = self.torque[i] * (dt / p.inertia) - g.w[0][i];
+                s.spins[i] += d * GEAR_W[0];
+                g.w[0][i] += d;
+                g.w[1][i] += d * GEAR_W[2];
+                g.w[2][i] += d * GEAR_W[3];
+            }
+        }
+        if p.motion == Motion::Coupled {
+            let d = h2 * self.box_accel - g.z[0];
+            s.box_z += GEAR_X[0] * d;
+            s.box_v += GEAR_X[1] / dt * d;
+            g.z = [g.z[0] + d, g.z[1] + GEAR_X[3] * d, g.z[2] + GEAR_X[4] * d];
+        }
+        self.gear = Some(g);
+        evaluated
+    }
+
+    /// One velocity Verlet step.
+    fn verlet_step(&mut self) -> Result<(), StepError> {
         let dt = self.params.dt;
         let h = 0.5 * dt;
         let inv_m = 1.0 / self.params.mass;

@@ -109,11 +109,18 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
             path.display()
         ));
     }
-    let cp: Checkpoint = crate::io::read_checked(&path, "a pdamp checkpoint")?;
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    parse(&text, &path.display().to_string())
+}
+
+/// A checkpoint from its text; `name` names the file in the error. Refuses a damaged file
+/// (checksum), another format or engine revision, and a payload that does not hang together
+/// (a scene that does not parse, counts that disagree, a non-finite number).
+pub fn parse(text: &str, name: &str) -> Result<Checkpoint, String> {
+    let cp: Checkpoint = crate::io::parse_checked(text, name, "a pdamp checkpoint")?;
     if cp.format != FORMAT {
         return Err(format!(
-            "{}: format {:?}, this pdamp reads {FORMAT:?}",
-            path.display(),
+            "{name}: format {:?}, this pdamp reads {FORMAT:?}",
             cp.format
         ));
     }
@@ -121,14 +128,30 @@ pub fn read(dir: &Path) -> Result<Checkpoint, String> {
         || cp.engine_revision != crate::dem::ENGINE_REVISION
     {
         return Err(format!(
-            "{}: written by pdamp {} (engine revision {}), this is {} (revision {}); a \
+            "{name}: written by pdamp {} (engine revision {}), this is {} (revision {}); a \
              resumed run would not be bit-identical",
-            path.display(),
             cp.pdamp_version,
             cp.engine_revision,
             env!("CARGO_PKG_VERSION"),
             crate::dem::ENGINE_REVISION
         ));
+    }
+    let scene = crate::scene::Scene::from_toml(&cp.scene_toml)
+        .map_err(|e| format!("{name}: its scene does not parse: {e}"))?;
+    let n = cp.particles.len();
+    if n != scene.particles.count || cp.carry.force.len() != n || cp.carry.torque.len() != n {
+        return Err(format!(
+            "{name}: {n} particle rows, {} forces and {} torques for a scene of {} particles",
+            cp.carry.force.len(),
+            cp.carry.torque.len(),
+            scene.particles.count
+        ));
+    }
+    let finite = cp.particles.iter().flatten().all(|x| x.is_finite())
+        && cp.box_z.is_finite()
+        && cp.box_v.is_finite();
+    if !finite {
+        return Err(format!("{name}: a non-finite position or velocity"));
     }
     Ok(cp)
 }

@@ -102,11 +102,7 @@ fn one(
     let bed = sweep::bed(&plan, cache_dir, |_, _| !interrupt.load(Ordering::SeqCst))?;
     let response = match sweep::run_frequency(&plan, f_hz, &bed, &dir, interrupt, None) {
         Outcome::Done(r) => *r,
-        Outcome::Skipped => {
-            let p = sweep::finished_dir(&dir, f_hz).join("analysis.json");
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?
-        }
+        Outcome::Skipped => sweep::read_analysis(&sweep::finished_dir(&dir, f_hz))?,
         Outcome::Failed(e) | Outcome::Interrupted(e) => return Err(format!("Lz = {lz} m: {e}")),
     };
     Ok(GapRow {

@@ -2,6 +2,7 @@
 //! and the readers of the analysis input.
 
 pub mod cache;
+pub mod chart;
 pub mod checkpoint;
 pub mod figures;
 pub mod gapscan;
@@ -27,9 +28,30 @@ pub(crate) fn checked_json<T: serde::Serialize>(payload: &T) -> String {
     )
 }
 
+/// [`checked_json`] laid out for people (the sweep's analysis files): the same checksum of
+/// the compact serialisation, so [`parse_checked`] reads both.
+pub(crate) fn checked_json_pretty<T: serde::Serialize>(payload: &T) -> String {
+    let body = serde_json::to_string(payload).expect("serialises");
+    let checksum = format!("{:016x}", crate::scene::fnv1a(body.as_bytes()));
+    format!(
+        "{{\n\"checksum\": \"{checksum}\",\n\"payload\": {}\n}}\n",
+        serde_json::to_string_pretty(payload).expect("serialises")
+    )
+}
+
 /// The payload of a [`checked_json`] file; `what` names the kind of file in the error.
 pub(crate) fn read_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
     path: &Path,
+    what: &str,
+) -> Result<T, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    parse_checked(&text, &path.display().to_string(), what)
+}
+
+/// The payload of the text of a [`checked_json`] file named `name` (for the error).
+pub fn parse_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
+    text: &str,
+    name: &str,
     what: &str,
 ) -> Result<T, String> {
     #[derive(serde::Deserialize)]
@@ -37,14 +59,13 @@ pub(crate) fn read_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
         checksum: String,
         payload: T,
     }
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let file: Checked<T> =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not {what} ({e})", path.display()))?;
-    let body = serde_json::to_string(&file.payload).expect("serialises");
+        serde_json::from_str(text).map_err(|e| format!("{name}: not {what} ({e})"))?;
+    let body =
+        serde_json::to_string(&file.payload).map_err(|e| format!("{name}: not {what} ({e})"))?;
     if format!("{:016x}", crate::scene::fnv1a(body.as_bytes())) != file.checksum {
         return Err(format!(
-            "{}: checksum mismatch (file corrupted or edited)",
-            path.display()
+            "{name}: checksum mismatch (file corrupted or edited)"
         ));
     }
     Ok(file.payload)

@@ -24,7 +24,11 @@ pub struct Figure {
     pub x_label: String,
     pub y_label: String,
     pub log_y: bool,
+    /// Logarithmic x-axis (ticks at powers of ten).
+    pub log_x: bool,
     pub series: Vec<Series>,
+    /// Text at data points (x, y, text), e.g. the δt of each point of a chart.
+    pub notes: Vec<(f64, f64, String)>,
     /// Shaded x-bands (from, to, label, grey level 0–1 of opacity) drawn behind the data.
     pub bands: Vec<(f64, f64, String, f64)>,
     /// Series against a second y-axis on the right, and its label.
@@ -75,7 +79,9 @@ impl Figure {
             x_label: x_label.into(),
             y_label: y_label.into(),
             log_y: false,
+            log_x: false,
             series: vec![],
+            notes: vec![],
             bands: vec![],
             right: vec![],
             y2_label: String::new(),
@@ -113,6 +119,19 @@ impl Figure {
         self
     }
 
+    /// Both axes logarithmic (an error–cost chart).
+    pub fn log_log(mut self) -> Self {
+        self.log_x = true;
+        self.log_y = true;
+        self
+    }
+
+    /// `text` written beside the point (x, y).
+    pub fn note(mut self, x: f64, y: f64, text: &str) -> Self {
+        self.notes.push((x, y, text.into()));
+        self
+    }
+
     pub fn with_size(mut self, w: f64, h: f64) -> Self {
         self.size = (w, h);
         self
@@ -146,11 +165,15 @@ impl Figure {
         let r = if self.right.is_empty() { 20.0 } else { 70.0 };
         let (l, t, b) = (80.0, 40.0, 60.0);
         let ty = |y: f64| if self.log_y { y.max(1e-300).log10() } else { y };
+        let tx = |x: f64| if self.log_x { x.max(1e-300).log10() } else { x };
+        let shown = |x: f64, y: f64| {
+            x.is_finite() && y.is_finite() && (!self.log_y || y > 0.0) && (!self.log_x || x > 0.0)
+        };
         let pts = self
             .series
             .iter()
             .flat_map(|s| s.points.iter())
-            .filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_y || *y > 0.0));
+            .filter(|(x, y)| shown(*x, *y));
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
@@ -158,8 +181,8 @@ impl Figure {
             f64::NEG_INFINITY,
         );
         for &(x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
+            x0 = x0.min(tx(x));
+            x1 = x1.max(tx(x));
             y0 = y0.min(ty(y));
             y1 = y1.max(ty(y));
         }
@@ -167,7 +190,7 @@ impl Figure {
             (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
         }
         if let Some((a, c)) = self.x_range {
-            (x0, x1) = (a, c);
+            (x0, x1) = (tx(a), tx(c));
         }
         if let Some((a, c)) = self.y_range {
             (y0, y1) = (ty(a), ty(c));
@@ -184,11 +207,19 @@ impl Figure {
             0.04 * (y1 - y0)
         };
         let (y0, y1) = (y0 - pad, y1 + pad);
-        let sx = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
+        let (x0, x1) = if self.log_x && self.x_range.is_none() {
+            let pad = 0.04 * (x1 - x0);
+            (x0 - pad, x1 + pad)
+        } else {
+            (x0, x1)
+        };
+        let sx = |x: f64| l + (tx(x) - x0) / (x1 - x0) * (w - l - r);
+        // Tick positions are in axis units (log10 on a log axis).
+        let sx_axis = |v: f64| l + (v - x0) / (x1 - x0) * (w - l - r);
         let sy = |y: f64| h - b - (ty(y) - y0) / (y1 - y0) * (h - t - b);
         let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
         for (from, to, label, opacity) in &self.bands {
-            let (a, c) = (sx(from.max(x0)), sx(to.min(x1)));
+            let (a, c) = (sx_axis(tx(*from).max(x0)), sx_axis(tx(*to).min(x1)));
             if c > a {
                 let _ = writeln!(s, "<rect x=\"{a:.1}\" y=\"{t}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#000\" fill-opacity=\"{opacity}\"><title>{}</title></rect>", c - a, h - t - b, esc(label));
             }
@@ -200,8 +231,16 @@ impl Figure {
             h - t - b
         );
         for v in ticks(x0, x1) {
-            let x = sx(v);
-            let _ = writeln!(s, "<line x1=\"{x:.1}\" y1=\"{}\" x2=\"{x:.1}\" y2=\"{}\" stroke=\"black\"/><text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">{}</text>", h - b, h - b + 5.0, h - b + 20.0, fmt_tick(v));
+            if self.log_x && (v - v.round()).abs() > 1e-9 {
+                continue;
+            }
+            let x = sx_axis(v);
+            let label = if self.log_x {
+                format!("1e{}", v.round() as i64)
+            } else {
+                fmt_tick(v)
+            };
+            let _ = writeln!(s, "<line x1=\"{x:.1}\" y1=\"{}\" x2=\"{x:.1}\" y2=\"{}\" stroke=\"black\"/><text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">{label}</text>", h - b, h - b + 5.0, h - b + 20.0);
         }
         for v in ticks(y0, y1) {
             let y = h - b - (v - y0) / (y1 - y0) * (h - t - b);
@@ -231,10 +270,7 @@ impl Figure {
         let _ = writeln!(s, "<text x=\"18\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {})\">{}</text>", t + (h - t - b) / 2.0, t + (h - t - b) / 2.0, esc(&self.y_label));
         for (k, ser) in self.series.iter().enumerate() {
             let c = COLOURS[k % COLOURS.len()];
-            let visible = ser
-                .points
-                .iter()
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_y || *y > 0.0));
+            let visible = ser.points.iter().filter(|(x, y)| shown(*x, *y));
             match ser.style {
                 Style::Line => {
                     let d: Vec<String> = visible
@@ -269,6 +305,17 @@ impl Figure {
             }
             let ly = t + 16.0 + 16.0 * k as f64;
             let _ = writeln!(s, "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{c}\"/><text x=\"{}\" y=\"{}\">{}</text>", w - r - 200.0, ly - 4.0, w - r - 184.0, ly, esc(&ser.label));
+        }
+        for (x, y, text) in &self.notes {
+            if shown(*x, *y) {
+                let _ = writeln!(
+                    s,
+                    "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"#444\">{}</text>",
+                    sx(*x) + 5.0,
+                    sy(*y) - 4.0,
+                    esc(text)
+                );
+            }
         }
         if !self.right.is_empty() {
             self.right_axis(&mut s, (l, r, t, b), sx);

@@ -320,6 +320,18 @@ fn drive(
     if let Err(e) = out.flush() {
         stop.get_or_insert(format!("cannot write {}: {e}", series_path.display()));
     }
+    // Closed here, before any trim: a later drop would try the unwritten rows again.
+    drop(out);
+    if stop
+        .as_deref()
+        .is_some_and(|s| s.starts_with("cannot write"))
+    {
+        // A full disk or a file-size limit can leave half a row: cut back to whole rows, so
+        // what was written stays readable (issue 8, item 3).
+        if let Err(e) = trim_to_whole_rows(&series_path) {
+            eprintln!("pdamp: {}: {e}", series_path.display());
+        }
+    }
     let wall = started.elapsed().as_secs_f64();
     let last = engine.sample(&driver.start);
     let steps_here = engine.state.step - first_step;
@@ -392,6 +404,19 @@ impl Write for Counting {
     fn flush(&mut self) -> std::io::Result<()> {
         self.inner.flush()
     }
+}
+
+/// Cut a text file after its last newline (no-op when it already ends with one).
+fn trim_to_whole_rows(path: &Path) -> std::io::Result<()> {
+    let bytes = std::fs::read(path)?;
+    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |k| k + 1);
+    if keep < bytes.len() {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)?
+            .set_len(keep as u64)?;
+    }
+    Ok(())
 }
 
 fn write_header(out: &mut impl Write, scene: &Scene) -> std::io::Result<()> {

@@ -232,7 +232,8 @@ pub fn run_frequency(
     steps: Option<Arc<AtomicU64>>,
 ) -> Outcome {
     let done = out.join(dir_name(f_hz));
-    if done.join("analysis.json").exists() {
+    // A finished frequency whose analysis does not read back (cut, edited) is redone.
+    if read_analysis(&done).is_ok() {
         return Outcome::Skipped;
     }
     let partial = out.join(format!("{}.partial", dir_name(f_hz)));
@@ -277,9 +278,8 @@ pub fn run_frequency(
         Ok(r) => r,
         Err(e) => return Outcome::Failed(format!("analysis: {e}")),
     };
-    let text = serde_json::to_string_pretty(&response).expect("serialises");
-    if let Err(e) = crate::io::write_atomic(&partial.join("analysis.json"), text.as_bytes()) {
-        return Outcome::Failed(format!("cannot write analysis.json: {e}"));
+    if let Err(e) = write_analysis(&partial, &response) {
+        return Outcome::Failed(e);
     }
     let _ = std::fs::remove_dir_all(&done);
     if let Err(e) = std::fs::rename(&partial, &done) {
@@ -433,7 +433,14 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
     let mut missing = Vec::new();
     for &f in &plan.frequencies_hz {
         let dir = out.join(dir_name(f));
-        if !dir.join("analysis.json").exists() {
+        if dir.join(ANALYSIS_FILE).exists() && !reanalyse {
+            if let Err(e) = read_analysis(&dir) {
+                // Never mixed into sweep.csv: reported, and redone by the next `pdamp sweep`.
+                missing.push((f, format!("{e}; `pdamp sweep` redoes it")));
+                continue;
+            }
+        }
+        if !dir.join(ANALYSIS_FILE).exists() {
             let partial = out.join(format!("{}.partial", dir_name(f)));
             let why = std::fs::read_to_string(partial.join("summary.json"))
                 .ok()
@@ -445,13 +452,10 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         }
         let response: Response = if reanalyse {
             let r = analyse_dir(&dir, &plan, f)?;
-            let text = serde_json::to_string_pretty(&r).expect("serialises");
-            crate::io::write_atomic(&dir.join("analysis.json"), text.as_bytes()).map_err(|e| {
-                format!("cannot write {}: {e}", dir.join("analysis.json").display())
-            })?;
+            write_analysis(&dir, &r)?;
             r
         } else {
-            read_json(&dir.join("analysis.json"))?
+            read_analysis(&dir)?
         };
         let s: serde_json::Value = read_json(&dir.join("summary.json"))?;
         let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
@@ -524,6 +528,21 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
     )
     .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.json").display()))?;
     Ok(c)
+}
+
+/// The analysis of a finished frequency, in its directory.
+pub const ANALYSIS_FILE: &str = "analysis.json";
+
+/// Write a frequency's analysis with a checksum, so that a damaged file is never collected.
+fn write_analysis(dir: &Path, r: &Response) -> Result<(), String> {
+    let path = dir.join(ANALYSIS_FILE);
+    crate::io::write_atomic(&path, crate::io::checked_json_pretty(r).as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// The analysis of the finished frequency in `dir`; `Err` names the file and the damage.
+pub fn read_analysis(dir: &Path) -> Result<Response, String> {
+    crate::io::read_checked(&dir.join(ANALYSIS_FILE), "a pdamp frequency analysis")
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, String> {

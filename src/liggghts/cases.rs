@@ -317,14 +317,13 @@ pub fn write(setup: &Setup, dir: &std::path::Path) -> Result<(), String> {
 }
 
 /// Read a LIGGGHTS case directory back into a trajectory. Errors name the file and line.
-pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> {
-    let path = dir.join("traj.dump");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+/// The frames of a LIGGGHTS dump (`id x y z vx vy vz omegax omegay omegaz`, ids 1..=n_atoms,
+/// each exactly once per frame); `name` names the file in the error, `dt_s` turns steps into
+/// times. Wall forces are not in the dump and are left empty.
+pub fn parse_dump(text: &str, name: &str, n_atoms: usize, dt_s: f64) -> Result<Trajectory, String> {
     let mut tr = Trajectory::default();
     let mut lines = text.lines().enumerate();
-    let n_atoms = setup.state.positions.len();
-    let bad = |k: usize, what: &str| format!("{}:{}: {what}", path.display(), k + 1);
+    let bad = |k: usize, what: &str| format!("{name}:{}: {what}", k + 1);
     while let Some((k, line)) = lines.next() {
         if line.trim() != "ITEM: TIMESTEP" {
             return Err(bad(
@@ -356,8 +355,7 @@ pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> 
         }
         if atoms != n_atoms {
             return Err(format!(
-                "{}: frame at step {step} has {atoms} atoms, the case {n_atoms}",
-                path.display()
+                "{name}: frame at step {step} has {atoms} atoms, the case {n_atoms}"
             ));
         }
         let (mut x, mut v, mut w) = (
@@ -365,6 +363,7 @@ pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> 
             vec![Vec3::zeros(); atoms],
             vec![Vec3::zeros(); atoms],
         );
+        let mut seen = vec![false; atoms];
         for _ in 0..atoms {
             let (k4, l) = lines.next().ok_or_else(|| bad(k1, "truncated atom rows"))?;
             let f: Vec<f64> = l
@@ -375,19 +374,42 @@ pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> 
             if f.len() != 10 {
                 return Err(bad(k4, &format!("{} columns, expected 10", f.len())));
             }
-            let id = f[0] as usize;
-            if id == 0 || id > atoms {
-                return Err(bad(k4, &format!("atom id {id} out of range")));
+            if let Some(c) = f.iter().position(|x| !x.is_finite()) {
+                return Err(bad(k4, &format!("column {} is not finite", c + 1)));
             }
+            if f[0].fract() != 0.0 || f[0] < 1.0 || f[0] > atoms as f64 {
+                return Err(bad(
+                    k4,
+                    &format!("atom id {} is not one of 1..={atoms}", f[0]),
+                ));
+            }
+            let id = f[0] as usize;
+            if seen[id - 1] {
+                return Err(bad(k4, &format!("atom id {id} twice in one frame")));
+            }
+            seen[id - 1] = true;
             x[id - 1] = Vec3::new(f[1], f[2], f[3]);
             v[id - 1] = Vec3::new(f[4], f[5], f[6]);
             w[id - 1] = Vec3::new(f[7], f[8], f[9]);
         }
-        tr.t.push(step as f64 * setup.scene.run.dt_s);
+        tr.t.push(step as f64 * dt_s);
         tr.x.push(x);
         tr.v.push(v);
         tr.w.push(w);
     }
+    Ok(tr)
+}
+
+pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> {
+    let path = dir.join("traj.dump");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut tr = parse_dump(
+        &text,
+        &path.display().to_string(),
+        setup.state.positions.len(),
+        setup.scene.run.dt_s,
+    )?;
     let expected = (setup.steps / setup.every + 1) as usize;
     if tr.t.len() != expected {
         return Err(format!(

@@ -35,6 +35,11 @@ pub fn format(case: &Case, setup: &Setup, version: &str, values: &[(String, f64)
 pub fn parse(path: &Path) -> Result<Reference, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse_text(&text, &path.display().to_string())
+}
+
+/// A reference file from its text; `name` names the file in the error.
+pub fn parse_text(text: &str, name: &str) -> Result<Reference, String> {
     let mut r = Reference {
         input_hash: String::new(),
         liggghts_version: String::new(),
@@ -48,21 +53,20 @@ pub fn parse(path: &Path) -> Result<Reference, String> {
         } else if line.starts_with('#') || line == "quantity,value" || line.trim().is_empty() {
             continue;
         } else {
-            let (q, v) = line.split_once(',').ok_or_else(|| {
-                format!("{}:{}: expected `quantity,value`", path.display(), k + 1)
-            })?;
+            let (q, v) = line
+                .split_once(',')
+                .ok_or_else(|| format!("{name}:{}: expected `quantity,value`", k + 1))?;
             let v: f64 = v
                 .trim()
                 .parse()
-                .map_err(|_| format!("{}:{}: `{v}` is not a number", path.display(), k + 1))?;
+                .ok()
+                .filter(|v: &f64| v.is_finite())
+                .ok_or_else(|| format!("{name}:{}: `{v}` is not a finite number", k + 1))?;
             r.values.push((q.to_string(), v));
         }
     }
     if r.input_hash.is_empty() {
-        return Err(format!(
-            "{}: no `# input_hash:` provenance line",
-            path.display()
-        ));
+        return Err(format!("{name}: no `# input_hash:` provenance line"));
     }
     Ok(r)
 }
