@@ -176,6 +176,106 @@ impl ImpactDamper {
     }
 }
 
+/// Which model of the damper a run or a sweep uses (issue 7, item 5): no more than a scene
+/// needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Model {
+    /// The grains as a mass on the box: eq. 4 with M + N m.
+    Lumped,
+    /// The bed as one inelastic body in the gap ([`ImpactDamper`]).
+    Impact,
+    /// The full DEM.
+    #[default]
+    Dem,
+}
+
+impl Model {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Model::Lumped => "lumped",
+            Model::Impact => "impact",
+            Model::Dem => "dem",
+        }
+    }
+}
+
+/// The sphere–wall restitution of `scene`'s contact law at 13 speeds from 1 mm/s to 1 m/s,
+/// each one collision through the engine at min(δt, 1e-7 s).
+pub fn restitution_of(scene: &crate::scene::Scene) -> Result<Restitution, String> {
+    use crate::dem::collide::{collide, Pair};
+    let mut table = Vec::new();
+    for k in 0..13 {
+        let v = 1e-3 * 10f64.powf(k as f64 / 4.0);
+        let hit = collide(scene, Pair::Pw, v, scene.run.dt_s.min(1e-7))
+            .map_err(|e| format!("restitution at {v} m/s: {e}"))?;
+        table.push((v, hit.e));
+    }
+    Ok(Restitution { table })
+}
+
+/// The impact damper of `scene` at angular frequency `omega`: the bed's whole mass, the gap
+/// from the top of the settled bed (`bed_top_m`) to the lid.
+pub fn impact_damper(
+    scene: &crate::scene::Scene,
+    bed_top_m: f64,
+    restitution: Restitution,
+    omega: f64,
+) -> ImpactDamper {
+    let mut primary = scene.primary_system();
+    primary.omega_rad_s = omega;
+    ImpactDamper {
+        primary,
+        bed_mass_kg: scene.particles.count as f64 * scene.particle_mass(),
+        gap_m: scene.enclosure.lz_m - bed_top_m,
+        gravity_m_s2: scene.physics.gravity_m_s2,
+        restitution,
+    }
+}
+
+/// The impact damper's steady box amplitude X (first harmonic over [transient, duration]) and
+/// its record, sampled 64 times per period.
+pub fn impact_response(
+    d: &ImpactDamper,
+    duration_s: f64,
+    transient_s: f64,
+    h: f64,
+) -> Result<(f64, ImpactRecord), String> {
+    let omega = d.primary.omega_rad_s;
+    let f = omega / (2.0 * std::f64::consts::PI);
+    let rec = d.run(duration_s, h, 1.0 / (f * 64.0));
+    let from = rec.t.iter().position(|&t| t >= transient_s).unwrap_or(0);
+    let x = crate::analysis::amplitude::amplitude(&rec.t[from..], &rec.z[from..], omega)
+        .map(|a| a.first_harmonic)
+        .map_err(|e| format!("impact model at {f} Hz: {e}"))?;
+    Ok((x, rec))
+}
+
+/// Steady box amplitude X (first harmonic over [transient, duration]) of a cheap model at
+/// angular frequency `omega`; the impact model is integrated with step `h`.
+pub fn model_amplitude(
+    model: Model,
+    scene: &crate::scene::Scene,
+    impact: Option<&ImpactDamper>,
+    omega: f64,
+    transient_s: f64,
+    h: f64,
+) -> Result<f64, String> {
+    match model {
+        Model::Lumped => {
+            let mut primary = scene.primary_system();
+            primary.omega_rad_s = omega;
+            let m = scene.particles.count as f64 * scene.particle_mass();
+            Ok(lumped_amplitude(&primary, m, omega))
+        }
+        Model::Impact => {
+            let d = impact.ok_or("the impact model needs the settled bed")?;
+            impact_response(d, scene.run.duration_s, transient_s, h).map(|r| r.0)
+        }
+        Model::Dem => Err("model_amplitude is for the cheap models; dem runs the engine".into()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

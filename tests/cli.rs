@@ -311,7 +311,7 @@ fn a_full_disk_ends_the_run_with_its_output_intact() {
         d.join("cache").display()
     );
     let out = Command::new("sh").args(["-c", &script]).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = String::from_utf8_lossy(&out.stderr) + String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
         err.contains("cannot write") && err.contains("series.csv"),
@@ -332,4 +332,138 @@ fn a_full_disk_ends_the_run_with_its_output_intact() {
         .as_str()
         .unwrap()
         .contains("cannot write"));
+}
+
+/// `pdamp verify` (issue 7, item 6): pdamp's own collision passes against its reference, a
+/// candidate 1 % off in e fails with exit 1, an unknown case or a missing column is exit 2
+/// with a message naming it.
+#[test]
+fn verify_passes_pdamp_and_fails_a_wrong_candidate() {
+    let d = temp("verify");
+    let scene = pdamp::scene::Scene::paper();
+    let dt = 3.5e-7;
+    let c = pdamp::dem::collide::collide(&scene, pdamp::dem::collide::Pair::Pw, 1.0, dt).unwrap();
+    let good = d.join("good.csv");
+    std::fs::write(
+        &good,
+        format!("dt_s,e,contact_time_s\n{dt},{},{}\n", c.e, c.contact_time),
+    )
+    .unwrap();
+    let out = pdamp()
+        .arg("verify")
+        .arg("pw-1")
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let bad = d.join("bad.csv");
+    std::fs::write(
+        &bad,
+        format!(
+            "dt_s,e,contact_time_s\n{dt},{},{}\n",
+            0.99 * c.e,
+            c.contact_time
+        ),
+    )
+    .unwrap();
+    let out = pdamp()
+        .arg("verify")
+        .arg("pw-1")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("FAIL"));
+    let out = pdamp()
+        .arg("verify")
+        .arg("pw-7")
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("the cases are"));
+    let out = pdamp()
+        .arg("verify")
+        .arg("driven-14.5")
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("x_m"));
+}
+
+/// `--model lumped|impact` (issue 7, item 5): `pdamp run --model lumped` gives eq. 4's amplitude
+/// with M + N m exactly, and `pdamp sweep --model impact` writes X(f) for every frequency
+/// without running the DEM.
+#[test]
+fn the_cheap_models_run_from_run_and_sweep() {
+    let d = temp("models");
+    let scene_path = small_scene_file(&d, 30);
+    let out = pdamp()
+        .args([
+            "run",
+            scene_path.to_str().unwrap(),
+            "--model",
+            "lumped",
+            "--freq",
+            "10",
+            "--json",
+        ])
+        .arg("--out")
+        .arg(d.join("lumped"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut scene = pdamp::scene::Scene::load(&scene_path).unwrap();
+    scene.excitation.frequency_hz = 10.0;
+    let want = pdamp::models::lumped_amplitude(
+        &scene.primary_system(),
+        30.0 * scene.particle_mass(),
+        scene.omega(),
+    );
+    assert_eq!(v["x_first_harmonic_m"].as_f64().unwrap(), want);
+    assert!(d.join("lumped/model.csv").exists());
+    let out = pdamp()
+        .args([
+            "sweep",
+            scene_path.to_str().unwrap(),
+            "--model",
+            "impact",
+            "--freqs",
+            "5,20",
+            "--duration",
+            "1",
+        ])
+        .arg("--out")
+        .arg(d.join("impact"))
+        .arg("--cache")
+        .arg(d.join("cache"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("impact/sweep-impact.csv")).unwrap();
+    let rows: Vec<&str> = csv
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    for r in rows {
+        let x: f64 = r.split(',').nth(1).unwrap().parse().unwrap();
+        assert!(x.is_finite() && x > 0.0, "{r}");
+    }
 }

@@ -13,6 +13,7 @@ mod support;
 use pdamp::io::series::{Column, Table};
 use pdamp::scene::{Scene, PAPER_SCENE};
 use proptest::prelude::*;
+use std::path::Path;
 
 fn mutate(text: &str, line: usize, how: u8, value: &str) -> String {
     let lines: Vec<&str> = text.lines().collect();
@@ -154,4 +155,54 @@ fn truncated_dumps_are_refused() {
         assert!(e.contains("traj.dump"), "cut at {k}/16: {e}");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every input the fuzzers found worth keeping (fuzz/seeds/, and fuzz/regressions/ for inputs
+/// that once crashed a reader, issue 8 item 2) goes through its reader again in `cargo test`:
+/// seeds must read, regressions must be answered (read or refused) without a panic.
+#[test]
+fn fuzz_seeds_read_and_regressions_are_answered() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
+    let read = |target: &str, text: &str| -> Result<(), String> {
+        match target {
+            "scene" => Scene::from_toml(text)
+                .map(|_| ())
+                .map_err(|e| e.to_string()),
+            "series" => Table::parse(text).map(|_| ()).map_err(|e| e.to_string()),
+            "liggghts_dump" => {
+                pdamp::liggghts::cases::parse_dump(text, "f", 2, 8.75e-8).map(|_| ())
+            }
+            "liggghts_reference" => pdamp::liggghts::reference::parse_text(text, "f").map(|_| ()),
+            "checkpoint" => pdamp::io::checkpoint::parse(text, "f").map(|_| ()),
+            other => panic!("no reader for fuzz target {other}"),
+        }
+    };
+    let mut seen = 0;
+    for (kind, must_read) in [("seeds", true), ("regressions", false)] {
+        let Ok(targets) = std::fs::read_dir(root.join(kind)) else {
+            continue;
+        };
+        for t in targets {
+            let t = t.unwrap().path();
+            let target = t.file_name().unwrap().to_string_lossy().to_string();
+            for f in std::fs::read_dir(&t).unwrap() {
+                let f = f.unwrap().path();
+                let bytes = std::fs::read(&f).unwrap();
+                let Ok(text) = std::str::from_utf8(&bytes) else {
+                    continue;
+                };
+                seen += 1;
+                match read(&target, text) {
+                    Ok(()) => {}
+                    Err(e) if !must_read => assert!(!e.is_empty(), "{}", f.display()),
+                    Err(e) => panic!("seed {} does not read: {e}", f.display()),
+                }
+            }
+        }
+    }
+    assert!(
+        seen >= 5,
+        "only {seen} fuzz inputs found under {}",
+        root.display()
+    );
 }

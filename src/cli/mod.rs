@@ -13,6 +13,7 @@ mod liggghts;
 mod models;
 mod run;
 mod sweep;
+mod verify;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -56,6 +57,9 @@ enum Command {
     Models(models::Args),
     /// Speed against accuracy: every integrator over a ladder of δt until it fails (issue 7).
     Chart(chart::Args),
+    /// A candidate's output (another integrator, f32, GPU, another DEM code) against pdamp's
+    /// reference for a case, with the chart's tolerances: pass or fail per observable.
+    Verify(verify::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
 }
@@ -77,6 +81,7 @@ pub fn main() -> i32 {
         Some(Command::GapScan(a)) => gapscan::main(a),
         Some(Command::Models(a)) => models::main(a),
         Some(Command::Chart(a)) => chart::main(a),
+        Some(Command::Verify(a)) => verify::main(a),
     };
     match result {
         Ok(code) => code,

@@ -1,9 +1,8 @@
 //! `pdamp models`: the cheaper damper models (lumped, impact) against a DEM sweep: X(f) of
 //! each, their cost, and the frequency ranges where each stays within a tolerance of `dem`.
 
-use crate::dem::collide::{collide, Pair};
 use crate::io::plot::{save_svg, Figure};
-use crate::models::{lumped_amplitude, ImpactDamper, Restitution};
+use crate::models::{impact_damper, impact_response, model_amplitude, restitution_of, Model};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -42,15 +41,8 @@ pub fn main(a: Args) -> Result<i32, String> {
     let gap = scene.enclosure.lz_m - report.top_m;
     let bed_mass = scene.particles.count as f64 * scene.particle_mass();
     let started = Instant::now();
-    let mut table = Vec::new();
-    for k in 0..13 {
-        let v = 1e-3 * 10f64.powf(k as f64 / 4.0);
-        let hit = collide(&scene, Pair::Pw, v, scene.run.dt_s.min(1e-7))
-            .map_err(|e| format!("restitution at {v} m/s: {e}"))?;
-        table.push((v, hit.e));
-    }
+    let restitution = restitution_of(&scene)?;
     let restitution_s = started.elapsed().as_secs_f64();
-    let restitution = Restitution { table };
     let out = a.out.unwrap_or_else(|| a.sweep.join("models"));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut csv = String::from(
@@ -63,28 +55,12 @@ pub fn main(a: Args) -> Result<i32, String> {
     for row in &c.rows {
         let f = row.response.frequency_hz;
         let w = 2.0 * std::f64::consts::PI * f;
-        let mut primary = scene.primary_system();
-        primary.omega_rad_s = w;
         let x_dem = row.response.x_first_harmonic_m;
-        let x_lumped = lumped_amplitude(&primary, bed_mass, w);
-        let model = ImpactDamper {
-            primary,
-            bed_mass_kg: bed_mass,
-            gap_m: gap,
-            gravity_m_s2: scene.physics.gravity_m_s2,
-            restitution: restitution.clone(),
-        };
+        let x_lumped = model_amplitude(Model::Lumped, &scene, None, w, 0.0, a.step)?;
+        let model = impact_damper(&scene, report.top_m, restitution.clone(), w);
         let t0 = Instant::now();
-        let rec = model.run(duration, a.step, 1.0 / (f * 64.0));
+        let (x_impact, rec) = impact_response(&model, duration, c.plan.transient_s, a.step)?;
         let impact_wall = t0.elapsed().as_secs_f64();
-        let from = rec
-            .t
-            .iter()
-            .position(|&t| t >= c.plan.transient_s)
-            .unwrap_or(0);
-        let x_impact = crate::analysis::amplitude::amplitude(&rec.t[from..], &rec.z[from..], w)
-            .map(|a| a.first_harmonic)
-            .unwrap_or(f64::NAN);
         let periods = duration * f;
         let (rl, ri) = ((x_lumped - x_dem) / x_dem, (x_impact - x_dem) / x_dem);
         csv.push_str(&format!(

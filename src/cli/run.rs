@@ -1,6 +1,7 @@
 use crate::dem::prepare;
 use crate::dem::stability;
 use crate::io::{cache, run as driver};
+use crate::models::Model;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Default)]
@@ -34,6 +35,14 @@ pub struct Args {
     /// Continue the run in DIR from its checkpoint; the scene and options come from there.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "freq", "duration", "dt", "out", "snapshots", "checkpoint_every"])]
     pub resume: Option<PathBuf>,
+    /// The damper model: dem (the grains, default), lumped (a mass on the box, eq. 4 with
+    /// M + N m) or impact (the bed as one inelastic body in the gap); see `pdamp models`.
+    #[arg(long, value_enum, default_value_t = Model::Dem)]
+    pub model: Model,
+    /// With --model lumped|impact: start of the window X is measured over, s
+    /// [default: duration/3].
+    #[arg(long)]
+    pub transient: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -80,6 +89,23 @@ pub fn main(a: Args) -> Result<i32, String> {
         PathBuf::from(format!("pdamp-out/run-{}Hz", scene.excitation.frequency_hz))
     });
     let cache_dir = a.cache.unwrap_or_else(cache::default_dir);
+    if a.model != Model::Dem {
+        let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
+        let p = crate::io::model_runs::run(&scene, a.model, transient, &out, &cache_dir)?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&p).expect("serialises"));
+        } else {
+            println!(
+                "pdamp run --model {}: X = {:.4} mm at {} Hz ({:.3} s wall); results in {}/ (model.csv, summary.json)",
+                a.model.name(),
+                p.x_first_harmonic_m * 1e3,
+                p.frequency_hz,
+                p.wall_time_s,
+                out.display()
+            );
+        }
+        return Ok(0);
+    }
     eprintln!(
         "pdamp: scene {} ({}), f = {} Hz, dt = {:e} s, {} s",
         super::scene_label(a.scene.as_ref()),

@@ -49,6 +49,10 @@ pub struct Args {
     /// Do not draw the figures at the end (`pdamp figures` draws them later).
     #[arg(long)]
     pub no_figures: bool,
+    /// The damper model: dem (default), or lumped / impact for X(f) in seconds, written to
+    /// OUT/sweep-<model>.csv (where each is good enough: `pdamp models`).
+    #[arg(long, value_enum, default_value_t = crate::models::Model::Dem)]
+    pub model: crate::models::Model,
 }
 
 /// The sweep's time step: twice the paper's 8.75e-8 s. Measured against it
@@ -97,6 +101,31 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
+    if a.model != crate::models::Model::Dem {
+        let cache = a
+            .cache
+            .clone()
+            .unwrap_or_else(crate::io::cache::default_dir);
+        let points =
+            crate::io::model_runs::sweep(&scene, a.model, &freqs, transient, &a.out, &cache)?;
+        println!("{:>8} {:>12} {:>10}", "f (Hz)", "X (mm)", "wall (s)");
+        for p in &points {
+            println!(
+                "{:>8} {:>12.4} {:>10.3}",
+                p.frequency_hz,
+                p.x_first_harmonic_m * 1e3,
+                p.wall_time_s
+            );
+        }
+        println!(
+            "pdamp sweep --model {}: {} frequencies; results in {}/sweep-{}.csv",
+            a.model.name(),
+            points.len(),
+            a.out.display(),
+            a.model.name()
+        );
+        return Ok(0);
+    }
     let plan = Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?;
 
     if let Some(emit) = &a.emit {

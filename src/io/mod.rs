@@ -6,12 +6,14 @@ pub mod chart;
 pub mod checkpoint;
 pub mod figures;
 pub mod gapscan;
+pub mod model_runs;
 pub mod plot;
 pub mod progress;
 pub mod run;
 pub mod series;
 pub mod snapshot;
 pub mod sweep;
+pub mod verify;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
