@@ -14,11 +14,14 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     exit 0
 fi
 cargo +nightly fuzz build -O >build.log 2>&1 || { tail -40 build.log; echo "fuzz: build failed"; exit 1; }
+bin=target/$(rustc +nightly -vV | sed -n 's/^host: //p')/release
 mkdir -p logs
 run_one() {
     t=$1
     mkdir -p "corpus/$t"
-    nice cargo +nightly fuzz run -O "$t" "corpus/$t" "seeds/$t" -- \
+    # The binary that `cargo fuzz build` made, run directly: no rebuild, no lock between jobs.
+    mkdir -p "artifacts/$t"
+    nice -n "${NICE:-10}" "$bin/$t" "corpus/$t" "seeds/$t" "interesting/$t" -artifact_prefix="artifacts/$t/" \
         -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
         >"logs/$t.log" 2>&1
     rc=$?

@@ -91,11 +91,12 @@ fn an_interrupted_run_resumes_bit_identically() {
     );
 }
 
-#[test]
-fn a_damaged_checkpoint_is_refused() {
-    let mut scene = support::small_scene(30);
+/// A run of `n` grains with checkpoints, stopped by the interrupt at its first sample, so that
+/// its checkpoint stays; its directory.
+fn interrupted_run(n: usize, name: &str) -> PathBuf {
+    let mut scene = support::small_scene(n);
     scene.run.duration_s = 0.01;
-    let d = temp("damaged");
+    let d = temp(name);
     let state = pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
     let o = RunOptions {
         out_dir: d.clone(),
@@ -103,6 +104,12 @@ fn a_damaged_checkpoint_is_refused() {
         ..Default::default()
     };
     run(&scene, state, None, &o, &AtomicBool::new(true)).unwrap();
+    d
+}
+
+#[test]
+fn a_damaged_checkpoint_is_refused() {
+    let d = interrupted_run(30, "damaged");
     let path = d.join("checkpoint.json");
     let text = std::fs::read_to_string(&path).unwrap();
     // One digit of one number changed: still JSON, no longer the checkpoint that was written.
@@ -200,17 +207,7 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
 /// double, reads back as exactly the checkpoint that was written (issue 8, item 3).
 #[test]
 fn every_cut_and_every_flip_of_a_checkpoint_is_caught() {
-    let mut scene = support::small_scene(20);
-    scene.run.duration_s = 0.01;
-    let d = temp("cut-flip");
-    let state = pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
-    let o = RunOptions {
-        out_dir: d.clone(),
-        checkpoint_every_s: Some(0.002),
-        ..Default::default()
-    };
-    // Stopped by the interrupt at the first sample: the checkpoint stays.
-    run(&scene, state, None, &o, &AtomicBool::new(true)).unwrap();
+    let d = interrupted_run(20, "cut-flip");
     let text = std::fs::read_to_string(d.join("checkpoint.json")).unwrap();
     let good = pdamp::io::checkpoint::parse(&text, "cp.json").unwrap();
     let same = |cp: &pdamp::io::checkpoint::Checkpoint| {

@@ -1,6 +1,7 @@
 //! Invariant: every reader answers hostile input with an error, never a panic, a hang or a
 //! silently wrong value (issue 8, item 1, for the readers that exist so far): scene TOML,
-//! time-series tables, LIGGGHTS reference files, LIGGGHTS dumps and the settled-bed cache.
+//! time-series tables, LIGGGHTS reference files, LIGGGHTS dumps, checkpoints and the
+//! settled-bed cache.
 //! Inputs: arbitrary bytes and UTF-8, and structured mutations of valid files (a key line
 //! deleted, duplicated or renamed; a number replaced by nan, inf, 1e308, -0 or nothing; a
 //! truncation; CRLF line ends; a BOM). A harmless mutation must parse to the original value;
@@ -84,6 +85,64 @@ proptest! {
     }
 }
 
+const DUMP: &str = include_str!("../fuzz/seeds/liggghts_dump/two.dump");
+const CHECKPOINT: &str = include_str!("../fuzz/seeds/checkpoint/two-grains.json");
+
+proptest! {
+    #![proptest_config(support::proptest_config(256))]
+
+    #[test]
+    fn dump_reader_never_panics(text in "\\PC{0,400}") {
+        if let Err(e) = pdamp::liggghts::cases::parse_dump(&text, "traj.dump", 2, 8.75e-8) {
+            prop_assert!(e.starts_with("traj.dump"), "{}", e);
+        }
+    }
+
+    /// Structured mutations of a valid dump: CRLF line ends read the same frames; anything
+    /// else either reads the same frames or is refused naming the file and the line.
+    #[test]
+    fn dump_mutations_are_harmless_or_named(line in 0usize..40, how in any::<u8>(), value in prop::sample::select(vec!["nan", "inf", "1e308", "-0", "", "x", "3"])) {
+        let good = pdamp::liggghts::cases::parse_dump(DUMP, "traj.dump", 2, 8.75e-8).unwrap();
+        let lines: Vec<&str> = DUMP.lines().collect();
+        let k = line % lines.len();
+        let mut out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+        match how % 5 {
+            0 => { out.remove(k); }
+            1 => out.insert(k, lines[k].to_string()),
+            2 => {
+                let mut cells: Vec<&str> = lines[k].split_whitespace().collect();
+                if !cells.is_empty() {
+                    let c = how as usize % cells.len();
+                    cells[c] = value;
+                }
+                out[k] = cells.join(" ");
+            }
+            3 => out[k].truncate(lines[k].len() / 2),
+            _ => {}
+        }
+        let text = if how % 5 == 4 { out.join("\r\n") } else { out.join("\n") };
+        match pdamp::liggghts::cases::parse_dump(&text, "traj.dump", 2, 8.75e-8) {
+            Ok(tr) => prop_assert!(tr.x == good.x && tr.v == good.v && tr.t == good.t || how % 5 != 4,
+                "a harmless mutation changed the frames"),
+            Err(e) => {
+                prop_assert!(how % 5 != 4, "CRLF refused: {}", e);
+                prop_assert!(e.starts_with("traj.dump"), "{}", e);
+            }
+        }
+    }
+
+    #[test]
+    fn checkpoint_reader_never_panics(text in "\\PC{0,400}", cut in 0usize..4000) {
+        if let Err(e) = pdamp::io::checkpoint::parse(&text, "checkpoint.json") {
+            prop_assert!(e.starts_with("checkpoint.json"), "{}", e);
+        }
+        let cut = CHECKPOINT.floor_char_boundary(cut.min(CHECKPOINT.len()));
+        if cut < CHECKPOINT.len() {
+            prop_assert!(pdamp::io::checkpoint::parse(&CHECKPOINT[..cut], "checkpoint.json").is_err());
+        }
+    }
+}
+
 /// The settled-bed cache: cut at every 1/16 of its length and with one byte flipped at each
 /// of 64 places, every file is refused (checksum or format), none is read as a bed.
 #[test]
@@ -157,7 +216,8 @@ fn truncated_dumps_are_refused() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Every input the fuzzers found worth keeping (fuzz/seeds/, and fuzz/regressions/ for inputs
+/// Every input the fuzzers found worth keeping (fuzz/seeds/, fuzz/interesting/: a sample of the
+/// minimised corpus of the 32-minute campaign, and fuzz/regressions/ for inputs
 /// that once crashed a reader, issue 8 item 2) goes through its reader again in `cargo test`:
 /// seeds must read, regressions must be answered (read or refused) without a panic.
 #[test]
@@ -178,12 +238,19 @@ fn fuzz_seeds_read_and_regressions_are_answered() {
         }
     };
     let mut seen = 0;
-    for (kind, must_read) in [("seeds", true), ("regressions", false)] {
+    for (kind, must_read) in [
+        ("seeds", true),
+        ("interesting", false),
+        ("regressions", false),
+    ] {
         let Ok(targets) = std::fs::read_dir(root.join(kind)) else {
             continue;
         };
         for t in targets {
             let t = t.unwrap().path();
+            if !t.is_dir() {
+                continue;
+            }
             let target = t.file_name().unwrap().to_string_lossy().to_string();
             for f in std::fs::read_dir(&t).unwrap() {
                 let f = f.unwrap().path();

@@ -89,22 +89,15 @@ pub fn order(points: &[(f64, f64)], floor: f64) -> Option<f64> {
         .filter(|(dt, e)| *dt > 0.0 && e.is_finite() && *e > floor)
         .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let xy: Vec<(f64, f64)> = pts
+    let (x, y): (Vec<f64>, Vec<f64>) = pts
         .iter()
         .take(ORDER_RUNGS)
         .map(|(dt, e)| (dt.ln(), e.ln()))
-        .collect();
-    if xy.len() < 3 {
+        .unzip();
+    if x.len() < 3 {
         return None;
     }
-    let n = xy.len() as f64;
-    let (mx, my) = (
-        xy.iter().map(|p| p.0).sum::<f64>() / n,
-        xy.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxx: f64 = xy.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = xy.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    Some(sxy / sxx)
+    Some(crate::analysis::slope(&x, &y).0)
 }
 
 /// What became of one point of the chart.
@@ -117,6 +110,17 @@ pub enum Status {
     WithinSpread,
     /// The run failed here: the message says how (overlap guard, non-finite, energy growth).
     Failed(String),
+}
+
+impl Status {
+    /// The status as chart.csv and chart.md write it.
+    pub fn label(&self) -> String {
+        match self {
+            Status::Ok => "ok".into(),
+            Status::WithinSpread => "within spread".into(),
+            Status::Failed(why) => format!("failed: {why}"),
+        }
+    }
 }
 
 /// Relative energy growth over an undriven run above which the method is called unstable,

@@ -24,7 +24,7 @@
 
 use crate::analysis::boxgrid::BoxGrid;
 use crate::analysis::series::{check_embedding, rescale};
-use crate::analysis::AnalysisError;
+use crate::analysis::{slope, AnalysisError};
 use serde::Serialize;
 
 #[derive(Clone, Debug)]
@@ -245,27 +245,6 @@ pub fn kantz_curves(data: &[f64], p: &KantzParams) -> Result<Vec<Curve>, Analysi
         }
     }
     Ok(out)
-}
-
-/// Least-squares slope and its standard error of y against x = index.
-fn slope(xs: &[f64], ys: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let mx = xs.iter().sum::<f64>() / n;
-    let my = ys.iter().sum::<f64>() / n;
-    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-    let sxy: f64 = xs.iter().zip(ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let b = sxy / sxx;
-    let ssr: f64 = xs
-        .iter()
-        .zip(ys)
-        .map(|(x, y)| (y - my - b * (x - mx)).powi(2))
-        .sum();
-    let se = if n > 2.0 {
-        (ssr / (n - 2.0) / sxx).sqrt()
-    } else {
-        0.0
-    };
-    (b, se)
 }
 
 fn fit_curve(c: &Curve) -> CurveFit {

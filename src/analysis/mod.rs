@@ -46,3 +46,25 @@ impl fmt::Display for AnalysisError {
 }
 
 impl std::error::Error for AnalysisError {}
+
+/// Least-squares slope of ys against xs and its standard error (Kantz's scaling region,
+/// the chart's orders and drifts).
+pub fn slope(xs: &[f64], ys: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let mx = xs.iter().sum::<f64>() / n;
+    let my = ys.iter().sum::<f64>() / n;
+    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+    let sxy: f64 = xs.iter().zip(ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let b = sxy / sxx;
+    let ssr: f64 = xs
+        .iter()
+        .zip(ys)
+        .map(|(x, y)| (y - my - b * (x - mx)).powi(2))
+        .sum();
+    let se = if n > 2.0 {
+        (ssr / (n - 2.0) / sxx).sqrt()
+    } else {
+        0.0
+    };
+    (b, se)
+}

@@ -26,9 +26,22 @@ pub struct Args {
     /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
     #[arg(long)]
     pub cache: Option<PathBuf>,
+    /// Only redraw the figure and the tables of the chart in DIR from its chart.json.
+    #[arg(long, value_name = "DIR")]
+    pub replot: Option<PathBuf>,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
+    if let Some(dir) = &a.replot {
+        let c = crate::io::chart::read(dir)?;
+        write(&c, dir)?;
+        println!(
+            "pdamp chart --replot: {} points; files rewritten in {}/",
+            c.points.len(),
+            dir.display()
+        );
+        return Ok(0);
+    }
     let scene = super::load_scene(a.scene.as_deref())?;
     let out = a.out.unwrap_or_else(|| {
         PathBuf::from(if a.quick {

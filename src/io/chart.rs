@@ -19,7 +19,7 @@ use crate::dem::{Engine, State, Vec3};
 use crate::io::plot::{compose, save_svg, Figure};
 use crate::io::sweep::{self, Bed, Outcome, Plan};
 use crate::scene::{Motion, Scene};
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -52,6 +52,9 @@ struct Plan7 {
     driven_transient_s: f64,
     /// Rungs of the driven runs (from the first), per variant, before failure.
     driven_rungs: usize,
+    /// Time steps of the settled bed (its finest is the reference): settling the paper's bed
+    /// at the paper's δt takes minutes, and the packing is chaotic anyway (see the spread).
+    settle_dts: Vec<f64>,
     spread_runs: usize,
     regime_hz: Vec<f64>,
     regime_s: f64,
@@ -73,6 +76,7 @@ impl Plan7 {
                 driven_s: 0.1,
                 driven_transient_s: 0.04,
                 driven_rungs: 9,
+                settle_dts: ladder(PAPER_DT_S, 2.0, 5),
                 spread_runs: 2,
                 regime_hz: vec![],
                 regime_s: 0.0,
@@ -91,26 +95,37 @@ impl Plan7 {
                 driven_s: 0.6,
                 driven_transient_s: 0.2,
                 driven_rungs: 17,
+                settle_dts: ladder(2.0 * PAPER_DT_S, 2.0, 6),
                 spread_runs: 3,
                 regime_hz: vec![5.5, 13.0, 14.5],
-                regime_s: 3.0,
-                regime_transient_s: 1.0,
-                regime_dts: ladder(PAPER_DT_S, 2.0, 4),
+                regime_s: 1.5,
+                regime_transient_s: 0.5,
+                // The paper's δt, the sweep's default and twice that: a resting bed at 5.5 Hz
+                // runs at ~1e7 particle-steps/s, so each regime run at the paper's δt is minutes.
+                regime_dts: vec![
+                    PAPER_DT_S,
+                    2.0 * PAPER_DT_S,
+                    4.0 * PAPER_DT_S,
+                    8.0 * PAPER_DT_S,
+                ],
             }
         }
     }
 }
 
 /// One point of the chart.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Point {
     pub group: String,
     pub observable: String,
     pub variant: Variant,
     pub dt_s: f64,
+    #[serde(deserialize_with = "nan_from_null")]
     pub value: f64,
+    #[serde(deserialize_with = "nan_from_null")]
     pub reference: f64,
     /// |value − reference|, relative where the observable says so.
+    #[serde(deserialize_with = "nan_from_null")]
     pub error: f64,
     /// Measured chaotic spread of the reference (same units as `error`), where there is one.
     pub spread: Option<f64>,
@@ -120,7 +135,7 @@ pub struct Point {
 }
 
 /// Measured cost of one variant at one δt on the shaken bed, one core.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Cost {
     pub variant: Variant,
     pub physics: String,
@@ -130,7 +145,7 @@ pub struct Cost {
 }
 
 /// Where a variant failed, beside the bound of SPEC §3.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Instability {
     pub variant: Variant,
     pub last_stable_dt_s: Option<f64>,
@@ -140,7 +155,7 @@ pub struct Instability {
     pub allowed_dt_s: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Chart {
     pub quick: bool,
     pub grains: usize,
@@ -155,7 +170,7 @@ pub struct Chart {
     pub wall_s: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Choice {
     pub variant: Variant,
     pub dt_s: f64,
@@ -181,6 +196,18 @@ impl Chart {
 }
 
 const SPEEDS: [f64; 3] = [0.1, 1.0, 3.0];
+
+/// JSON has no NaN: serde_json writes it as null, and a failed point's value is NaN.
+fn nan_from_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// A chart written by [`write`] (its chart.json), to draw and tabulate again.
+pub fn read(dir: &Path) -> Result<Chart, String> {
+    let path = dir.join("chart.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: not a pdamp chart ({e})", path.display()))
+}
 
 /// Build the chart for `scene` (the paper scene, normally).
 pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<Chart, String> {
@@ -322,12 +349,14 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
     // The runs that take time, `jobs` at a time.
     let mut tasks: Vec<Task> = Vec::new();
     for v in Variant::ALL {
-        for &dt in dts.iter().take(plan.driven_rungs) {
+        for &dt in &plan.settle_dts {
             tasks.push(Task::Settle {
                 variant: v,
                 dt,
                 seed: 0,
             });
+        }
+        for &dt in dts.iter().take(plan.driven_rungs) {
             for &f in &plan.driven_hz {
                 tasks.push(Task::Driven {
                     variant: v,
@@ -341,7 +370,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
     for k in 1..=plan.spread_runs {
         tasks.push(Task::Settle {
             variant: Variant::VerletPredicted,
-            dt: PAPER_DT_S,
+            dt: plan.settle_dts[0],
             seed: k as u64,
         });
     }
@@ -384,7 +413,10 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                     seed: k,
                 },
                 Ok(Done::Settled { height, .. }),
-            ) if *variant == Variant::VerletPredicted && *dt == PAPER_DT_S && *k == seed => {
+            ) if *variant == Variant::VerletPredicted
+                && *dt == plan.settle_dts[0]
+                && *k == seed =>
+            {
                 Some(*height)
             }
             _ => None,
@@ -774,14 +806,8 @@ pub fn drift(scene: &Scene, state: &State, dt: f64, seconds: f64) -> Result<(f64
             samples.push((engine.time(), rel));
         }
     }
-    let n = samples.len() as f64;
-    let (mt, me) = (
-        samples.iter().map(|p| p.0).sum::<f64>() / n,
-        samples.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let stt: f64 = samples.iter().map(|p| (p.0 - mt).powi(2)).sum();
-    let ste: f64 = samples.iter().map(|p| (p.0 - mt) * (p.1 - me)).sum();
-    Ok((ste / stt, growth))
+    let (t, e): (Vec<f64>, Vec<f64>) = samples.into_iter().unzip();
+    Ok((crate::analysis::slope(&t, &e).0, growth))
 }
 
 #[derive(Clone, Debug)]
@@ -808,9 +834,10 @@ impl Task {
     /// Relative cost, for the order of the queue.
     fn cost(&self) -> f64 {
         match self {
-            Task::Settle { dt, .. } => 0.5 / dt,
-            Task::Driven { dt, .. } => 1.0 / dt,
-            Task::Regime { dt, .. } => 5.0 / dt,
+            // Simulated seconds per run (settling: measured, about 1.5 s for the paper bed).
+            Task::Settle { dt, .. } => 1.5 / dt,
+            Task::Driven { dt, .. } => 0.6 / dt,
+            Task::Regime { dt, .. } => 2.0 / dt,
         }
     }
 
@@ -1017,11 +1044,7 @@ pub fn points_csv(c: &Chart) -> String {
         let cost = c
             .cost(p.variant, p.dt_s)
             .map_or(f64::NAN, |k| k.wall_s_per_sim_s);
-        let status = match &p.status {
-            Status::Ok => "ok".to_string(),
-            Status::WithinSpread => "within spread".to_string(),
-            Status::Failed(w) => format!("failed: {w}"),
-        };
+        let status = p.status.label();
         let _ = writeln!(
             s,
             "{},{},{},{:e},{:.4},{:e},{:e},{:e},{},{},{:e},{}",
@@ -1108,9 +1131,11 @@ pub fn figure(c: &Chart) -> String {
                 .filter(|p| {
                     p.observable == obs && p.variant == v && !matches!(p.status, Status::Failed(_))
                 })
+                // The reference run itself has error 0: nothing to draw on a log axis.
+                .filter(|p| p.error > 0.0)
                 .filter_map(|p| {
                     c.cost(v, p.dt_s)
-                        .map(|k| (k.wall_s_per_sim_s, p.error.max(1e-16), p.dt_s))
+                        .map(|k| (k.wall_s_per_sim_s, p.error, p.dt_s))
                 })
                 .collect();
             if pts.is_empty() {
@@ -1153,6 +1178,26 @@ pub fn figure(c: &Chart) -> String {
         }
         panels.push(fig);
     }
+    // The cost itself: per variant, and what switching physics off saves.
+    let mut cost = Figure::new("cost on one core", "δt (s)", "wall s per simulated s")
+        .log_log()
+        .with_size(560.0, 380.0);
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for k in &c.costs {
+        let label = if k.physics == "all" {
+            k.variant.name().to_string()
+        } else {
+            format!("{}, {}", k.variant.name(), k.physics)
+        };
+        match series.iter_mut().find(|s| s.0 == label) {
+            Some(s) => s.1.push((k.dt_s, k.wall_s_per_sim_s)),
+            None => series.push((label, vec![(k.dt_s, k.wall_s_per_sim_s)])),
+        }
+    }
+    for (label, pts) in series {
+        cost = cost.line(&label, pts);
+    }
+    panels.push(cost);
     compose(&panels, 3)
 }
 
@@ -1218,11 +1263,7 @@ pub fn markdown(c: &Chart) -> String {
         .iter()
         .filter(|p| p.group == "driven" || p.group == "regime" || p.group == "settled bed")
     {
-        let status = match &p.status {
-            Status::Ok => "ok".to_string(),
-            Status::WithinSpread => "within spread".to_string(),
-            Status::Failed(w) => format!("failed: {w}"),
-        };
+        let status = p.status.label();
         let _ = writeln!(
             s,
             "| {} | {} | {:.3} | {:.5e} | {:.2e} | {} | {}{} |",
