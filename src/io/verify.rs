@@ -115,6 +115,14 @@ pub fn verify(case: &str, text: &str, name: &str, chart_dir: &Path) -> Result<Ve
             chart_csv.display()
         )
     })?;
+    if chart.lines().next().is_some_and(|l| l.contains("--quick")) {
+        return Err(format!(
+            "{}: written by `pdamp chart --quick` (60 grains, 0.1 s): the driven cases need the \
+             full chart's references (`pdamp chart --out {}`)",
+            chart_csv.display(),
+            chart_dir.display()
+        ));
+    }
     let mut out = Vec::new();
     for (obs, values, floor) in [
         (format!("X {f} Hz"), &x, SWEEP_X_TOLERANCE),
