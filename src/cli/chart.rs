@@ -9,7 +9,7 @@ pub struct Args {
     /// Scene file (TOML) with the material and contact law. Default: the bundled paper scene.
     pub scene: Option<PathBuf>,
     /// The CI version: 60 grains, a factor-2 ladder, short driven runs, no regime runs
-    /// (a few minutes). The full chart takes about half an hour on two cores.
+    /// (about a minute). The full chart takes about an hour on two cores.
     #[arg(long)]
     pub quick: bool,
     /// Where chart.csv, costs.csv, instability.csv, chart.md and chart.svg/png go
