@@ -13,8 +13,15 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
     echo "fuzz: skipped: needs the nightly toolchain and cargo-fuzz (cargo +nightly fuzz --version failed)"
     exit 0
 fi
-cargo +nightly fuzz build -O >build.log 2>&1 || { tail -40 build.log; echo "fuzz: build failed"; exit 1; }
-bin=target/$(rustc +nightly -vV | sed -n 's/^host: //p')/release
+# FUZZ_PROFILE=dev builds without optimisation: a quarter of the build time, for the short CI
+# runs; the default, release, is what a campaign uses.
+if [ "${FUZZ_PROFILE:-release}" = dev ]; then
+    build_flag=--dev; profile=debug
+else
+    build_flag=-O; profile=release
+fi
+cargo +nightly fuzz build $build_flag >build.log 2>&1 || { tail -40 build.log; echo "fuzz: build failed"; exit 1; }
+bin=target/$(rustc +nightly -vV | sed -n 's/^host: //p')/$profile
 mkdir -p logs
 run_one() {
     t=$1
