@@ -131,3 +131,16 @@ fn unknown_and_missing_keys_are_named() {
     let msg = error_of(&bad_enum);
     assert!(msg.contains("clamp") || msg.contains("sometimes"), "{msg}");
 }
+
+/// A box of 1e300 m for grains of 1e-300 m: the lattice capacity saturates instead of
+/// overflowing (a panic in a debug build, a wrapped, wrong capacity in release), and the scene
+/// reads (found by reading the readers for the fuzz campaign, issue 8).
+#[test]
+fn an_astronomical_box_does_not_overflow_the_lattice_count() {
+    let text = pdamp::scene::PAPER_SCENE
+        .replace("radius_m = 0.003", "radius_m = 1e-300")
+        .replace("lx_m = 0.03675", "lx_m = 1e300");
+    assert!(text.contains("1e300") && text.contains("1e-300"));
+    let scene = pdamp::scene::Scene::from_toml(&text).unwrap();
+    assert_eq!(pdamp::dem::prepare::lattice_capacity(&scene), usize::MAX);
+}

@@ -19,14 +19,15 @@ const SPEED: f64 = 0.05;
 fn lattice_counts(scene: &Scene) -> [usize; 3] {
     let r = scene.particles.radius_m;
     let b = &scene.enclosure;
-    let per = |len: f64| (((len - 2.0 * r) / (PITCH * r)).floor() as usize) + 1;
+    // Saturating: a box of 1e300 m holds "as many as usize can count", not a wrapped product.
+    let per = |len: f64| (((len - 2.0 * r) / (PITCH * r)).floor() as usize).saturating_add(1);
     [per(b.lx_m), per(b.ly_m), per(b.lz_m)]
 }
 
-/// How many spheres the filling lattice holds.
+/// How many spheres the filling lattice holds (saturating at usize::MAX).
 pub fn lattice_capacity(scene: &Scene) -> usize {
     let [a, b, c] = lattice_counts(scene);
-    a * b * c
+    a.saturating_mul(b).saturating_mul(c)
 }
 
 /// Seeded initial positions and velocities, box at z = 0.
