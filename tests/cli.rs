@@ -397,6 +397,49 @@ fn verify_passes_pdamp_and_fails_a_wrong_candidate() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("x_m"));
 }
 
+/// The driven cases of `pdamp verify` against the committed full chart: a candidate that
+/// reports the chart's own reference X and power passes, one with X 5 % off fails (the
+/// sweep's 1 % and the chart's measured spread are both smaller).
+#[test]
+fn verify_driven_uses_the_committed_chart() {
+    let d = temp("verify-driven");
+    let chart = std::fs::read_to_string("reference/accuracy/chart.csv").unwrap();
+    assert!(
+        !chart.lines().next().unwrap().contains("--quick"),
+        "the committed chart is the full one"
+    );
+    let reference = |observable: &str| -> f64 {
+        chart
+            .lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|c| c.len() > 6 && c[1] == observable && c[2] == "verlet-predicted")
+            .unwrap_or_else(|| panic!("no `{observable}` row in chart.csv"))[6]
+            .parse()
+            .unwrap()
+    };
+    let (x, p) = (reference("X 14.5 Hz"), reference("grain power 14.5 Hz"));
+    for (name, factor, code) in [("good", 1.0, 0), ("bad", 1.05, 1)] {
+        let path = d.join(format!("{name}.csv"));
+        std::fs::write(
+            &path,
+            format!("dt_s,x_m,grain_power_w\n3.5e-7,{},{p}\n", factor * x),
+        )
+        .unwrap();
+        let out = pdamp()
+            .args(["verify", "driven-14.5"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{name}: {}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
 /// `--model lumped|impact` (issue 7, item 5): `pdamp run --model lumped` gives eq. 4's amplitude
 /// with M + N m exactly, and `pdamp sweep --model impact` writes X(f) for every frequency
 /// without running the DEM.

@@ -3,36 +3,56 @@
 //! `pdamp liggghts regen` from decks pdamp writes): to round-off with LIGGGHTS' conventions,
 //! and within the explained convention differences with pdamp's (src/liggghts/reference.rs).
 //! The reference inputs are re-hashed from pdamp's own setup, so stale data is reported, not
-//! compared. When LIGGGHTS is installed, one case is rerun live and must reproduce the file.
+//! compared. The shaken box (chaotic) is compared by steady-state statistics of three-run
+//! ensembles within their measured spread. When LIGGGHTS is installed, three collisions are
+//! rerun live and must reproduce the file, and the settled bed is rerun with `mpirun -np 2`.
 //! Catches: a coefficient mapped wrongly (SPEC §4), a changed contact law, a changed deck or
 //! initial state without regenerated reference data, a parser that misreads the dump.
 
 use pdamp::dem::collide::{collide, Pair};
+use pdamp::dem::State;
 use pdamp::liggghts::cases::{self, Kind};
 use pdamp::liggghts::reference;
 use pdamp::scene::{DampingVelocity, Scene};
 use std::path::Path;
+use std::sync::OnceLock;
+
+/// The paper's bed, settled now, once per test binary: not from a cache, because the bed
+/// must be this code's (settling is chaotic).
+fn bed() -> &'static State {
+    static BED: OnceLock<State> = OnceLock::new();
+    BED.get_or_init(|| {
+        pdamp::dem::prepare::settle(&Scene::paper(), |_, _| true)
+            .unwrap()
+            .0
+    })
+}
 
 fn check(name: &str) {
     let scene = Scene::paper();
     let case = cases::find(name).unwrap();
-    // Settled now, not from a cache: the bed must be this code's (settling is chaotic).
-    let bed = (case.kind == Kind::SettledBed)
-        .then(|| pdamp::dem::prepare::settle(&scene, |_, _| true).unwrap().0);
-    let setup = cases::setup(&case, &scene, bed.as_ref()).unwrap();
+    let bed = case.kind.needs_settled_bed().then(bed);
+    let setups = cases::ensemble(&case, &scene, bed).unwrap();
     let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
     assert!(
         r.liggghts_version.contains("3.8.0"),
         "{}",
         r.liggghts_version
     );
-    let rows = reference::compare(&case, &setup, &r).unwrap();
+    let rows = reference::compare(&case, &setups, &r).unwrap();
     assert!(!rows.is_empty());
     for row in &rows {
         assert!(
             row.pass,
-            "{name} {} ({} conventions): pdamp {} LIGGGHTS {} differ by {:e} > {:e}",
-            row.quantity, row.conventions, row.pdamp, row.liggghts, row.difference, row.tolerance
+            "{name} {} ({} conventions): pdamp {} ± {:e} LIGGGHTS {} ± {:e} differ by {:e} > {:e}",
+            row.quantity,
+            row.conventions,
+            row.pdamp,
+            row.pdamp_spread,
+            row.liggghts,
+            row.liggghts_spread,
+            row.difference,
+            row.tolerance
         );
     }
     if case.kind == Kind::SettledBed {
@@ -72,6 +92,30 @@ fn oblique_and_sliding() {
 #[test]
 fn settled_bed() {
     check("settled-bed");
+}
+
+/// Case e: the box shaken as the coupled one moves at 14.5 Hz (chaotic) and 21 Hz. Each code
+/// ran three starts 1 nm apart; means agree within the tolerance made of both spreads.
+#[test]
+fn shaken_box_statistics_agree_within_the_measured_spread() {
+    check("shaken-14.5");
+    check("shaken-21");
+}
+
+/// Case f's proxy atom, validated on the empty box: LIGGGHTS' X agrees with pdamp's and with
+/// eq. 4 within 1e-4 at 10 and 15 Hz (the compare rows include eq. 4).
+#[test]
+fn coupled_empty_box_proxy_matches_eq4() {
+    check("coupled-empty-10");
+    check("coupled-empty-15");
+}
+
+/// Case e at 5.5 Hz: the resting bed (0.64 g), the costliest ensemble (~4 min of two cores).
+/// Run with `cargo test --release --test liggghts_reference -- --ignored`.
+#[test]
+#[ignore]
+fn shaken_box_at_5_5_hz_statistics_agree() {
+    check("shaken-5.5");
 }
 
 /// The explanation of the contact-time difference, tested: pdamp's `half-step` mode
@@ -125,4 +169,44 @@ fn live_liggghts_reproduces_the_committed_reference() {
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// The path for scenes too large for one process: the settled bed in the paper's box run by
+/// `mpirun -np 2` reproduces the committed serial reference within the case's 1 %, and the
+/// two processes really ran (LIGGGHTS' own "on 2 procs").
+#[test]
+fn live_liggghts_mpi_reproduces_the_settled_bed() {
+    for (program, package) in [("liggghts", "liggghts"), ("mpirun", "openmpi-bin")] {
+        if std::process::Command::new("sh")
+            .args(["-c", &format!("command -v {program}")])
+            .stdout(std::process::Stdio::null())
+            .status()
+            .map_or(true, |s| !s.success())
+        {
+            println!("SKIPPED live MPI comparison: `{program}` not on PATH (apt-get install -y {package})");
+            return;
+        }
+    }
+    let scene = Scene::paper();
+    let case = cases::find("settled-bed").unwrap();
+    let setup = cases::setup(&case, &scene, Some(bed())).unwrap();
+    let dir = std::env::temp_dir().join(format!("pdamp-live-mpi-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    cases::write(&setup, &dir).unwrap();
+    let log = pdamp::liggghts::runner::run_np(pdamp::liggghts::Peer::Liggghts, &dir, "in.case", 2)
+        .unwrap();
+    assert!(
+        log.lines()
+            .any(|l| l.starts_with("Loop time of") && l.contains(" on 2 procs")),
+        "LIGGGHTS did not report two processes:\n{log}"
+    );
+    let live = cases::evaluate(&case, &setup, &cases::read(&setup, &dir).unwrap()).unwrap();
+    let committed = reference::parse(Path::new("reference/liggghts/settled-bed.csv")).unwrap();
+    for ((q, l), (_, c)) in live.iter().zip(&committed.values) {
+        assert!(
+            (l - c).abs() <= 0.01 * c.abs(),
+            "settled bed {q}: mpirun -np 2 gives {l}, the serial reference {c}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

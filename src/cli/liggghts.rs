@@ -1,8 +1,8 @@
 //! `pdamp liggghts write|run|regen|compare` (issue 4).
 
 use crate::dem::State;
-use crate::liggghts::cases::{self, Case, Kind};
-use crate::liggghts::{reference, runner, Peer};
+use crate::liggghts::cases::{self, Case};
+use crate::liggghts::{reference, runner, steady, Peer};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -69,13 +69,64 @@ fn settled(scene: &Scene) -> Result<State, String> {
     .0)
 }
 
-fn setup(case: &Case, scene: &Scene) -> Result<cases::Setup, String> {
-    let bed = if case.kind == Kind::SettledBed {
+/// The runs of a case (one, or a steady case's ensemble).
+fn setups(case: &Case, scene: &Scene) -> Result<Vec<cases::Setup>, String> {
+    let bed = if case.kind.needs_settled_bed() {
         Some(settled(scene)?)
     } else {
         None
     };
-    cases::setup(case, scene, bed.as_ref())
+    cases::ensemble(case, scene, bed.as_ref())
+}
+
+/// Where run `k` of a case is written inside the case directory: the directory itself for a
+/// single run, `run<k>/` for a steady ensemble.
+fn run_dir(dir: &Path, setups: &[cases::Setup], k: usize) -> PathBuf {
+    if setups.len() == 1 {
+        dir.to_path_buf()
+    } else {
+        dir.join(format!("run{k}"))
+    }
+}
+
+/// The written runs under `dir`: `dir` itself, or its `run<k>/` ensemble members.
+fn written_runs(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    if dir.join("in.case").exists() {
+        return Ok(vec![dir.to_path_buf()]);
+    }
+    let runs: Vec<PathBuf> = (0..)
+        .map(|k| dir.join(format!("run{k}")))
+        .take_while(|d| d.join("in.case").exists())
+        .collect();
+    if runs.is_empty() {
+        return Err(format!(
+            "{} has no in.case (nor run0/in.case): write a case with `pdamp liggghts write --case NAME --out {}`",
+            dir.display(),
+            dir.display()
+        ));
+    }
+    Ok(runs)
+}
+
+/// Run LIGGGHTS in each directory: at once when serial (one process each), one after the
+/// other with `mpirun -np N`. Returns each run's log or its error.
+fn run_all(dirs: &[PathBuf], np: usize) -> Vec<Result<String, String>> {
+    if np > 1 {
+        return dirs
+            .iter()
+            .map(|d| runner::run_np(Peer::Liggghts, d, "in.case", np))
+            .collect();
+    }
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = dirs
+            .iter()
+            .map(|d| scope.spawn(move || runner::run(Peer::Liggghts, d, "in.case")))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err("runner panicked".into())))
+            .collect()
+    })
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
@@ -84,36 +135,59 @@ pub fn main(a: Args) -> Result<i32, String> {
             let scene = super::load_scene(scene.as_deref())?;
             let case = cases::find(&case)?;
             let dir = out.unwrap_or_else(|| PathBuf::from("liggghts/cases").join(&case.name));
-            cases::write(&setup(&case, &scene)?, &dir)?;
+            let runs = setups(&case, &scene)?;
+            for (k, s) in runs.iter().enumerate() {
+                cases::write(s, &run_dir(&dir, &runs, k))?;
+            }
             println!(
-                "wrote {}/ (in.case, particles.data{}); run it with `pdamp liggghts run {}`",
+                "wrote {}/ ({}in.case, particles.data{}); run it with `pdamp liggghts run {}`",
                 dir.display(),
-                if dir.join("box.stl").exists() {
-                    ", box.stl"
+                if runs.len() > 1 {
+                    format!(
+                        "{} ensemble runs run0…run{}, each with ",
+                        runs.len(),
+                        runs.len() - 1
+                    )
                 } else {
-                    ""
+                    String::new()
                 },
+                if runs[0].walls { ", box.stl" } else { "" },
                 dir.display()
             );
         }
         Action::Run { dir, np } => {
-            let log = runner::run_np(Peer::Liggghts, &dir, "in.case", np)?;
-            let (secs, steps, atoms) = runner::loop_time(&log).ok_or_else(|| {
-                format!(
-                    "no `Loop time` line in {}/log.txt: run incomplete",
-                    dir.display()
-                )
-            })?;
-            println!(
-                "{}: {steps} steps, {atoms} atoms, {secs:.2} s; outputs traj.dump{} in {}",
-                runner::version(&log),
-                if dir.join("wall_force.txt").exists() {
-                    ", wall_force.txt"
-                } else {
-                    ""
-                },
-                dir.display()
-            );
+            let dirs = written_runs(&dir)?;
+            let mut failed = false;
+            for (d, log) in dirs.iter().zip(run_all(&dirs, np)) {
+                let log = match log {
+                    Ok(l) => l,
+                    Err(e) => {
+                        eprintln!("{e}");
+                        failed = true;
+                        continue;
+                    }
+                };
+                let Some((secs, steps, atoms)) = runner::loop_time(&log) else {
+                    eprintln!(
+                        "no `Loop time` line in {}/log.txt: run incomplete",
+                        d.display()
+                    );
+                    failed = true;
+                    continue;
+                };
+                let outputs = ["traj.dump", "wall_force.txt", "record.txt"]
+                    .into_iter()
+                    .filter(|f| d.join(f).exists())
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                println!(
+                    "{}: {steps} steps, {atoms} atoms, {secs:.2} s on {np} process{}; outputs {outputs} in {}",
+                    runner::version(&log),
+                    if np > 1 { "es" } else { "" },
+                    d.display()
+                );
+            }
+            return Ok(i32::from(failed));
         }
         Action::Regen {
             case,
@@ -141,44 +215,75 @@ pub fn main(a: Args) -> Result<i32, String> {
         } => {
             let scene = Scene::paper();
             let mut rows = Vec::new();
+            let mut missing = Vec::new();
             for c in selected(&case)? {
-                let r = reference::parse(&refdir.join(format!("{}.csv", c.name)))?;
-                rows.extend(reference::compare(&c, &setup(&c, &scene)?, &r)?);
+                let path = refdir.join(format!("{}.csv", c.name));
+                if !path.exists() {
+                    eprintln!(
+                        "{}: no reference {} yet; make it with `pdamp liggghts regen --case {}`",
+                        c.name,
+                        path.display(),
+                        c.name
+                    );
+                    missing.push(c.name.clone());
+                    continue;
+                }
+                let r = reference::parse(&path)?;
+                rows.extend(reference::compare(&c, &setups(&c, &scene)?, &r)?);
             }
-            let table = table(&rows);
+            let mut table = table(&rows);
+            if !missing.is_empty() {
+                table += &format!(
+                    "\nNot compared (no LIGGGHTS reference committed yet): {}.\n",
+                    missing.join(", ")
+                );
+            }
             print!("{table}");
             if write_table {
-                let text = format!("# LIGGGHTS cross-check\n\nEvery case's reference data (`<case>.csv`) was produced by `pdamp liggghts regen` from decks that\npdamp writes (`pdamp liggghts write --case NAME`); this table by `pdamp liggghts compare\n--write-table`. `pdamp` rows use pdamp's conventions (predicted damping velocity, lever arm R),\n`liggghts` rows pdamp run with LIGGGHTS' (half-step velocity, lever arm R − α/2). Tolerances are\nexplained in `src/liggghts/reference.rs`.\n\n\
-What it shows: with the same conventions the two codes agree to round-off in every collision,\n\
-the oblique impact and the slide, so the mapping of SPEC §4 and both implementations of eqs. 1–2\n\
-are the same physics. With pdamp's own conventions e agrees within 1e-4; LIGGGHTS' contacts end\n\
-slightly early (its damping sees half-step velocities, a first-order error that halves with δt,\n\
-tested), and its R − α/2 lever arm changes the oblique spin by a few 1e-3; the settled bed's\n\
-height and mean wall force agree within 1 % and the wall force equals the weight within 1 %.\n\n\
-Regenerate with `pdamp liggghts regen` (needs `liggghts`; a failed case leaves its file as it\n\
-was), compare with `pdamp liggghts compare --write-table`; `cargo test` checks the same without\n\
-LIGGGHTS, and reruns three cases live when it is installed.\n\n{table}");
+                let text = format!("{}\n{table}", include_str!("../liggghts/README.head.md"));
                 std::fs::write(refdir.join("README.md"), text)
                     .map_err(|e| format!("cannot write the table: {e}"))?;
             }
-            return Ok(if rows.iter().all(|r| r.pass) { 0 } else { 1 });
+            return Ok(if rows.iter().all(|r| r.pass) && missing.is_empty() {
+                0
+            } else {
+                1
+            });
         }
     }
     Ok(0)
 }
 
 fn regen_one(c: &Case, scene: &Scene, refdir: &Path) -> Result<PathBuf, String> {
-    let s = setup(c, scene)?;
+    let runs = setups(c, scene)?;
     let dir = PathBuf::from("pdamp-out/liggghts").join(&c.name);
     let _ = std::fs::remove_dir_all(&dir);
-    cases::write(&s, &dir)?;
-    let log = runner::run(Peer::Liggghts, &dir, "in.case")?;
-    let tr = cases::read(&s, &dir)?;
-    let values = cases::evaluate(c, &s, &tr)?;
+    let dirs: Vec<PathBuf> = (0..runs.len()).map(|k| run_dir(&dir, &runs, k)).collect();
+    for (s, d) in runs.iter().zip(&dirs) {
+        cases::write(s, d)?;
+    }
+    let logs = run_all(&dirs, 1)
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
+    let values = if let Some(shake) = &runs[0].shake {
+        let mut stats = runs
+            .iter()
+            .zip(&dirs)
+            .map(|(s, d)| steady::statistics(&steady::read(s, shake, d)?, shake))
+            .collect::<Result<Vec<_>, _>>()?;
+        eprint!("{} LIGGGHTS:\n{}", c.name, steady::describe(&stats));
+        if stats.len() > 1 {
+            steady::ensemble_rows(&stats)
+        } else {
+            stats.remove(0)
+        }
+    } else {
+        cases::evaluate(c, &runs[0], &cases::read(&runs[0], &dirs[0])?)?
+    };
     let path = refdir.join(format!("{}.csv", c.name));
     crate::io::write_atomic(
         &path,
-        reference::format(c, &s, &runner::version(&log), &values).as_bytes(),
+        reference::format(c, &runs, &runner::version(&logs[0]), &values).as_bytes(),
     )
     .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(path)
@@ -186,14 +291,22 @@ fn regen_one(c: &Case, scene: &Scene, refdir: &Path) -> Result<PathBuf, String> 
 
 fn table(rows: &[reference::Row]) -> String {
     let mut s = String::from("| case | quantity | pdamp conventions | pdamp | LIGGGHTS | difference | tolerance | pass |\n|---|---|---|---|---|---|---|---|\n");
+    // A steady case's value is its ensemble mean ± the sample standard deviation of one run.
+    let value = |v: f64, spread: f64| {
+        if spread > 0.0 {
+            format!("{v:.6e} ± {spread:.1e}")
+        } else {
+            format!("{v:.10e}")
+        }
+    };
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.10e} | {:.10e} | {:.2e} | {:.1e} | {} |\n",
+            "| {} | {} | {} | {} | {} | {:.2e} | {:.1e} | {} |\n",
             r.case,
             r.quantity,
             r.conventions,
-            r.pdamp,
-            r.liggghts,
+            value(r.pdamp, r.pdamp_spread),
+            value(r.liggghts, r.liggghts_spread),
             r.difference,
             r.tolerance,
             if r.pass { "yes" } else { "**no**" }

@@ -21,7 +21,7 @@ pub struct Args {
     /// Start of the steady-state window, s (checked: see README) [default: duration/3].
     #[arg(long)]
     pub transient: Option<f64>,
-    /// Time step, s [default: 1.75e-7, twice the paper's: reference/paper/dt-convergence.csv].
+    /// Time step, s [default: 1.75e-7, twice the paper's: reference/accuracy/README.md].
     #[arg(long, default_value_t = SWEEP_DT_S)]
     pub dt: f64,
     /// Frequencies run at once [default: all cores].
@@ -55,10 +55,12 @@ pub struct Args {
     pub model: crate::models::Model,
 }
 
-/// The sweep's time step: twice the paper's 8.75e-8 s. Measured against it
-/// (reference/paper/dt-convergence.csv): X within 2e-5 at 21 Hz (periodic) and within the
-/// chaotic spread (5e-3) at 14.5 Hz, grain power within 2e-3; at 3.5e-7 s X is 2 % off at
-/// 21 Hz. Half the cost of the paper's step for an error below what the sweep resolves.
+/// The sweep's time step: twice the paper's 8.75e-8 s, chosen from the speed–accuracy chart
+/// (reference/accuracy/README.md): at 2× every driven and regime point of predicted Verlet
+/// meets the sweep's accuracy, the ledger residual is 6.7e-5 against 1e-3, and it is 1.70×
+/// faster than the paper's step. The chart allows 4× too, but on the sweep's 12-s protocol
+/// reference/paper/dt-convergence.csv measured X 2 % off at 4× (21 Hz), so 2× keeps a factor-2
+/// margin.
 pub const SWEEP_DT_S: f64 = 1.75e-7;
 
 #[derive(clap::Subcommand)]

@@ -180,11 +180,13 @@ pub struct Choice {
 }
 
 impl Chart {
-    /// Cost of `variant` at `dt` with all of the scene's physics on.
+    /// Cost of `variant` at `dt` with all of the scene's physics on. The δt match is relative
+    /// (1e-9): the settling ladder 1.75e-7·2ᵏ and the √2 ladder reach the same δt by
+    /// different roundings.
     pub fn cost(&self, variant: Variant, dt: f64) -> Option<&Cost> {
-        self.costs
-            .iter()
-            .find(|c| c.variant == variant && c.dt_s == dt && c.physics == "all")
+        self.costs.iter().find(|c| {
+            c.variant == variant && (c.dt_s - dt).abs() <= 1e-9 * dt && c.physics == "all"
+        })
     }
 
     pub fn instability(&self, variant: Variant) -> &Instability {
@@ -645,7 +647,7 @@ fn choices(c: &Chart, dts: &[f64]) -> Vec<Choice> {
             let here: Vec<&Point> = c
                 .points
                 .iter()
-                .filter(|p| p.variant == v && p.dt_s == dt)
+                .filter(|p| p.variant == v && (p.dt_s - dt).abs() <= 1e-9 * dt)
                 .filter(|p| p.group == "driven" || p.group == "regime")
                 .collect();
             let good = !here.is_empty()

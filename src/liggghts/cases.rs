@@ -4,10 +4,12 @@
 //!
 //! Cases: head-on collisions pp and pw at 0.01, 0.1, 0.3, 1 and 3 m/s (a, b); an oblique
 //! impact on the floor with spin, and a sphere sliding into rolling on the floor (c); the
-//! settled bed in the paper's box (d).
+//! settled bed in the paper's box (d); the box shaken at 5.5, 14.5 and 21 Hz (e), compared by
+//! steady-state statistics in [`crate::liggghts::steady`].
 
 use crate::dem::collide::{self, Pair};
 use crate::dem::{Engine, State, Vec3};
+use crate::liggghts::steady::{self, Shake};
 use crate::scene::{DampingVelocity, LeverArm, Motion, Scene};
 use std::fmt::Write as _;
 
@@ -23,7 +25,25 @@ pub enum Kind {
     Sliding,
     /// The paper's settled bed, 0.02 s in the fixed box.
     SettledBed,
+    /// The paper's box and bed under prescribed motion z = A sin ωt (case e), compared by
+    /// steady-state statistics over an ensemble ([`crate::liggghts::steady`]).
+    Shaken {
+        frequency_hz: f64,
+        amplitude_m: f64,
+    },
+    /// The coupled box of the paper (case f), carried in LIGGGHTS by a proxy atom (SPEC §4);
+    /// empty, it validates the proxy against eq. 4.
+    Coupled {
+        frequency_hz: f64,
+        grains: bool,
+    },
 }
+
+/// The shaken cases (e): the paper's frequencies 5.5, 14.5 and 21 Hz (periodic, chaotic,
+/// quasi-periodic-to-chaotic in the sweep), each at the box amplitude X that the coupled
+/// sweep measured there (`reference/paper/sweep-12s.csv`, first harmonic, rounded to 0.1 mm),
+/// so the prescribed box moves as the coupled one does: 0.64 g, 12.4 g and 8.7 g peak.
+pub const SHAKEN: [(f64, f64); 3] = [(5.5, 5.3e-3), (14.5, 29.3e-3), (21.0, 4.9e-3)];
 
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -55,7 +75,39 @@ pub fn all() -> Vec<Case> {
         name: "settled-bed".into(),
         kind: Kind::SettledBed,
     });
+    for (f, a) in SHAKEN {
+        v.push(Case {
+            name: format!("shaken-{f}"),
+            kind: Kind::Shaken {
+                frequency_hz: f,
+                amplitude_m: a,
+            },
+        });
+    }
+    for (f, grains) in COUPLED {
+        v.push(Case {
+            name: format!("coupled-{}{f}", if grains { "" } else { "empty-" }),
+            kind: Kind::Coupled {
+                frequency_hz: f,
+                grains,
+            },
+        });
+    }
     v
+}
+
+/// The coupled cases (f): the empty box at 10 and 15 Hz against eq. 4, and with the grains at
+/// 15 Hz, where the issue quotes LIGGGHTS' X ≈ 0.032 m against 0.115 m empty.
+pub const COUPLED: [(f64, bool); 3] = [(10.0, false), (15.0, false), (15.0, true)];
+
+impl Kind {
+    /// Whether the case starts from the paper's settled bed.
+    pub fn needs_settled_bed(&self) -> bool {
+        matches!(
+            self,
+            Kind::SettledBed | Kind::Shaken { .. } | Kind::Coupled { grains: true, .. }
+        )
+    }
 }
 
 pub fn find(name: &str) -> Result<Case, String> {
@@ -87,6 +139,8 @@ pub struct Setup {
     pub every: u64,
     /// Whether the box walls exist (pp collisions have none to touch; no mesh is written).
     pub walls: bool,
+    /// The prescribed box motion of a steady case (its outputs are a [`steady::Record`]).
+    pub shake: Option<Shake>,
 }
 
 pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup, String> {
@@ -100,6 +154,7 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
                 steps: collide::collision_steps(base, pair, speed, dt),
                 every: 1,
                 walls: pair == Pair::Pw,
+                shake: None,
             }
         }
         Kind::Oblique => {
@@ -121,6 +176,7 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
                 steps: 600,
                 every: 1,
                 walls: true,
+                shake: None,
             }
         }
         Kind::Sliding => {
@@ -143,6 +199,7 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
                 steps: (0.06 / dt) as u64,
                 every: 10_000,
                 walls: true,
+                shake: None,
             }
         }
         Kind::SettledBed => {
@@ -158,9 +215,97 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
                 steps: (0.02 / dt) as u64,
                 every: 2000,
                 walls: true,
+                shake: None,
+            }
+        }
+        Kind::Shaken {
+            frequency_hz,
+            amplitude_m,
+        } => {
+            let shake = Shake::at(frequency_hz, amplitude_m);
+            let mut scene = base.clone();
+            scene.primary.motion = Motion::Prescribed;
+            scene.primary.prescribed_amplitude_m = amplitude_m;
+            scene.primary.prescribed_phase_rad = -std::f64::consts::FRAC_PI_2;
+            scene.excitation.frequency_hz = frequency_hz;
+            let state = settled
+                .ok_or("the shaken cases need the settled bed")?
+                .clone();
+            let state = crate::dem::prepare::start_state(&scene, &state);
+            let blocks = ((shake.transient_s + shake.window_s) / dt / steady::EVERY as f64).ceil();
+            Setup {
+                scene,
+                state,
+                steps: blocks as u64 * steady::EVERY,
+                every: steady::EVERY,
+                walls: true,
+                shake: Some(shake),
+            }
+        }
+        Kind::Coupled {
+            frequency_hz,
+            grains,
+        } => {
+            let shake = Shake::coupled(frequency_hz, grains);
+            let mut scene = base.clone();
+            scene.primary.motion = Motion::Coupled;
+            scene.excitation.frequency_hz = frequency_hz;
+            let state = if grains {
+                let bed = settled.ok_or("the coupled case with grains needs the settled bed")?;
+                crate::dem::prepare::lumped_start(&scene, bed)
+            } else {
+                // On eq. 4's steady state at t = 0: X is eq. 4's from the first period on.
+                let (z, v) = scene.primary_system().steady_state(0.0);
+                State {
+                    box_z: z,
+                    box_v: v,
+                    ..State::at_rest(vec![])
+                }
+            };
+            let blocks = ((shake.transient_s + shake.window_s) / dt / steady::EVERY as f64).ceil();
+            Setup {
+                scene,
+                state,
+                steps: blocks as u64 * steady::EVERY,
+                every: steady::EVERY,
+                walls: true,
+                shake: Some(shake),
             }
         }
     })
+}
+
+/// The proxy atom of a coupled setup (the atom after the grains), if any.
+pub fn proxy(setup: &Setup) -> Option<crate::liggghts::deck::Proxy> {
+    setup
+        .shake
+        .filter(|s| s.coupled)
+        .map(|_| crate::liggghts::deck::Proxy {
+            mass_kg: setup.scene.primary.mass_kg,
+            z_m: setup.state.box_z,
+            v_z_m_s: setup.state.box_v,
+        })
+}
+
+/// The data file LIGGGHTS reads for a setup (grains, and the proxy when coupled).
+pub fn data(setup: &Setup) -> String {
+    crate::liggghts::deck::data_file_with(&setup.scene, &setup.state, proxy(setup))
+}
+
+/// The runs of a case: one, or for a steady case with grains the [`steady::ENSEMBLE`]
+/// perturbed starts.
+pub fn ensemble(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Vec<Setup>, String> {
+    let first = setup(case, base, settled)?;
+    if first.shake.map_or(true, |s| !s.grains) {
+        return Ok(vec![first]);
+    }
+    Ok((0..steady::ENSEMBLE)
+        .map(|k| Setup {
+            state: steady::perturbed(&first.state, k),
+            scene: first.scene.clone(),
+            ..first
+        })
+        .collect())
 }
 
 /// A recorded run: frames every `every` steps (step 0 included), and the z-force of the
@@ -266,15 +411,34 @@ pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(Stri
                 ("weight_n".into(), -weight),
             ]
         }
+        Kind::Shaken { .. } | Kind::Coupled { .. } => {
+            return Err(format!(
+                "{} is a steady case: its statistics are steady::statistics of a Record",
+                case.name
+            ))
+        }
     })
 }
 
 /// The LIGGGHTS deck of a case: the benchmark deck's physics plus a per-frame dump of every
 /// atom (17 significant digits) and, with walls, the mesh force.
 pub fn deck(setup: &Setup) -> String {
+    if let Some(shake) = setup.shake.filter(|s| s.coupled) {
+        return crate::liggghts::deck::liggghts_preamble_with_proxy(&setup.scene)
+            + &crate::liggghts::deck::liggghts_walls_for_grains(&setup.scene)
+            + &steady::coupled_deck(
+                &setup.scene,
+                &shake,
+                setup.state.positions.len() + 1,
+                setup.steps,
+            );
+    }
     let mut d = crate::liggghts::deck::liggghts_preamble(&setup.scene);
     if setup.walls {
         d += &crate::liggghts::deck::liggghts_walls(&setup.scene);
+    }
+    if let Some(shake) = &setup.shake {
+        return d + &steady::deck_outputs(shake, setup.steps);
     }
     let _ = write!(
         d,
@@ -303,10 +467,7 @@ pub fn write(setup: &Setup, dir: &std::path::Path) -> Result<(), String> {
         std::fs::write(dir.join(name), text)
             .map_err(|e| format!("cannot write {}/{name}: {e}", dir.display()))
     };
-    w(
-        "particles.data",
-        crate::liggghts::deck::data_file(&setup.scene, &setup.state),
-    )?;
+    w("particles.data", data(setup))?;
     if setup.walls {
         w(
             "box.stl",

@@ -10,6 +10,30 @@ use std::fmt::Write as _;
 /// A LAMMPS-style data file (atom_style granular / sphere): id type diameter density x y z,
 /// and Velocities: id vx vy vz wx wy wz. Type 1 is particles (type 2 is reserved for walls).
 pub fn data_file(scene: &Scene, state: &State) -> String {
+    data_file_with(scene, state, None)
+}
+
+/// The coupled box's stand-in for LIGGGHTS (SPEC §4): a point mass M, atom N+1 of type 2,
+/// outside the box and out of every contact, at the box's height and velocity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Proxy {
+    pub mass_kg: f64,
+    pub z_m: f64,
+    pub v_z_m_s: f64,
+}
+
+impl Proxy {
+    /// Its diameter, m; any size works (it touches nothing), this one fits the domain's margin.
+    pub const DIAMETER_M: f64 = 0.01;
+
+    /// Its position: beside the box (x beyond the +x wall, inside the domain margin).
+    pub fn xy(scene: &Scene) -> (f64, f64) {
+        (scene.enclosure.lx_m + 0.01, 0.5 * scene.enclosure.ly_m)
+    }
+}
+
+/// [`data_file`] with an optional proxy atom appended.
+pub fn data_file_with(scene: &Scene, state: &State, proxy: Option<Proxy>) -> String {
     let b = &scene.enclosure;
     let pad = 0.02;
     let (zmin, zmax) = domain_z(scene);
@@ -17,7 +41,7 @@ pub fn data_file(scene: &Scene, state: &State) -> String {
         "pdamp {} state for scene {}\n\n{} atoms\n2 atom types\n\n{:e} {:e} xlo xhi\n{:e} {:e} ylo yhi\n{:e} {:e} zlo zhi\n\nAtoms\n\n",
         env!("CARGO_PKG_VERSION"),
         scene.hash(),
-        state.positions.len(),
+        state.positions.len() + usize::from(proxy.is_some()),
         -pad, b.lx_m + pad, -pad, b.ly_m + pad, zmin, zmax
     );
     let d = 2.0 * scene.particles.radius_m;
@@ -32,6 +56,13 @@ pub fn data_file(scene: &Scene, state: &State) -> String {
             x.z
         );
     }
+    let n = state.positions.len();
+    if let Some(p) = proxy {
+        let d = Proxy::DIAMETER_M;
+        let density = p.mass_kg / (std::f64::consts::PI / 6.0 * d * d * d);
+        let (x, y) = Proxy::xy(scene);
+        let _ = writeln!(s, "{} 2 {d:e} {density:e} {x:e} {y:e} {:e}", n + 1, p.z_m);
+    }
     s.push_str("\nVelocities\n\n");
     for (i, (v, w)) in state.velocities.iter().zip(&state.spins).enumerate() {
         let _ = writeln!(
@@ -45,6 +76,9 @@ pub fn data_file(scene: &Scene, state: &State) -> String {
             w.y,
             w.z
         );
+    }
+    if let Some(p) = proxy {
+        let _ = writeln!(s, "{} 0e0 0e0 {:e} 0e0 0e0 0e0", n + 1, p.v_z_m_s);
     }
     s
 }
@@ -113,6 +147,17 @@ fn wiggle(scene: &Scene) -> Option<(f64, f64)> {
 /// `particles.data`, the SPEC §4 coefficients, the pair style with the clamp as `limitForce`,
 /// the time step, and gravity when the scene has it.
 pub fn liggghts_preamble(scene: &Scene) -> String {
+    preamble(scene, "all")
+}
+
+/// [`liggghts_preamble`] for a deck with a proxy atom: gravity on the grains only (group
+/// `grains`, type 1; the proxy is group `proxy`, type 2), and no pair ever formed with the
+/// proxy (`neigh_modify exclude type 1 2`).
+pub fn liggghts_preamble_with_proxy(scene: &Scene) -> String {
+    preamble(scene, "grains")
+}
+
+fn preamble(scene: &Scene, gravity_group: &str) -> String {
     let c = coefficients(scene);
     let skin = crate::dem::integrator::SKIN_FRACTION * scene.particles.radius_m;
     let mut s = format!(
@@ -130,10 +175,13 @@ timestep {dt:e}\n",
         kn = c.kn, gnpp = c.gamman_pp, gnpw = c.gamman_pw, gtpp = c.gammat_pp, gtpw = c.gammat_pw, mu = c.friction,
         limit = limit_force(scene), dt = scene.run.dt_s,
     );
+    if gravity_group != "all" {
+        s += "group grains type 1\ngroup proxy type 2\nneigh_modify exclude type 1 2\n";
+    }
     if scene.physics.gravity_m_s2 > 0.0 {
         let _ = writeln!(
             s,
-            "fix gravi all gravity {:e} vector 0.0 0.0 -1.0",
+            "fix gravi {gravity_group} gravity {:e} vector 0.0 0.0 -1.0",
             scene.physics.gravity_m_s2
         );
     }
@@ -142,9 +190,18 @@ timestep {dt:e}\n",
 
 /// The box as a mesh (`box.stl`, type 2) and the wall contacts with the same law.
 pub fn liggghts_walls(scene: &Scene) -> String {
+    walls(scene, "all")
+}
+
+/// [`liggghts_walls`] touching the grains only (not the proxy).
+pub fn liggghts_walls_for_grains(scene: &Scene) -> String {
+    walls(scene, "grains")
+}
+
+fn walls(scene: &Scene, group: &str) -> String {
     format!(
         "fix box all mesh/surface/stress file box.stl type 2\n\
-fix walls all wall/gran model hertz/stiffness tangential no_history mesh n_meshes 1 meshes box limitForce {}\n",
+fix walls {group} wall/gran model hertz/stiffness tangential no_history mesh n_meshes 1 meshes box limitForce {}\n",
         limit_force(scene)
     )
 }

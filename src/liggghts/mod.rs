@@ -8,6 +8,7 @@ pub mod deck;
 pub mod mapping;
 pub mod reference;
 pub mod runner;
+pub mod steady;
 
 /// Which peer program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

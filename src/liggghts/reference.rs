@@ -6,12 +6,16 @@
 //! stale data instead of comparing different runs.
 
 use crate::liggghts::cases::{self, Case, Conventions, Kind, Setup};
+use crate::liggghts::steady;
 use crate::scene::fnv1a;
 use std::path::Path;
 
-/// Hash of what LIGGGHTS is given for a case.
-pub fn input_hash(setup: &Setup) -> String {
-    let text = cases::deck(setup) + &crate::liggghts::deck::data_file(&setup.scene, &setup.state);
+/// Hash of what LIGGGHTS is given for a case: every run's deck and data file.
+pub fn input_hash(setups: &[Setup]) -> String {
+    let text: String = setups
+        .iter()
+        .map(|s| cases::deck(s) + &cases::data(s))
+        .collect();
     format!("{:016x}", fnv1a(text.as_bytes()))
 }
 
@@ -21,10 +25,10 @@ pub struct Reference {
     pub values: Vec<(String, f64)>,
 }
 
-pub fn format(case: &Case, setup: &Setup, version: &str, values: &[(String, f64)]) -> String {
+pub fn format(case: &Case, setups: &[Setup], version: &str, values: &[(String, f64)]) -> String {
     let mut s = format!(
         "# LIGGGHTS reference for pdamp case `{}` (issue 4)\n# liggghts: {version}\n# input_hash: {}\n# pdamp: {}\n# date: {}\n# command: pdamp liggghts regen --case {}\nquantity,value\n",
-        case.name, input_hash(setup), env!("CARGO_PKG_VERSION"), crate::io::utc_now(), case.name
+        case.name, input_hash(setups), env!("CARGO_PKG_VERSION"), crate::io::utc_now(), case.name
     );
     for (q, v) in values {
         s.push_str(&format!("{q},{v:e}\n"));
@@ -82,6 +86,9 @@ pub struct Row {
     pub difference: f64,
     pub tolerance: f64,
     pub pass: bool,
+    /// Sample standard deviations over each code's ensemble (steady cases; 0 otherwise).
+    pub pdamp_spread: f64,
+    pub liggghts_spread: f64,
 }
 
 /// Absolute tolerance of a quantity. With LIGGGHTS' conventions pdamp reproduces LIGGGHTS to
@@ -113,18 +120,41 @@ pub fn tolerance(case: &Case, quantity: &str, value: f64, c: Conventions) -> f64
             value.abs().max(1e-3) * if tight { 1e-8 } else { 1e-2 }
         }
         (Kind::SettledBed, _) => 0.01 * value.abs(),
+        (Kind::Shaken { .. } | Kind::Coupled { grains: true, .. }, _) => {
+            steady::tolerance(value, 0.0, 0.0)
+        }
+        // The empty coupled box is deterministic and linear: both codes integrate eq. 3 with
+        // velocity Verlet, whose amplitude error (ωδt)²/24 ~ 1e-11 is far below the 1e-5 of
+        // the first-harmonic fit over whole periods; SPEC §4 measured 4e-5 at 10 Hz.
+        (Kind::Coupled { grains: false, .. }, _) => 1e-4 * value.abs(),
     }
 }
 
-/// Compare pdamp (both conventions) with the committed reference of `case`.
-pub fn compare(case: &Case, setup: &Setup, reference: &Reference) -> Result<Vec<Row>, String> {
-    let hash = input_hash(setup);
+/// Refuse a reference made from other inputs than pdamp writes now.
+fn check_fresh(case: &Case, setups: &[Setup], reference: &Reference) -> Result<(), String> {
+    let hash = input_hash(setups);
     if hash != reference.input_hash {
         return Err(format!(
             "reference for `{}` is stale: it was made from inputs {} but pdamp now writes {hash}; run `pdamp liggghts regen --case {}`",
             case.name, reference.input_hash, case.name
         ));
     }
+    Ok(())
+}
+
+/// Compare pdamp with the committed reference of `case`: a deterministic case run once with
+/// each convention, a steady case by the statistics of both ensembles.
+pub fn compare(case: &Case, setups: &[Setup], reference: &Reference) -> Result<Vec<Row>, String> {
+    check_fresh(case, setups, reference)?;
+    match setups[0].shake {
+        Some(s) if s.grains => {
+            let ours = steady_runs(setups)?;
+            return compare_steady(case, &ours, &steady::runs_of(&reference.values)?);
+        }
+        Some(s) => return compare_empty(case, &setups[0], &s, reference),
+        None => {}
+    }
+    let setup = &setups[0];
     let mut rows = Vec::new();
     let convs: &[Conventions] = if case.kind == Kind::SettledBed {
         &[Conventions::Pdamp]
@@ -155,8 +185,109 @@ pub fn compare(case: &Case, setup: &Setup, reference: &Reference) -> Result<Vec<
                 difference: d,
                 tolerance: tol,
                 pass: d.abs() <= tol,
+                pdamp_spread: 0.0,
+                liggghts_spread: 0.0,
             });
         }
     }
     Ok(rows)
+}
+
+/// pdamp's statistics of every run of a steady case, the runs in parallel (one thread each).
+pub fn steady_runs(setups: &[Setup]) -> Result<Vec<Vec<(String, f64)>>, String> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = setups
+            .iter()
+            .map(|s| {
+                scope.spawn(move || {
+                    let shake = s.shake.as_ref().ok_or("not a steady case")?;
+                    steady::statistics(&steady::run_pdamp(s, Conventions::Pdamp)?, shake)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().map_err(|_| "a pdamp run panicked".to_string())?)
+            .collect()
+    })
+}
+
+/// Rows of a steady case: each quantity's ensemble means, their difference and the
+/// tolerance made from both measured spreads ([`steady::tolerance`]).
+pub fn compare_steady(
+    case: &Case,
+    ours: &[Vec<(String, f64)>],
+    theirs: &[Vec<(String, f64)>],
+) -> Result<Vec<Row>, String> {
+    let names = |runs: &[Vec<(String, f64)>]| -> Vec<String> {
+        runs.first()
+            .map(|r| r.iter().map(|(q, _)| q.clone()).collect())
+            .unwrap_or_default()
+    };
+    if names(ours) != names(theirs) || ours.len() < 2 || theirs.len() < 2 {
+        return Err(format!(
+            "reference for `{}` has quantities {:?} over {} runs; pdamp computes {:?} over {} runs",
+            case.name,
+            names(theirs),
+            theirs.len(),
+            names(ours),
+            ours.len()
+        ));
+    }
+    Ok(names(ours)
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let column =
+                |runs: &[Vec<(String, f64)>]| runs.iter().map(|r| r[i].1).collect::<Vec<_>>();
+            let (p, sp) = steady::mean_and_spread(&column(ours));
+            let (l, sl) = steady::mean_and_spread(&column(theirs));
+            let tol = steady::tolerance(l, sp, sl);
+            Row {
+                case: case.name.clone(),
+                quantity: q.clone(),
+                conventions: "pdamp".into(),
+                pdamp: p,
+                liggghts: l,
+                difference: p - l,
+                tolerance: tol,
+                pass: (p - l).abs() <= tol,
+                pdamp_spread: sp,
+                liggghts_spread: sl,
+            }
+        })
+        .collect())
+}
+
+/// Rows of the empty coupled box: LIGGGHTS' X against pdamp's and against eq. 4.
+fn compare_empty(
+    case: &Case,
+    setup: &Setup,
+    shake: &steady::Shake,
+    reference: &Reference,
+) -> Result<Vec<Row>, String> {
+    let ours = steady::statistics(&steady::run_pdamp(setup, Conventions::Pdamp)?, shake)?;
+    let theirs = reference
+        .values
+        .iter()
+        .find(|(q, _)| q == "x_m")
+        .ok_or_else(|| format!("reference for `{}` has no x_m", case.name))?
+        .1;
+    let eq4 = setup.scene.primary_system().empty_amplitude();
+    let row = |conventions: &str, p: f64| {
+        let tol = tolerance(case, "x_m", theirs, Conventions::Pdamp);
+        Row {
+            case: case.name.clone(),
+            quantity: "x_m".into(),
+            conventions: conventions.into(),
+            pdamp: p,
+            liggghts: theirs,
+            difference: p - theirs,
+            tolerance: tol,
+            pass: (p - theirs).abs() <= tol,
+            pdamp_spread: 0.0,
+            liggghts_spread: 0.0,
+        }
+    };
+    Ok(vec![row("pdamp", ours[0].1), row("eq. 4", eq4)])
 }
