@@ -12,7 +12,7 @@
 use pdamp::dem::collide::{collide, Pair};
 use pdamp::dem::State;
 use pdamp::liggghts::cases::{self, Kind};
-use pdamp::liggghts::reference;
+use pdamp::liggghts::{reference, steady};
 use pdamp::scene::{DampingVelocity, Scene};
 use std::path::Path;
 use std::sync::OnceLock;
@@ -94,10 +94,44 @@ fn settled_bed() {
     check("settled-bed");
 }
 
-/// Case e: the box shaken as the coupled one moves at 14.5 Hz (chaotic) and 21 Hz. Each code
-/// ran three starts 1 nm apart; means agree within the tolerance made of both spreads.
+/// Case e in the default run, at the cost of one pdamp run (≈ 2 core-minutes): pdamp's
+/// unperturbed start of the box shaken at 21 Hz lies inside LIGGGHTS' committed three-run
+/// ensemble, each statistic within the tolerance of the full comparison with pdamp's spread
+/// taken equal to LIGGGHTS' (what the same physics would give).
 #[test]
-fn shaken_box_statistics_agree_within_the_measured_spread() {
+fn shaken_box_one_pdamp_run_lies_inside_the_liggghts_ensemble() {
+    let scene = Scene::paper();
+    let case = cases::find("shaken-21").unwrap();
+    let setups = cases::ensemble(&case, &scene, Some(bed())).unwrap();
+    let r = reference::parse(Path::new("reference/liggghts/shaken-21.csv")).unwrap();
+    reference::check_fresh(&case, &setups, &r).unwrap();
+    let theirs = steady::runs_of(&r.values).unwrap();
+    let shake = setups[0].shake.unwrap();
+    let ours = steady::statistics(
+        &steady::run_pdamp(&setups[0], cases::Conventions::Pdamp).unwrap(),
+        &shake,
+    )
+    .unwrap();
+    for (i, (q, p)) in ours.iter().enumerate() {
+        let column: Vec<f64> = theirs.iter().map(|run| run[i].1).collect();
+        let (l, s) = steady::mean_and_spread(&column);
+        let tol = steady::tolerance(l, s, s);
+        assert!(
+            (p - l).abs() <= tol,
+            "shaken-21 {q}: pdamp {p}, LIGGGHTS {l} ± {s}: differ by {:e} > {tol:e}",
+            p - l
+        );
+    }
+}
+
+/// Case e in full: both codes' three-run ensembles at 5.5 (the resting bed, 0.64 g), 14.5
+/// (chaotic) and 21 Hz agree within the tolerance made of both measured spreads. Nine pdamp
+/// runs, ≈ 25 core-minutes: run with
+/// `cargo test --release --test liggghts_reference -- --ignored`.
+#[test]
+#[ignore]
+fn shaken_box_ensembles_agree_within_their_measured_spreads() {
+    check("shaken-5.5");
     check("shaken-14.5");
     check("shaken-21");
 }
@@ -108,14 +142,6 @@ fn shaken_box_statistics_agree_within_the_measured_spread() {
 fn coupled_empty_box_proxy_matches_eq4() {
     check("coupled-empty-10");
     check("coupled-empty-15");
-}
-
-/// Case e at 5.5 Hz: the resting bed (0.64 g), the costliest ensemble (~4 min of two cores).
-/// Run with `cargo test --release --test liggghts_reference -- --ignored`.
-#[test]
-#[ignore]
-fn shaken_box_at_5_5_hz_statistics_agree() {
-    check("shaken-5.5");
 }
 
 /// The explanation of the contact-time difference, tested: pdamp's `half-step` mode

@@ -131,7 +131,7 @@ pub fn tolerance(case: &Case, quantity: &str, value: f64, c: Conventions) -> f64
 }
 
 /// Refuse a reference made from other inputs than pdamp writes now.
-fn check_fresh(case: &Case, setups: &[Setup], reference: &Reference) -> Result<(), String> {
+pub fn check_fresh(case: &Case, setups: &[Setup], reference: &Reference) -> Result<(), String> {
     let hash = input_hash(setups);
     if hash != reference.input_hash {
         return Err(format!(
