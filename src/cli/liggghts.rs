@@ -16,7 +16,8 @@ pub struct Args {
 enum Action {
     /// Write a case's LIGGGHTS deck, data file and mesh.
     Write {
-        /// Case name (pp-1, pw-0.3, oblique, sliding, settled-bed, …).
+        /// Case name (pp-1, pw-0.3, oblique, sliding, settled-bed, shaken-14.5, coupled-empty-15,
+        /// coupled-15, …; a wrong name lists them all).
         #[arg(long)]
         case: String,
         /// Scene [default: the bundled paper scene].
@@ -117,16 +118,7 @@ fn run_all(dirs: &[PathBuf], np: usize) -> Vec<Result<String, String>> {
             .map(|d| runner::run_np(Peer::Liggghts, d, "in.case", np))
             .collect();
     }
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = dirs
-            .iter()
-            .map(|d| scope.spawn(move || runner::run(Peer::Liggghts, d, "in.case")))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err("runner panicked".into())))
-            .collect()
-    })
+    crate::liggghts::each_at_once(dirs, |d| runner::run(Peer::Liggghts, d, "in.case"))
 }
 
 pub fn main(a: Args) -> Result<i32, String> {

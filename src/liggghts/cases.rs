@@ -228,19 +228,9 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
             scene.primary.prescribed_amplitude_m = amplitude_m;
             scene.primary.prescribed_phase_rad = -std::f64::consts::FRAC_PI_2;
             scene.excitation.frequency_hz = frequency_hz;
-            let state = settled
-                .ok_or("the shaken cases need the settled bed")?
-                .clone();
-            let state = crate::dem::prepare::start_state(&scene, &state);
-            let blocks = ((shake.transient_s + shake.window_s) / dt / steady::EVERY as f64).ceil();
-            Setup {
-                scene,
-                state,
-                steps: blocks as u64 * steady::EVERY,
-                every: steady::EVERY,
-                walls: true,
-                shake: Some(shake),
-            }
+            let bed = settled.ok_or("the shaken cases need the settled bed")?;
+            let state = crate::dem::prepare::start_state(&scene, bed);
+            steady_setup(scene, state, shake)
         }
         Kind::Coupled {
             frequency_hz,
@@ -262,17 +252,23 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
                     ..State::at_rest(vec![])
                 }
             };
-            let blocks = ((shake.transient_s + shake.window_s) / dt / steady::EVERY as f64).ceil();
-            Setup {
-                scene,
-                state,
-                steps: blocks as u64 * steady::EVERY,
-                every: steady::EVERY,
-                walls: true,
-                shake: Some(shake),
-            }
+            steady_setup(scene, state, shake)
         }
     })
+}
+
+/// A steady case's setup: whole blocks of [`steady::EVERY`] steps covering the transient and
+/// the window.
+fn steady_setup(scene: Scene, state: State, shake: Shake) -> Setup {
+    let blocks = (shake.transient_s + shake.window_s) / scene.run.dt_s / steady::EVERY as f64;
+    Setup {
+        scene,
+        state,
+        steps: blocks.ceil() as u64 * steady::EVERY,
+        every: steady::EVERY,
+        walls: true,
+        shake: Some(shake),
+    }
 }
 
 /// The proxy atom of a coupled setup (the atom after the grains), if any.

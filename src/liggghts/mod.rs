@@ -33,3 +33,20 @@ impl Peer {
         }
     }
 }
+
+/// `f` over every item, one thread each, results in order: the few runs of a case (an
+/// ensemble of LIGGGHTS processes, or pdamp's runs beside them) at once. A panic in one is
+/// reported as that item's error.
+pub fn each_at_once<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&T) -> Result<R, String> + Sync,
+) -> Vec<Result<R, String>> {
+    std::thread::scope(|scope| {
+        let f = &f;
+        let handles: Vec<_> = items.iter().map(|x| scope.spawn(move || f(x))).collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|_| Err("a run panicked".into())))
+            .collect()
+    })
+}

@@ -195,21 +195,12 @@ pub fn compare(case: &Case, setups: &[Setup], reference: &Reference) -> Result<V
 
 /// pdamp's statistics of every run of a steady case, the runs in parallel (one thread each).
 pub fn steady_runs(setups: &[Setup]) -> Result<Vec<Vec<(String, f64)>>, String> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = setups
-            .iter()
-            .map(|s| {
-                scope.spawn(move || {
-                    let shake = s.shake.as_ref().ok_or("not a steady case")?;
-                    steady::statistics(&steady::run_pdamp(s, Conventions::Pdamp)?, shake)
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().map_err(|_| "a pdamp run panicked".to_string())?)
-            .collect()
+    crate::liggghts::each_at_once(setups, |s| {
+        let shake = s.shake.as_ref().ok_or("not a steady case")?;
+        steady::statistics(&steady::run_pdamp(s, Conventions::Pdamp)?, shake)
     })
+    .into_iter()
+    .collect()
 }
 
 /// Rows of a steady case: each quantity's ensemble means, their difference and the
