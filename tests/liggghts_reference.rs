@@ -94,39 +94,29 @@ fn settled_bed() {
     check("settled-bed");
 }
 
-/// Case e in the default run, at the cost of one pdamp run (≈ 2 core-minutes): pdamp's
-/// unperturbed start of the box shaken at 21 Hz lies inside LIGGGHTS' committed three-run
-/// ensemble, each statistic within the tolerance of the full comparison with pdamp's spread
-/// taken equal to LIGGGHTS' (what the same physics would give).
+/// Case e in the default run, without running it: the committed shaken-box references were
+/// made from exactly the decks and data files pdamp writes now (input hash), so the full
+/// comparison below still compares the same runs. (A one-run pdamp check against LIGGGHTS'
+/// ensemble with pdamp's spread taken equal to LIGGGHTS' was tried and failed: three runs
+/// measured the 21 Hz power's spread as 0.0048 W in LIGGGHTS and ≈ 0.04 W in pdamp, so one
+/// code's spread cannot stand in for the other's; only the full comparison is sound.)
 #[test]
-fn shaken_box_one_pdamp_run_lies_inside_the_liggghts_ensemble() {
+fn shaken_box_references_are_fresh() {
     let scene = Scene::paper();
-    let case = cases::find("shaken-21").unwrap();
-    let setups = cases::ensemble(&case, &scene, Some(bed())).unwrap();
-    let r = reference::parse(Path::new("reference/liggghts/shaken-21.csv")).unwrap();
-    reference::check_fresh(&case, &setups, &r).unwrap();
-    let theirs = steady::runs_of(&r.values).unwrap();
-    let shake = setups[0].shake.unwrap();
-    let ours = steady::statistics(
-        &steady::run_pdamp(&setups[0], cases::Conventions::Pdamp).unwrap(),
-        &shake,
-    )
-    .unwrap();
-    for (i, (q, p)) in ours.iter().enumerate() {
-        let column: Vec<f64> = theirs.iter().map(|run| run[i].1).collect();
-        let (l, s) = steady::mean_and_spread(&column);
-        let tol = steady::tolerance(l, s, s);
-        assert!(
-            (p - l).abs() <= tol,
-            "shaken-21 {q}: pdamp {p}, LIGGGHTS {l} ± {s}: differ by {:e} > {tol:e}",
-            p - l
-        );
+    for (f, _) in cases::SHAKEN {
+        let name = format!("shaken-{f}");
+        let case = cases::find(&name).unwrap();
+        let setups = cases::ensemble(&case, &scene, Some(bed())).unwrap();
+        let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
+        reference::check_fresh(&case, &setups, &r).unwrap();
+        assert_eq!(steady::runs_of(&r.values).unwrap().len(), steady::ENSEMBLE);
     }
 }
 
 /// Case e in full: both codes' three-run ensembles at 5.5 (the resting bed, 0.64 g), 14.5
-/// (chaotic) and 21 Hz agree within the tolerance made of both measured spreads. Nine pdamp
-/// runs, ≈ 25 core-minutes: run with
+/// (chaotic) and 21 Hz agree within the tolerance made of both measured spreads (14.5 and
+/// 21 Hz measured passing; see reference/liggghts/README.md). Nine pdamp runs, ≈ 25
+/// core-minutes: run with
 /// `cargo test --release --test liggghts_reference -- --ignored`.
 #[test]
 #[ignore]
