@@ -3,9 +3,11 @@
 //! `pdamp liggghts regen` from decks pdamp writes): to round-off with LIGGGHTS' conventions,
 //! and within the explained convention differences with pdamp's (src/liggghts/reference.rs).
 //! The reference inputs are re-hashed from pdamp's own setup, so stale data is reported, not
-//! compared. The shaken box (chaotic) is compared by steady-state statistics of three-run
-//! ensembles within their measured spread. When LIGGGHTS is installed, three collisions are
-//! rerun live and must reproduce the file, and the settled bed is rerun with `mpirun -np 2`.
+//! compared. The shaken and the coupled box (chaotic) are compared by steady-state statistics
+//! of three-run ensembles within their measured spread (in full with `--ignored`); by default
+//! their references are checked fresh and the committed LIGGGHTS runs must show the damper
+//! working. When LIGGGHTS is installed, three collisions are rerun live and must reproduce the
+//! file, and the settled bed is rerun with `mpirun -np 2`.
 //! Catches: a coefficient mapped wrongly (SPEC §4), a changed contact law, a changed deck or
 //! initial state without regenerated reference data, a parser that misreads the dump.
 
@@ -114,8 +116,8 @@ fn shaken_box_references_are_fresh() {
 }
 
 /// Case e in full: both codes' three-run ensembles at 5.5 (the resting bed, 0.64 g), 14.5
-/// (chaotic) and 21 Hz agree within the tolerance made of both measured spreads (14.5 and
-/// 21 Hz measured passing; see reference/liggghts/README.md). Nine pdamp runs, ≈ 25
+/// (chaotic) and 21 Hz agree within the tolerance made of both measured spreads (measured
+/// passing; see reference/liggghts/README.md). Nine pdamp runs, ≈ 25
 /// core-minutes: run with
 /// `cargo test --release --test liggghts_reference -- --ignored`.
 #[test]
@@ -132,6 +134,45 @@ fn shaken_box_ensembles_agree_within_their_measured_spreads() {
 fn coupled_empty_box_proxy_matches_eq4() {
     check("coupled-empty-10");
     check("coupled-empty-15");
+}
+
+/// Case f with grains, in the default run from the committed data: the coupled-15 reference
+/// was made from exactly the decks pdamp writes now, and in every LIGGGHTS run the grains
+/// hold the box's steady amplitude X below half the empty box's (issue 4: about 0.032 m
+/// against 0.115 m): the damper works in LIGGGHTS too. pdamp's side is compared in
+/// `coupled_box_ensembles_agree_within_their_measured_spreads`.
+#[test]
+fn coupled_box_reference_is_fresh_and_the_grains_damp_it() {
+    let scene = Scene::paper();
+    let case = cases::find("coupled-15").unwrap();
+    let setups = cases::ensemble(&case, &scene, Some(bed())).unwrap();
+    let r = reference::parse(Path::new("reference/liggghts/coupled-15.csv")).unwrap();
+    reference::check_fresh(&case, &setups, &r).unwrap();
+    let runs = steady::runs_of(&r.values).unwrap();
+    assert_eq!(runs.len(), steady::ENSEMBLE);
+    let x_of = |values: &[(String, f64)]| values.iter().find(|(q, _)| q == "x_m").unwrap().1;
+    let empty = x_of(
+        &reference::parse(Path::new("reference/liggghts/coupled-empty-15.csv"))
+            .unwrap()
+            .values,
+    );
+    for run in &runs {
+        let x = x_of(run);
+        assert!(
+            x > 0.0 && x < 0.5 * empty,
+            "LIGGGHTS coupled-15: X = {x} m with grains, {empty} m empty"
+        );
+    }
+}
+
+/// Case f in full: pdamp's three-run ensemble of the coupled box at 15 Hz agrees with
+/// LIGGGHTS' in X, box force, z_com, envelope and power within both measured spreads. Three
+/// pdamp runs of 2 s, ≈ 17 core-minutes: run with
+/// `cargo test --release --test liggghts_reference -- --ignored`.
+#[test]
+#[ignore]
+fn coupled_box_ensembles_agree_within_their_measured_spreads() {
+    check("coupled-15");
 }
 
 /// The explanation of the contact-time difference, tested: pdamp's `half-step` mode
@@ -185,6 +226,79 @@ fn live_liggghts_reproduces_the_committed_reference() {
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// The coupled deck's proxy feels this step's grain force, and LIGGGHTS' set-up step is the
+/// only other difference: over the first 20 steps of `coupled-15` the box-height difference
+/// between LIGGGHTS and pdamp (LIGGGHTS' conventions) grows by the same amount every step, the
+/// constant velocity offset of one wrong half kick at t = 0 (LIGGGHTS' walls at rest at set-up;
+/// reference/liggghts/README.md). The `f_box[3]` coupling, one step late, made every later
+/// increment 4.4 times the first, far off the line; this test fails on it (checked).
+#[test]
+fn live_liggghts_coupled_proxy_has_no_lag() {
+    if std::process::Command::new("liggghts")
+        .arg("-h")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_err()
+    {
+        println!("SKIPPED live coupled-proxy check: `liggghts` not on PATH (apt-get install -y liggghts)");
+        return;
+    }
+    const STEPS: usize = 20;
+    let scene = Scene::paper();
+    let case = cases::find("coupled-15").unwrap();
+    let setup = cases::ensemble(&case, &scene, Some(bed()))
+        .unwrap()
+        .remove(0);
+    let dir = std::env::temp_dir().join(format!("pdamp-live-proxy-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    cases::write(&setup, &dir).unwrap();
+    // The same deck, recording every step for STEPS steps.
+    let deck = std::fs::read_to_string(dir.join("in.case")).unwrap();
+    let every = format!("{}", steady::EVERY);
+    let deck: String = deck
+        .lines()
+        .map(|l| {
+            if l.starts_with("run ") {
+                format!("run {STEPS}")
+            } else {
+                l.replace(&format!("ave/time 1 {every} {every}"), "ave/time 1 1 1")
+                    .replace(&format!("print {every} "), "print 1 ")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("in.case"), deck + "\n").unwrap();
+    pdamp::liggghts::runner::run(pdamp::liggghts::Peer::Liggghts, &dir, "in.case").unwrap();
+    let record = std::fs::read_to_string(dir.join("record.txt")).unwrap();
+    let liggghts: Vec<f64> = record
+        .lines()
+        .map(|l| l.split_whitespace().last().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(liggghts.len(), STEPS, "{record}");
+    let scene = cases::with_conventions(&setup.scene, cases::Conventions::Liggghts);
+    let mut engine = pdamp::dem::Engine::new(&scene, setup.state.clone()).unwrap();
+    let mut gap = vec![0.0];
+    for z in &liggghts {
+        engine.step().unwrap();
+        gap.push(engine.state.box_z - z);
+    }
+    // A straight line through the origin, to a tenth of a step's growth: LIGGGHTS prints 15
+    // significant digits, 1e-16 m of a 0.05 m height, ≈ 2 % of one step's growth.
+    let slope = gap[STEPS] / STEPS as f64;
+    assert!(
+        slope.abs() > 1e-16,
+        "no set-up difference at all: {slope:e} m per step"
+    );
+    for (n, g) in gap.iter().enumerate() {
+        assert!(
+            (g - n as f64 * slope).abs() < 0.1 * slope.abs(),
+            "box-height gap {g:e} m at step {n}, off the line {slope:e} m per step: {gap:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The path for scenes too large for one process: the settled bed in the paper's box run by

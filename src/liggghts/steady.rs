@@ -152,9 +152,16 @@ fix integr all nve/sphere\n",
 
 /// The coupled box in LIGGGHTS (SPEC §4): the proxy atom `id` of mass M carries the box. Its
 /// force is set every step to the spring and damper on the moving base plus the grains'
-/// force on the mesh, −K(z−u) − C(ż−u̇) + F (`fix setforce`, defined after the walls so F is
-/// this step's), and the mesh moves with the proxy's velocity (`move/mesh linear/variable`,
-/// defined after `nve/sphere`, so both move by the same half-step velocity times δt).
+/// force on the walls, −K(z−u) − C(ż−u̇) + F (`fix setforce`, defined after gravity and the
+/// walls), and the mesh moves with the proxy's velocity (`move/mesh linear/variable`, defined
+/// after `nve/sphere`, so both move by the same half-step velocity times δt).
+///
+/// F is −(Σ f_z + m_grains g) over the grains (`fcm`, `mass`: the pair forces cancel in the
+/// sum, what is left is the walls' and gravity's), not `f_box[3]` of `mesh/surface/stress`:
+/// read in `post_force`, that is the previous step's total (measured: the proxy's force at step
+/// n ≥ 2 was the spring and damper plus exactly F(n−1)), a one-step lag in the coupling. With
+/// `fcm` the proxy's force is the spring and damper plus this step's F, checked to every digit
+/// printed.
 pub fn coupled_deck(
     scene: &crate::scene::Scene,
     shake: &Shake,
@@ -170,10 +177,11 @@ variable vzb equal vz[{proxy_id}]\n\
 variable zero equal 0.0\n\
 variable u equal {u:e}*cos({w:e}*step*dt)\n\
 variable ud equal -{uw:e}*sin({w:e}*step*dt)\n\
-variable fs equal -{k:e}*(v_zb-v_u)-{c:e}*(v_vzb-v_ud)+f_box[3]\n\
+variable fs equal -{k:e}*(v_zb-v_u)-{c:e}*(v_vzb-v_ud)-fcm(grains,z)-mass(grains)*{g:e}\n\
 fix spring proxy setforce 0.0 0.0 v_fs\n\
 fix follow all move/mesh mesh box linear/variable v_zero v_zero v_vzb\n",
         uw = u * w,
+        g = scene.physics.gravity_m_s2,
         k = p.stiffness_n_m,
         c = p.damping_n_s_m,
     ) + &outputs(shake, "grains", "", "v_vzb", steps)
