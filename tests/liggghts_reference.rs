@@ -30,6 +30,20 @@ fn bed() -> &'static State {
     })
 }
 
+/// Whether `liggghts` is missing; if so, say plainly which test was skipped and why.
+fn liggghts_missing(what: &str) -> bool {
+    let missing = std::process::Command::new("liggghts")
+        .arg("-h")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_err();
+    if missing {
+        println!("SKIPPED {what}: `liggghts` not on PATH (apt-get install -y liggghts)");
+    }
+    missing
+}
+
 fn check(name: &str) {
     let scene = Scene::paper();
     let case = cases::find(name).unwrap();
@@ -199,14 +213,9 @@ fn half_step_contact_time_difference_is_first_order() {
 
 #[test]
 fn live_liggghts_reproduces_the_committed_reference() {
-    if std::process::Command::new("liggghts")
-        .arg("-h")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_err()
-    {
-        println!("SKIPPED live LIGGGHTS comparison: `liggghts` not on PATH (apt-get install -y liggghts); the committed reference data were still checked");
+    if liggghts_missing(
+        "live LIGGGHTS comparison (the committed reference data were still checked)",
+    ) {
         return;
     }
     let scene = Scene::paper();
@@ -236,14 +245,7 @@ fn live_liggghts_reproduces_the_committed_reference() {
 /// increment 4.4 times the first, far off the line; this test fails on it (checked).
 #[test]
 fn live_liggghts_coupled_proxy_has_no_lag() {
-    if std::process::Command::new("liggghts")
-        .arg("-h")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_err()
-    {
-        println!("SKIPPED live coupled-proxy check: `liggghts` not on PATH (apt-get install -y liggghts)");
+    if liggghts_missing("live coupled-proxy check") {
         return;
     }
     const STEPS: usize = 20;
