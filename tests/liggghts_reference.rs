@@ -118,15 +118,21 @@ fn settled_bed() {
 /// code's spread cannot stand in for the other's; only the full comparison is sound.)
 #[test]
 fn shaken_box_references_are_fresh() {
-    let scene = Scene::paper();
     for (f, _) in cases::SHAKEN {
-        let name = format!("shaken-{f}");
-        let case = cases::find(&name).unwrap();
-        let setups = cases::ensemble(&case, &scene, Some(bed())).unwrap();
-        let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
-        reference::check_fresh(&case, &setups, &r).unwrap();
-        assert_eq!(steady::runs_of(&r.values).unwrap().len(), steady::ENSEMBLE);
+        fresh_ensemble(&format!("shaken-{f}"));
     }
+}
+
+/// The runs of the committed reference of steady case `name`, after checking that it was made
+/// from exactly the decks pdamp writes now (input hash) and holds a whole ensemble.
+fn fresh_ensemble(name: &str) -> Vec<Vec<(String, f64)>> {
+    let case = cases::find(name).unwrap();
+    let setups = cases::ensemble(&case, &Scene::paper(), Some(bed())).unwrap();
+    let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
+    reference::check_fresh(&case, &setups, &r).unwrap();
+    let runs = steady::runs_of(&r.values).unwrap();
+    assert_eq!(runs.len(), steady::ENSEMBLE, "{name}");
+    runs
 }
 
 /// Case e in full: both codes' three-run ensembles at 5.5 (the resting bed, 0.64 g), 14.5
@@ -157,13 +163,7 @@ fn coupled_empty_box_proxy_matches_eq4() {
 /// `coupled_box_ensembles_agree_within_their_measured_spreads`.
 #[test]
 fn coupled_box_reference_is_fresh_and_the_grains_damp_it() {
-    let scene = Scene::paper();
-    let case = cases::find("coupled-15").unwrap();
-    let setups = cases::ensemble(&case, &scene, Some(bed())).unwrap();
-    let r = reference::parse(Path::new("reference/liggghts/coupled-15.csv")).unwrap();
-    reference::check_fresh(&case, &setups, &r).unwrap();
-    let runs = steady::runs_of(&r.values).unwrap();
-    assert_eq!(runs.len(), steady::ENSEMBLE);
+    let runs = fresh_ensemble("coupled-15");
     let x_of = |values: &[(String, f64)]| values.iter().find(|(q, _)| q == "x_m").unwrap().1;
     let empty = x_of(
         &reference::parse(Path::new("reference/liggghts/coupled-empty-15.csv"))
