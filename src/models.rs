@@ -9,6 +9,16 @@
 //!   engine, `dem::collide`), momentum conserved, and rides on the floor while pressed to it.
 //!
 //! No I/O here; `pdamp models` runs them against a sweep.
+//!
+//! ```
+//! // The lumped model: the grains' mass bolted to the box lowers the resonance (eq. 4, M + N m).
+//! use pdamp::models::lumped_amplitude;
+//! let scene = pdamp::scene::Scene::paper();
+//! let grains = scene.particles.count as f64 * scene.particle_mass();
+//! let omega = 2.0 * std::f64::consts::PI * 5.0;
+//! let x = lumped_amplitude(&scene.primary_system(), grains, omega);
+//! assert!(x > scene.excitation.amplitude_m); // below resonance the box moves more than the base
+//! ```
 
 use crate::sdof::PrimarySystem;
 

@@ -2,11 +2,23 @@
 //!
 //! A scene is TOML; unknown keys are rejected and every value is validated before anything
 //! runs, each failure naming the key, its value and what is allowed.
+//!
+//! ```
+//! // The paper's scene, written as TOML and read back: the same scene, the same hash.
+//! use pdamp::scene::Scene;
+//! let paper = Scene::paper();
+//! let again = Scene::from_toml(&paper.to_toml()).unwrap();
+//! assert_eq!(again.hash(), paper.hash());
+//! assert_eq!(paper.particles.count, 250);
+//! ```
 
 use crate::dem::contact::Clamp;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
+
+/// Pitch of the filling lattice, in sphere radii (`dem::prepare` pours the bed from it).
+pub const LATTICE_PITCH_RADII: f64 = 2.1;
 
 /// The bundled default scene: the paper's particle damper (Table 1).
 pub const PAPER_SCENE: &str = include_str!("../scenes/paper.toml");
@@ -306,8 +318,8 @@ impl Scene {
                 ));
             }
         }
-        // The filling puts spheres on a cubic lattice of pitch 2.02 R; refuse what cannot fit.
-        let capacity = crate::dem::prepare::lattice_capacity(self);
+        // The filling puts spheres on a cubic lattice (`dem::prepare`); refuse what cannot fit.
+        let capacity = self.lattice_capacity();
         if p.count > capacity {
             return Err(invalid(
                 "particles.count",
@@ -379,6 +391,23 @@ impl Scene {
     pub fn particle_mass(&self) -> f64 {
         let r = self.particles.radius_m;
         4.0 / 3.0 * std::f64::consts::PI * r * r * r * self.particles.density_kg_m3
+    }
+    /// Spheres per axis of the filling lattice (pitch [`LATTICE_PITCH_RADII`] R from the
+    /// walls in), saturating: a box of 1e300 m holds "as many as usize can count", not a
+    /// wrapped product.
+    pub fn lattice_counts(&self) -> [usize; 3] {
+        let r = self.particles.radius_m;
+        let b = &self.enclosure;
+        let per = |len: f64| {
+            (((len - 2.0 * r) / (LATTICE_PITCH_RADII * r)).floor() as usize).saturating_add(1)
+        };
+        [per(b.lx_m), per(b.ly_m), per(b.lz_m)]
+    }
+
+    /// How many spheres the filling lattice holds (saturating at usize::MAX).
+    pub fn lattice_capacity(&self) -> usize {
+        let [a, b, c] = self.lattice_counts();
+        a.saturating_mul(b).saturating_mul(c)
     }
 
     /// The primary system and its base excitation (eq. 3).

@@ -1,5 +1,12 @@
 //! The primary system: mass M on a spring K and damper C whose base moves as u = U cos ωt
 //! (paper eq. 3, SPEC §1). z is measured from the static equilibrium of the empty box.
+//!
+//! ```
+//! // The empty primary system of the paper's scene: resonance near 15 Hz (eq. 4).
+//! let primary = pdamp::scene::Scene::paper().primary_system();
+//! let f_n = primary.natural_frequency_hz();
+//! assert!(f_n > 14.0 && f_n < 16.0, "f_n = {f_n}");
+//! ```
 
 use std::f64::consts::PI;
 

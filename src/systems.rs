@@ -1,6 +1,13 @@
 //! Known dynamical systems, generated deterministically: the reference problems every analysis
 //! method is checked against (tests/analysis_*), and the data of the README's worked example
 //! (`pdamp generate`). Expected values and their sources are stated in the tests.
+//!
+//! ```
+//! // The Hénon map's x stays on its attractor, within [−1.3, 1.3].
+//! let x = pdamp::systems::henon(1000);
+//! assert_eq!(x.len(), 1000);
+//! assert!(x.iter().all(|v| v.abs() < 1.3));
+//! ```
 
 /// Hénon map (a = 1.4, b = 0.3), x component, after 1000 transient iterations.
 pub fn henon(n: usize) -> Vec<f64> {

@@ -13,8 +13,8 @@
 //! reference is the thing measured.
 
 use pdamp::accuracy::{Status, Variant, PAPER_DT_S};
-use pdamp::io::chart::{chart, write, Chart, ChartOptions};
 use pdamp::scene::Scene;
+use pdamp::study::chart::{chart, write, Chart, ChartOptions};
 use std::sync::atomic::AtomicBool;
 
 fn quick_chart() -> Chart {

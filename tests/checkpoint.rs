@@ -7,7 +7,7 @@
 
 mod support;
 
-use pdamp::io::run::{resume, run, RunOptions};
+use pdamp::study::run::{resume, run, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;

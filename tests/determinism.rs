@@ -5,7 +5,7 @@
 
 mod support;
 
-use pdamp::io::run::{run, RunOptions};
+use pdamp::study::run::{run, RunOptions};
 use std::sync::atomic::AtomicBool;
 
 #[test]

@@ -152,7 +152,7 @@ fn corrupted_cache_files_are_refused() {
     scene.prepare.settle_kinetic_energy_j = 1.0;
     let dir = std::env::temp_dir().join(format!("pdamp-hostile-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let (state, _, _) = pdamp::io::cache::settled(&scene, &dir, |_, _| true).unwrap();
+    let (state, _, _) = pdamp::study::bed::settled(&scene, &dir, |_, _| true).unwrap();
     let path = pdamp::io::cache::path_for(&dir, &scene);
     let good = std::fs::read(&path).unwrap();
     assert_eq!(pdamp::io::cache::read(&path, &scene).unwrap().0, state);
@@ -184,7 +184,7 @@ fn truncated_dumps_are_refused() {
     let case = pdamp::liggghts::cases::find("pp-1").unwrap();
     let setup = pdamp::liggghts::cases::setup(&case, &scene, None).unwrap();
     let tr =
-        pdamp::liggghts::cases::run_pdamp(&setup, pdamp::liggghts::cases::Conventions::Liggghts)
+        pdamp::liggghts::cases::run_pdamp(&setup, pdamp::liggghts::setup::Conventions::Liggghts)
             .unwrap();
     let mut dump = String::new();
     for k in 0..tr.t.len() {

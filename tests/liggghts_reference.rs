@@ -30,18 +30,24 @@ fn bed() -> &'static State {
     })
 }
 
-/// Whether `liggghts` is missing; if so, say plainly which test was skipped and why.
-fn liggghts_missing(what: &str) -> bool {
-    let missing = std::process::Command::new("liggghts")
-        .arg("-h")
+/// Whether `program` is missing from PATH; if so, say plainly which test was skipped and why.
+/// Looked up with `command -v`, not run: LIGGGHTS writes `log.liggghts` into the working
+/// directory whenever it starts.
+fn missing(program: &str, package: &str, what: &str) -> bool {
+    let missing = std::process::Command::new("sh")
+        .args(["-c", &format!("command -v {program}")])
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
         .status()
-        .is_err();
+        .map_or(true, |s| !s.success());
     if missing {
-        println!("SKIPPED {what}: `liggghts` not on PATH (apt-get install -y liggghts)");
+        println!("SKIPPED {what}: `{program}` not on PATH (apt-get install -y {package})");
     }
     missing
+}
+
+/// Whether `liggghts` is missing (see [`missing`]).
+fn liggghts_missing(what: &str) -> bool {
+    missing("liggghts", "liggghts", what)
 }
 
 fn check(name: &str) {
@@ -259,7 +265,7 @@ fn live_liggghts_coupled_proxy_has_no_lag() {
     cases::write(&setup, &dir).unwrap();
     // The same deck, recording every step for STEPS steps.
     let deck = std::fs::read_to_string(dir.join("in.case")).unwrap();
-    let every = format!("{}", steady::EVERY);
+    let every = format!("{}", pdamp::liggghts::setup::EVERY);
     let deck: String = deck
         .lines()
         .map(|l| {
@@ -280,7 +286,10 @@ fn live_liggghts_coupled_proxy_has_no_lag() {
         .map(|l| l.split_whitespace().last().unwrap().parse().unwrap())
         .collect();
     assert_eq!(liggghts.len(), STEPS, "{record}");
-    let scene = cases::with_conventions(&setup.scene, cases::Conventions::Liggghts);
+    let scene = pdamp::liggghts::setup::with_conventions(
+        &setup.scene,
+        pdamp::liggghts::setup::Conventions::Liggghts,
+    );
     let mut engine = pdamp::dem::Engine::new(&scene, setup.state.clone()).unwrap();
     let mut gap = vec![0.0];
     for z in &liggghts {
@@ -309,13 +318,7 @@ fn live_liggghts_coupled_proxy_has_no_lag() {
 #[test]
 fn live_liggghts_mpi_reproduces_the_settled_bed() {
     for (program, package) in [("liggghts", "liggghts"), ("mpirun", "openmpi-bin")] {
-        if std::process::Command::new("sh")
-            .args(["-c", &format!("command -v {program}")])
-            .stdout(std::process::Stdio::null())
-            .status()
-            .map_or(true, |s| !s.success())
-        {
-            println!("SKIPPED live MPI comparison: `{program}` not on PATH (apt-get install -y {package})");
+        if missing(program, package, "live MPI comparison") {
             return;
         }
     }

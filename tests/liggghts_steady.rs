@@ -5,13 +5,14 @@
 //! envelope over partial periods, a sign or box-height error in z_com, a record reader that
 //! accepts garbage, an ensemble whose runs are merged or reordered.
 
-use pdamp::liggghts::steady::{self, Record, Shake};
+use pdamp::liggghts::setup::Shake;
+use pdamp::liggghts::steady::{self, Record};
 use proptest::prelude::*;
 
 /// A record of a bed whose centre rises and falls as c + b sin ωt on a box at rest, with a
 /// constant force and power, sampled every δt·EVERY.
 fn synthetic(shake: &Shake, c: f64, b: f64, force: f64, power: f64) -> Record {
-    let step = 8.75e-8 * steady::EVERY as f64;
+    let step = 8.75e-8 * pdamp::liggghts::setup::EVERY as f64;
     let n = ((shake.transient_s + shake.window_s) / step).round() as usize;
     let mut r = Record::default();
     for k in 1..=n {

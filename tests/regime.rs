@@ -161,3 +161,79 @@ fn a_run_with_columns_of_different_lengths_is_an_error_not_a_panic() {
     .to_string();
     assert!(e.contains("before the transient"), "{e}");
 }
+
+/// No verdict without enough data (issue 17, item 4): a third of a forcing period (the 0.05-s
+/// sweep of the issue) and a period-2 signal over 4 periods (which read as period-1) are
+/// undecided, "too short"; at the stated minimum the verdict is right.
+#[test]
+fn a_window_below_its_minimum_is_undecided_too_short() {
+    use pdamp::analysis::regime::MIN_PERIODS_PERIODIC;
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    // A third of a period, sampled finely enough for the analysis.
+    let fine = 1e-4;
+    let (r, why) = regime_of(support::sine(334, fine, f, 1.0), fine, f);
+    assert_eq!(r, Regime::Undecided, "{why}");
+    assert!(why.contains("too short"), "{why}");
+    let period_2 = |periods: f64| -> Vec<f64> {
+        (0..(periods / (f * dt)).round() as usize)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (2.0 * PI * f * t).sin() + 0.4 * (PI * f * t + 0.3).sin()
+            })
+            .collect()
+    };
+    let (r, why) = regime_of(period_2(4.0), dt, f);
+    assert_eq!(r, Regime::Undecided, "4 periods: {why}");
+    assert!(why.contains("too short"), "{why}");
+    let (r, why) = regime_of(period_2(MIN_PERIODS_PERIODIC), dt, f);
+    assert_eq!(r, Regime::Periodic { period: 2 }, "at the minimum: {why}");
+    // The section alone refuses a verdict below its minimum too (`pdamp analyze poincare`).
+    let t: Vec<f64> = (0..700).map(|k| k as f64 * dt).collect();
+    let z = support::sine(700, dt, f, 1.0);
+    let s = pdamp::analysis::poincare::section(&t, &z, None, 1.0 / f, 0.0, 0.02).unwrap();
+    assert!(
+        matches!(
+            s.verdict,
+            pdamp::analysis::poincare::SectionVerdict::Undecided { .. }
+        ),
+        "{:?}",
+        s.verdict
+    );
+}
+
+/// The study behind `analysis::regime`'s minimum windows: for each known system, the verdict
+/// against the number of forcing periods in the window. Run with
+/// `cargo test --release --test regime -- --ignored --nocapture smallest_windows`.
+#[test]
+#[ignore]
+fn smallest_windows() {
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    let per = (1.0 / (f * dt)) as usize;
+    for periods in [
+        2usize, 4, 6, 8, 12, 20, 40, 80, 120, 140, 145, 150, 155, 160, 200, 300, 400, 500, 520,
+        540, 560, 580, 600, 800,
+    ] {
+        let n = periods * per;
+        let sine = regime_of(support::sine(n, dt, f, 1.0), dt, f).0;
+        let z: Vec<f64> = (0..n)
+            .map(|k| {
+                let t = k as f64 * dt;
+                (2.0 * PI * f * t).sin() + 0.4 * (PI * f * t + 0.3).sin()
+            })
+            .collect();
+        let p2 = regime_of(z, dt, f).0;
+        let qp = regime_of(support::quasi_periodic(n, dt, f).0, dt, f).0;
+        let noise = regime_of(support::noise(n, 7), dt, f).0;
+        let fu = 1.0 / (2.0 * PI);
+        let du = 2.0 * PI / 100.0;
+        let (x, v) = support::duffing(100 * periods, du, 0.05, 7.5);
+        let ueda = analyse(&series(x, v, du), &setting(fu))
+            .map(|r| r.regime.to_string())
+            .unwrap_or_else(|e| format!("error {e}"));
+        let (x, v) = support::duffing(100 * periods, du, 0.05, 0.5);
+        let weak = analyse(&series(x, v, du), &setting(fu))
+            .map(|r| r.regime.to_string())
+            .unwrap_or_else(|e| format!("error {e}"));
+        println!("{periods:>4} periods: sine {sine}, period-2 {p2}, torus {qp}, noise {noise}, Ueda {ueda}, weak Duffing {weak}");
+    }
+}

@@ -142,5 +142,5 @@ fn an_astronomical_box_does_not_overflow_the_lattice_count() {
         .replace("lx_m = 0.03675", "lx_m = 1e300");
     assert!(text.contains("1e300") && text.contains("1e-300"));
     let scene = pdamp::scene::Scene::from_toml(&text).unwrap();
-    assert_eq!(pdamp::dem::prepare::lattice_capacity(&scene), usize::MAX);
+    assert_eq!(scene.lattice_capacity(), usize::MAX);
 }

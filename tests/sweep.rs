@@ -1,12 +1,15 @@
 //! Invariant: a sweep's results depend only on its plan (issue 6, items 1, 2 and 4): the same
 //! plan gives the same sweep.csv bytes with one job or two, a rerun skips what is complete,
 //! a sweep killed with SIGKILL and rerun ends with the same bytes as one never stopped, a
-//! damaged frequency is left out of sweep.csv and redone (issue 8, item 3), and a directory
-//! holding another scene's sweep is refused rather than mixed.
+//! damaged frequency is left out of sweep.csv and redone (issue 8, item 3), a directory
+//! holding another scene's sweep is refused rather than mixed, and one frequency has one
+//! writer (issue 17, item 3): two sweeps on one --out, or a Slurm task started twice, end
+//! with the bytes of one sweep, and a SIGKILLed holder's lock does not block the rerun.
 //! Catches: results that depend on thread scheduling, a partial directory mistaken for a
-//! finished one, a rerun that silently mixes two scenes, frequency lists built by summation.
+//! finished one, a rerun that silently mixes two scenes, frequency lists built by summation,
+//! two processes interleaving rows in one series.csv.
 
-use pdamp::io::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan};
+use pdamp::study::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
@@ -111,7 +114,7 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
         );
         // One digit of a finished frequency's analysis changed: collect leaves that frequency
         // out and says why; the next sweep redoes it and the file is whole again.
-        let damaged = pdamp::io::sweep::finished_dir(&out, 14.5).join("analysis.json");
+        let damaged = pdamp::study::sweep::finished_dir(&out, 14.5).join("analysis.json");
         let text = std::fs::read_to_string(&damaged).unwrap();
         let at = text.find("\"x_first_harmonic_m\": ").unwrap() + 22;
         let mut bytes = text.into_bytes();
@@ -151,6 +154,31 @@ fn another_scene_in_the_same_directory_is_refused() {
     // Same scene, more frequencies: the plan grows.
     let p = open(&out, &Plan::new(&scene, vec![12.0], 0.02, None).unwrap()).unwrap();
     assert_eq!(p.frequencies_hz, vec![10.0, 12.0]);
+}
+
+/// Whether two files hold the same bytes.
+fn same_bytes(a: &Path, b: &Path) -> bool {
+    std::fs::read(a).unwrap() == std::fs::read(b).unwrap()
+}
+
+/// Run `c`, which must succeed (its stderr is the message if not); its output.
+fn succeeds(c: &mut Command) -> std::process::Output {
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Two processes' stderr, one after the other.
+fn both_stderr(a: &std::process::Output, b: &std::process::Output) -> String {
+    format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&a.stderr),
+        String::from_utf8_lossy(&b.stderr)
+    )
 }
 
 fn sweep_cmd(scene: &Path, out: &Path, cache: &Path) -> Command {
@@ -198,11 +226,25 @@ fn a_sweep_killed_with_sigkill_and_rerun_gives_the_same_bytes() {
         !child.wait().unwrap().success(),
         "the sweep ended before the kill"
     );
-    let status = sweep_cmd(&scene, &killed, &cache).status().unwrap();
-    assert!(status.success());
+    // The killed holder's locks stay behind; they must not block the rerun.
+    let locks = || {
+        std::fs::read_dir(&killed)
+            .unwrap()
+            .flatten()
+            .filter(|e| e.path().extension().is_some_and(|x| x == "lock"))
+            .count()
+    };
+    assert!(locks() > 0, "a killed sweep leaves its locks");
+    let rerun = sweep_cmd(&scene, &killed, &cache)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&rerun.stderr);
+    assert!(rerun.status.success(), "{err}");
+    assert!(err.contains("taking over the lock of pid"), "{err}");
+    assert_eq!(locks(), 0, "a finished sweep leaves no lock");
     assert!(
-        std::fs::read(d.join("whole/sweep.csv")).unwrap()
-            == std::fs::read(killed.join("sweep.csv")).unwrap(),
+        same_bytes(&d.join("whole/sweep.csv"), &killed.join("sweep.csv")),
         "the sweep resumed after SIGKILL differs from the uninterrupted one"
     );
 }
@@ -246,4 +288,87 @@ fn gap_scan_reports_each_height_and_names_the_one_that_cannot_be_filled() {
         "{csv}"
     );
     assert!(d.join("out/gap-scan.svg").exists());
+}
+
+/// Two identical sweeps started together on one --out split the frequencies between them
+/// (each skips what the other holds) and end with the sweep.csv bytes of a single sweep.
+#[test]
+fn two_sweeps_on_one_out_end_with_the_bytes_of_one() {
+    let d = temp("twice");
+    let scene = small_scene_file(&d);
+    let cache = d.join("cache");
+    assert!(sweep_cmd(&scene, &d.join("single"), &cache)
+        .status()
+        .unwrap()
+        .success());
+    let both = d.join("both");
+    let piped = |mut c: Command| {
+        c.stderr(std::process::Stdio::piped());
+        c.spawn().unwrap()
+    };
+    let a = piped(sweep_cmd(&scene, &both, &cache));
+    let b = piped(sweep_cmd(&scene, &both, &cache));
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    let err = both_stderr(&a, &b);
+    assert!(
+        err.contains("skipped here: running in pid"),
+        "the two sweeps never met on a frequency: {err}"
+    );
+    assert!(a.status.success() || b.status.success(), "{err}");
+    assert!(
+        same_bytes(&d.join("single/sweep.csv"), &both.join("sweep.csv")),
+        "two sweeps on one --out differ from one sweep: {err}"
+    );
+}
+
+/// A Slurm array task started twice (a requeue while the first copy lives): one copy runs the
+/// frequency, the other says who does and leaves it; the result is the single run's.
+#[test]
+fn a_slurm_task_started_twice_does_not_corrupt_its_frequency() {
+    let d = temp("task-twice");
+    let scene = small_scene_file(&d);
+    let cache = d.join("cache");
+    let plan_in = |dir: &Path| {
+        succeeds(
+            Command::new(env!("CARGO_BIN_EXE_pdamp"))
+                .arg("sweep")
+                .arg(&scene)
+                .args(["--freqs", "13", "--duration", "0.08", "--transient", "0.02"])
+                .args(["--checkpoint-every", "0.01", "--emit", "slurm"])
+                .arg(dir),
+        );
+    };
+    let task = |dir: &Path| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_pdamp"));
+        c.args(["sweep", "--task", "0", "--out"])
+            .arg(dir)
+            .arg("--cache")
+            .arg(&cache)
+            .stderr(std::process::Stdio::piped());
+        c
+    };
+    let single = d.join("single");
+    plan_in(&single);
+    assert!(task(&single).status().unwrap().success());
+    let twice = d.join("twice");
+    plan_in(&twice);
+    let a = task(&twice).spawn().unwrap();
+    let b = task(&twice).spawn().unwrap();
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    let err = both_stderr(&a, &b);
+    assert!(a.status.success() || b.status.success(), "{err}");
+    let collect = |dir: &Path| {
+        succeeds(
+            Command::new(env!("CARGO_BIN_EXE_pdamp"))
+                .args(["sweep", "collect"])
+                .arg(dir),
+        );
+        std::fs::read(dir.join("sweep.csv")).unwrap()
+    };
+    assert!(collect(&single) == collect(&twice), "{err}");
+    let series = |dir: &Path| std::fs::read(dir.join("f-013.000Hz/series.csv")).unwrap();
+    assert!(
+        series(&single) == series(&twice),
+        "the series was written by two processes: {err}"
+    );
 }

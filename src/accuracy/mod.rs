@@ -1,6 +1,14 @@
 //! The speed–accuracy chart's pure part (issue 7): the method variants, the ladder of time
 //! steps, the order of a measured error curve, and the verdict on a point. The runs and the
-//! files are in `io::chart`; the independent collision reference is [`ode`].
+//! files are in `study::chart`; the independent collision reference is [`ode`].
+//!
+//! ```
+//! // The chart's ladder of time steps from the paper's δt, by factors of √2.
+//! use pdamp::accuracy::{ladder, PAPER_DT_S};
+//! let dts = ladder(PAPER_DT_S, 2f64.sqrt(), 3);
+//! assert_eq!(dts.len(), 3);
+//! assert!((dts[2] / PAPER_DT_S - 2.0).abs() < 1e-12);
+//! ```
 
 pub mod ode;
 

@@ -25,7 +25,7 @@ pub struct FrfModel {
 }
 
 /// How residuals are weighted (module doc).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Weighting {
     /// (X_model − X) / X (default).
@@ -34,7 +34,7 @@ pub enum Weighting {
     Absolute,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FitMode {
     /// M_eff only (K, U, C fixed), as the paper.
@@ -43,7 +43,7 @@ pub enum FitMode {
     MassAndDamping,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct FrfFit {
     pub mode: FitMode,
     pub weighting: Weighting,

@@ -1,5 +1,15 @@
 //! Time-series analysis as the paper did it with TISEAN (SPEC §5): pure functions over
 //! `&[f64]` returning plain result structs. One file per method.
+//!
+//! ```
+//! // The first harmonic of a sampled cosine, as the sweep reads the box amplitude X.
+//! use pdamp::analysis::amplitude::amplitude;
+//! let omega = 2.0 * std::f64::consts::PI * 5.0;
+//! let t: Vec<f64> = (0..2000).map(|k| k as f64 * 1e-3).collect();
+//! let z: Vec<f64> = t.iter().map(|t| 0.004 * (omega * t).cos()).collect();
+//! let a = amplitude(&t, &z, omega).unwrap();
+//! assert!((a.first_harmonic - 0.004).abs() < 1e-9);
+//! ```
 
 pub mod amplitude;
 pub mod boxgrid;

@@ -155,9 +155,9 @@ pub fn section(
 
 fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict {
     let n = z.len();
-    if n < 4 {
+    if n < MIN_POINTS {
         return SectionVerdict::Undecided {
-            reason: format!("{n} section points"),
+            reason: format!("too short: {n} section points, needs {MIN_POINTS}"),
         };
     }
     for k in 1..=16.min(n / 3) {
@@ -210,6 +210,11 @@ fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict 
         }
     }
 }
+
+/// Fewest section points for any verdict: the smallest window at which the known systems of
+/// `tests/regime.rs` are all classified right or left undecided (a period-2 signal reads as
+/// period-1 with 4 points, rightly from 8; `smallest_windows` there measures it).
+pub const MIN_POINTS: usize = 8;
 
 /// Largest jitter of a noisy period-k section, fraction of the trajectory's range.
 pub const CLUSTER_TOLERANCE: f64 = 0.05;

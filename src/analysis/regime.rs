@@ -14,6 +14,15 @@
 //!
 //! A positive exponent with a period-k section, or a cloud with no positive exponent, is a
 //! conflict: more data, not a guess, settles it.
+//!
+//! No verdict without enough data (issue 17, item 4): each verdict needs a minimum number of
+//! forcing periods in the window, the smallest at which its known system in `tests/regime.rs`
+//! is classified right (`smallest_windows` there): period-k [`MIN_PERIODS_PERIODIC`] (a
+//! period-2 signal and Ueda's chaotic Duffing both read as period-1 with 4 periods), quasi-
+//! periodic [`MIN_PERIODS_QUASI_PERIODIC`] (the torus of `systems::quasi_periodic` closes its
+//! section curve from 155), chaotic [`MIN_PERIODS_CHAOTIC`] (Ueda's attractor, 100 samples a
+//! period, gives a positive exponent from 520). A window of n samples at interval δt covers
+//! n δt f periods. Below it the regime is undecided, "too short".
 
 use crate::analysis::lyapunov::Verdict;
 use crate::analysis::poincare::SectionVerdict;
@@ -41,8 +50,31 @@ impl fmt::Display for Regime {
     }
 }
 
-/// The regime and the evidence it rests on, in words.
-pub fn classify(section: &SectionVerdict, peaks: &[Peak], mle: Verdict) -> (Regime, String) {
+/// Forcing periods a period-k verdict needs in the window (module doc).
+pub const MIN_PERIODS_PERIODIC: f64 = 8.0;
+/// Forcing periods a quasi-periodic verdict needs (module doc).
+pub const MIN_PERIODS_QUASI_PERIODIC: f64 = 155.0;
+/// Forcing periods a chaotic verdict needs (module doc).
+pub const MIN_PERIODS_CHAOTIC: f64 = 520.0;
+
+/// The forcing periods a verdict needs in its window (0 for undecided).
+pub fn periods_needed(r: &Regime) -> f64 {
+    match r {
+        Regime::Periodic { .. } => MIN_PERIODS_PERIODIC,
+        Regime::QuasiPeriodic => MIN_PERIODS_QUASI_PERIODIC,
+        Regime::Chaotic => MIN_PERIODS_CHAOTIC,
+        Regime::Undecided => 0.0,
+    }
+}
+
+/// The regime of a window covering `periods` forcing periods (n δt f for n samples) and the
+/// evidence it rests on, in words.
+pub fn classify(
+    section: &SectionVerdict,
+    peaks: &[Peak],
+    mle: Verdict,
+    periods: f64,
+) -> (Regime, String) {
     let incommensurate = peaks
         .iter()
         .filter(|p| matches!(p.kind, PeakKind::Incommensurate))
@@ -81,5 +113,15 @@ pub fn classify(section: &SectionVerdict, peaks: &[Peak], mle: Verdict) -> (Regi
         SectionVerdict::Undecided { .. } if harmonic_only => Regime::Periodic { period: 1 },
         _ => Regime::Undecided,
     };
+    let needs = periods_needed(&regime);
+    // Relative slack for the round-off of n δt f at exactly the minimum.
+    if periods < needs * (1.0 - 1e-9) {
+        return (
+            Regime::Undecided,
+            format!(
+                "too short: {periods:.1} periods in the window, {regime} needs {needs}; {evidence}"
+            ),
+        );
+    }
     (regime, evidence)
 }

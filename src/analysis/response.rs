@@ -198,7 +198,8 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
     };
     let verdict = kantz.map_or(Verdict::TooShort, |k| k.verdict);
     let per_s = 1.0 / (dt * k as f64);
-    let (mut regime, mut evidence) = classify(&sec.verdict, &peaks, verdict);
+    let covered = n as f64 * dt * f;
+    let (mut regime, mut evidence) = classify(&sec.verdict, &peaks, verdict, covered);
     let steady = steady_change <= STEADY_TOLERANCE;
     if !steady {
         // A regime read off a transient is not the steady regime.

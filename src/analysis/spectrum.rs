@@ -113,7 +113,15 @@ pub fn spectrum(
                 0.0
             };
             let f = (k as f64 + shift) * df;
-            let kind = forcing_hz.map_or(PeakKind::Unclassified, |f0| classify(f, f0, 1.5 * df));
+            // A record of fewer than MIN_PERIODS_PERIODIC forcing periods cannot tell a
+            // harmonic from its neighbours (resolution coarser than f/8): its peaks stay
+            // unnamed rather than named wrongly (issue 17, item 4).
+            let kind = match forcing_hz {
+                Some(f0) if f0 / df >= crate::analysis::regime::MIN_PERIODS_PERIODIC => {
+                    classify(f, f0, 1.5 * df)
+                }
+                _ => PeakKind::Unclassified,
+            };
             peaks.push(Peak {
                 frequency_hz: f,
                 amplitude: a,

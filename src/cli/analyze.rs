@@ -31,7 +31,7 @@ struct Input {
     /// Write the curve (or points) as CSV to this path.
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Draw the result to this path (.svg, or .png with rsvg-convert).
+    /// Draw the result to this path (.svg or .png).
     #[arg(long)]
     plot: Option<PathBuf>,
 }

@@ -69,7 +69,7 @@ pub fn measure(
 
 pub fn main(a: Args) -> Result<i32, String> {
     let base = super::load_scene(a.scene.as_deref())?;
-    let (settled, report, _) = cache::settled(&base, &cache::default_dir(), |_, _| {
+    let (settled, report, _) = crate::study::bed::settled(&base, &cache::default_dir(), |_, _| {
         !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
     })?;
     eprintln!(

@@ -1,7 +1,7 @@
 //! `pdamp chart`: speed against accuracy for every integrator variant (issue 7).
 
 use crate::accuracy::Variant;
-use crate::io::chart::{chart, write, ChartOptions};
+use crate::study::chart::{chart, write, ChartOptions};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -33,7 +33,7 @@ pub struct Args {
 
 pub fn main(a: Args) -> Result<i32, String> {
     if let Some(dir) = &a.replot {
-        let c = crate::io::chart::read(dir)?;
+        let c = crate::study::chart::read(dir)?;
         write(&c, dir)?;
         println!(
             "pdamp chart --replot: {} points; files rewritten in {}/",

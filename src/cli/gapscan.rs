@@ -29,12 +29,23 @@ pub struct Args {
     /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
     #[arg(long)]
     pub cache: Option<PathBuf>,
-    /// SVG only (no PNG through rsvg-convert).
+    /// Redraw the figure of the scan in DIR from its gap-scan.json, and stop.
+    #[arg(long, value_name = "DIR")]
+    pub replot: Option<std::path::PathBuf>,
+    /// SVG only (no PNG beside the SVG).
     #[arg(long)]
     pub svg_only: bool,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
+    if let Some(dir) = &a.replot {
+        crate::study::gapscan::replot(dir, !a.svg_only)?;
+        println!(
+            "pdamp gap-scan --replot: figure redrawn in {}",
+            dir.display()
+        );
+        return Ok(0);
+    }
     let mut scene = super::load_scene(a.scene.as_deref())?;
     if let Some(d) = a.duration {
         scene.run.duration_s = d;
@@ -47,7 +58,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         .validate()
         .map_err(|e| format!("{e} (after command-line overrides)"))?;
     crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
-    let heights = crate::io::gapscan::parse_heights(&a.lz)?;
+    let heights = crate::study::gapscan::parse_heights(&a.lz)?;
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
     let jobs = a
         .jobs
@@ -67,7 +78,8 @@ pub fn main(a: Args) -> Result<i32, String> {
         scene.run.duration_s,
         jobs
     );
-    let results = crate::io::gapscan::run(
+    let mut bar = crate::io::progress::StudyProgress::new("gap-scan", 0);
+    let results = crate::study::gapscan::run(
         &scene,
         a.freq,
         &heights,
@@ -76,22 +88,26 @@ pub fn main(a: Args) -> Result<i32, String> {
         &a.out,
         &cache,
         &super::INTERRUPTED,
-        |lz, r| match r {
-            Ok(row) => eprintln!(
-                "pdamp gap-scan: Lz = {lz:.4} m (gap {:.1} mm): X = {:.2} mm, P = {:.3} W, {}",
-                row.gap_m * 1e3,
-                row.response.x_first_harmonic_m * 1e3,
-                row.response.grain_power_w,
-                row.response.regime
-            ),
-            Err(e) => eprintln!("pdamp gap-scan: Lz = {lz:.4} m FAILED: {e}"),
+        |lz, r, done| {
+            bar.update(done, &[]);
+            bar.println(&match r {
+                Ok(row) => format!(
+                    "pdamp gap-scan: Lz = {lz:.4} m (gap {:.1} mm): X = {:.2} mm, P = {:.3} W, {}",
+                    row.gap_m * 1e3,
+                    row.response.x_first_harmonic_m * 1e3,
+                    row.response.grain_power_w,
+                    row.response.regime
+                ),
+                Err(e) => format!("pdamp gap-scan: Lz = {lz:.4} m FAILED: {e}"),
+            })
         },
     );
+    bar.finish();
     let rows: Vec<_> = results
         .iter()
         .filter_map(|r| r.as_ref().ok().cloned())
         .collect();
-    crate::io::gapscan::write(&a.out, &scene, a.freq, &rows, !a.svg_only)?;
+    crate::study::gapscan::write(&a.out, &scene, a.freq, &rows, !a.svg_only)?;
     if let Some(b) = rows.iter().min_by(|x, y| {
         x.response
             .x_first_harmonic_m

@@ -2,6 +2,7 @@
 
 use crate::dem::State;
 use crate::liggghts::cases::{self, Case};
+use crate::liggghts::setup::Setup;
 use crate::liggghts::{reference, runner, steady, Peer};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -71,7 +72,7 @@ fn settled(scene: &Scene) -> Result<State, String> {
 }
 
 /// The runs of a case (one, or a steady case's ensemble).
-fn setups(case: &Case, scene: &Scene) -> Result<Vec<cases::Setup>, String> {
+fn setups(case: &Case, scene: &Scene) -> Result<Vec<Setup>, String> {
     let bed = if case.kind.needs_settled_bed() {
         Some(settled(scene)?)
     } else {
@@ -82,7 +83,7 @@ fn setups(case: &Case, scene: &Scene) -> Result<Vec<cases::Setup>, String> {
 
 /// Where run `k` of a case is written inside the case directory: the directory itself for a
 /// single run, `run<k>/` for a steady ensemble.
-fn run_dir(dir: &Path, setups: &[cases::Setup], k: usize) -> PathBuf {
+fn run_dir(dir: &Path, setups: &[Setup], k: usize) -> PathBuf {
     if setups.len() == 1 {
         dir.to_path_buf()
     } else {

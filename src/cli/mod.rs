@@ -1,5 +1,16 @@
 //! The command line. Each subcommand parses its options, calls the library and prints a
 //! human summary (or JSON with `--json`). Errors go to stderr with a non-zero exit.
+//!
+//! The binary is [`main`]; a program runs a subcommand as the shell does with [`run`]:
+//!
+//! ```
+//! // `pdamp generate sine -n 100 -o sine.csv` in a temporary directory; 0 is success.
+//! let out = std::env::temp_dir().join(format!("pdamp-doc-{}.csv", std::process::id()));
+//! let code = pdamp::cli::run(["pdamp", "generate", "sine", "-n", "100", "-o", out.to_str().unwrap()]);
+//! assert_eq!(code, 0);
+//! assert!(std::fs::read_to_string(&out).unwrap().lines().count() > 100);
+//! # std::fs::remove_file(out).ok();
+//! ```
 
 mod analyze;
 mod bench;
@@ -64,9 +75,20 @@ enum Command {
     Generate(generate::Args),
 }
 
+/// `pdamp` with the process's arguments, Ctrl-C and SIGTERM stopping long runs cleanly.
 pub fn main() -> i32 {
-    let cli = Cli::parse();
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    run(std::env::args_os())
+}
+
+/// `pdamp` with `args` (the first is the program's name): the exit code, 0 on success, 2 on
+/// an error (printed to stderr). Help and argument errors exit the process, as clap does.
+pub fn run<I, T>(args: I) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = Cli::parse_from(args);
     let result = match cli.command {
         None => run::main(run::Args::default()),
         Some(Command::Run(a)) => run::main(a),

@@ -1,14 +1,15 @@
 //! `pdamp models`: the cheaper damper models (lumped, impact) against a DEM sweep: X(f) of
 //! each, their cost, and the frequency ranges where each stays within a tolerance of `dem`.
 
-use crate::io::plot::{save_svg, Figure};
+use crate::io::plot::{save_panels, Figure};
 use crate::models::{impact_damper, impact_response, model_amplitude, restitution_of, Model};
 use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// A DEM sweep directory (from `pdamp sweep`); its scene and frequencies are used.
+    /// A DEM sweep directory (from `pdamp sweep`), or its collected sweep.json; its scene and
+    /// frequencies are used.
     pub sweep: PathBuf,
     /// A model agrees with `dem` where |X_model − X_dem| ≤ tolerance · X_dem.
     #[arg(long, default_value_t = 0.1)]
@@ -16,7 +17,7 @@ pub struct Args {
     /// Impact-model time step, s.
     #[arg(long, default_value_t = 2e-6)]
     pub step: f64,
-    /// Output directory [default: SWEEP/models].
+    /// Output directory [default: SWEEP/models, or beside the .json in SWEEP-without-.json/models].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Settled-bed cache directory (for the bed height) [default: $PDAMP_CACHE or .pdamp-cache].
@@ -31,19 +32,26 @@ pub fn main(a: Args) -> Result<i32, String> {
             a.tolerance, a.step
         ));
     }
-    let c = crate::io::sweep::collect(&a.sweep, false)?;
+    // A collected sweep.json (as committed) stands in for its directory.
+    let c = if a.sweep.is_file() {
+        crate::study::sweep::read_collected(&a.sweep)?
+    } else {
+        crate::study::sweep::collect(&a.sweep, false)?
+    };
     if c.rows.is_empty() {
         return Err(format!("{}: no finished frequencies", a.sweep.display()));
     }
     let scene = c.plan.scene()?;
     let cache = a.cache.unwrap_or_else(crate::io::cache::default_dir);
-    let (_, report, _) = crate::io::cache::settled(&scene, &cache, |_, _| true)?;
+    let (_, report, _) = crate::study::bed::settled(&scene, &cache, |_, _| true)?;
     let gap = scene.enclosure.lz_m - report.top_m;
     let bed_mass = scene.particles.count as f64 * scene.particle_mass();
     let started = Instant::now();
     let restitution = restitution_of(&scene)?;
     let restitution_s = started.elapsed().as_secs_f64();
-    let out = a.out.unwrap_or_else(|| a.sweep.join("models"));
+    let out = a
+        .out
+        .unwrap_or_else(|| a.sweep.with_extension("").join("models"));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut csv = String::from(
         "# pdamp models against the DEM sweep; SI units; `pdamp models SWEEP`\n\
@@ -97,7 +105,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         impact_pts,
     )
     .scatter("dem (sweep)", dem_pts);
-    save_svg(&fig.svg(), &out.join("models.svg"), true)?;
+    save_panels(&[fig], 1, &out.join("models.svg"), true)?;
     let ranges = |pick: fn(&(f64, bool, bool)) -> bool| -> String {
         let mut parts = Vec::new();
         let mut start: Option<f64> = None;

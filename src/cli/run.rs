@@ -1,7 +1,8 @@
 use crate::dem::prepare;
 use crate::dem::stability;
-use crate::io::{cache, run as driver};
+use crate::io::cache;
 use crate::models::Model;
+use crate::study::run as driver;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Default)]
@@ -91,7 +92,7 @@ pub fn main(a: Args) -> Result<i32, String> {
     let cache_dir = a.cache.unwrap_or_else(cache::default_dir);
     if a.model != Model::Dem {
         let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
-        let p = crate::io::model_runs::run(&scene, a.model, transient, &out, &cache_dir)?;
+        let p = crate::study::model_runs::run(&scene, a.model, transient, &out, &cache_dir)?;
         if a.json {
             println!("{}", serde_json::to_string_pretty(&p).expect("serialises"));
         } else {
@@ -117,7 +118,7 @@ pub fn main(a: Args) -> Result<i32, String> {
 
     let mut bar = crate::io::progress::Progress::new("settling");
     let max = scene.prepare.settle_max_s;
-    let (settled, report, cached) = cache::settled(&scene, &cache_dir, |t, ke| {
+    let (settled, report, cached) = crate::study::bed::settled(&scene, &cache_dir, |t, ke| {
         bar.update(t / max, &format!("t = {t:.3} s KE = {ke:.2e} J"));
         !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
     })?;

@@ -1,6 +1,6 @@
 //! `pdamp sweep`: the paper's frequency sweep, local or as a Slurm job array, and `collect`.
 
-use crate::io::sweep::{self, Event, Outcome, Plan};
+use crate::study::sweep::{self, Event, Outcome, Plan};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 
@@ -109,7 +109,7 @@ pub fn main(a: Args) -> Result<i32, String> {
             .clone()
             .unwrap_or_else(crate::io::cache::default_dir);
         let points =
-            crate::io::model_runs::sweep(&scene, a.model, &freqs, transient, &a.out, &cache)?;
+            crate::study::model_runs::sweep(&scene, a.model, &freqs, transient, &a.out, &cache)?;
         println!("{:>8} {:>12} {:>10}", "f (Hz)", "X (mm)", "wall (s)");
         for p in &points {
             println!(
@@ -173,7 +173,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         a.out.display()
     );
     let bed = settle(&plan, &cache_dir)?;
-    let mut bar = crate::io::progress::Progress::new("sweep");
+    let mut bar = crate::io::progress::StudyProgress::new("sweep", jobs.min(freqs.len()));
     let results = sweep::run_local(
         &plan,
         &freqs,
@@ -182,15 +182,21 @@ pub fn main(a: Args) -> Result<i32, String> {
         jobs,
         &super::INTERRUPTED,
         |ev| match ev {
-            Event::Progress(f) => bar.update(f, ""),
-            Event::Finished { f_hz, outcome } => report(f_hz, outcome),
+            Event::Progress { fraction, running } => {
+                let running: Vec<_> = running
+                    .iter()
+                    .map(|r| r.map(|(f, done)| (format!("{f:.3} Hz"), done)))
+                    .collect();
+                bar.update(fraction, &running)
+            }
+            Event::Finished { f_hz, outcome } => bar.println(&report(f_hz, outcome)),
         },
     );
     bar.finish();
     let c = sweep::collect(&a.out, false)?;
     print_collected(&c, &a.out);
     if !a.no_figures && !c.rows.is_empty() {
-        match crate::io::figures::draw(&a.out, &a.out.join("figures"), true) {
+        match crate::study::figures::draw(&a.out, &a.out.join("figures"), true) {
             Ok((files, _)) => println!(
                 "  figures: {} files in {}/figures (fig2-frf.png is the FRF)",
                 files.len(),
@@ -208,6 +214,20 @@ pub fn main(a: Args) -> Result<i32, String> {
         .iter()
         .filter(|(f, _)| freqs.iter().any(|g| (g - f).abs() < 1e-6))
         .count();
+    let busy: Vec<String> = results
+        .iter()
+        .filter_map(|(f, o)| match o {
+            Outcome::Busy(who) => Some(format!("{f} Hz ({who})")),
+            _ => None,
+        })
+        .collect();
+    if !busy.is_empty() {
+        eprintln!(
+            "pdamp sweep: still running in another process, left to it: {}; `pdamp sweep collect {}` merges them when they finish",
+            busy.join(", "),
+            a.out.display()
+        );
+    }
     if super::INTERRUPTED.load(Ordering::SeqCst) || failed > 0 || asked_missing > 0 {
         eprintln!(
             "pdamp sweep: INCOMPLETE: {asked_missing} of the {} frequencies asked for are missing; rerun the same command to continue",
@@ -243,25 +263,26 @@ fn task(a: &Args, k: usize) -> Result<i32, String> {
     let cache_dir = a.cache.clone().unwrap_or_else(|| a.out.join("cache"));
     let bed = settle(&plan, &cache_dir)?;
     let outcome = sweep::run_frequency(&plan, f, &bed, &a.out, &super::INTERRUPTED, None);
-    report(f, &outcome);
+    eprintln!("{}", report(f, &outcome));
     Ok(match outcome {
         Outcome::Done(_) | Outcome::Skipped => 0,
         _ => 1,
     })
 }
 
-fn report(f_hz: f64, o: &Outcome) {
+fn report(f_hz: f64, o: &Outcome) -> String {
     match o {
-        Outcome::Skipped => eprintln!("pdamp sweep: {f_hz} Hz already complete, skipped"),
-        Outcome::Done(r) => eprintln!(
+        Outcome::Skipped => format!("pdamp sweep: {f_hz} Hz already complete, skipped"),
+        Outcome::Done(r) => format!(
             "pdamp sweep: {f_hz} Hz done: X = {:.3} mm, η = {:.3}, {} ({})",
             r.x_first_harmonic_m * 1e3,
             r.loss_factor,
             r.regime,
             r.evidence
         ),
-        Outcome::Failed(why) => eprintln!("pdamp sweep: {f_hz} Hz FAILED: {why}"),
-        Outcome::Interrupted(why) => eprintln!("pdamp sweep: {f_hz} Hz interrupted: {why}"),
+        Outcome::Failed(why) => format!("pdamp sweep: {f_hz} Hz FAILED: {why}"),
+        Outcome::Interrupted(why) => format!("pdamp sweep: {f_hz} Hz interrupted: {why}"),
+        Outcome::Busy(who) => format!("pdamp sweep: {f_hz} Hz skipped here: {who}"),
     }
 }
 

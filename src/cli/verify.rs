@@ -1,7 +1,7 @@
 //! `pdamp verify CASE CANDIDATE.csv`: a candidate's output against pdamp's reference for a
 //! case, with the chart's tolerances; pass or fail per observable (issue 7, item 6).
 
-use crate::io::verify::verify;
+use crate::study::verify::verify;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]

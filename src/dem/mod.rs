@@ -1,5 +1,13 @@
 //! The DEM core: contact law, neighbour list, walls, integrator, energy ledger, preparation
 //! and stability bounds. No I/O happens here.
+//!
+//! ```
+//! // A sphere dropped on the floor at 0.1 m/s rebounds with the restitution of eq. 1's law.
+//! use pdamp::dem::collide::{collide, Pair};
+//! use pdamp::scene::Scene;
+//! let c = collide(&Scene::paper(), Pair::Pw, 0.1, 8.75e-8).unwrap();
+//! assert!(c.e > 0.8 && c.e < 1.0, "e = {}", c.e);
+//! ```
 
 pub mod collide;
 pub mod contact;

@@ -4,6 +4,7 @@
 use crate::dem::ledger::{balance, Balance, Energies, Flows};
 use crate::dem::Engine;
 use crate::scene::Motion;
+use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sample {
@@ -132,6 +133,56 @@ impl Engine {
             energies,
             flows: *self.flows(),
             balance: balance(start, &energies, self.flows()),
+        }
+    }
+}
+
+/// Box extremes and grain dissipation over the second half of the run, seen every step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SecondHalf {
+    from_step: u64,
+    /// (lowest, highest) box z seen so far, m.
+    extremes: Option<(f64, f64)>,
+    dissipated_at_start: Option<(f64, f64)>,
+}
+
+impl SecondHalf {
+    pub fn new(from_step: u64) -> Self {
+        SecondHalf {
+            from_step,
+            extremes: None,
+            dissipated_at_start: None,
+        }
+    }
+
+    #[inline]
+    pub fn observe(&mut self, step: u64, e: &Engine) {
+        if step < self.from_step {
+            return;
+        }
+        let z = e.state.box_z;
+        self.extremes = Some(match self.extremes {
+            Some((lo, hi)) => (lo.min(z), hi.max(z)),
+            None => (z, z),
+        });
+        if self.dissipated_at_start.is_none() {
+            let f = e.flows();
+            self.dissipated_at_start =
+                Some((e.time(), f.normal_dissipated_j + f.friction_dissipated_j));
+        }
+    }
+
+    pub fn half_peak_to_peak(&self) -> f64 {
+        self.extremes.map_or(f64::NAN, |(lo, hi)| 0.5 * (hi - lo))
+    }
+
+    pub fn grain_power(&self, e: &Engine) -> f64 {
+        match self.dissipated_at_start {
+            Some((t0, d0)) if e.time() > t0 => {
+                let f = e.flows();
+                (f.normal_dissipated_j + f.friction_dissipated_j - d0) / (e.time() - t0)
+            }
+            _ => f64::NAN,
         }
     }
 }

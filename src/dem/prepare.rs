@@ -8,33 +8,19 @@
 
 use crate::dem::rng::SplitMix64;
 use crate::dem::{Engine, State, StepError, Vec3};
-use crate::scene::{Motion, Scene};
+use crate::scene::{Motion, Scene, LATTICE_PITCH_RADII};
 use std::fmt;
 
-/// Lattice pitch as a multiple of R: leaves 0.1 R between neighbours before jitter.
-const PITCH: f64 = 2.1;
+/// Jitter of a lattice site, in radii (the pitch leaves 0.1 R between neighbours before it).
 const JITTER: f64 = 0.02;
+/// Largest initial velocity component, m/s.
 const SPEED: f64 = 0.05;
-
-fn lattice_counts(scene: &Scene) -> [usize; 3] {
-    let r = scene.particles.radius_m;
-    let b = &scene.enclosure;
-    // Saturating: a box of 1e300 m holds "as many as usize can count", not a wrapped product.
-    let per = |len: f64| (((len - 2.0 * r) / (PITCH * r)).floor() as usize).saturating_add(1);
-    [per(b.lx_m), per(b.ly_m), per(b.lz_m)]
-}
-
-/// How many spheres the filling lattice holds (saturating at usize::MAX).
-pub fn lattice_capacity(scene: &Scene) -> usize {
-    let [a, b, c] = lattice_counts(scene);
-    a.saturating_mul(b).saturating_mul(c)
-}
 
 /// Seeded initial positions and velocities, box at z = 0.
 pub fn fill(scene: &Scene) -> State {
     let r = scene.particles.radius_m;
-    let [nx, ny, _] = lattice_counts(scene);
-    let pitch = PITCH * r;
+    let [nx, ny, _] = scene.lattice_counts();
+    let pitch = LATTICE_PITCH_RADII * r;
     // Centre the lattice in x and y.
     let x0 = 0.5 * (scene.enclosure.lx_m - (nx - 1) as f64 * pitch);
     let y0 = 0.5 * (scene.enclosure.ly_m - (ny - 1) as f64 * pitch);

@@ -1,8 +1,8 @@
-//! The settled-state cache: runs at many frequencies start from the same bed without
-//! re-settling (issue 2, item 5). One JSON file per preparation hash, with a checksum of its
+//! The settled-state cache's format: runs at many frequencies start from the same bed without
+//! re-settling (issue 2, item 5; [`crate::study::bed::settled`] loads or makes it). One JSON file per preparation hash, with a checksum of its
 //! payload so that a truncated or edited file is refused rather than used.
 
-use crate::dem::prepare::{self, SettleReport};
+use crate::dem::prepare::SettleReport;
 use crate::dem::{State, Vec3};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -81,24 +81,17 @@ pub(crate) fn state_from_rows(rows: &[[f64; 9]]) -> State {
     s
 }
 
-/// The settled bed of `scene`: from the cache if a valid entry exists, else settled now and
-/// stored. Returns whether it came from the cache.
-pub fn settled(
+/// Store a settled bed at `path` (the directory is made if needed).
+pub fn write(
+    path: &Path,
+    state: &State,
+    report: &SettleReport,
     scene: &Scene,
-    dir: &Path,
-    progress: impl FnMut(f64, f64) -> bool,
-) -> Result<(State, SettleReport, bool), String> {
-    let path = path_for(dir, scene);
-    if path.exists() {
-        match read(&path, scene) {
-            Ok((s, r)) => return Ok((s, r, true)),
-            Err(why) => eprintln!("pdamp: ignoring cached bed: {why}; settling again"),
-        }
+) -> Result<(), String> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create cache {}: {e}", dir.display()))?;
     }
-    let (state, report) = prepare::settle(scene, progress).map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create cache {}: {e}", dir.display()))?;
-    crate::io::write_atomic(&path, encode(&state, &report, scene).as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok((state, report, false))
+    crate::io::write_atomic(path, encode(state, report, scene).as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }

@@ -19,8 +19,8 @@ const FORMAT: &str = "pdamp-checkpoint 1";
 pub struct Driver {
     /// Energies at t = 0, the ledger's reference.
     pub start: Energies,
-    /// Box extremes and dissipation over the second half (see `io::run`).
-    pub stats: crate::io::run::SecondHalf,
+    /// Box extremes and dissipation over the second half.
+    pub stats: crate::dem::observe::SecondHalf,
     /// Length of series.csv at the checkpoint, bytes; rows after it are cut on resume.
     pub series_bytes: u64,
     pub files: Vec<String>,

@@ -1,19 +1,21 @@
-//! Files at the edge: time series, summaries, snapshots, the settled-state cache, progress,
-//! and the readers of the analysis input.
+//! Formats at the edge: time series tables, particle snapshots, checkpoints, the
+//! settled-state cache, plots, and progress on a terminal. Nothing here steps an engine or
+//! runs an analysis; the studies ([`crate::study`]) do, and write through these.
+//!
+//! ```
+//! // A CSV series read by column name, as `pdamp analyze` reads its input.
+//! use pdamp::io::series::{Column, Table};
+//! let table = Table::parse("t,z\n0,1.5\n0.1,2.5\n").unwrap();
+//! assert_eq!(table.column(&Column::Name("z".into())).unwrap(), vec![1.5, 2.5]);
+//! ```
 
 pub mod cache;
-pub mod chart;
 pub mod checkpoint;
-pub mod figures;
-pub mod gapscan;
-pub mod model_runs;
+pub mod lock;
 pub mod plot;
 pub mod progress;
-pub mod run;
 pub mod series;
 pub mod snapshot;
-pub mod sweep;
-pub mod verify;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -50,7 +52,8 @@ pub(crate) fn read_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
     parse_checked(&text, &path.display().to_string(), what)
 }
 
-/// The payload of the text of a [`checked_json`] file named `name` (for the error).
+/// The payload of the text of a checksummed JSON file (`checked_json`) named `name` (for the
+/// error).
 pub fn parse_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
     text: &str,
     name: &str,
@@ -73,9 +76,15 @@ pub fn parse_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
     Ok(file.payload)
 }
 
-/// Write a text file atomically: to a temporary name, flushed and synced, then renamed.
+/// Write a text file atomically: to a temporary name, flushed and synced, then renamed. The
+/// temporary name is this process's and thread's own, so two writers of one file (two sweeps
+/// opening one plan) each rename a whole file and the last one wins.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp-write");
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let k = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(format!(".{}-{k}.tmp-write", std::process::id()));
+    let tmp = path.with_file_name(name);
     {
         let mut f = BufWriter::new(File::create(&tmp)?);
         f.write_all(contents)?;

@@ -1,7 +1,27 @@
-//! Minimal SVG figures: lines and scatter points on linear (or log-y) axes with ticks and
-//! labels. Enough for a person to look at a curve; data go to CSV for real plotting.
+//! Figures drawn with `plotters`: lines, points, filled bands and areas on linear or
+//! logarithmic axes, a second y-axis on the right, panels side by side; SVG and PNG written
+//! natively (text from the embedded DejaVu Sans, so no system font or external program).
+//! Enough for a person to look at a result; the data go to CSV for real plotting.
+//!
+//! What keeps a figure legible, whatever the data:
+//! - the legend goes in the corner of the plot with the fewest data points, inside the axes,
+//!   on a white box, so it covers neither the tick labels nor most of the data;
+//! - notes at points are dropped where they would overlap an earlier note;
+//! - a series is drawn only to the resolution of the pixels ([`decimate`]): a 196.83-s run
+//!   draws like a 4-s one, and its SVG stays small.
+//!
+//! ```
+//! use pdamp::io::plot::Figure;
+//! let fig = Figure::new("a parabola", "x", "y")
+//!     .line("x²", (0..50).map(|k| (k as f64, (k * k) as f64)).collect());
+//! let svg = fig.svg().unwrap();
+//! assert!(svg.starts_with("<svg") && svg.contains("a parabola"));
+//! ```
 
-use std::fmt::Write as _;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Style {
@@ -24,12 +44,12 @@ pub struct Figure {
     pub x_label: String,
     pub y_label: String,
     pub log_y: bool,
-    /// Logarithmic x-axis (ticks at powers of ten).
+    /// Logarithmic x-axis.
     pub log_x: bool,
     pub series: Vec<Series>,
     /// Text at data points (x, y, text), e.g. the δt of each point of a chart.
     pub notes: Vec<(f64, f64, String)>,
-    /// Shaded x-bands (from, to, label, grey level 0–1 of opacity) drawn behind the data.
+    /// Shaded x-bands (from, to, label, opacity 0–1 of black) drawn behind the data.
     pub bands: Vec<(f64, f64, String, f64)>,
     /// Series against a second y-axis on the right, and its label.
     pub right: Vec<Series>,
@@ -41,35 +61,26 @@ pub struct Figure {
     pub size: (f64, f64),
 }
 
-const COLOURS: [&str; 8] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(0x1f, 0x77, 0xb4),
+    RGBColor(0xd6, 0x27, 0x28),
+    RGBColor(0x2c, 0xa0, 0x2c),
+    RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0xe3, 0x77, 0xc2),
+    RGBColor(0x17, 0xbe, 0xcf),
 ];
 
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).abs().max(1e-300);
-    let raw = span / 6.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| span / s <= 7.0)
-        .unwrap_or(10.0 * mag);
-    let first = (lo / step).ceil() * step;
-    (0..20)
-        .map(|k| first + k as f64 * step)
-        .take_while(|v| *v <= hi + 1e-9 * step)
-        .collect()
-}
+/// The font every figure uses, registered once from the embedded DejaVu Sans.
+const FONT: &str = "sans-serif";
 
-fn fmt_tick(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else if v.abs() >= 1e4 || v.abs() < 1e-3 {
-        format!("{v:.1e}")
-    } else {
-        let s = format!("{v:.4}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The embedded font is a valid TrueType file; failing here is a build defect.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
 }
 
 impl Figure {
@@ -160,240 +171,25 @@ impl Figure {
         self
     }
 
-    pub fn svg(&self) -> String {
-        let (w, h) = self.size;
-        let r = if self.right.is_empty() { 20.0 } else { 70.0 };
-        let (l, t, b) = (80.0, 40.0, 60.0);
-        let ty = |y: f64| if self.log_y { y.max(1e-300).log10() } else { y };
-        let tx = |x: f64| if self.log_x { x.max(1e-300).log10() } else { x };
-        let shown = |x: f64, y: f64| {
-            x.is_finite() && y.is_finite() && (!self.log_y || y > 0.0) && (!self.log_x || x > 0.0)
-        };
-        let pts = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|(x, y)| shown(*x, *y));
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for &(x, y) in pts {
-            x0 = x0.min(tx(x));
-            x1 = x1.max(tx(x));
-            y0 = y0.min(ty(y));
-            y1 = y1.max(ty(y));
-        }
-        if !x0.is_finite() {
-            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-        }
-        if let Some((a, c)) = self.x_range {
-            (x0, x1) = (tx(a), tx(c));
-        }
-        if let Some((a, c)) = self.y_range {
-            (y0, y1) = (ty(a), ty(c));
-        }
-        if x1 == x0 {
-            x1 = x0 + 1.0;
-        }
-        if y1 == y0 {
-            y1 = y0 + 1.0;
-        }
-        let pad = if self.y_range.is_some() {
-            0.0
-        } else {
-            0.04 * (y1 - y0)
-        };
-        let (y0, y1) = (y0 - pad, y1 + pad);
-        let (x0, x1) = if self.log_x && self.x_range.is_none() {
-            let pad = 0.04 * (x1 - x0);
-            (x0 - pad, x1 + pad)
-        } else {
-            (x0, x1)
-        };
-        let sx = |x: f64| l + (tx(x) - x0) / (x1 - x0) * (w - l - r);
-        // Tick positions are in axis units (log10 on a log axis).
-        let sx_axis = |v: f64| l + (v - x0) / (x1 - x0) * (w - l - r);
-        let sy = |y: f64| h - b - (ty(y) - y0) / (y1 - y0) * (h - t - b);
-        let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
-        for (from, to, label, opacity) in &self.bands {
-            let (a, c) = (sx_axis(tx(*from).max(x0)), sx_axis(tx(*to).min(x1)));
-            if c > a {
-                let _ = writeln!(s, "<rect x=\"{a:.1}\" y=\"{t}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#000\" fill-opacity=\"{opacity}\"><title>{}</title></rect>", c - a, h - t - b, esc(label));
-            }
-        }
-        let _ = writeln!(
-            s,
-            "<rect x=\"{l}\" y=\"{t}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",
-            w - l - r,
-            h - t - b
-        );
-        for v in ticks(x0, x1) {
-            if self.log_x && (v - v.round()).abs() > 1e-9 {
-                continue;
-            }
-            let x = sx_axis(v);
-            let label = if self.log_x {
-                format!("1e{}", v.round() as i64)
-            } else {
-                fmt_tick(v)
-            };
-            let _ = writeln!(s, "<line x1=\"{x:.1}\" y1=\"{}\" x2=\"{x:.1}\" y2=\"{}\" stroke=\"black\"/><text x=\"{x:.1}\" y=\"{}\" text-anchor=\"middle\">{label}</text>", h - b, h - b + 5.0, h - b + 20.0);
-        }
-        for v in ticks(y0, y1) {
-            let y = h - b - (v - y0) / (y1 - y0) * (h - t - b);
-            let label = if self.log_y {
-                format!("1e{}", v.round() as i64)
-            } else {
-                fmt_tick(v)
-            };
-            if self.log_y && (v - v.round()).abs() > 1e-9 {
-                continue;
-            }
-            let _ = writeln!(s, "<line x1=\"{}\" y1=\"{y:.1}\" x2=\"{l}\" y2=\"{y:.1}\" stroke=\"black\"/><text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{label}</text>", l - 5.0, l - 8.0, y + 4.0);
-        }
-        let _ = writeln!(
-            s,
-            "<text x=\"{}\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">{}</text>",
-            w / 2.0,
-            esc(&self.title)
-        );
-        let _ = writeln!(
-            s,
-            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
-            l + (w - l - r) / 2.0,
-            h - 15.0,
-            esc(&self.x_label)
-        );
-        let _ = writeln!(s, "<text x=\"18\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {})\">{}</text>", t + (h - t - b) / 2.0, t + (h - t - b) / 2.0, esc(&self.y_label));
-        for (k, ser) in self.series.iter().enumerate() {
-            let c = COLOURS[k % COLOURS.len()];
-            let visible = ser.points.iter().filter(|(x, y)| shown(*x, *y));
-            match ser.style {
-                Style::Line => {
-                    let d: Vec<String> = visible
-                        .map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y)))
-                        .collect();
-                    let _ = writeln!(s, "<polyline fill=\"none\" stroke=\"{c}\" stroke-width=\"1.5\" points=\"{}\"/>", d.join(" "));
-                }
-                Style::Area => {
-                    let d: Vec<String> = visible
-                        .map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y)))
-                        .collect();
-                    let _ = writeln!(s, "<polygon fill=\"{c}\" fill-opacity=\"0.3\" stroke=\"none\" points=\"{}\"/>", d.join(" "));
-                }
-                Style::Diamonds => {
-                    for &(x, y) in visible {
-                        let (cx, cy) = (sx(x), sy(y));
-                        let _ = writeln!(s, "<polygon fill=\"{c}\" points=\"{:.1},{:.1} {:.1},{:.1} {:.1},{:.1} {:.1},{:.1}\"/>", cx, cy - 5.0, cx + 5.0, cy, cx, cy + 5.0, cx - 5.0, cy);
-                    }
-                }
-                Style::Points => {
-                    // Few points are data to be seen one by one; many are a cloud.
-                    let radius = if ser.points.len() < 300 { 3.5 } else { 1.8 };
-                    for &(x, y) in visible {
-                        let _ = writeln!(
-                            s,
-                            "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{radius}\" fill=\"{c}\"/>",
-                            sx(x),
-                            sy(y)
-                        );
-                    }
-                }
-            }
-            let ly = t + 16.0 + 16.0 * k as f64;
-            let _ = writeln!(s, "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{c}\"/><text x=\"{}\" y=\"{}\">{}</text>", w - r - 200.0, ly - 4.0, w - r - 184.0, ly, esc(&ser.label));
-        }
-        for (x, y, text) in &self.notes {
-            if shown(*x, *y) {
-                let _ = writeln!(
-                    s,
-                    "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"#444\">{}</text>",
-                    sx(*x) + 5.0,
-                    sy(*y) - 4.0,
-                    esc(text)
-                );
-            }
-        }
-        if !self.right.is_empty() {
-            self.right_axis(&mut s, (l, r, t, b), sx);
-        }
-        s.push_str("</svg>\n");
-        s
+    fn pixels(&self) -> (u32, u32) {
+        (self.size.0.round() as u32, self.size.1.round() as u32)
     }
 
-    /// The right-hand axis and its series (linear), legend entries after the left ones.
-    fn right_axis(
-        &self,
-        s: &mut String,
-        (_l, r, t, b): (f64, f64, f64, f64),
-        sx: impl Fn(f64) -> f64,
-    ) {
-        let (w, h) = self.size;
-        let ys = self
-            .right
-            .iter()
-            .flat_map(|q| q.points.iter())
-            .map(|p| p.1)
-            .filter(|y| y.is_finite());
-        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for y in ys {
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        if !y0.is_finite() {
-            (y0, y1) = (0.0, 1.0);
-        }
-        y0 = y0.min(0.0);
-        if y1 <= y0 {
-            y1 = y0 + 1.0;
-        }
-        let y1 = y1 + 0.08 * (y1 - y0);
-        let sy = |y: f64| h - b - (y - y0) / (y1 - y0) * (h - t - b);
-        let xr = w - r;
-        for v in ticks(y0, y1) {
-            let y = sy(v);
-            let _ = writeln!(s, "<line x1=\"{xr}\" y1=\"{y:.1}\" x2=\"{}\" y2=\"{y:.1}\" stroke=\"black\"/><text x=\"{}\" y=\"{:.1}\">{}</text>", xr + 5.0, xr + 8.0, y + 4.0, fmt_tick(v));
-        }
-        let ym = t + (h - t - b) / 2.0;
-        let _ = writeln!(s, "<text x=\"{}\" y=\"{ym}\" text-anchor=\"middle\" transform=\"rotate(90 {} {ym})\">{}</text>", w - 14.0, w - 14.0, esc(&self.y2_label));
-        for (k, ser) in self.right.iter().enumerate() {
-            let c = COLOURS[(self.series.len() + k) % COLOURS.len()];
-            for &(x, y) in ser
-                .points
-                .iter()
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-            {
-                let (cx, cy) = (sx(x), sy(y));
-                let _ = writeln!(s, "<polygon fill=\"{c}\" points=\"{:.1},{:.1} {:.1},{:.1} {:.1},{:.1} {:.1},{:.1}\"/>", cx, cy - 5.0, cx + 5.0, cy, cx, cy + 5.0, cx - 5.0, cy);
-            }
-            let ly = t + 16.0 + 16.0 * (self.series.len() + k) as f64;
-            let _ = writeln!(s, "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{c}\"/><text x=\"{}\" y=\"{}\">{}</text>", w - r - 200.0, ly - 4.0, w - r - 184.0, ly, esc(&ser.label));
-        }
+    /// The figure as SVG text.
+    pub fn svg(&self) -> Result<String, String> {
+        panels_svg(std::slice::from_ref(self), 1)
     }
 
-    /// Write as SVG, or as PNG by rendering the SVG with `rsvg-convert` (Debian package
-    /// librsvg2-bin); any other extension is refused with a message naming it.
-    pub fn save(&self, path: &std::path::Path) -> Result<(), String> {
+    /// Write as SVG or PNG, by the extension; any other is refused with a message naming it.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
         match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => std::fs::write(path, self.svg())
-                .map_err(|e| format!("cannot write {}: {e}", path.display())),
+            Some("svg") => save_panels(std::slice::from_ref(self), 1, path, false),
             Some("png") => {
-                let svg = path.with_extension("svg");
-                std::fs::write(&svg, self.svg())
-                    .map_err(|e| format!("cannot write {}: {e}", svg.display()))?;
-                let out = std::process::Command::new("rsvg-convert")
-                    .arg(&svg)
-                    .arg("-o")
-                    .arg(path)
-                    .output();
-                match out {
-                    Ok(o) if o.status.success() => Ok(()),
-                    Ok(o) => Err(format!("rsvg-convert failed for {}: {}", path.display(), String::from_utf8_lossy(&o.stderr))),
-                    Err(_) => Err(format!("--plot {}: PNG needs `rsvg-convert` (apt-get install -y librsvg2-bin); the SVG is at {}", path.display(), svg.display())),
-                }
+                register_font();
+                let root = BitMapBackend::new(path, self.pixels()).into_drawing_area();
+                draw_panels(&root, std::slice::from_ref(self), 1)?;
+                root.present()
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))
             }
             other => Err(format!(
                 "--plot {}: use .svg or .png (got {:?})",
@@ -402,58 +198,425 @@ impl Figure {
             )),
         }
     }
-}
 
-/// Panels side by side (`columns` per row) in one SVG, each panel at its own size.
-pub fn compose(panels: &[Figure], columns: usize) -> String {
-    let columns = columns.max(1);
-    let (pw, ph) = panels.iter().fold((0.0f64, 0.0f64), |(w, h), p| {
-        (w.max(p.size.0), h.max(p.size.1))
-    });
-    let rows = panels.len().div_ceil(columns);
-    let (w, h) = (pw * columns.min(panels.len()) as f64, ph * rows as f64);
-    let mut s = format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n");
-    for (k, p) in panels.iter().enumerate() {
-        let (x, y) = ((k % columns) as f64 * pw, (k / columns) as f64 * ph);
-        let inner = p
-            .svg()
-            .replacen("<svg ", &format!("<svg x=\"{x}\" y=\"{y}\" "), 1);
-        s.push_str(&inner);
+    /// Whether a point can be drawn on these axes (finite, and positive on a log axis).
+    fn shown(&self, x: f64, y: f64) -> bool {
+        x.is_finite() && y.is_finite() && (!self.log_y || y > 0.0) && (!self.log_x || x > 0.0)
     }
-    s.push_str("</svg>\n");
-    s
+
+    /// The axis ranges: the data's (padded by 4 %), or the fixed ones.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in self.series.iter().flat_map(|s| s.points.iter()) {
+            if self.shown(x, y) {
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
+        }
+        if !x0.is_finite() {
+            (x0, x1, y0, y1) = (1.0, 10.0, 1.0, 10.0);
+        }
+        let pad = |lo: f64, hi: f64, log: bool| -> (f64, f64) {
+            if log {
+                let (a, b) = (lo.log10(), hi.log10());
+                let (a, b) = if b > a { (a, b) } else { (a - 0.5, b + 0.5) };
+                let p = 0.04 * (b - a);
+                (10f64.powf(a - p), 10f64.powf(b + p))
+            } else {
+                let (a, b) = if hi > lo {
+                    (lo, hi)
+                } else {
+                    (lo - 0.5, hi + 0.5)
+                };
+                let p = 0.04 * (b - a);
+                (a - p, b + p)
+            }
+        };
+        let x = self.x_range.unwrap_or_else(|| pad(x0, x1, self.log_x));
+        let y = self.y_range.unwrap_or_else(|| pad(y0, y1, self.log_y));
+        (x, y)
+    }
 }
 
-/// Write an SVG text to `path` (.svg), and also render it to PNG beside it when `png` is set
-/// (needs `rsvg-convert`, Debian package librsvg2-bin).
-pub fn save_svg(svg: &str, path: &std::path::Path, png: bool) -> Result<(), String> {
+/// Panels side by side (`columns` per row) as one SVG text.
+pub fn panels_svg(panels: &[Figure], columns: usize) -> Result<String, String> {
+    register_font();
+    let mut text = String::new();
+    {
+        let root =
+            SVGBackend::with_string(&mut text, grid_size(panels, columns)).into_drawing_area();
+        draw_panels(&root, panels, columns)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(text)
+}
+
+/// Panels side by side written to `path` (.svg), and to PNG beside it when `png` is set.
+pub fn save_panels(
+    panels: &[Figure],
+    columns: usize,
+    path: &Path,
+    png: bool,
+) -> Result<(), String> {
+    let svg = panels_svg(panels, columns)?;
     std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     if png {
         let out = path.with_extension("png");
-        let o = std::process::Command::new("rsvg-convert")
-            .arg(path)
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .map_err(|_| {
-                format!(
-                    "PNG of {} needs `rsvg-convert` (apt-get install -y librsvg2-bin)",
-                    path.display()
-                )
-            })?;
-        if !o.status.success() {
-            return Err(format!(
-                "rsvg-convert failed for {}: {}",
-                out.display(),
-                String::from_utf8_lossy(&o.stderr)
-            ));
-        }
+        let root = BitMapBackend::new(&out, grid_size(panels, columns)).into_drawing_area();
+        draw_panels(&root, panels, columns)?;
+        root.present()
+            .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     }
     Ok(())
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+fn grid_size(panels: &[Figure], columns: usize) -> (u32, u32) {
+    let columns = columns.clamp(1, panels.len().max(1));
+    let (w, h) = panels.iter().fold((1, 1), |(w, h), p| {
+        let (a, b) = p.pixels();
+        (w.max(a), h.max(b))
+    });
+    let rows = panels.len().div_ceil(columns).max(1);
+    (w * columns as u32, h * rows as u32)
+}
+
+fn draw_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[Figure],
+    columns: usize,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let columns = columns.clamp(1, panels.len().max(1));
+    let rows = panels.len().div_ceil(columns).max(1);
+    let areas = root.split_evenly((rows, columns));
+    for (p, area) in panels.iter().zip(areas.iter()) {
+        draw(area, p)?;
+    }
+    Ok(())
+}
+
+/// One figure on `area`, on each combination of linear and log axes.
+fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String> {
+    let ((x0, x1), (y0, y1)) = fig.ranges();
+    match (fig.log_x, fig.log_y) {
+        (false, false) => draw_on(area, fig, x0..x1, y0..y1),
+        (true, false) => draw_on(area, fig, (x0..x1).log_scale(), y0..y1),
+        (false, true) => draw_on(area, fig, x0..x1, (y0..y1).log_scale()),
+        (true, true) => draw_on(area, fig, (x0..x1).log_scale(), (y0..y1).log_scale()),
+    }
+}
+
+fn draw_on<DB, X, Y>(area: &DrawingArea<DB, Shift>, fig: &Figure, x: X, y: Y) -> Result<(), String>
+where
+    DB: DrawingBackend,
+    X: AsRangedCoord<Value = f64> + Clone,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let ((x0, x1), (y0, y1)) = fig.ranges();
+    let right = !fig.right.is_empty();
+    let mut chart = ChartBuilder::on(area)
+        .caption(&fig.title, (FONT, 16))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .right_y_label_area_size(if right { 64 } else { 0 })
+        .build_cartesian_2d(x.clone(), y)
+        .map_err(err)?
+        // The right axis is set before the mesh is drawn, so that the left axis' labels are
+        // not repeated on the right (without a right axis it is never drawn).
+        .set_secondary_coord(x, right_range(fig));
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .x_labels(10)
+        .y_labels(10)
+        .x_label_formatter(&|v| if fig.log_x { log_tick(*v) } else { tick(*v) })
+        .y_label_formatter(&|v| if fig.log_y { log_tick(*v) } else { tick(*v) })
+        .label_style((FONT, 12))
+        .axis_desc_style((FONT, 13))
+        .draw()
+        .map_err(err)?;
+    for (from, to, label, opacity) in &fig.bands {
+        let (a, b) = (from.max(x0), to.min(x1));
+        if b > a {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a, y0), (b, y1)],
+                    RGBAColor(0, 0, 0, *opacity).filled(),
+                )))
+                .map_err(err)?;
+            let _ = label; // the bands' meaning is in the caption of the figure that draws them
+        }
+    }
+    let plot_px = chart.plotting_area().dim_in_pixel();
+    // Where a data point lands, in pixels (the axes' own mapping, linear or log).
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let axis = |v: f64, log: bool| {
+        if log {
+            v.max(f64::MIN_POSITIVE).log10()
+        } else {
+            v
+        }
+    };
+    let (ax0, ax1) = (axis(x0, fig.log_x), axis(x1, fig.log_x));
+    let (ay0, ay1) = (axis(y0, fig.log_y), axis(y1, fig.log_y));
+    let to_px = |(x, y): (f64, f64)| {
+        let fx = (axis(x, fig.log_x) - ax0) / (ax1 - ax0);
+        let fy = (axis(y, fig.log_y) - ay0) / (ay1 - ay0);
+        (
+            xr.start + (fx * (xr.end - xr.start) as f64).round() as i32,
+            yr.end - (fy * (yr.end - yr.start) as f64).round() as i32,
+        )
+    };
+    for (k, s) in fig.series.iter().enumerate() {
+        let c = COLOURS[k % COLOURS.len()];
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| fig.shown(p.0, p.1))
+            .collect();
+        let pts = decimate(&pts, s.style, &to_px);
+        let anno = match s.style {
+            Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(2))),
+            Style::Area => {
+                chart.draw_series(std::iter::once(Polygon::new(pts, c.mix(0.3).filled())))
+            }
+            Style::Points => {
+                // Few points are data to be seen one by one; many are a cloud.
+                let r = if s.points.len() < 300 { 3 } else { 1 };
+                chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))
+            }
+            Style::Diamonds => chart.draw_series(
+                pts.into_iter()
+                    .map(|p| EmptyElement::at(p) + Polygon::new(DIAMOND.to_vec(), c.filled())),
+            ),
+        }
+        .map_err(err)?;
+        if !s.label.is_empty() {
+            anno.label(s.label.as_str())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 3), (x + 14, y + 3)], c.filled()));
+        }
+    }
+    // Notes, skipping any that would overlap one already written (about 6 px per character).
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
+    let mut notes = Vec::new();
+    for (x, y, text) in fig.notes.iter().filter(|n| fig.shown(n.0, n.1)) {
+        let (px, py) = to_px((*x, *y));
+        let bx = (
+            px + 5,
+            py - 14,
+            px + 5 + 6 * text.chars().count() as i32,
+            py - 2,
+        );
+        if placed
+            .iter()
+            .all(|q| bx.2 < q.0 || q.2 < bx.0 || bx.3 < q.1 || q.3 < bx.1)
+        {
+            placed.push(bx);
+            notes.push((*x, *y, text.clone()));
+        }
+    }
+    chart
+        .draw_series(notes.into_iter().map(|(x, y, t)| {
+            EmptyElement::at((x, y))
+                + Text::new(
+                    t,
+                    (5, -14),
+                    (FONT, 10).into_font().color(&RGBColor(0x44, 0x44, 0x44)),
+                )
+        }))
+        .map_err(err)?;
+    let corner = emptiest_corner(fig, &to_px, plot_px, chart.plotting_area().get_base_pixel());
+    if right {
+        chart
+            .configure_secondary_axes()
+            .y_desc(&fig.y2_label)
+            .y_labels(7)
+            .y_label_formatter(&|v| tick(*v))
+            .label_style((FONT, 12))
+            .axis_desc_style((FONT, 13))
+            .draw()
+            .map_err(err)?;
+        for (k, s) in fig.right.iter().enumerate() {
+            let c = COLOURS[(fig.series.len() + k) % COLOURS.len()];
+            let pts = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite());
+            chart
+                .draw_secondary_series(
+                    pts.map(|p| EmptyElement::at(p) + Polygon::new(DIAMOND.to_vec(), c.filled())),
+                )
+                .map_err(err)?
+                .label(s.label.as_str())
+                .legend(move |(x, y)| diamond_px((x + 7, y), c));
+        }
+    }
+    // The secondary series' labels are kept with the primary's: one legend for all.
+    legend(&mut chart, corner, err)
+}
+
+/// The right axis' range: from 0 (or below) to 8 % above the largest value.
+fn right_range(fig: &Figure) -> std::ops::Range<f64> {
+    let ys = fig
+        .right
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|v| v.is_finite());
+    let (lo, hi) = ys.fold((0.0f64, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let hi = if hi > lo {
+        hi + 0.08 * (hi - lo)
+    } else {
+        lo + 1.0
+    };
+    lo..hi
+}
+
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    corner: SeriesLabelPosition,
+    err: impl Fn(DrawingAreaErrorKind<DB::ErrorType>) -> String,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(corner)
+        .margin(8)
+        .label_font((FONT, 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .draw()
+        .map_err(err)
+}
+
+/// Where the legend covers the least: the corner of the plot whose third holds the fewest
+/// drawn points.
+fn emptiest_corner(
+    fig: &Figure,
+    to_px: &impl Fn((f64, f64)) -> (i32, i32),
+    (w, h): (u32, u32),
+    (bx, by): (i32, i32),
+) -> SeriesLabelPosition {
+    let (w, h) = (w as i32, h as i32);
+    let mut count = [0usize; 4]; // upper right, upper left, lower right, lower left
+                                 // A line counts along its segments too (a long segment covers a corner without a vertex).
+    let along = fig.series.iter().flat_map(|s| {
+        let pts = s.points.iter().copied().filter(|p| fig.shown(p.0, p.1));
+        let dense = s.style == Style::Line && s.points.len() < 2000;
+        let mut prev: Option<(i32, i32)> = None;
+        pts.flat_map(move |p| {
+            let q = to_px(p);
+            let from = prev.replace(q).filter(|_| dense).unwrap_or(q);
+            (1..=16).map(move |k| {
+                let f = k as f64 / 16.0;
+                let lerp = |a: i32, b: i32| a + ((b - a) as f64 * f).round() as i32;
+                (lerp(from.0, q.0), lerp(from.1, q.1))
+            })
+        })
+        .collect::<Vec<_>>()
+    });
+    for (px, py) in along {
+        let (px, py) = (px - bx, py - by);
+        let (left, right) = (px < w / 3, px > 2 * w / 3);
+        let (top, bottom) = (py < h / 3, py > 2 * h / 3);
+        for (k, hit) in [top && right, top && left, bottom && right, bottom && left]
+            .into_iter()
+            .enumerate()
+        {
+            count[k] += hit as usize;
+        }
+    }
+    match (0..4).min_by_key(|&k| count[k]).unwrap_or(0) {
+        0 => SeriesLabelPosition::UpperRight,
+        1 => SeriesLabelPosition::UpperLeft,
+        2 => SeriesLabelPosition::LowerRight,
+        _ => SeriesLabelPosition::LowerLeft,
+    }
+}
+
+/// The points of a series as far as the pixels can show them: a line keeps a point only when
+/// it moves to another pixel (and each x-pixel column's extremes, so no spike is lost); points
+/// keep one per pixel.
+pub fn decimate(
+    pts: &[(f64, f64)],
+    style: Style,
+    to_px: &impl Fn((f64, f64)) -> (i32, i32),
+) -> Vec<(f64, f64)> {
+    match style {
+        Style::Area | Style::Diamonds => pts.to_vec(),
+        Style::Line => {
+            let mut out: Vec<(f64, f64)> = Vec::with_capacity(pts.len().min(1 << 16));
+            let mut last = None;
+            for &p in pts {
+                let q = to_px(p);
+                if last != Some(q) {
+                    out.push(p);
+                    last = Some(q);
+                }
+            }
+            if let (Some(&end), Some(&kept)) = (pts.last(), out.last()) {
+                if end != kept {
+                    out.push(end);
+                }
+            }
+            out
+        }
+        Style::Points => {
+            let mut seen = std::collections::HashSet::new();
+            pts.iter()
+                .copied()
+                .filter(|&p| seen.insert(to_px(p)))
+                .collect()
+        }
+    }
+}
+
+/// A diamond 5 px each way around its anchor, in pixels relative to it.
+const DIAMOND: [(i32, i32); 4] = [(0, -5), (5, 0), (0, 5), (-5, 0)];
+
+fn diamond_px(p: (i32, i32), c: RGBColor) -> Polygon<(i32, i32)> {
+    let (x, y) = p;
+    Polygon::new(
+        vec![(x, y - 5), (x + 5, y), (x, y + 5), (x - 5, y)],
+        c.filled(),
+    )
+}
+
+/// A tick label on a log axis: 1, 2 and 5 times a power of ten are labelled, the ticks
+/// between them are left unlabelled (they would run into each other).
+fn log_tick(v: f64) -> String {
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .any(|m| (mantissa - m).abs() < 1e-6)
+    {
+        tick(v)
+    } else {
+        String::new()
+    }
+}
+
+/// A tick label: plain for ordinary magnitudes, 1e±k where a number would be long.
+fn tick(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 1e4 || v.abs() < 1e-3 {
+        let s = format!("{v:.1e}");
+        s.replace(".0e", "e")
+    } else {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
 }

@@ -1,56 +1,99 @@
-//! A progress bar with ETA on a terminal (stderr), and nothing when stderr is not a terminal.
+//! Progress on a terminal (stderr) with `indicatif`: one bar for a run, for settling or for
+//! a whole study with its ETA, and one more per running item of a parallel study (a sweep's
+//! frequencies). Nothing is drawn when stderr is not a terminal (logs, CI, Slurm).
 
-use std::io::{IsTerminal, Write};
-use std::time::{Duration, Instant};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+/// Bars count in thousandths: the callers know fractions, not items.
+const SCALE: u64 = 1000;
+
+fn style() -> ProgressStyle {
+    ProgressStyle::with_template("{prefix:>14} [{bar:30}] {percent:>3}% {msg} ETA {eta}")
+        .expect("a valid template")
+        .progress_chars("#>.")
+}
+
+fn bar(label: &str) -> ProgressBar {
+    let b = ProgressBar::with_draw_target(Some(SCALE), ProgressDrawTarget::hidden());
+    b.set_style(style());
+    b.set_prefix(label.to_string());
+    b
+}
+
+/// One bar (a run, settling).
 pub struct Progress {
-    label: String,
-    enabled: bool,
-    started: Instant,
-    last: Instant,
+    bar: ProgressBar,
 }
 
 impl Progress {
     pub fn new(label: &str) -> Progress {
-        let now = Instant::now();
-        Progress {
-            label: label.to_string(),
-            enabled: std::io::stderr().is_terminal(),
-            started: now,
-            last: now - Duration::from_secs(1),
-        }
+        let b = bar(label);
+        // indicatif draws on stderr only when it is a terminal.
+        b.set_draw_target(ProgressDrawTarget::stderr());
+        Progress { bar: b }
     }
 
-    /// Show `fraction` done (0..1) and a short note; at most a few times a second.
+    /// Show `fraction` done (0..1) and a short note.
     pub fn update(&mut self, fraction: f64, note: &str) {
-        if !self.enabled || self.last.elapsed() < Duration::from_millis(250) {
-            return;
-        }
-        self.last = Instant::now();
-        let f = fraction.clamp(0.0, 1.0);
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let eta = if f > 1e-6 {
-            elapsed * (1.0 - f) / f
-        } else {
-            f64::NAN
-        };
-        let width = 30;
-        let filled = (f * width as f64) as usize;
-        let bar: String = (0..width)
-            .map(|i| if i < filled { '#' } else { '.' })
-            .collect();
-        eprint!(
-            "\r{} [{bar}] {:5.1}% {note} ETA {:.0} s   ",
-            self.label,
-            100.0 * f,
-            eta
-        );
-        let _ = std::io::stderr().flush();
+        self.bar
+            .set_position((fraction.clamp(0.0, 1.0) * SCALE as f64) as u64);
+        self.bar.set_message(note.to_string());
     }
 
     pub fn finish(&mut self) {
-        if self.enabled {
-            eprintln!();
+        self.bar.finish();
+    }
+}
+
+/// A whole study's bar and one per running item, e.g. "14.500 Hz".
+pub struct StudyProgress {
+    multi: MultiProgress,
+    total: ProgressBar,
+    items: Vec<ProgressBar>,
+}
+
+impl StudyProgress {
+    /// `label` for the whole; `slots` bars for the items that run at once.
+    pub fn new(label: &str, slots: usize) -> StudyProgress {
+        let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+        let total = multi.add(bar(label));
+        let items = (0..slots).map(|_| multi.add(bar(""))).collect();
+        StudyProgress {
+            multi,
+            total,
+            items,
         }
+    }
+
+    /// The whole at `fraction`, and slot `k` running `running[k]` = (name, fraction) or idle.
+    pub fn update(&mut self, fraction: f64, running: &[Option<(String, f64)>]) {
+        self.total
+            .set_position((fraction.clamp(0.0, 1.0) * SCALE as f64) as u64);
+        for (b, r) in self.items.iter().zip(running) {
+            match r {
+                Some((name, f)) => {
+                    b.set_prefix(name.clone());
+                    b.set_position((f.clamp(0.0, 1.0) * SCALE as f64) as u64);
+                }
+                None => {
+                    b.set_prefix("idle");
+                    b.set_position(0);
+                }
+            }
+        }
+    }
+
+    /// A line on stderr above the bars (a finished item's report), without breaking them.
+    pub fn println(&self, line: &str) {
+        if self.total.is_hidden() || self.multi.println(line).is_err() {
+            eprintln!("{line}");
+        }
+    }
+
+    pub fn finish(&mut self) {
+        for b in &self.items {
+            b.finish_and_clear();
+        }
+        self.total.finish();
     }
 }

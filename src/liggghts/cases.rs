@@ -9,8 +9,9 @@
 
 use crate::dem::collide::{self, Pair};
 use crate::dem::{Engine, State, Vec3};
-use crate::liggghts::steady::{self, Shake};
-use crate::scene::{DampingVelocity, LeverArm, Motion, Scene};
+use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
+use crate::liggghts::steady;
+use crate::scene::{Motion, Scene};
 use std::fmt::Write as _;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -121,26 +122,6 @@ pub fn find(name: &str) -> Result<Case, String> {
                 .join(", ")
         )
     })
-}
-
-/// Which conventions pdamp runs with: its own, or LIGGGHTS' (half-step damping velocities,
-/// lever arm R − α/2), to show that the remaining difference is round-off.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Conventions {
-    Pdamp,
-    Liggghts,
-}
-
-/// A case made concrete: scene, initial state, steps, and the dump interval.
-pub struct Setup {
-    pub scene: Scene,
-    pub state: State,
-    pub steps: u64,
-    pub every: u64,
-    /// Whether the box walls exist (pp collisions have none to touch; no mesh is written).
-    pub walls: bool,
-    /// The prescribed box motion of a steady case (its outputs are a [`steady::Record`]).
-    pub shake: Option<Shake>,
 }
 
 pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup, String> {
@@ -257,15 +238,15 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
     })
 }
 
-/// A steady case's setup: whole blocks of [`steady::EVERY`] steps covering the transient and
+/// A steady case's setup: whole blocks of [`EVERY`] steps covering the transient and
 /// the window.
 fn steady_setup(scene: Scene, state: State, shake: Shake) -> Setup {
-    let blocks = (shake.transient_s + shake.window_s) / scene.run.dt_s / steady::EVERY as f64;
+    let blocks = (shake.transient_s + shake.window_s) / scene.run.dt_s / EVERY as f64;
     Setup {
         scene,
         state,
-        steps: blocks.ceil() as u64 * steady::EVERY,
-        every: steady::EVERY,
+        steps: blocks.ceil() as u64 * EVERY,
+        every: EVERY,
         walls: true,
         shake: Some(shake),
     }
@@ -315,15 +296,6 @@ pub struct Trajectory {
     pub v: Vec<Vec<Vec3>>,
     pub w: Vec<Vec<Vec3>>,
     pub wall_force_z: Vec<f64>,
-}
-
-pub fn with_conventions(scene: &Scene, c: Conventions) -> Scene {
-    let mut s = scene.clone();
-    if c == Conventions::Liggghts {
-        s.contact.damping_velocity = DampingVelocity::HalfStep;
-        s.contact.lever_arm = LeverArm::RadiusMinusHalfOverlap;
-    }
-    s
 }
 
 /// Run the case with pdamp, recording as the LIGGGHTS deck dumps.

@@ -1,6 +1,15 @@
 //! The peers: LIGGGHTS 3.8 and LAMMPS decks written from pdamp's own scenes and states,
 //! run beside pdamp, their logs parsed (SPEC §4). This is I/O at the edge; the mapping of
 //! coefficients is in [`mapping`].
+//!
+//! ```
+//! // The LIGGGHTS deck of a head-on collision case, written from pdamp's own scene.
+//! use pdamp::liggghts::cases;
+//! let case = cases::find("pp-0.1").unwrap();
+//! let setup = cases::setup(&case, &pdamp::scene::Scene::paper(), None).unwrap();
+//! let deck = cases::deck(&setup);
+//! assert!(deck.contains("pair_style"));
+//! ```
 
 pub mod bench;
 pub mod cases;
@@ -8,6 +17,7 @@ pub mod deck;
 pub mod mapping;
 pub mod reference;
 pub mod runner;
+pub mod setup;
 pub mod steady;
 
 /// Which peer program.
@@ -41,12 +51,13 @@ pub fn each_at_once<T: Sync, R: Send>(
     items: &[T],
     f: impl Fn(&T) -> Result<R, String> + Sync,
 ) -> Vec<Result<R, String>> {
-    std::thread::scope(|scope| {
-        let f = &f;
-        let handles: Vec<_> = items.iter().map(|x| scope.spawn(move || f(x))).collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err("a run panicked".into())))
-            .collect()
-    })
+    let never = std::sync::atomic::AtomicBool::new(false);
+    crate::parallel::map(items, items.len(), &never, |task| f(task.item), |_| {})
+        .into_iter()
+        .map(|r| match r {
+            Some(Ok(r)) => r,
+            Some(Err(p)) => Err(format!("a run panicked: {}", p.0)),
+            None => Err("not run".into()),
+        })
+        .collect()
 }

@@ -5,7 +5,8 @@
 //! deck and the data file; the comparison recomputes it from pdamp's own setup and refuses
 //! stale data instead of comparing different runs.
 
-use crate::liggghts::cases::{self, Case, Conventions, Kind, Setup};
+use crate::liggghts::cases::{self, Case, Kind};
+use crate::liggghts::setup::{Conventions, Setup, Shake};
 use crate::liggghts::steady;
 use crate::scene::fnv1a;
 use std::path::Path;
@@ -254,7 +255,7 @@ pub fn compare_steady(
 fn compare_empty(
     case: &Case,
     setup: &Setup,
-    shake: &steady::Shake,
+    shake: &Shake,
     reference: &Reference,
 ) -> Result<Vec<Row>, String> {
     let ours = steady::statistics(&steady::run_pdamp(setup, Conventions::Pdamp)?, shake)?;

@@ -11,78 +11,11 @@
 //! z-force on the box F and of the power the box puts into the grains, −F ż_box.
 
 use crate::dem::{Engine, State};
-use crate::liggghts::cases::{Conventions, Setup};
+use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
 use std::fmt::Write as _;
 
 /// Starts per code: the unperturbed state and two perturbed ones.
 pub const ENSEMBLE: usize = 3;
-
-/// Steps per record. 200 steps (1.75e-5 s) is shorter than a contact (≥ 1.5e-5 s ... 5e-5 s),
-/// so the block-mean force still resolves the impacts; both codes average over the same blocks.
-pub const EVERY: u64 = 200;
-
-/// The box motion of a steady case.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Shake {
-    pub frequency_hz: f64,
-    /// z_box = A sin ωt (LIGGGHTS' `wiggle`; pdamp's prescribed motion with φ = −π/2), m;
-    /// unused when coupled.
-    pub amplitude_m: f64,
-    /// The box is the coupled primary system (eq. 3; a proxy atom in LIGGGHTS, SPEC §4),
-    /// whose base moves as u = U cos ωt.
-    pub coupled: bool,
-    /// Whether there are grains (the empty coupled box validates the proxy against eq. 4).
-    pub grains: bool,
-    /// Discarded before the statistics, s (whole periods).
-    pub transient_s: f64,
-    /// Length of the statistics window, s (whole periods).
-    pub window_s: f64,
-}
-
-impl Shake {
-    /// The window rule: a transient of whole periods covering at least 0.25 s, then whole
-    /// periods covering about 0.7 s, at least 4.
-    pub fn at(frequency_hz: f64, amplitude_m: f64) -> Shake {
-        let period = 1.0 / frequency_hz;
-        let transient = (0.25 * frequency_hz).ceil();
-        let window = (0.7 * frequency_hz).round().max(4.0);
-        Shake {
-            frequency_hz,
-            amplitude_m,
-            coupled: false,
-            grains: true,
-            transient_s: transient * period,
-            window_s: window * period,
-        }
-    }
-
-    /// The coupled box: a transient of whole periods covering at least 1 s (the grains
-    /// reshape the lumped start's motion; the empty system's own decay time is 2M/C =
-    /// 0.62 s), then whole periods covering about 1 s. The empty box starts on eq. 4's steady
-    /// state and needs no transient, but keeps the same windows.
-    pub fn coupled(frequency_hz: f64, grains: bool) -> Shake {
-        let period = 1.0 / frequency_hz;
-        let transient = frequency_hz.ceil();
-        Shake {
-            frequency_hz,
-            amplitude_m: 0.0,
-            coupled: true,
-            grains,
-            transient_s: transient * period,
-            window_s: frequency_hz.round().max(4.0) * period,
-        }
-    }
-
-    pub fn omega(&self) -> f64 {
-        2.0 * std::f64::consts::PI * self.frequency_hz
-    }
-
-    /// Box height and velocity at time t.
-    pub fn box_at(&self, t: f64) -> (f64, f64) {
-        let (s, c) = (self.omega() * t).sin_cos();
-        (self.amplitude_m * s, self.amplitude_m * self.omega() * c)
-    }
-}
 
 /// The perturbation of ensemble member `k`: grain 0 moved by k nm in x.
 pub fn perturbed(state: &State, k: usize) -> State {
@@ -247,7 +180,7 @@ pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<Recor
 
 /// Run a steady case with pdamp, recording as the LIGGGHTS deck does.
 pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Record, String> {
-    let scene = crate::liggghts::cases::with_conventions(&setup.scene, conventions);
+    let scene = with_conventions(&setup.scene, conventions);
     let mut e = Engine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
     let mut r = Record::default();
     let n = setup.state.positions.len().max(1) as f64;

@@ -16,15 +16,14 @@ use crate::dem::prepare::{self, lumped_start};
 use crate::dem::rng::SplitMix64;
 use crate::dem::stability;
 use crate::dem::{Engine, State, Vec3};
-use crate::io::plot::{compose, save_svg, Figure};
-use crate::io::sweep::{self, Bed, Outcome, Plan};
+use crate::io::plot::{save_panels, Figure};
 use crate::scene::{Motion, Scene};
+use crate::study::sweep::{self, Bed, Outcome, Plan};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// What the chart covers: `quick` is the CI version (small bed, factor-2 ladder, short runs).
@@ -204,7 +203,7 @@ fn nan_from_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
-/// A chart written by [`write`] (its chart.json), to draw and tabulate again.
+/// A chart written by [`write()`] (its chart.json), to draw and tabulate again.
 pub fn read(dir: &Path) -> Result<Chart, String> {
     let path = dir.join("chart.json");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -227,7 +226,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
         report.bound_dt_s,
         report.allowed_dt_s
     ));
-    let (bed_state, bed_report, _) = crate::io::cache::settled(&base, &o.cache_dir, |_, _| {
+    let (bed_state, bed_report, _) = crate::study::bed::settled(&base, &o.cache_dir, |_, _| {
         !interrupt.load(Ordering::SeqCst)
     })?;
     let bed = Bed {
@@ -882,39 +881,52 @@ fn run_tasks(
     o: &ChartOptions,
     interrupt: &AtomicBool,
 ) -> Result<Vec<(Task, Result<Done, String>)>, String> {
-    let next = AtomicUsize::new(0);
-    let results = Mutex::new(Vec::new());
-    std::thread::scope(|scope| {
-        for _ in 0..o.jobs.max(1) {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::SeqCst);
-                if k >= tasks.len() || interrupt.load(Ordering::SeqCst) {
-                    break;
-                }
-                let t0 = Instant::now();
-                let r = run_task(&tasks[k], base, bed, plan, o, interrupt);
-                if o.show_progress {
-                    let how = match &r {
-                        Ok(_) => "ok".to_string(),
-                        Err(e) => format!("failed: {e}"),
-                    };
-                    eprintln!(
-                        "  [{}/{}] {:?}: {how} ({:.0} s)",
-                        k + 1,
-                        tasks.len(),
-                        tasks[k],
-                        t0.elapsed().as_secs_f64()
-                    );
-                }
-                results
-                    .lock()
-                    .expect("no panics hold it")
-                    .push((tasks[k].clone(), r));
-            });
-        }
-    });
+    let mut bar = o
+        .show_progress
+        .then(|| crate::io::progress::StudyProgress::new("chart", 0));
+    let mut finished = 0;
+    let results = crate::parallel::map(
+        tasks,
+        o.jobs,
+        interrupt,
+        |task| {
+            let t0 = Instant::now();
+            let r = run_task(task.item, base, bed, plan, o, interrupt);
+            (r, t0.elapsed().as_secs_f64())
+        },
+        |event| {
+            let (Some(bar), crate::parallel::Event::Finished { index, result }) = (&mut bar, event)
+            else {
+                return;
+            };
+            finished += 1;
+            let how = match result {
+                Ok((Ok(_), s)) => format!("ok ({s:.0} s)"),
+                Ok((Err(e), s)) => format!("failed: {e} ({s:.0} s)"),
+                Err(p) => format!("failed: {p}"),
+            };
+            bar.update(finished as f64 / tasks.len() as f64, &[]);
+            bar.println(&format!(
+                "  [{}/{}] {:?}: {how}",
+                index + 1,
+                tasks.len(),
+                tasks[index]
+            ));
+        },
+    );
+    if let Some(bar) = &mut bar {
+        bar.finish();
+    }
+    let results: Vec<_> = results
+        .into_iter()
+        .map(|r| r.map(|r| r.map(|(r, _)| r)))
+        .collect();
     check(interrupt)?;
-    Ok(results.into_inner().expect("no panics hold it"))
+    Ok(tasks
+        .iter()
+        .zip(results)
+        .filter_map(|(t, r)| r.map(|r| (t.clone(), r.unwrap_or_else(|p| Err(p.to_string())))))
+        .collect())
 }
 
 fn run_task(
@@ -1011,7 +1023,7 @@ fn driven(
     let response = match sweep::run_frequency(&plan, f, bed, dir, interrupt, None) {
         Outcome::Done(r) => *r,
         Outcome::Skipped => sweep::read_analysis(&sweep::finished_dir(dir, f))?,
-        Outcome::Failed(e) | Outcome::Interrupted(e) => return Err(e),
+        Outcome::Failed(e) | Outcome::Interrupted(e) | Outcome::Busy(e) => return Err(e),
     };
     let summary_path = sweep::finished_dir(dir, f).join("summary.json");
     let summary: serde_json::Value = serde_json::from_str(
@@ -1111,7 +1123,7 @@ pub fn instability_csv(c: &Chart) -> String {
 
 /// The error–cost figure: one panel per observable, one line per variant, δt (in paper δt)
 /// beside each point, the instability point marked on the cost axis.
-pub fn figure(c: &Chart) -> String {
+pub fn figure(c: &Chart) -> Vec<Figure> {
     let mut observables: Vec<&str> = c
         .points
         .iter()
@@ -1200,7 +1212,7 @@ pub fn figure(c: &Chart) -> String {
         cost = cost.line(&label, pts);
     }
     panels.push(cost);
-    compose(&panels, 3)
+    panels
 }
 
 /// chart.md: the tables and what they show, worked out from the numbers.
@@ -1301,5 +1313,5 @@ pub fn write(c: &Chart, dir: &Path) -> Result<(), String> {
         "chart.json",
         &serde_json::to_string_pretty(c).expect("serialises"),
     )?;
-    save_svg(&figure(c), &dir.join("chart.svg"), true)
+    save_panels(&figure(c), 3, &dir.join("chart.svg"), true)
 }

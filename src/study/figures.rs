@@ -1,16 +1,16 @@
 //! The paper's figures from a sweep directory (issue 6, item 5): Fig. 2 (the FRF with the
 //! regime bands and the MLE), Figs. 3–7 (per frequency: (a) box walls, bed band and z_com over
 //! a few periods, (b) the Poincaré section, (c) the spectrum) and Fig. 8 (reconstructed
-//! attractors). SVG always, PNG beside it when `rsvg-convert` is there.
+//! attractors). SVG always, PNG beside it unless `--svg-only`.
 
 use crate::analysis::frf::{self, FrfModel};
 use crate::analysis::poincare::section;
 use crate::analysis::regime::Regime;
 use crate::analysis::response::SECTION_TOLERANCE;
 use crate::analysis::spectrum::{spectrum, Window};
-use crate::io::plot::{compose, save_svg, Figure};
+use crate::io::plot::{save_panels, Figure};
 use crate::io::series::{Column, Table};
-use crate::io::sweep::{self, Collected};
+use crate::study::sweep::{self, Collected};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -18,6 +18,15 @@ use std::path::{Path, PathBuf};
 pub const DETAIL_HZ: [f64; 9] = [5.5, 7.5, 8.0, 10.0, 10.5, 11.0, 13.0, 14.5, 21.0];
 /// The frequencies of the paper's Fig. 8, Hz.
 pub const ATTRACTOR_HZ: [f64; 4] = [5.5, 13.0, 14.5, 21.0];
+
+/// Fig. 2 alone from a collected sweep's `sweep.json` (the committed sweeps keep no series).
+pub fn draw_frf(collected_json: &Path, out: &Path, png: bool) -> Result<PathBuf, String> {
+    let c = sweep::read_collected(collected_json)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let p = out.join("fig2-frf.svg");
+    save_panels(&[frf_figure(&c)?], 1, &p, png)?;
+    Ok(p)
+}
 
 /// Draw every figure the sweep in `dir` has data for into `out`; returns the files written
 /// and the frequencies that were asked for but are not in the sweep.
@@ -27,7 +36,7 @@ pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>
     let mut written = Vec::new();
     let mut absent = Vec::new();
     let p = out.join("fig2-frf.svg");
-    save_svg(&frf_figure(&c)?.svg(), &p, png)?;
+    save_panels(&[frf_figure(&c)?], 1, &p, png)?;
     written.push(p);
     for f in DETAIL_HZ {
         let Some(run) = Run::load(dir, &c, f)? else {
@@ -35,7 +44,7 @@ pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>
             continue;
         };
         let p = out.join(format!("fig-detail-{}.svg", sweep::dir_name(f)));
-        save_svg(&compose(&run.detail_panels(), 3), &p, png)?;
+        save_panels(&run.detail_panels(), 3, &p, png)?;
         written.push(p);
     }
     let mut panels = Vec::new();
@@ -46,7 +55,7 @@ pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>
     }
     if !panels.is_empty() {
         let p = out.join("fig8-attractors.svg");
-        save_svg(&compose(&panels, 2), &p, png)?;
+        save_panels(&panels, 2, &p, png)?;
         written.push(p);
     }
     Ok((written, absent))

@@ -5,15 +5,14 @@
 //! X, the grains' dissipated power, and their effective mass M_g = F̂/(ω²Ẑ).
 
 use crate::analysis::response::Response;
-use crate::io::plot::{compose, save_svg, Figure};
-use crate::io::sweep::{self, Outcome, Plan};
+use crate::io::plot::{save_panels, Figure};
 use crate::scene::Scene;
+use crate::study::sweep::{self, Outcome, Plan};
 use serde::Serialize;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct GapRow {
     pub lz_m: f64,
     /// Lz minus the top of the settled bed, m.
@@ -43,7 +42,8 @@ pub fn parse_heights(spec: &str) -> Result<Vec<f64>, String> {
     })
 }
 
-/// Run every height (skipping those already complete in `out`), `jobs` at a time.
+/// Run every height (skipping those already complete in `out`), `jobs` at a time;
+/// `report(lz, row, fraction done)` hears each as it finishes, on the calling thread.
 #[allow(clippy::too_many_arguments)]
 pub fn run(
     scene: &Scene,
@@ -54,34 +54,39 @@ pub fn run(
     out: &Path,
     cache_dir: &Path,
     interrupt: &AtomicBool,
-    report: impl Fn(f64, &Result<GapRow, String>) + Sync,
+    mut report: impl FnMut(f64, &Result<GapRow, String>, f64),
 ) -> Vec<Result<GapRow, String>> {
-    let next = AtomicUsize::new(0);
-    let rows: Mutex<Vec<(usize, Result<GapRow, String>)>> = Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..jobs.max(1) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                if i >= heights.len() || interrupt.load(Ordering::SeqCst) {
-                    break;
+    let mut finished = 0;
+    let rows = crate::parallel::map(
+        heights,
+        jobs,
+        interrupt,
+        |task| {
+            one(
+                scene,
+                f_hz,
+                *task.item,
+                transient_s,
+                out,
+                cache_dir,
+                interrupt,
+            )
+        },
+        |event| {
+            if let crate::parallel::Event::Finished { index, result } = event {
+                finished += 1;
+                let fraction = finished as f64 / heights.len() as f64;
+                match result {
+                    Ok(r) => report(heights[index], r, fraction),
+                    Err(p) => report(heights[index], &Err(p.to_string()), fraction),
                 }
-                let r = one(
-                    scene,
-                    f_hz,
-                    heights[i],
-                    transient_s,
-                    out,
-                    cache_dir,
-                    interrupt,
-                );
-                report(heights[i], &r);
-                rows.lock().expect("not poisoned").push((i, r));
-            });
-        }
-    });
-    let mut rows = rows.into_inner().expect("not poisoned");
-    rows.sort_by_key(|r| r.0);
-    rows.into_iter().map(|r| r.1).collect()
+            }
+        },
+    );
+    rows.into_iter()
+        .flatten()
+        .map(|r| r.unwrap_or_else(|p| Err(p.to_string())))
+        .collect()
 }
 
 fn one(
@@ -103,7 +108,9 @@ fn one(
     let response = match sweep::run_frequency(&plan, f_hz, &bed, &dir, interrupt, None) {
         Outcome::Done(r) => *r,
         Outcome::Skipped => sweep::read_analysis(&sweep::finished_dir(&dir, f_hz))?,
-        Outcome::Failed(e) | Outcome::Interrupted(e) => return Err(format!("Lz = {lz} m: {e}")),
+        Outcome::Failed(e) | Outcome::Interrupted(e) | Outcome::Busy(e) => {
+            return Err(format!("Lz = {lz} m: {e}"))
+        }
     };
     Ok(GapRow {
         lz_m: lz,
@@ -181,6 +188,30 @@ pub fn write(
             .as_bytes(),
     )
     .map_err(|e| format!("cannot write gap-scan.json: {e}"))?;
+    save_panels(&figure(rows, f_hz), 3, &out.join("gap-scan.svg"), png)
+}
+
+/// Redraw `gap-scan.svg` (and `.png`) in `dir` from the `gap-scan.json` a scan wrote there.
+pub fn replot(dir: &Path, png: bool) -> Result<(), String> {
+    #[derive(serde::Deserialize)]
+    struct File {
+        frequency_hz: f64,
+        rows: Vec<GapRow>,
+    }
+    let path = dir.join("gap-scan.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let f: File = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not a pdamp gap scan ({e})", path.display()))?;
+    save_panels(
+        &figure(&f.rows, f.frequency_hz),
+        3,
+        &dir.join("gap-scan.svg"),
+        png,
+    )
+}
+
+/// The gap scan's three panels: X, the grains' power, their effective mass, against the gap.
+fn figure(rows: &[GapRow], f_hz: f64) -> Vec<Figure> {
     let mm = |f: &dyn Fn(&GapRow) -> f64| -> Vec<(f64, f64)> {
         rows.iter().map(|r| (1e3 * r.gap_m, f(r))).collect()
     };
@@ -206,5 +237,5 @@ pub fn write(
     .with_size(560.0, 400.0)
     .line("Re M_g", mm(&|r| r.response.grain_mass_re_kg))
     .line("−Im M_g", mm(&|r| -r.response.grain_mass_im_kg));
-    save_svg(&compose(&[a, b, c], 3), &out.join("gap-scan.svg"), png)
+    vec![a, b, c]
 }

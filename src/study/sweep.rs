@@ -11,13 +11,14 @@ use crate::analysis::frf::{self, FitMode, FrfFit, FrfModel, Weighting};
 use crate::analysis::response::{self, Response, RunSeries, Setting};
 use crate::dem::prepare::{self, SettleReport};
 use crate::dem::State;
-use crate::io::run::{self as driver, RunOptions};
+use crate::io::lock;
 use crate::io::series::{Column, Table};
 use crate::scene::{fnv1a, Scene};
+use crate::study::run::{self as driver, RunOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 
 const FORMAT: &str = "pdamp-sweep 1";
 pub const PLAN_FILE: &str = "plan.json";
@@ -213,6 +214,8 @@ pub enum Outcome {
     Failed(String),
     /// Stopped by a signal; resumable if checkpoints were on.
     Interrupted(String),
+    /// Another live process is running this frequency (its lock says who); left to it.
+    Busy(String),
 }
 
 /// The settled bed every frequency starts from.
@@ -237,6 +240,27 @@ pub fn run_frequency(
         return Outcome::Skipped;
     }
     let partial = out.join(format!("{}.partial", dir_name(f_hz)));
+    // One writer per frequency: two sweeps on one --out, a rerun of a sweep still running, or
+    // a requeued Slurm task beside its first copy would interleave rows in one series.csv.
+    let _lock = match lock::acquire(&out.join(format!("{}.lock", dir_name(f_hz)))) {
+        Ok(lock::Attempt::Taken { lock, took_over }) => {
+            if let Some(dead) = took_over {
+                eprintln!(
+                    "pdamp sweep: {f_hz} Hz: taking over the lock of {}, which is no longer running",
+                    dead.describe()
+                );
+            }
+            lock
+        }
+        Ok(lock::Attempt::Busy(holder)) => {
+            return Outcome::Busy(format!("running in {}", holder.describe()))
+        }
+        Err(e) => return Outcome::Failed(e),
+    };
+    // The holder before us may have finished it meanwhile.
+    if read_analysis(&done).is_ok() {
+        return Outcome::Skipped;
+    }
     let scene = match plan.scene_at(f_hz) {
         Ok(s) => s,
         Err(e) => return Outcome::Failed(e),
@@ -329,8 +353,12 @@ pub enum Event<'a> {
         f_hz: f64,
         outcome: &'a Outcome,
     },
-    /// Fraction of all steps of the sweep done.
-    Progress(f64),
+    /// Fraction of all steps of the sweep done, and per job the frequency it runs with the
+    /// fraction of that run done (None: idle).
+    Progress {
+        fraction: f64,
+        running: Vec<Option<(f64, f64)>>,
+    },
 }
 
 /// Run those of `frequencies` (of `plan`) not yet complete, `jobs` at a time.
@@ -348,62 +376,70 @@ pub fn run_local(
         Err(e) => return vec![(0.0, Outcome::Failed(e))],
     };
     let steps_per_run = (scene.run.duration_s / scene.run.dt_s).round() as u64;
-    let todo: Vec<f64> = frequencies.to_vec();
-    let total = (steps_per_run * todo.len() as u64).max(1);
-    let next = AtomicUsize::new(0);
+    let total = (steps_per_run * frequencies.len() as u64).max(1);
     let finished_steps = AtomicU64::new(0);
-    let counters: Vec<Arc<AtomicU64>> = (0..jobs).map(|_| Arc::new(AtomicU64::new(0))).collect();
-    let results: Mutex<Vec<(f64, Outcome)>> = Mutex::new(Vec::new());
-    let (tx, rx) = std::sync::mpsc::channel::<(f64, Outcome)>();
-    std::thread::scope(|s| {
-        for c in &counters {
-            let (tx, c) = (tx.clone(), c.clone());
-            let (next, todo, finished_steps) = (&next, &todo, &finished_steps);
-            s.spawn(move || loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                if i >= todo.len() || interrupt.load(Ordering::SeqCst) {
-                    break;
-                }
-                c.store(0, Ordering::Relaxed);
+    let counters: Vec<Arc<AtomicU64>> = (0..jobs.max(1))
+        .map(|_| Arc::new(AtomicU64::new(0)))
+        .collect();
+    // The frequency each job runs, as f64 bits (NaN: idle).
+    let current: Vec<AtomicU64> = (0..jobs.max(1))
+        .map(|_| AtomicU64::new(f64::NAN.to_bits()))
+        .collect();
+    let results = crate::parallel::map(
+        frequencies,
+        jobs,
+        interrupt,
+        |task| {
+            let c = &counters[task.worker];
+            c.store(0, Ordering::Relaxed);
+            current[task.worker].store(task.item.to_bits(), Ordering::Relaxed);
+            let outcome = run_frequency(plan, *task.item, bed, out, interrupt, Some(c.clone()));
+            current[task.worker].store(f64::NAN.to_bits(), Ordering::Relaxed);
+            c.store(0, Ordering::Relaxed);
+            finished_steps.fetch_add(steps_per_run, Ordering::Relaxed);
+            outcome
+        },
+        |event| {
+            if let crate::parallel::Event::Finished { index, result } = event {
                 // A bug in one frequency's run or analysis must not take the sweep down.
-                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_frequency(plan, todo[i], bed, out, interrupt, Some(c.clone()))
-                }))
-                .unwrap_or_else(|_| {
-                    Outcome::Failed("internal error (a pdamp bug; the message is above)".into())
+                let failed;
+                let outcome = match result {
+                    Ok(o) => o,
+                    Err(p) => {
+                        failed = Outcome::Failed(p.to_string());
+                        &failed
+                    }
+                };
+                on_event(Event::Finished {
+                    f_hz: frequencies[index],
+                    outcome,
                 });
-                c.store(0, Ordering::Relaxed);
-                finished_steps.fetch_add(steps_per_run, Ordering::Relaxed);
-                if tx.send((todo[i], outcome)).is_err() {
-                    break;
-                }
-            });
-        }
-        drop(tx);
-        loop {
-            match rx.recv_timeout(std::time::Duration::from_millis(500)) {
-                Ok((f, o)) => {
-                    on_event(Event::Finished {
-                        f_hz: f,
-                        outcome: &o,
-                    });
-                    results.lock().expect("not poisoned").push((f, o));
-                }
-                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
-                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
             }
-            let running: u64 = counters.iter().map(|c| c.load(Ordering::Relaxed)).sum();
-            let done = finished_steps.load(Ordering::Relaxed) + running;
-            on_event(Event::Progress(done as f64 / total as f64));
-        }
-    });
-    let mut r = results.into_inner().expect("not poisoned");
-    r.sort_by(|a, b| a.0.total_cmp(&b.0));
-    r
+            let steps: Vec<u64> = counters.iter().map(|c| c.load(Ordering::Relaxed)).collect();
+            let done = finished_steps.load(Ordering::Relaxed) + steps.iter().sum::<u64>();
+            let running = current
+                .iter()
+                .zip(&steps)
+                .map(|(f, &s)| {
+                    let f = f64::from_bits(f.load(Ordering::Relaxed));
+                    (!f.is_nan()).then(|| (f, s as f64 / steps_per_run.max(1) as f64))
+                })
+                .collect();
+            on_event(Event::Progress {
+                fraction: done as f64 / total as f64,
+                running,
+            });
+        },
+    );
+    frequencies
+        .iter()
+        .zip(results)
+        .filter_map(|(&f, r)| r.map(|r| (f, r.unwrap_or_else(|p| Outcome::Failed(p.to_string())))))
+        .collect()
 }
 
 /// One finished frequency, as collected.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     pub response: Response,
     pub empty_box_amplitude_m: f64,
@@ -424,6 +460,29 @@ pub struct Collected {
     pub fit_error: Option<String>,
 }
 
+/// A collected sweep read back from its `sweep.json` (what [`collect`] wrote): the committed
+/// sweeps' figures are redrawn from it without their run directories.
+pub fn read_collected(path: &Path) -> Result<Collected, String> {
+    #[derive(Deserialize)]
+    struct File {
+        plan: Plan,
+        rows: Vec<Row>,
+        missing: Vec<(f64, String)>,
+        fit_mass_only: Option<FrfFit>,
+        fit_mass_and_damping: Option<FrfFit>,
+        fit_error: Option<String>,
+    }
+    let f: File = read_json(path)?;
+    Ok(Collected {
+        plan: f.plan,
+        rows: f.rows,
+        missing: f.missing,
+        fit_mass: f.fit_mass_only,
+        fit_mass_damping: f.fit_mass_and_damping,
+        fit_error: f.fit_error,
+    })
+}
+
 /// Merge the finished frequencies in `out` into `sweep.csv` and `sweep.json`; with
 /// `reanalyse`, redo each analysis from its series first.
 pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
@@ -442,6 +501,12 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         }
         if !dir.join(ANALYSIS_FILE).exists() {
             let partial = out.join(format!("{}.partial", dir_name(f)));
+            if let Some(h) = lock::read(&out.join(format!("{}.lock", dir_name(f)))) {
+                if h.alive() {
+                    missing.push((f, format!("running in {}", h.describe())));
+                    continue;
+                }
+            }
             let why = std::fs::read_to_string(partial.join("summary.json"))
                 .ok()
                 .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -511,7 +576,9 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             "pdamp_version": env!("CARGO_PKG_VERSION"),
             "engine_revision": crate::dem::ENGINE_REVISION,
             "collected_utc": crate::io::utc_now(),
-            "command": format!("pdamp sweep collect {}", out.display()),
+            // As a user types it in the directory that holds the sweep: no absolute path
+            // of the machine that ran it.
+            "command": format!("pdamp sweep collect {}", relative_name(out)),
         },
         "plan": c.plan,
         "missing": c.missing,
@@ -528,6 +595,13 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
     )
     .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.json").display()))?;
     Ok(c)
+}
+
+/// The last component of `dir` ("." for the working directory): how provenance names an
+/// output directory.
+pub fn relative_name(dir: &Path) -> String {
+    dir.file_name()
+        .map_or_else(|| ".".to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// The analysis of a finished frequency, in its directory.
@@ -695,7 +769,7 @@ pub fn bed(
     progress: impl FnMut(f64, f64) -> bool,
 ) -> Result<Bed, String> {
     let scene = plan.scene()?;
-    let (state, report, from_cache) = crate::io::cache::settled(&scene, cache_dir, progress)?;
+    let (state, report, from_cache) = crate::study::bed::settled(&scene, cache_dir, progress)?;
     Ok(Bed {
         state,
         report,

@@ -2,14 +2,14 @@
 //! and stops cleanly on a guard, an I/O error or Ctrl-C, keeping what it wrote (issue 2,
 //! items 8 and 11).
 
-use crate::dem::observe::Sample;
+use crate::dem::observe::{Sample, SecondHalf};
 use crate::dem::prepare::SettleReport;
 use crate::dem::{Engine, State};
 use crate::io::checkpoint::{self, Checkpoint, Driver};
 use crate::io::progress::Progress;
 use crate::io::snapshot;
 use crate::scene::Scene;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -469,55 +469,5 @@ pub fn write_summary(dir: &Path, summary: &RunSummary) {
             "pdamp: cannot write {}: {e}",
             dir.join("summary.json").display()
         );
-    }
-}
-
-/// Box extremes and grain dissipation over the second half of the run, seen every step.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SecondHalf {
-    from_step: u64,
-    /// (lowest, highest) box z seen so far, m.
-    extremes: Option<(f64, f64)>,
-    dissipated_at_start: Option<(f64, f64)>,
-}
-
-impl SecondHalf {
-    fn new(from_step: u64) -> Self {
-        SecondHalf {
-            from_step,
-            extremes: None,
-            dissipated_at_start: None,
-        }
-    }
-
-    #[inline]
-    fn observe(&mut self, step: u64, e: &Engine) {
-        if step < self.from_step {
-            return;
-        }
-        let z = e.state.box_z;
-        self.extremes = Some(match self.extremes {
-            Some((lo, hi)) => (lo.min(z), hi.max(z)),
-            None => (z, z),
-        });
-        if self.dissipated_at_start.is_none() {
-            let f = e.flows();
-            self.dissipated_at_start =
-                Some((e.time(), f.normal_dissipated_j + f.friction_dissipated_j));
-        }
-    }
-
-    fn half_peak_to_peak(&self) -> f64 {
-        self.extremes.map_or(f64::NAN, |(lo, hi)| 0.5 * (hi - lo))
-    }
-
-    fn grain_power(&self, e: &Engine) -> f64 {
-        match self.dissipated_at_start {
-            Some((t0, d0)) if e.time() > t0 => {
-                let f = e.flows();
-                (f.normal_dissipated_j + f.friction_dissipated_j - d0) / (e.time() - t0)
-            }
-            _ => f64::NAN,
-        }
     }
 }

@@ -26,7 +26,7 @@ pub struct ModelPoint {
 
 /// The top of the settled bed, m (the impact model's gap is measured from it).
 fn bed_top(scene: &Scene, cache_dir: &Path) -> Result<f64, String> {
-    Ok(crate::io::cache::settled(scene, cache_dir, |_, _| true)?
+    Ok(crate::study::bed::settled(scene, cache_dir, |_, _| true)?
         .1
         .top_m)
 }
@@ -110,7 +110,7 @@ pub fn run(
     Ok(point)
 }
 
-/// X(f) of `model` over `frequencies`; writes sweep-<model>.csv into `out`.
+/// X(f) of `model` over `frequencies`; writes `sweep-MODEL.csv` into `out`.
 pub fn sweep(
     scene: &Scene,
     model: Model,

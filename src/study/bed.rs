@@ -1,0 +1,27 @@
+//! The settled bed a study starts from: read from the cache, or settled now and stored
+//! (issue 2, item 5).
+
+use crate::dem::prepare::{self, SettleReport};
+use crate::dem::State;
+use crate::io::cache;
+use crate::scene::Scene;
+use std::path::Path;
+
+/// The settled bed of `scene`: from the cache in `dir` if a valid entry exists, else settled
+/// now and stored. Returns whether it came from the cache.
+pub fn settled(
+    scene: &Scene,
+    dir: &Path,
+    progress: impl FnMut(f64, f64) -> bool,
+) -> Result<(State, SettleReport, bool), String> {
+    let path = cache::path_for(dir, scene);
+    if path.exists() {
+        match cache::read(&path, scene) {
+            Ok((s, r)) => return Ok((s, r, true)),
+            Err(why) => eprintln!("pdamp: ignoring cached bed: {why}; settling again"),
+        }
+    }
+    let (state, report) = prepare::settle(scene, progress).map_err(|e| e.to_string())?;
+    cache::write(&path, &state, &report, scene)?;
+    Ok((state, report, false))
+}

@@ -1,0 +1,24 @@
+//! Studies: what drives the engine and the analysis through one run or many — the run
+//! driver, the frequency sweep, the speed–accuracy chart, the gap scan, the cheaper models'
+//! runs, `pdamp verify` and the paper's figures. A study calls down into [`crate::dem`],
+//! [`crate::analysis`], [`crate::models`] and [`crate::scene`], and writes through the
+//! formats of [`crate::io`]; the command line ([`crate::cli`]) calls the studies.
+//!
+//! The run driver ([`run`]) lives here rather than in `io`: it steps an engine and decides
+//! when to sample, checkpoint and stop, which is the work of a study; the files it writes are
+//! `io`'s formats ([`crate::io::checkpoint`], [`crate::io::snapshot`], [`crate::io::series`]).
+//!
+//! ```
+//! // The paper's protocol as a sweep plan: 0.5–30 Hz by 0.5 Hz, both ends included.
+//! let f = pdamp::study::sweep::parse_frequencies("0.5:30:0.5").unwrap();
+//! assert_eq!((f.len(), f[0], f[59]), (60, 0.5, 30.0));
+//! ```
+
+pub mod bed;
+pub mod chart;
+pub mod figures;
+pub mod gapscan;
+pub mod model_runs;
+pub mod run;
+pub mod sweep;
+pub mod verify;
