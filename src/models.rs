@@ -23,6 +23,25 @@
 use crate::sdof::PrimarySystem;
 
 /// X of the lumped model at ω, m.
+/// Peak downward box acceleration of the lumped steady state over g: ω² X_lumped / g. The
+/// bed rests on the floor while it is below 1 (the floor then pushes up at every instant).
+pub fn lumped_acceleration_over_g(
+    primary: &PrimarySystem,
+    grain_mass_kg: f64,
+    omega: f64,
+    gravity_m_s2: f64,
+) -> f64 {
+    omega * omega * lumped_amplitude(primary, grain_mass_kg, omega) / gravity_m_s2
+}
+
+/// Phase φ of the lumped steady state z = X cos(ωt + φ) against u = U cos ωt, rad:
+/// arg((K + iωC) / (K − (M + m)ω² + iωC)).
+pub fn lumped_phase(primary: &PrimarySystem, grain_mass_kg: f64, omega: f64) -> f64 {
+    let (k, cw) = (primary.stiffness_n_m, primary.damping_n_s_m * omega);
+    let d = k - (primary.mass_kg + grain_mass_kg) * omega * omega;
+    cw.atan2(k) - cw.atan2(d)
+}
+
 pub fn lumped_amplitude(primary: &PrimarySystem, grain_mass_kg: f64, omega: f64) -> f64 {
     PrimarySystem::amplitude(
         primary.stiffness_n_m,
@@ -188,7 +207,9 @@ impl ImpactDamper {
 
 /// Which model of the damper a run or a sweep uses (issue 7, item 5): no more than a scene
 /// needs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Model {
     /// The grains as a mass on the box: eq. 4 with M + N m.
@@ -198,6 +219,9 @@ pub enum Model {
     /// The full DEM.
     #[default]
     Dem,
+    /// Per frequency, the lumped model where it is exact (the bed never leaves the floor,
+    /// proved by a short DEM run: `study::auto`), the DEM elsewhere.
+    Auto,
 }
 
 impl Model {
@@ -206,6 +230,7 @@ impl Model {
             Model::Lumped => "lumped",
             Model::Impact => "impact",
             Model::Dem => "dem",
+            Model::Auto => "auto",
         }
     }
 }
@@ -282,7 +307,9 @@ pub fn model_amplitude(
             let d = impact.ok_or("the impact model needs the settled bed")?;
             impact_response(d, scene.run.duration_s, transient_s, h).map(|r| r.0)
         }
-        Model::Dem => Err("model_amplitude is for the cheap models; dem runs the engine".into()),
+        Model::Dem | Model::Auto => {
+            Err("model_amplitude is for the cheap models; dem runs the engine".into())
+        }
     }
 }
 

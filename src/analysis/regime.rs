@@ -50,8 +50,9 @@ impl fmt::Display for Regime {
     }
 }
 
-/// Forcing periods a period-k verdict needs in the window (module doc).
-pub const MIN_PERIODS_PERIODIC: f64 = 8.0;
+/// Forcing periods a period-k verdict needs in the window (module doc); the spectrum names
+/// its peaks from the same length on.
+pub const MIN_PERIODS_PERIODIC: f64 = crate::analysis::spectrum::MIN_PERIODS_FOR_PEAK_KINDS;
 /// Forcing periods a quasi-periodic verdict needs (module doc).
 pub const MIN_PERIODS_QUASI_PERIODIC: f64 = 155.0;
 /// Forcing periods a chaotic verdict needs (module doc).

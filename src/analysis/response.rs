@@ -103,6 +103,60 @@ pub struct Response {
     pub mle_uncertainty_per_s: Option<f64>,
     pub regime: Regime,
     pub evidence: String,
+    /// The model that made this row: "dem" or "lumped" (`--model auto`, `study::auto`).
+    #[serde(default = "dem")]
+    pub model: String,
+    /// Why `--model auto` chose it (empty without auto).
+    #[serde(default)]
+    pub model_reason: String,
+}
+
+fn dem() -> String {
+    "dem".into()
+}
+
+/// The response of the lumped model (the bed at rest on the floor, moving with the box as
+/// one mass): X and its phase from eq. 4 with M + N m, the grains' effective mass N m, no
+/// dissipation, no impacts; period-1 by construction. `reason` says why it applies.
+pub fn lumped(
+    frequency_hz: f64,
+    x_m: f64,
+    phase_rad: f64,
+    grain_mass_kg: f64,
+    reason: &str,
+) -> Response {
+    Response {
+        frequency_hz,
+        window_s: (0.0, 0.0),
+        periods_analysed: 0.0,
+        x_half_pp_m: x_m,
+        x_first_harmonic_m: x_m,
+        x_phase_rad: phase_rad,
+        steady_change: 0.0,
+        steady: true,
+        grain_energy_per_cycle_j: 0.0,
+        grain_power_w: 0.0,
+        grain_mass_re_kg: grain_mass_kg,
+        grain_mass_im_kg: 0.0,
+        loss_factor: 0.0,
+        floor_impacts_per_period: 0.0,
+        ceiling_impacts_per_period: 0.0,
+        peaks: vec![],
+        section: SectionVerdict::Undecided {
+            reason: "lumped model: no section".into(),
+        },
+        section_points: 0,
+        section_phase: 0.0,
+        mi_delay_periods: None,
+        fnn_dimension: None,
+        mle_verdict: Verdict::NoPositiveExponent,
+        mle_per_s: None,
+        mle_uncertainty_per_s: None,
+        regime: Regime::Periodic { period: 1 },
+        evidence: "lumped: bed at rest on the floor".into(),
+        model: "lumped".into(),
+        model_reason: reason.into(),
+    }
 }
 
 /// The response of one run from its series.
@@ -243,6 +297,8 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
             .map(|u| u * per_s),
         regime,
         evidence,
+        model: dem(),
+        model_reason: String::new(),
     })
 }
 

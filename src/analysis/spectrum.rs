@@ -113,11 +113,11 @@ pub fn spectrum(
                 0.0
             };
             let f = (k as f64 + shift) * df;
-            // A record of fewer than MIN_PERIODS_PERIODIC forcing periods cannot tell a
+            // A record of fewer than MIN_PERIODS_FOR_PEAK_KINDS forcing periods cannot tell a
             // harmonic from its neighbours (resolution coarser than f/8): its peaks stay
             // unnamed rather than named wrongly (issue 17, item 4).
             let kind = match forcing_hz {
-                Some(f0) if f0 / df >= crate::analysis::regime::MIN_PERIODS_PERIODIC => {
+                Some(f0) if f0 / df >= MIN_PERIODS_FOR_PEAK_KINDS => {
                     classify(f, f0, 1.5 * df)
                 }
                 _ => PeakKind::Unclassified,
@@ -137,6 +137,11 @@ pub fn spectrum(
         peaks,
     })
 }
+
+/// Forcing periods a record needs before its peaks are named (fundamental, harmonic,
+/// sub-harmonic, incommensurate): the window a period-k verdict needs, from the same study
+/// of known systems (`analysis::regime`, `tests/regime.rs` `smallest_windows`).
+pub const MIN_PERIODS_FOR_PEAK_KINDS: f64 = 8.0;
 
 /// Largest denominator q of a sub-harmonic p/q (module doc).
 pub const MAX_DENOMINATOR: u32 = 4;

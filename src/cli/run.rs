@@ -37,7 +37,8 @@ pub struct Args {
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "freq", "duration", "dt", "out", "snapshots", "checkpoint_every"])]
     pub resume: Option<PathBuf>,
     /// The damper model: dem (the grains, default), lumped (a mass on the box, eq. 4 with
-    /// M + N m) or impact (the bed as one inelastic body in the gap); see `pdamp models`.
+    /// M + N m), impact (the bed as one inelastic body in the gap; see `pdamp models`), or
+    /// auto (lumped where the bed provably rests on the floor, else dem).
     #[arg(long, value_enum, default_value_t = Model::Dem)]
     pub model: Model,
     /// With --model lumped|impact: start of the window X is measured over, s
@@ -90,22 +91,25 @@ pub fn main(a: Args) -> Result<i32, String> {
         PathBuf::from(format!("pdamp-out/run-{}Hz", scene.excitation.frequency_hz))
     });
     let cache_dir = a.cache.unwrap_or_else(cache::default_dir);
-    if a.model != Model::Dem {
+    let cheap = |model: Model| -> Result<i32, String> {
         let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
-        let p = crate::study::model_runs::run(&scene, a.model, transient, &out, &cache_dir)?;
+        let p = crate::study::model_runs::run(&scene, model, transient, &out, &cache_dir)?;
         if a.json {
             println!("{}", serde_json::to_string_pretty(&p).expect("serialises"));
         } else {
             println!(
                 "pdamp run --model {}: X = {:.4} mm at {} Hz ({:.3} s wall); results in {}/ (model.csv, summary.json)",
-                a.model.name(),
+                model.name(),
                 p.x_first_harmonic_m * 1e3,
                 p.frequency_hz,
                 p.wall_time_s,
                 out.display()
             );
         }
-        return Ok(0);
+        Ok(0)
+    };
+    if matches!(a.model, Model::Lumped | Model::Impact) {
+        return cheap(a.model);
     }
     eprintln!(
         "pdamp: scene {} ({}), f = {} Hz, dt = {:e} s, {} s",
@@ -131,6 +135,13 @@ pub fn main(a: Args) -> Result<i32, String> {
         report.top_m * 1e3,
         report.kinetic_energy_j
     );
+    if a.model == Model::Auto {
+        let c = crate::study::auto::choose(&scene, &settled, &super::INTERRUPTED)?;
+        eprintln!("pdamp run --model auto: {} ({})", c.model.name(), c.reason);
+        if c.model == Model::Lumped {
+            return cheap(Model::Lumped);
+        }
+    }
     let start = prepare::start_state(&scene, &settled);
     let opts = driver::RunOptions {
         out_dir: out.clone(),

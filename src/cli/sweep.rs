@@ -49,8 +49,9 @@ pub struct Args {
     /// Do not draw the figures at the end (`pdamp figures` draws them later).
     #[arg(long)]
     pub no_figures: bool,
-    /// The damper model: dem (default), or lumped / impact for X(f) in seconds, written to
-    /// OUT/sweep-<model>.csv (where each is good enough: `pdamp models`).
+    /// The damper model: dem (default); auto (per frequency the lumped model where the bed
+    /// provably rests on the floor, the DEM elsewhere; `model` and `model_reason` columns); or
+    /// lumped / impact for X(f) in seconds, written to OUT/sweep-MODEL.csv (`pdamp models`).
     #[arg(long, value_enum, default_value_t = crate::models::Model::Dem)]
     pub model: crate::models::Model,
 }
@@ -103,7 +104,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
-    if a.model != crate::models::Model::Dem {
+    if !matches!(a.model, crate::models::Model::Dem | crate::models::Model::Auto) {
         let cache = a
             .cache
             .clone()
@@ -128,7 +129,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         );
         return Ok(0);
     }
-    let plan = Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?;
+    let plan = Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?.with_model(a.model)?;
 
     if let Some(emit) = &a.emit {
         if emit[0] != "slurm" {

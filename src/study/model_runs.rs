@@ -96,7 +96,9 @@ pub fn run(
                 wall_time_s: t0.elapsed().as_secs_f64(),
             }
         }
-        Model::Dem => return Err("the dem model is `pdamp run` itself".into()),
+        Model::Dem | Model::Auto => {
+            return Err("the dem and auto models run the engine (`pdamp run`)".into())
+        }
     };
     let put = |name: &str, text: &str| {
         crate::io::write_atomic(&out.join(name), text.as_bytes())

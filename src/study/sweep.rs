@@ -12,6 +12,7 @@ use crate::analysis::response::{self, Response, RunSeries, Setting};
 use crate::dem::prepare::{self, SettleReport};
 use crate::dem::State;
 use crate::io::lock;
+use crate::models::Model;
 use crate::io::series::{Column, Table};
 use crate::scene::{fnv1a, Scene};
 use crate::study::run::{self as driver, RunOptions};
@@ -36,6 +37,9 @@ pub struct Plan {
     pub frequencies_hz: Vec<f64>,
     pub transient_s: f64,
     pub checkpoint_every_s: Option<f64>,
+    /// `dem` or `auto` (per frequency the lumped model where the bed rests, `study::auto`).
+    #[serde(default)]
+    pub model: Model,
 }
 
 impl Plan {
@@ -65,7 +69,20 @@ impl Plan {
             frequencies_hz,
             transient_s,
             checkpoint_every_s,
+            model: Model::Dem,
         })
+    }
+
+    /// The same plan run with `model` (`dem` or `auto`).
+    pub fn with_model(mut self, model: Model) -> Result<Plan, String> {
+        if !matches!(model, Model::Dem | Model::Auto) {
+            return Err(format!(
+                "a DEM sweep runs --model dem or auto, not {}",
+                model.name()
+            ));
+        }
+        self.model = model;
+        Ok(self)
     }
 
     pub fn scene(&self) -> Result<Scene, String> {
@@ -91,6 +108,13 @@ impl Plan {
             return Some(format!(
                 "another --transient ({} s here, {} s there)",
                 self.transient_s, other.transient_s
+            ));
+        }
+        if self.model != other.model {
+            return Some(format!(
+                "another --model ({} here, {} there)",
+                self.model.name(),
+                other.model.name()
             ));
         }
         if self.engine_revision != other.engine_revision
@@ -265,6 +289,17 @@ pub fn run_frequency(
         Ok(s) => s,
         Err(e) => return Outcome::Failed(e),
     };
+    let mut model_reason = String::new();
+    if plan.model == Model::Auto {
+        match crate::study::auto::choose(&scene, &bed.state, interrupt) {
+            Ok(c) if c.model == Model::Lumped => {
+                return finish_lumped(&scene, f_hz, &c, &partial, &done);
+            }
+            Ok(c) => model_reason = c.reason,
+            Err(e) if interrupt.load(Ordering::SeqCst) => return Outcome::Interrupted(e),
+            Err(e) => return Outcome::Failed(e),
+        }
+    }
     let opts = RunOptions {
         out_dir: partial.clone(),
         checkpoint_every_s: plan.checkpoint_every_s,
@@ -298,15 +333,67 @@ pub fn run_frequency(
             Outcome::Failed(why)
         };
     }
-    let response = match analyse_dir(&partial, plan, f_hz) {
+    let mut response = match analyse_dir(&partial, plan, f_hz) {
         Ok(r) => r,
         Err(e) => return Outcome::Failed(format!("analysis: {e}")),
     };
+    response.model_reason = model_reason;
     if let Err(e) = write_analysis(&partial, &response) {
         return Outcome::Failed(e);
     }
     let _ = std::fs::remove_dir_all(&done);
     if let Err(e) = std::fs::rename(&partial, &done) {
+        return Outcome::Failed(format!(
+            "cannot rename {} to {}: {e}",
+            partial.display(),
+            done.display()
+        ));
+    }
+    Outcome::Done(Box::new(response))
+}
+
+/// A frequency `--model auto` gave to the lumped model: its analysis and a summary, written
+/// and renamed as a DEM frequency's are.
+fn finish_lumped(
+    scene: &Scene,
+    f_hz: f64,
+    choice: &crate::study::auto::Choice,
+    partial: &Path,
+    done: &Path,
+) -> Outcome {
+    let grains = scene.particles.count as f64 * scene.particle_mass();
+    let omega = scene.omega();
+    let phase = crate::models::lumped_phase(&scene.primary_system(), grains, omega);
+    let response = response::lumped(f_hz, choice.x_lumped_m, phase, grains, &choice.reason);
+    let summary = serde_json::json!({
+        "model": "lumped",
+        "model_reason": choice.reason,
+        "frequency_hz": f_hz,
+        "empty_box_amplitude_m": scene.primary_system().empty_amplitude(),
+        "balance_residual_rel": 0.0,
+        "wall_time_s": 0.0,
+        "particle_steps_per_s": 0.0,
+        "proof_particle_steps": choice.proof_particle_steps,
+        "complete": true,
+    });
+    let _ = std::fs::remove_dir_all(partial);
+    let written = std::fs::create_dir_all(partial)
+        .map_err(|e| format!("cannot create {}: {e}", partial.display()))
+        .and_then(|_| {
+            crate::io::write_atomic(
+                &partial.join("summary.json"),
+                serde_json::to_string_pretty(&summary)
+                    .expect("serialises")
+                    .as_bytes(),
+            )
+            .map_err(|e| format!("cannot write summary.json: {e}"))
+        })
+        .and_then(|_| write_analysis(partial, &response));
+    if let Err(e) = written {
+        return Outcome::Failed(e);
+    }
+    let _ = std::fs::remove_dir_all(done);
+    if let Err(e) = std::fs::rename(partial, done) {
         return Outcome::Failed(format!(
             "cannot rename {} to {}: {e}",
             partial.display(),
@@ -626,7 +713,7 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, String> {
 
 /// Columns of sweep.csv: physics only (no wall times), so that the same plan gives the same
 /// bytes wherever it ran.
-pub const CSV_COLUMNS: [&str; 28] = [
+pub const CSV_COLUMNS: [&str; 30] = [
     "frequency_hz",
     "x_half_pp_m",
     "x_first_harmonic_m",
@@ -655,6 +742,8 @@ pub const CSV_COLUMNS: [&str; 28] = [
     "mle_per_s",
     "regime",
     "evidence",
+    "model",
+    "model_reason",
 ];
 
 fn csv_text(c: &Collected) -> String {
@@ -715,8 +804,14 @@ fn csv_text(c: &Collected) -> String {
             r.fnn_dimension.map_or(String::new(), |d| d.to_string()),
             r.mle_verdict.describe().to_string(),
             opt(r.mle_per_s),
-            r.regime.to_string(),
+            if r.model == "lumped" {
+                format!("{} (lumped: bed at rest on the floor)", r.regime)
+            } else {
+                r.regime.to_string()
+            },
             r.evidence.clone(),
+            r.model.clone(),
+            r.model_reason.clone(),
         ])
         .expect("in memory");
     }
