@@ -41,11 +41,17 @@ fn the_screen_passes_where_the_committed_dem_sweep_rests_on_the_floor() {
             );
             // A bed at rest touches the floor all the time: the burst count sees one contact
             // for the whole window, never one per period.
-            assert!(r["floor_impacts_per_period"].as_f64().unwrap() < 0.5, "{f} Hz");
+            assert!(
+                r["floor_impacts_per_period"].as_f64().unwrap() < 0.5,
+                "{f} Hz"
+            );
         } else if a_g > 1.0 && f <= 9.0 {
             // Above g the bed hops: one floor impact per period (6.5 Hz, at 0.959 g, lies in
             // the margin: it still rests, and runs the DEM).
-            assert!(r["floor_impacts_per_period"].as_f64().unwrap() > 0.9, "{f} Hz");
+            assert!(
+                r["floor_impacts_per_period"].as_f64().unwrap() > 0.9,
+                "{f} Hz"
+            );
         }
     }
     assert_eq!(lumped, 3, "5, 5.5 and 6 Hz pass the screen");
@@ -65,8 +71,62 @@ fn a_resting_bed_is_proved_and_lumped_a_hopping_bed_runs_the_dem() {
     };
     let low = at(4.0);
     assert_eq!(low.model, Model::Lumped, "{}", low.reason);
-    assert!(low.reason.contains("proof") && low.proof_particle_steps > 0, "{}", low.reason);
+    assert!(
+        low.reason.contains("proof") && low.proof_particle_steps > 0,
+        "{}",
+        low.reason
+    );
     let high = at(9.0);
     assert_eq!(high.model, Model::Dem, "{}", high.reason);
-    assert!(high.reason.contains("can leave the floor"), "{}", high.reason);
+    assert!(
+        high.reason.contains("can leave the floor"),
+        "{}",
+        high.reason
+    );
+}
+
+/// `pdamp sweep --estimate`: the particle-steps are the run's, the core-hours the probe's
+/// throughput applied to them, `auto` costs only the proof where the screen passes, and the
+/// wall time of a schedule is its longest core's.
+#[test]
+fn the_estimate_costs_the_run_at_the_probed_throughput() {
+    use pdamp::study::estimate::{estimate, makespan};
+    assert_eq!(makespan(&[3.0, 1.0, 2.0], 1), 6.0);
+    assert_eq!(makespan(&[3.0, 1.0, 2.0], 2), 3.0);
+    assert_eq!(makespan(&[3.0, 1.0, 2.0], 5), 3.0);
+    let mut scene = support::small_scene(40);
+    scene.primary.motion = pdamp::scene::Motion::Coupled;
+    scene.run.dt_s = 3.5e-7;
+    scene.run.duration_s = 6.0;
+    let (bed, _) = pdamp::dem::prepare::settle(&scene, |_, _| true).unwrap();
+    let e = estimate(
+        &scene,
+        &bed,
+        &[4.0, 9.0],
+        2,
+        &AtomicBool::new(false),
+        |_, _| {},
+    )
+    .unwrap();
+    let steps = 40.0 * (6.0f64 / 3.5e-7).round();
+    for r in &e.frequencies {
+        assert_eq!(r.particle_steps, steps);
+        let hours = steps / r.particle_steps_per_s / 3600.0;
+        assert!((r.dem_core_hours / hours - 1.0).abs() < 1e-12);
+    }
+    let (low, high) = (&e.frequencies[0], &e.frequencies[1]);
+    assert_eq!(
+        (low.auto_model.as_str(), high.auto_model.as_str()),
+        ("lumped", "dem")
+    );
+    assert!(
+        low.auto_core_hours < 0.5 * low.dem_core_hours,
+        "10 periods of 4 Hz (2.5 s) < half of 6 s"
+    );
+    assert_eq!(high.auto_core_hours, high.dem_core_hours);
+    assert!((e.dem_core_hours - low.dem_core_hours - high.dem_core_hours).abs() < 1e-15);
+    assert_eq!(
+        e.dem_wall_hours,
+        low.dem_core_hours.max(high.dem_core_hours)
+    );
 }

@@ -322,10 +322,17 @@ fn two_sweeps_on_one_out_end_with_the_bytes_of_one() {
     // Windows of 0.06 s (0.6–1.1 forcing periods) give no verdict (issue 17, item 4): each
     // row is undecided, "too short", never the period-1 that a one-peak spectrum suggested.
     let csv = std::fs::read_to_string(both.join("sweep.csv")).unwrap();
-    let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+    let rows: Vec<&str> = csv
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .collect();
     assert_eq!(rows.len(), 4, "{csv}");
     for row in rows {
-        assert!(row.contains(",undecided,") && row.contains("too short"), "{row}");
+        assert!(
+            row.contains(",undecided,") && row.contains("too short"),
+            "{row}"
+        );
     }
 }
 

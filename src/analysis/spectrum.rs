@@ -117,9 +117,7 @@ pub fn spectrum(
             // harmonic from its neighbours (resolution coarser than f/8): its peaks stay
             // unnamed rather than named wrongly (issue 17, item 4).
             let kind = match forcing_hz {
-                Some(f0) if f0 / df >= MIN_PERIODS_FOR_PEAK_KINDS => {
-                    classify(f, f0, 1.5 * df)
-                }
+                Some(f0) if f0 / df >= MIN_PERIODS_FOR_PEAK_KINDS => classify(f, f0, 1.5 * df),
                 _ => PeakKind::Unclassified,
             };
             peaks.push(Peak {

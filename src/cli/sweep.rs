@@ -46,6 +46,12 @@ pub struct Args {
     /// Allow a time step above the stability bound.
     #[arg(long)]
     pub force: bool,
+    /// Cost the sweep instead of running it: per frequency the model `--model auto` would
+    /// choose, the particle-steps and the core-hours from a one-period probe of its
+    /// throughput; the total and the wall time on --jobs cores and as a Slurm array
+    /// (written to OUT/estimate.json too).
+    #[arg(long)]
+    pub estimate: bool,
     /// Do not draw the figures at the end (`pdamp figures` draws them later).
     #[arg(long)]
     pub no_figures: bool,
@@ -104,7 +110,10 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
-    if !matches!(a.model, crate::models::Model::Dem | crate::models::Model::Auto) {
+    if !matches!(
+        a.model,
+        crate::models::Model::Dem | crate::models::Model::Auto
+    ) {
         let cache = a
             .cache
             .clone()
@@ -129,7 +138,8 @@ pub fn main(a: Args) -> Result<i32, String> {
         );
         return Ok(0);
     }
-    let plan = Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?.with_model(a.model)?;
+    let plan =
+        Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?.with_model(a.model)?;
 
     if let Some(emit) = &a.emit {
         if emit[0] != "slurm" {
@@ -151,6 +161,13 @@ pub fn main(a: Args) -> Result<i32, String> {
         return Ok(0);
     }
 
+    if a.estimate {
+        let cache_dir = a
+            .cache
+            .clone()
+            .unwrap_or_else(crate::io::cache::default_dir);
+        return estimate(&a, &plan, &freqs, &cache_dir);
+    }
     let plan = sweep::open(&a.out, &plan)?;
     let cache_dir = a
         .cache
@@ -236,6 +253,69 @@ pub fn main(a: Args) -> Result<i32, String> {
         );
         return Ok(1);
     }
+    Ok(0)
+}
+
+fn estimate(
+    a: &Args,
+    plan: &Plan,
+    freqs: &[f64],
+    cache_dir: &std::path::Path,
+) -> Result<i32, String> {
+    let scene = plan.scene()?;
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let bed = settle(plan, cache_dir)?;
+    println!(
+        "{:>8} {:>6} {:>8} {:>12} {:>12} {:>10} {:>10}",
+        "f (Hz)", "auto", "a/g", "part-steps", "p-steps/s", "dem (ch)", "auto (ch)"
+    );
+    let e = crate::study::estimate::estimate(
+        &scene,
+        &bed.state,
+        freqs,
+        jobs,
+        &super::INTERRUPTED,
+        |_, r| {
+            println!(
+                "{:>8} {:>6} {:>8.3} {:>12.3e} {:>12.3e} {:>10.3} {:>10.3}",
+                r.frequency_hz,
+                r.auto_model,
+                r.lumped_acceleration_g,
+                r.particle_steps,
+                r.particle_steps_per_s,
+                r.dem_core_hours,
+                r.auto_core_hours
+            )
+        },
+    )?;
+    println!(
+        "pdamp sweep --estimate: {} frequencies, {} s each at dt = {:e} s: dem {:.1} core-hours, auto {:.1} ({:.0} % saved); wall {:.1} h (dem) / {:.1} h (auto) on {} cores, {:.1} h / {:.1} h as a {}-task Slurm array",
+        freqs.len(),
+        scene.run.duration_s,
+        scene.run.dt_s,
+        e.dem_core_hours,
+        e.auto_core_hours,
+        100.0 * (1.0 - e.auto_core_hours / e.dem_core_hours.max(f64::MIN_POSITIVE)),
+        e.dem_wall_hours,
+        e.auto_wall_hours,
+        jobs,
+        e.dem_array_wall_hours,
+        e.auto_array_wall_hours,
+        freqs.len()
+    );
+    std::fs::create_dir_all(&a.out)
+        .map_err(|err| format!("cannot create {}: {err}", a.out.display()))?;
+    let path = a.out.join("estimate.json");
+    crate::io::write_atomic(
+        &path,
+        serde_json::to_string_pretty(&e)
+            .expect("serialises")
+            .as_bytes(),
+    )
+    .map_err(|err| format!("cannot write {}: {err}", path.display()))?;
     Ok(0)
 }
 

@@ -17,6 +17,7 @@
 pub mod auto;
 pub mod bed;
 pub mod chart;
+pub mod estimate;
 pub mod figures;
 pub mod gapscan;
 pub mod model_runs;
