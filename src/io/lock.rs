@@ -4,8 +4,9 @@
 //! is gone is taken over, with a message:
 //! - same host and boot, and no process with that PID and start time: the holder is dead
 //!   (SIGKILL, a crash, a node that lost power and came back has another boot id);
-//! - another host: the holder cannot be asked, so its lock is trusted for [`FOREIGN_STALE_S`]
-//!   after it was taken (a cluster job longer than that must rerun), then taken over.
+//! - another host (or a system without `/proc`, where no start time is known): the holder
+//!   cannot be asked, so its lock is trusted for [`FOREIGN_STALE_S`] after it was taken (a
+//!   cluster job longer than that must rerun), then taken over.
 //!
 //! The lock is released when the [`Lock`] is dropped, whatever the outcome of the run.
 
@@ -48,7 +49,9 @@ impl Holder {
 
     /// Whether the holder is still running (see the module's rules).
     pub fn alive(&self) -> bool {
-        if self.host != hostname() {
+        // Another host, or a system without /proc (no process start time was recorded): the
+        // holder cannot be asked, so its lock is trusted for FOREIGN_STALE_S.
+        if self.host != hostname() || self.process_start == 0 {
             return now_unix_s().saturating_sub(self.since_unix_s) < FOREIGN_STALE_S;
         }
         self.boot_id == boot_id() && process_start(self.pid) == Some(self.process_start)

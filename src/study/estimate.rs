@@ -2,10 +2,11 @@
 //! frequency: the model `--model auto` would choose by its physics screen (`study::auto`; a
 //! frequency that passes it still pays its proof run), the particle-steps, and the core-hours
 //! predicted from a short probe of that frequency's throughput: [`PROBE_PERIODS`] forcing
-//! periods of DEM from the lumped steady state, timed after [`WARMUP_PERIODS`] where the bed
-//! will leave the floor (it starts dense, the slowest case, and loosens), so that the bed's
-//! state, and so its cost, is the steady one (a resting bed, a hopping bed, a gas). Then the total, and the wall
-//! time on `jobs` cores here and as a Slurm array of one task per frequency.
+//! period of DEM (within [`PROBE_MIN_S`]–[`PROBE_MAX_S`]) from the lumped steady state, timed
+//! after [`WARMUP_PERIODS`] where the bed will leave the floor (it starts dense, the slowest
+//! case, and loosens), so that the bed's state, and so its cost, is the steady one (a resting
+//! bed, a hopping bed, a gas). Then the total, and the wall time on `jobs` cores here and as a
+//! Slurm array of one task per frequency.
 
 use crate::dem::prepare::lumped_start;
 use crate::dem::{Engine, State};
@@ -16,8 +17,11 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// Forcing periods of DEM a probe runs (at least [`PROBE_MIN_S`] simulated).
+/// Forcing periods of DEM a probe runs (within [`PROBE_MIN_S`]–[`PROBE_MAX_S`] simulated).
 pub const PROBE_PERIODS: f64 = 1.0;
+/// Longest probe, simulated s: below 5 Hz a period is long, and the resting bed's cost per
+/// step does not change along it.
+pub const PROBE_MAX_S: f64 = 0.2;
 /// Forcing periods run before the probe is timed, where the bed will leave the floor.
 pub const WARMUP_PERIODS: f64 = 3.0;
 /// Shortest probe, simulated s: enough steps that a neighbour-list rebuild or a cache miss
@@ -82,7 +86,7 @@ pub fn estimate(
             s.omega(),
             s.physics.gravity_m_s2,
         );
-        let probe_s = (PROBE_PERIODS / f).max(PROBE_MIN_S);
+        let probe_s = (PROBE_PERIODS / f).clamp(PROBE_MIN_S, PROBE_MAX_S);
         let probe_steps = (probe_s / dt).ceil() as u64;
         let lumped = a_g < MARGIN;
         let mut engine = Engine::new(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
