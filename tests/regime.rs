@@ -237,3 +237,23 @@ fn smallest_windows() {
         println!("{periods:>4} periods: sine {sine}, period-2 {p2}, torus {qp}, noise {noise}, Ueda {ueda}, weak Duffing {weak}");
     }
 }
+
+/// An analysis.json written before `--model auto` added its fields (issue 17) still reads:
+/// a DEM row serialises without them, so its checksum is the one the older pdamp wrote.
+#[test]
+fn an_analysis_written_before_the_model_fields_reads_back() {
+    use pdamp::analysis::response::{lumped, Response};
+    let mut r = lumped(10.0, 0.01, 0.3, 0.2, "");
+    r.model = "dem".into();
+    let body = serde_json::to_string(&r).unwrap();
+    assert!(!body.contains("\"model\""), "{body}");
+    let file = format!(
+        "{{\"checksum\":\"{:016x}\",\"payload\":{body}}}",
+        pdamp::scene::fnv1a(body.as_bytes())
+    );
+    let back: Response = pdamp::io::parse_checked(&file, "analysis.json", "an analysis").unwrap();
+    assert_eq!(
+        (back.model.as_str(), back.model_reason.as_str()),
+        ("dem", "")
+    );
+}

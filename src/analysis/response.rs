@@ -104,15 +104,21 @@ pub struct Response {
     pub regime: Regime,
     pub evidence: String,
     /// The model that made this row: "dem" or "lumped" (`--model auto`, `study::auto`).
-    #[serde(default = "dem")]
+    /// Left out of the file when it is "dem", and the reason when empty: an analysis.json
+    /// written before these fields existed reads back with the same checksum.
+    #[serde(default = "dem", skip_serializing_if = "is_dem")]
     pub model: String,
     /// Why `--model auto` chose it (empty without auto).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub model_reason: String,
 }
 
 fn dem() -> String {
     "dem".into()
+}
+
+fn is_dem(m: &str) -> bool {
+    m == "dem"
 }
 
 /// The response of the lumped model (the bed at rest on the floor, moving with the box as

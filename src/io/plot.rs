@@ -4,8 +4,9 @@
 //! Enough for a person to look at a result; the data go to CSV for real plotting.
 //!
 //! What keeps a figure legible, whatever the data:
-//! - the legend goes in the corner of the plot with the fewest data points, inside the axes,
-//!   on a white box, so it covers neither the tick labels nor most of the data;
+//! - the y-axis leaves room above the data for the legend, which goes in the upper corner
+//!   with the fewest data points, inside the axes, on a white box: it covers neither the tick
+//!   labels nor the data;
 //! - notes at points are dropped where they would overlap an earlier note;
 //! - a series is drawn only to the resolution of the pixels ([`decimate`]): a 196.83-s run
 //!   draws like a 4-s one, and its SVG stays small.
@@ -220,25 +221,44 @@ impl Figure {
         if !x0.is_finite() {
             (x0, x1, y0, y1) = (1.0, 10.0, 1.0, 10.0);
         }
-        let pad = |lo: f64, hi: f64, log: bool| -> (f64, f64) {
-            if log {
-                let (a, b) = (lo.log10(), hi.log10());
-                let (a, b) = if b > a { (a, b) } else { (a - 0.5, b + 0.5) };
-                let p = 0.04 * (b - a);
-                (10f64.powf(a - p), 10f64.powf(b + p))
+        // 4 % each side; on top, room for the legend as well, so it covers no data.
+        let pad = |lo: f64, hi: f64, log: bool, top: f64| -> (f64, f64) {
+            let (a, b) = if log {
+                (lo.log10(), hi.log10())
             } else {
-                let (a, b) = if hi > lo {
-                    (lo, hi)
-                } else {
-                    (lo - 0.5, hi + 0.5)
-                };
-                let p = 0.04 * (b - a);
-                (a - p, b + p)
+                (lo, hi)
+            };
+            let (a, b) = if b > a { (a, b) } else { (a - 0.5, b + 0.5) };
+            let (lo, hi) = (a - 0.04 * (b - a), b + (0.04 + top) * (b - a));
+            if log {
+                (10f64.powf(lo), 10f64.powf(hi))
+            } else {
+                (lo, hi)
             }
         };
-        let x = self.x_range.unwrap_or_else(|| pad(x0, x1, self.log_x));
-        let y = self.y_range.unwrap_or_else(|| pad(y0, y1, self.log_y));
+        let x = self.x_range.unwrap_or_else(|| pad(x0, x1, self.log_x, 0.0));
+        let y = self
+            .y_range
+            .unwrap_or_else(|| pad(y0, y1, self.log_y, self.legend_headroom()));
         (x, y)
+    }
+
+    /// The legend's height as a fraction of the data's span on the y-axis: its rows (18 px
+    /// each, and a margin) against the plot's height, which is the panel's less its caption
+    /// and x-axis labels (about 100 px).
+    fn legend_headroom(&self) -> f64 {
+        let rows = self
+            .series
+            .iter()
+            .chain(&self.right)
+            .filter(|s| !s.label.is_empty())
+            .count();
+        if rows == 0 {
+            return 0.0;
+        }
+        let legend = 18.0 * rows as f64 + 24.0;
+        let plot = (self.size.1 - 100.0).max(2.0 * legend);
+        legend / (plot - legend)
     }
 }
 
@@ -467,7 +487,8 @@ where
     legend(&mut chart, corner, err)
 }
 
-/// The right axis' range: from 0 (or below) to 8 % above the largest value.
+/// The right axis' range: from 0 (or below) to 8 % above the largest value, and room for
+/// the legend as on the left.
 fn right_range(fig: &Figure) -> std::ops::Range<f64> {
     let ys = fig
         .right
@@ -478,7 +499,7 @@ fn right_range(fig: &Figure) -> std::ops::Range<f64> {
         (a.min(v), b.max(v))
     });
     let hi = if hi > lo {
-        hi + 0.08 * (hi - lo)
+        hi + (0.08 + fig.legend_headroom()) * (hi - lo)
     } else {
         lo + 1.0
     };
@@ -538,7 +559,10 @@ fn emptiest_corner(
             count[k] += hit as usize;
         }
     }
-    match (0..4).min_by_key(|&k| count[k]).unwrap_or(0) {
+    // With the headroom of `legend_headroom` above the data an upper corner is free; only
+    // a fixed y-range (no headroom) may need a lower one.
+    let corners = if fig.y_range.is_none() { 2 } else { 4 };
+    match (0..corners).min_by_key(|&k| count[k]).unwrap_or(0) {
         0 => SeriesLabelPosition::UpperRight,
         1 => SeriesLabelPosition::UpperLeft,
         2 => SeriesLabelPosition::LowerRight,
@@ -597,11 +621,13 @@ fn diamond_px(p: (i32, i32), c: RGBColor) -> Polygon<(i32, i32)> {
 /// A tick label on a log axis: 1, 2 and 5 times a power of ten are labelled, the ticks
 /// between them are left unlabelled (they would run into each other).
 fn log_tick(v: f64) -> String {
+    // Rounded first, so that 9.99…e-3 and 1e-2 are one tick; each mantissa labelled once.
+    let v = {
+        let scale = 10f64.powf(v.log10().floor() - 6.0);
+        (v / scale).round() * scale
+    };
     let mantissa = v / 10f64.powf(v.log10().floor());
-    if [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .any(|m| (mantissa - m).abs() < 1e-6)
-    {
+    if [1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-6) {
         tick(v)
     } else {
         String::new()
