@@ -636,7 +636,8 @@ fn log_tick(v: f64) -> String {
 
 /// A tick label: plain for ordinary magnitudes, 1e±k where a number would be long.
 fn tick(v: f64) -> String {
-    if v == 0.0 {
+    // A tick at zero computed as a sum of steps lands at ±1e-17 or so: it is zero.
+    if v.abs() < 1e-14 {
         "0".into()
     } else if v.abs() >= 1e4 || v.abs() < 1e-3 {
         let s = format!("{v:.1e}");
