@@ -114,6 +114,12 @@ where
     }
 }
 
+/// `--jobs`, or every core the machine has.
+pub(crate) fn jobs_or_all_cores(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1)
+}
+
 /// The scene at `path`, or the bundled paper scene.
 pub(crate) fn load_scene(path: Option<&Path>) -> Result<crate::scene::Scene, String> {
     match path {

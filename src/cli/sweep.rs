@@ -173,10 +173,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         .cache
         .clone()
         .unwrap_or_else(crate::io::cache::default_dir);
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let jobs = super::jobs_or_all_cores(a.jobs);
     let steps = (scene.run.duration_s / scene.run.dt_s).round();
     eprintln!(
         "pdamp sweep: {} frequencies {}–{} Hz, {} s each at dt = {:e} s ({:.2e} particle-steps each), transient {:.4} s, {} jobs, into {}",
@@ -263,10 +260,7 @@ fn estimate(
     cache_dir: &std::path::Path,
 ) -> Result<i32, String> {
     let scene = plan.scene()?;
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let jobs = super::jobs_or_all_cores(a.jobs);
     let bed = settle(plan, cache_dir)?;
     println!(
         "{:>8} {:>6} {:>8} {:>12} {:>12} {:>10} {:>10}",

@@ -341,8 +341,13 @@ pub fn run_frequency(
     if let Err(e) = write_analysis(&partial, &response) {
         return Outcome::Failed(e);
     }
-    let _ = std::fs::remove_dir_all(&done);
-    if let Err(e) = std::fs::rename(&partial, &done) {
+    promote(&partial, &done, response)
+}
+
+/// A finished and analysed `partial` directory renamed to `done`: the frequency is complete.
+fn promote(partial: &Path, done: &Path, response: Response) -> Outcome {
+    let _ = std::fs::remove_dir_all(done);
+    if let Err(e) = std::fs::rename(partial, done) {
         return Outcome::Failed(format!(
             "cannot rename {} to {}: {e}",
             partial.display(),
@@ -392,15 +397,7 @@ fn finish_lumped(
     if let Err(e) = written {
         return Outcome::Failed(e);
     }
-    let _ = std::fs::remove_dir_all(done);
-    if let Err(e) = std::fs::rename(partial, done) {
-        return Outcome::Failed(format!(
-            "cannot rename {} to {}: {e}",
-            partial.display(),
-            done.display()
-        ));
-    }
-    Outcome::Done(Box::new(response))
+    promote(partial, done, response)
 }
 
 /// The steady-state analysis of the run in `dir` (issue 6, item 3).
