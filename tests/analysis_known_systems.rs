@@ -212,15 +212,16 @@ fn poincare_sine_is_one_cluster_and_quasi_periodic_a_closed_curve() {
         "{:?}",
         sq.verdict
     );
-    // A chaotic series gives neither: Rössler x strobed at an arbitrary period.
+    // A chaotic series gives neither a point nor a closed curve: Rössler x strobed at an
+    // arbitrary period (issue 16: an open curve or a cloud, never a torus).
     let r = support::rossler_x(100_000, 0.05);
     let tr: Vec<f64> = (0..r.len()).map(|k| k as f64 * 0.05).collect();
     let sr = section(&tr, &r, None, 5.9, 0.0, 1e-3).unwrap();
     assert!(
         matches!(
             sr.verdict,
-            SectionVerdict::Cloud { .. } | SectionVerdict::ClosedCurve { .. }
-        ) && !matches!(sr.verdict, SectionVerdict::Periodic { .. }),
+            SectionVerdict::Cloud { .. } | SectionVerdict::OpenCurve { .. }
+        ),
         "{:?}",
         sr.verdict
     );

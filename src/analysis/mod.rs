@@ -19,6 +19,7 @@ pub mod frf;
 pub mod lyapunov;
 pub mod mutual;
 pub mod poincare;
+pub mod record;
 pub mod regime;
 pub mod response;
 pub mod series;

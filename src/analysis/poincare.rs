@@ -9,8 +9,10 @@
 //! Verdict: period-k if the section repeats itself after k points to within `tol` of the
 //! trajectory's range in each coordinate (smallest k ≤ 16), or if its points form k clusters
 //! visited in turn, each within 5 % of the range and told apart (`noisy_period`); otherwise the section points'
-//! correlation dimension between 2 % and 8 % of their diameter says a closed curve (torus,
-//! 0.6 < D < 1.4) or a cloud (D ≥ 1.4); with fewer than 50 points, undecided.
+//! correlation dimension between 2 % and 8 % of their diameter says a curve (0.6 < D < 1.4)
+//! or a cloud (D ≥ 1.4); with fewer than 50 points, undecided. A curve is closed (a torus) or
+//! open (an arc or a folded curve: a strange attractor's section), told apart by whether it
+//! encloses a hole ([`curve_shape`], issue 16 item 4).
 
 use crate::analysis::AnalysisError;
 use serde::Serialize;
@@ -27,6 +29,15 @@ pub enum SectionVerdict {
     },
     ClosedCurve {
         dimension: f64,
+    },
+    /// A curve that encloses no hole: an open arc or a folded curve, the section of a strange
+    /// attractor (Hénon's, the Rössler return map), not of a torus. `hole`: the largest region
+    /// it encloses, fraction of its bounding box (< [`MIN_HOLE`]).
+    OpenCurve {
+        dimension: f64,
+        hole: f64,
+        #[serde(default)]
+        scattered: usize,
     },
     Cloud {
         dimension: f64,
@@ -97,30 +108,11 @@ pub fn section(
         if k + 1 >= n {
             break;
         }
-        let (ta, tb) = (t[k], t[k + 1]);
-        let dt = tb - ta;
-        let s = (ts - ta) / dt;
-        let (zs, vs) = match z_dot {
-            Some(v) => {
-                let (h00, h10, h01, h11) = (
-                    2.0 * s.powi(3) - 3.0 * s * s + 1.0,
-                    s.powi(3) - 2.0 * s * s + s,
-                    -2.0 * s.powi(3) + 3.0 * s * s,
-                    s.powi(3) - s * s,
-                );
-                let (d00, d10, d01, d11) = (
-                    6.0 * s * s - 6.0 * s,
-                    3.0 * s * s - 4.0 * s + 1.0,
-                    -6.0 * s * s + 6.0 * s,
-                    3.0 * s * s - 2.0 * s,
-                );
-                (
-                    h00 * z[k] + h10 * dt * v[k] + h01 * z[k + 1] + h11 * dt * v[k + 1],
-                    (d00 * z[k] + d10 * dt * v[k] + d01 * z[k + 1] + d11 * dt * v[k + 1]) / dt,
-                )
-            }
-            None => (z[k] + s * (z[k + 1] - z[k]), (z[k + 1] - z[k]) / dt),
-        };
+        let (zs, vs) = interpolate(
+            (t[k], z[k], z_dot.map(|v| v[k])),
+            (t[k + 1], z[k + 1], z_dot.map(|v| v[k + 1])),
+            ts,
+        );
         out_t.push(ts);
         out_z.push(zs);
         out_v.push(vs);
@@ -143,7 +135,7 @@ pub fn section(
         None => range(&out_v),
     }
     .max(f64::MIN_POSITIVE);
-    let verdict = classify(&out_z, &out_v, zr, vr, tol);
+    let verdict = verdict(&out_z, &out_v, zr, vr, tol);
     Ok(Section {
         t: out_t,
         z: out_z,
@@ -153,7 +145,40 @@ pub fn section(
     })
 }
 
-fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict {
+/// (z, ż) at `ts` between the samples a = (t, z, ż) and b, t_a < ts ≤ t_b: cubic Hermite when
+/// both carry ż, linear otherwise (module doc). The compact record of a run computes its
+/// sections with this, online, from the same samples.
+pub fn interpolate(a: (f64, f64, Option<f64>), b: (f64, f64, Option<f64>), ts: f64) -> (f64, f64) {
+    let (ta, za, va) = a;
+    let (tb, zb, vb) = b;
+    let dt = tb - ta;
+    let s = (ts - ta) / dt;
+    match (va, vb) {
+        (Some(va), Some(vb)) => {
+            let (h00, h10, h01, h11) = (
+                2.0 * s.powi(3) - 3.0 * s * s + 1.0,
+                s.powi(3) - 2.0 * s * s + s,
+                -2.0 * s.powi(3) + 3.0 * s * s,
+                s.powi(3) - s * s,
+            );
+            let (d00, d10, d01, d11) = (
+                6.0 * s * s - 6.0 * s,
+                3.0 * s * s - 4.0 * s + 1.0,
+                -6.0 * s * s + 6.0 * s,
+                3.0 * s * s - 2.0 * s,
+            );
+            (
+                h00 * za + h10 * dt * va + h01 * zb + h11 * dt * vb,
+                (d00 * za + d10 * dt * va + d01 * zb + d11 * dt * vb) / dt,
+            )
+        }
+        _ => (za + s * (zb - za), (zb - za) / dt),
+    }
+}
+
+/// The verdict on section points (z, ż), with `zr`, `vr` the trajectory's ranges in each
+/// coordinate and `tol` the periodicity tolerance as a fraction of them (module doc).
+pub fn verdict(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict {
     let n = z.len();
     if n < MIN_POINTS {
         return SectionVerdict::Undecided {
@@ -199,7 +224,16 @@ fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict 
     }
     let dimension = (c2 as f64 / c1 as f64).ln() / (r2 / r1).ln();
     if dimension < 1.4 && dimension > 0.6 {
-        SectionVerdict::ClosedCurve { dimension }
+        let shape = curve_shape(&pts);
+        if shape.hole >= MIN_HOLE {
+            SectionVerdict::ClosedCurve { dimension }
+        } else {
+            SectionVerdict::OpenCurve {
+                dimension,
+                hole: shape.hole,
+                scattered: shape.scattered,
+            }
+        }
     } else if dimension >= 1.4 {
         SectionVerdict::Cloud { dimension }
     } else {
@@ -208,6 +242,163 @@ fn classify(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdict 
                 "correlation dimension {dimension:.2}: clustered but not periodic within tolerance"
             ),
         }
+    }
+}
+
+/// A curve is closed when it encloses a hole of at least this fraction of its bounding box
+/// (normalised units). Measured (`tests/section_shape.rs`, `gaps`): the torus of
+/// `systems::quasi_periodic` encloses 0.77 of its box (300 points of it 0.70, with noise of
+/// 1 % of its range 0.57); Hénon's attractor at most 0.017 (100–4000 points), the Rössler
+/// return map 0.
+pub const MIN_HOLE: f64 = 0.05;
+
+/// What [`curve_shape`] finds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurveShape {
+    /// The largest empty region the points enclose, fraction of their bounding box.
+    pub hole: f64,
+    /// Points left out as scattered: their nearest neighbour lies farther than
+    /// [`SCATTER_FACTOR`] median nearest-neighbour distances away.
+    pub scattered: usize,
+    /// Cells per side of the grid the curve was drawn on.
+    pub grid: usize,
+}
+
+/// Scattered points ([`curve_shape`]): nearest neighbour beyond this many median
+/// nearest-neighbour distances.
+pub const SCATTER_FACTOR: f64 = 5.0;
+
+/// Whether points lying on a curve (coordinates normalised by their ranges) enclose a hole,
+/// as a closed loop does and an arc or a folded curve does not. The points (scattered ones
+/// left out) are drawn on a grid whose cell is the 95th-percentile edge of their Euclidean
+/// minimum spanning tree (so that neighbours along the curve fall in touching cells, however
+/// noisy or sparse it is), each cell grown by one; the empty cells not reachable from the
+/// border are the holes. O(n²) time for the tree (Prim), O(n) memory.
+pub fn curve_shape(points: &[(f64, f64)]) -> CurveShape {
+    let d = |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+    let none = |scattered| CurveShape {
+        hole: 0.0,
+        scattered,
+        grid: 0,
+    };
+    let n = points.len();
+    if n < 3 {
+        return none(0);
+    }
+    let nearest: Vec<f64> = (0..n)
+        .map(|i| {
+            (0..n)
+                .filter(|&j| j != i)
+                .map(|j| d(points[i], points[j]))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut sorted = nearest.clone();
+    sorted.sort_by(|a, b| a.total_cmp(b));
+    let median = sorted[n / 2];
+    let kept: Vec<(f64, f64)> = (0..n)
+        .filter(|&i| nearest[i] <= SCATTER_FACTOR * median)
+        .map(|i| points[i])
+        .collect();
+    let scattered = n - kept.len();
+    let m = kept.len();
+    if m < 3 {
+        return none(scattered);
+    }
+    // Prim's tree on the complete graph: its edge lengths.
+    let mut in_tree = vec![false; m];
+    let mut best = vec![f64::INFINITY; m];
+    best[0] = 0.0;
+    let mut edges = Vec::with_capacity(m - 1);
+    for k in 0..m {
+        let u = (0..m)
+            .filter(|&i| !in_tree[i])
+            .min_by(|&a, &b| best[a].total_cmp(&best[b]))
+            .expect("a point is left");
+        in_tree[u] = true;
+        if k > 0 {
+            edges.push(best[u]);
+        }
+        for v in 0..m {
+            if !in_tree[v] {
+                best[v] = best[v].min(d(kept[u], kept[v]));
+            }
+        }
+    }
+    edges.sort_by(|x, y| x.total_cmp(y));
+    let edge = edges[(edges.len() * 95 / 100).min(edges.len() - 1)];
+    let (lo0, hi0, lo1, hi1) = kept.iter().fold(
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        |(a, b, c, e), p| (a.min(p.0), b.max(p.0), c.min(p.1), e.max(p.1)),
+    );
+    let side = (hi0 - lo0).max(hi1 - lo1).max(f64::MIN_POSITIVE);
+    // Two border cells around the drawing, so the outside is connected.
+    let g = ((side / edge.max(side / 400.0)).ceil() as usize).clamp(1, 400) + 4;
+    let cell = side / (g - 4) as f64;
+    let mut full = vec![false; g * g];
+    for p in &kept {
+        let i = (((p.0 - lo0) / cell) as usize).min(g - 5) + 2;
+        let j = (((p.1 - lo1) / cell) as usize).min(g - 5) + 2;
+        for (di, dj) in (0..3).flat_map(|a| (0..3).map(move |b| (a, b))) {
+            full[(i + di - 1) * g + (j + dj - 1)] = true;
+        }
+    }
+    // Flood the empty cells from the border; what stays dry is enclosed.
+    let mut wet = vec![false; g * g];
+    let mut stack: Vec<usize> = (0..g).flat_map(|k| [k, (g - 1) * g + k, k * g, k * g + g - 1]).collect();
+    while let Some(c) = stack.pop() {
+        if wet[c] || full[c] {
+            continue;
+        }
+        wet[c] = true;
+        let (i, j) = (c / g, c % g);
+        if i > 0 {
+            stack.push(c - g);
+        }
+        if i + 1 < g {
+            stack.push(c + g);
+        }
+        if j > 0 {
+            stack.push(c - 1);
+        }
+        if j + 1 < g {
+            stack.push(c + 1);
+        }
+    }
+    // The largest enclosed region, by a second flood over the dry empty cells.
+    let mut seen = vec![false; g * g];
+    let mut largest = 0usize;
+    for start in 0..g * g {
+        if full[start] || wet[start] || seen[start] {
+            continue;
+        }
+        let mut size = 0;
+        let mut stack = vec![start];
+        while let Some(c) = stack.pop() {
+            if seen[c] || full[c] || wet[c] {
+                continue;
+            }
+            seen[c] = true;
+            size += 1;
+            let (i, j) = (c / g, c % g);
+            for (ok, next) in [
+                (i > 0, c.wrapping_sub(g)),
+                (i + 1 < g, c + g),
+                (j > 0, c.wrapping_sub(1)),
+                (j + 1 < g, c + 1),
+            ] {
+                if ok {
+                    stack.push(next);
+                }
+            }
+        }
+        largest = largest.max(size);
+    }
+    let boxed = ((hi0 - lo0) / cell).max(1.0) * ((hi1 - lo1) / cell).max(1.0);
+    CurveShape {
+        hole: largest as f64 / boxed,
+        scattered,
+        grid: g,
     }
 }
 

@@ -7,7 +7,9 @@
 //! 1. chaotic: a positive exponent, and a section that is not period-k;
 //! 2. period-k: a period-k section, no positive exponent, and no incommensurate spectral peak;
 //! 3. quasi-periodic: a closed-curve section, no positive exponent (an incommensurate peak is
-//!    reported as support, not required: a torus close to locking may show none);
+//!    reported as support, not required: a torus close to locking may show none); an open
+//!    curve (an arc, a folded curve: a strange attractor's section) without a positive
+//!    exponent is a conflict, undecided, not quasi-periodicity (issue 16, item 4);
 //! 4. period-1 from the spectrum alone: a section too short to decide, no positive exponent,
 //!    and every peak the fundamental or a harmonic;
 //! 5. otherwise undecided, with the conflict named.
@@ -96,6 +98,15 @@ pub fn classify(
         SectionVerdict::ClosedCurve { dimension } => {
             format!("section a closed curve (D = {dimension:.2})")
         }
+        SectionVerdict::OpenCurve {
+            dimension,
+            hole,
+            scattered,
+        } => format!(
+            "section an open curve (D = {dimension:.2}, encloses no hole: largest {:.1} % of \
+             its box; {scattered} scattered points)",
+            100.0 * hole
+        ),
         SectionVerdict::Cloud { dimension } => format!("section a cloud (D = {dimension:.2})"),
         SectionVerdict::Undecided { reason } => format!("section undecided ({reason})"),
     };

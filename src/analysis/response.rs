@@ -1,25 +1,29 @@
-//! The steady response of one driven run (issue 6, item 3), from its time series: amplitude,
-//! grain dissipation and loss factor, impacts per period, and the nonlinear analysis of the
-//! grains' centre of mass z_com with a regime label ([`crate::analysis::regime`]).
+//! The steady response of one driven run (issue 6, item 3), from its compact record
+//! ([`crate::analysis::record`], issue 16): amplitude, grain dissipation and loss factor,
+//! impacts per period, and the nonlinear analysis of the grains' centre of mass z_com with a
+//! regime label ([`crate::analysis::regime`]). A full series is first compacted
+//! ([`analyse`]), so a run analyses the same from its series and from its record.
 //!
-//! Steady state: the analysis window starts at `transient_s` (the primary system without
-//! grains decays as e^{−Ct/2M}, 0.62 s for the paper; the grains damp it faster). The bound is
-//! checked, not assumed: the first-harmonic X of the window's two halves must agree within
-//! [`STEADY_TOLERANCE`], otherwise `steady` is false and the row says so.
+//! Steady state: the analysis window starts with the first forcing period that begins at or
+//! after `transient_s` (the primary system without grains decays as e^{−Ct/2M}, 0.62 s for
+//! the paper; the grains damp it faster) and runs to the last sample. The bound is checked,
+//! not assumed: the first-harmonic X of the window's two halves (whole periods each) must
+//! agree within [`STEADY_TOLERANCE`], otherwise `steady` is false and the row says so.
 //!
-//! The nonlinear analysis runs on z_com resampled to [`SAMPLES_PER_PERIOD`] points per forcing
-//! period (every k-th output sample), so that delays and the Kantz horizon are counted in the
+//! The spectrum and the nonlinear analysis run on z_com resampled to [`SAMPLES_PER_PERIOD`]
+//! points per forcing period (every k-th output sample), so that delays and the Kantz horizon are counted in the
 //! same units at every frequency: τ is the first minimum of the mutual information (16 boxes),
 //! m the FNN dimension (issue 3's rule, Theiler window τ), Kantz at m and m + 1 over three
 //! periods with a Theiler window of one period, ε over TISEAN's 0.1–1 % of the range, or, where
 //! no neighbours are that close, 0.5–5 % (the bed's noisy, high-dimensional attractor in a few
 //! thousand points: without it every such row read "too short").
 
-use crate::analysis::amplitude::amplitude;
+use crate::analysis::amplitude::FitSums;
 use crate::analysis::fnn::{false_nearest, FnnParams};
 use crate::analysis::lyapunov::{fit, kantz_curves, KantzParams, Verdict};
 use crate::analysis::mutual::mutual;
-use crate::analysis::poincare::{section, SectionVerdict};
+use crate::analysis::poincare::{verdict, SectionVerdict};
+use crate::analysis::record::{Period, Record, Row};
 use crate::analysis::regime::{classify, Regime};
 use crate::analysis::spectrum::{spectrum, Peak, Window};
 use crate::analysis::AnalysisError;
@@ -27,12 +31,12 @@ use serde::Serialize;
 
 /// First-harmonic X of the window's halves agree within this (relative): steady.
 pub const STEADY_TOLERANCE: f64 = 0.05;
-/// Resampling of z_com for MI, FNN and Kantz.
-pub const SAMPLES_PER_PERIOD: f64 = 40.0;
+/// Resampling of z_com for the spectrum, MI, FNN and Kantz (the compact record's).
+pub const SAMPLES_PER_PERIOD: f64 = crate::analysis::record::SAMPLES_PER_PERIOD;
 /// Poincaré periodicity tolerance, fraction of the trajectory's range (`analyze poincare --tol`).
 pub const SECTION_TOLERANCE: f64 = 0.02;
-/// Phases at which the Poincaré section is tried (see `analyse`).
-pub const SECTION_PHASES: usize = 8;
+/// Phases at which the Poincaré section is tried (see `analyse_record`).
+pub const SECTION_PHASES: usize = crate::analysis::record::SECTION_PHASES;
 /// Spectral peaks below this fraction of the largest are not reported.
 pub const PEAK_FLOOR: f64 = 0.02;
 
@@ -71,8 +75,9 @@ pub struct Response {
     /// Box amplitude, first harmonic, m; and its phase against cos ωt, rad.
     pub x_first_harmonic_m: f64,
     pub x_phase_rad: f64,
-    /// |X₁(second half) − X₁(first half)| / X₁.
-    pub steady_change: f64,
+    /// |X₁(second half) − X₁(first half)| / X₁, halves of whole periods; None when the
+    /// window holds a single period (then `steady` is false).
+    pub steady_change: Option<f64>,
     pub steady: bool,
     /// Energy the grains dissipate per forcing cycle, J.
     pub grain_energy_per_cycle_j: f64,
@@ -138,7 +143,7 @@ pub fn lumped(
         x_half_pp_m: x_m,
         x_first_harmonic_m: x_m,
         x_phase_rad: phase_rad,
-        steady_change: 0.0,
+        steady_change: Some(0.0),
         steady: true,
         grain_energy_per_cycle_j: 0.0,
         grain_power_w: 0.0,
@@ -165,7 +170,8 @@ pub fn lumped(
     }
 }
 
-/// The response of one run from its series.
+/// The response of one run from its series: the analysis of its compact record
+/// ([`Record::compact`]), with the output interval read off the times.
 pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> {
     let f = set.frequency_hz;
     if !(f.is_finite() && f > 0.0) {
@@ -188,79 +194,163 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
             "the run's columns differ in length: {n} times, others {lengths:?}"
         )));
     }
-    let from =
-        s.t.iter()
-            .position(|&t| t >= set.transient_s)
-            .ok_or_else(|| {
-                AnalysisError::Input(format!(
-                    "the run ends at t = {:.4} s, before the transient {} s is over",
-                    s.t.last().copied().unwrap_or(0.0),
-                    set.transient_s
-                ))
-            })?;
-    let w = |v: &[f64]| v[from..].to_vec();
-    let (t, z, zc, vc) = (w(&s.t), w(&s.z), w(&s.z_com), w(&s.v_com));
-    let n = t.len();
-    if n < 64 {
+    if n < 2 {
         return Err(AnalysisError::TooShort {
             needed: 64,
             got: n,
             what: "the steady window of a run".into(),
         });
     }
-    let omega = 2.0 * std::f64::consts::PI * f;
-    let span = t[n - 1] - t[0];
+    if let Some(k) = (1..n).find(|&k| !(s.t[k] > s.t[k - 1])) {
+        return Err(AnalysisError::Input(format!(
+            "times must increase strictly (sample {} after {})",
+            k + 1,
+            k
+        )));
+    }
+    let h = (s.t[n - 1] - s.t[0]) / (n - 1) as f64;
+    let rows = (0..n).map(|i| Row {
+        t: s.t[i],
+        z: s.z[i],
+        z_com: s.z_com[i],
+        v_com: s.v_com[i],
+        z_low: f64::NAN,
+        z_high: f64::NAN,
+        f_part: s.f_part[i],
+        floor_contacts: s.floor_contacts[i],
+        ceiling_contacts: s.ceiling_contacts[i],
+        grain_dissipated_j: s.grain_dissipated_j[i],
+    });
+    analyse_record(&Record::compact(f, h, rows), set)
+}
+
+/// The whole forcing periods of a record from the end of the transient on: the analysis
+/// window (the last may be partial: the window runs to the run's last sample).
+pub fn window<'a>(rec: &'a Record, transient_s: f64) -> Result<&'a [Period], AnalysisError> {
+    let last_t = rec.tail.last().map_or(0.0, |r| r.t);
+    // The first period that starts at or after the transient (1e-9: t f = p in round-off).
+    let first = (transient_s * rec.frequency_hz - 1e-9).ceil().max(0.0) as u64;
+    let from = rec.periods.iter().position(|p| p.index >= first);
+    match from {
+        Some(k) if last_t >= transient_s => Ok(&rec.periods[k..]),
+        _ => Err(AnalysisError::Input(format!(
+            "the run ends at t = {last_t:.4} s, before the transient {transient_s} s is over"
+        ))),
+    }
+}
+
+/// The response of one run from its compact record (module doc; `analysis::record`).
+pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisError> {
+    let f = set.frequency_hz;
+    if !(f.is_finite() && f > 0.0) {
+        return Err(AnalysisError::Input(format!(
+            "the frequency must be > 0, got {f}"
+        )));
+    }
+    if (rec.frequency_hz - f).abs() > 1e-9 * f {
+        return Err(AnalysisError::Input(format!(
+            "the record is of a run at {} Hz, not {f} Hz",
+            rec.frequency_hz
+        )));
+    }
+    let win = window(rec, set.transient_s)?;
+    let last = *rec.tail.last().expect("a window has samples");
+    let n: f64 = win.iter().map(|p| p.z.n).sum();
+    if n < 64.0 {
+        return Err(AnalysisError::TooShort {
+            needed: 64,
+            got: n as usize,
+            what: "the steady window of a run".into(),
+        });
+    }
+    let h = rec.output_interval_s;
+    let (t0, t1) = (win[0].t_first_s, last.t);
+    let span = t1 - t0;
     let periods = span * f;
-    let amp = amplitude(&t, &z, omega)?;
-    let half = n / 2;
-    let a1 = amplitude(&t[..half], &z[..half], omega)?.first_harmonic;
-    let a2 = amplitude(&t[half..], &z[half..], omega)?.first_harmonic;
-    let steady_change = (a2 - a1).abs() / amp.first_harmonic.max(f64::MIN_POSITIVE);
-
-    let force = amplitude(&t, &w(&s.f_part), omega)?;
-    let ratio = force.first_harmonic / (omega * omega * amp.first_harmonic.max(f64::MIN_POSITIVE));
-    let dphi = force.phase_rad - amp.phase_rad;
-    let d = &s.grain_dissipated_j;
-    let power = (d[d.len() - 1] - d[from]) / span;
+    let sum = |ps: &[Period], which: fn(&Period) -> &FitSums| {
+        let mut s = FitSums::default();
+        for p in ps {
+            s.merge(which(p));
+        }
+        s
+    };
+    let (x1, x_phase) = sum(win, |p| &p.z).first_harmonic()?;
+    // Steady: the first harmonic of the window's halves (whole periods each) agree.
+    let steady_change = if win.len() >= 2 {
+        let (a, b) = win.split_at(win.len() / 2);
+        let a1 = sum(a, |p| &p.z).first_harmonic()?.0;
+        let a2 = sum(b, |p| &p.z).first_harmonic()?.0;
+        Some((a2 - a1).abs() / x1.max(f64::MIN_POSITIVE))
+    } else {
+        None
+    };
+    let fold = |g: fn(&Period) -> f64, init: f64, h: fn(f64, f64) -> f64| {
+        win.iter().map(g).fold(init, h)
+    };
+    let z_lo = fold(|p| p.z_min, f64::INFINITY, f64::min);
+    let z_hi = fold(|p| p.z_max, f64::NEG_INFINITY, f64::max);
+    let omega = 2.0 * std::f64::consts::PI * f;
+    let (force, force_phase) = sum(win, |p| &p.f_part).first_harmonic()?;
+    let ratio = force / (omega * omega * x1.max(f64::MIN_POSITIVE));
+    let dphi = force_phase - x_phase;
+    let power = (last.grain_dissipated_j - win[0].dissipated_first_j) / span;
     let per_cycle = power / f;
-    let strain = 0.5 * set.stiffness_n_m * amp.first_harmonic * amp.first_harmonic;
-    let quiet = ((0.25 / (f * ((t[n - 1] - t[0]) / (n - 1) as f64))).round() as usize).max(1);
-    let impacts = |c: &[f64]| impacts(&c[from..], quiet) as f64 / periods;
+    let strain = 0.5 * set.stiffness_n_m * x1 * x1;
+    let floor_impacts: u32 = win.iter().map(|p| p.floor_impacts).sum();
+    let ceiling_impacts: u32 = win.iter().map(|p| p.ceiling_impacts).sum();
 
-    let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
-    let spec = spectrum(&zc, dt, Window::Hann, Some(f), PEAK_FLOOR)?;
+    // z_com resampled, SAMPLES_PER_PERIOD per forcing period, from the window's first sample.
+    let stride = rec.stride;
+    let r0 = win[0].first_sample.div_ceil(stride) as usize;
+    let y: Vec<f64> = rec.resampled[r0.min(rec.resampled.len())..]
+        .iter()
+        .map(|r| r.z_com)
+        .collect();
+    let dt_y = h * stride as f64;
+    let spec = spectrum(&y, dt_y, Window::Hann, Some(f), PEAK_FLOOR)?;
     let peaks: Vec<Peak> = spec.peaks.into_iter().take(8).collect();
     // A period-k orbit is period-k at every phase of the section, but near an impact ż jumps
     // and a little timing jitter scatters it: the section is read at SECTION_PHASES phases
     // and a periodic one, if any, is kept (the earliest); otherwise phase 0's verdict.
-    let mut sec = section(&t, &zc, Some(&vc), 1.0 / f, 0.0, SECTION_TOLERANCE)?;
+    let zr = (fold(|p| p.z_com_max, f64::NEG_INFINITY, f64::max)
+        - fold(|p| p.z_com_min, f64::INFINITY, f64::min))
+    .max(f64::MIN_POSITIVE);
+    let vr = (fold(|p| p.v_com_max, f64::NEG_INFINITY, f64::max)
+        - fold(|p| p.v_com_min, f64::INFINITY, f64::min))
+    .max(f64::MIN_POSITIVE);
+    let points = |q: usize| -> (Vec<f64>, Vec<f64>) {
+        win.iter()
+            .map(|p| p.section[q])
+            .filter(|(z, v)| z.is_finite() && v.is_finite())
+            .unzip()
+    };
+    let (mut sec_z, mut sec_v) = points(0);
+    let mut sec = verdict(&sec_z, &sec_v, zr, vr, SECTION_TOLERANCE);
     let mut section_phase = 0.0;
-    if !matches!(sec.verdict, SectionVerdict::Periodic { .. }) {
-        for k in 1..SECTION_PHASES {
-            let phase = k as f64 / SECTION_PHASES as f64;
-            let other = section(&t, &zc, Some(&vc), 1.0 / f, phase / f, SECTION_TOLERANCE)?;
-            if matches!(other.verdict, SectionVerdict::Periodic { .. }) {
-                sec = other;
-                section_phase = phase;
+    if !matches!(sec, SectionVerdict::Periodic { .. }) {
+        for q in 1..SECTION_PHASES {
+            let (z, v) = points(q);
+            let other = verdict(&z, &v, zr, vr, SECTION_TOLERANCE);
+            if matches!(other, SectionVerdict::Periodic { .. }) {
+                (sec, sec_z, sec_v) = (other, z, v);
+                section_phase = q as f64 / SECTION_PHASES as f64;
                 break;
             }
         }
     }
+    let _ = &sec_v;
 
-    // z_com every k-th sample: SAMPLES_PER_PERIOD per forcing period.
-    let k = ((1.0 / (f * dt * SAMPLES_PER_PERIOD)).round() as usize).max(1);
-    let y: Vec<f64> = zc.iter().step_by(k).copied().collect();
-    let per_period = 1.0 / (f * dt * k as f64);
+    let per_period = 1.0 / (f * dt_y);
     let nonlinear = nonlinear(&y, per_period);
     let (tau, dim, kantz) = match &nonlinear {
         Ok(x) => (Some(x.0), x.1, Some(&x.2)),
         Err(_) => (None, None, None),
     };
-    let verdict = kantz.map_or(Verdict::TooShort, |k| k.verdict);
-    let per_s = 1.0 / (dt * k as f64);
-    let covered = n as f64 * dt * f;
-    let (mut regime, mut evidence) = classify(&sec.verdict, &peaks, verdict, covered);
-    let steady = steady_change <= STEADY_TOLERANCE;
+    let mle = kantz.map_or(Verdict::TooShort, |k| k.verdict);
+    let per_s = 1.0 / dt_y;
+    let covered = n * h * f;
+    let (mut regime, mut evidence) = classify(&sec, &peaks, mle, covered);
+    let steady = steady_change.is_some_and(|c| c <= STEADY_TOLERANCE);
     if !steady {
         // A regime read off a transient is not the steady regime.
         regime = Regime::Undecided;
@@ -268,19 +358,21 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
     if let Err(e) = &nonlinear {
         evidence.push_str(&format!("; embedding not possible: {e}"));
     }
-    if !steady {
-        evidence.push_str(&format!(
+    match steady_change {
+        Some(c) if c > STEADY_TOLERANCE => evidence.push_str(&format!(
             "; NOT STEADY: X₁ changed by {:.1} % between the window's halves",
-            100.0 * steady_change
-        ));
+            100.0 * c
+        )),
+        None => evidence.push_str("; steadiness not judged: the window holds one period"),
+        _ => {}
     }
     Ok(Response {
         frequency_hz: f,
-        window_s: (t[0], t[n - 1]),
+        window_s: (t0, t1),
         periods_analysed: periods,
-        x_half_pp_m: amp.half_peak_to_peak,
-        x_first_harmonic_m: amp.first_harmonic,
-        x_phase_rad: amp.phase_rad,
+        x_half_pp_m: 0.5 * (z_hi - z_lo),
+        x_first_harmonic_m: x1,
+        x_phase_rad: x_phase,
         steady_change,
         steady,
         grain_energy_per_cycle_j: per_cycle,
@@ -288,15 +380,15 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
         grain_mass_re_kg: ratio * dphi.cos(),
         grain_mass_im_kg: ratio * dphi.sin(),
         loss_factor: per_cycle / (2.0 * std::f64::consts::PI * strain),
-        floor_impacts_per_period: impacts(&s.floor_contacts),
-        ceiling_impacts_per_period: impacts(&s.ceiling_contacts),
+        floor_impacts_per_period: floor_impacts as f64 / periods,
+        ceiling_impacts_per_period: ceiling_impacts as f64 / periods,
         peaks,
-        section_points: sec.z.len(),
+        section_points: sec_z.len(),
         section_phase,
-        section: sec.verdict,
+        section: sec,
         mi_delay_periods: tau.map(|t| t as f64 / per_period),
         fnn_dimension: dim,
-        mle_verdict: verdict,
+        mle_verdict: mle,
         mle_per_s: kantz.and_then(|k| k.lambda_per_sample).map(|l| l * per_s),
         mle_uncertainty_per_s: kantz
             .and_then(|k| k.uncertainty_per_sample)

@@ -45,9 +45,24 @@ pub struct Args {
     /// [default: duration/3].
     #[arg(long)]
     pub transient: Option<f64>,
+    /// What the run keeps: full (series.csv of every output sample, and the compact record)
+    /// or analysis (only the compact record the sweep's analysis and figures read: a few MB
+    /// for 196.83 s where the series is ≈ 350 MB).
+    #[arg(long, value_enum, default_value_t = RecordMode::Full)]
+    pub record: RecordMode,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What a run writes (`--record`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum RecordMode {
+    /// series.csv of every output sample, and the compact record.
+    #[default]
+    Full,
+    /// The compact record only.
+    Analysis,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
@@ -149,6 +164,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         show_progress: true,
         checkpoint_every_s: a.checkpoint_every,
         step_counter: None,
+        record_only: a.record == RecordMode::Analysis,
     };
     let s = driver::run(
         &scene,
@@ -192,7 +208,7 @@ fn print_summary(s: &driver::RunSummary, json: bool, out: &std::path::Path, bed_
     if let Some(h) = bed_m {
         println!("  settled bed height {:.2} mm (paper ≈ 39 mm)", h * 1e3);
     }
-    println!("  results in {}/ (series.csv, summary.json)", out.display());
+    println!("  results in {}/ ({})", out.display(), s.files.join(", "));
     if let Some(why) = &s.stopped_because {
         println!("  stopped: {why}");
     }

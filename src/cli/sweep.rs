@@ -60,6 +60,10 @@ pub struct Args {
     /// lumped / impact for X(f) in seconds, written to OUT/sweep-MODEL.csv (`pdamp models`).
     #[arg(long, value_enum, default_value_t = crate::models::Model::Dem)]
     pub model: crate::models::Model,
+    /// What each run keeps: full (series.csv and the compact record) or analysis (only the
+    /// compact record the analysis and the figures read: a few MB per 196.83-s run).
+    #[arg(long, value_enum, default_value_t = super::run::RecordMode::Full)]
+    pub record: super::run::RecordMode,
 }
 
 /// The sweep's time step: twice the paper's 8.75e-8 s, chosen from the speed–accuracy chart
@@ -138,8 +142,9 @@ pub fn main(a: Args) -> Result<i32, String> {
         );
         return Ok(0);
     }
-    let plan =
+    let mut plan =
         Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?.with_model(a.model)?;
+    plan.record_only = a.record == super::run::RecordMode::Analysis;
 
     if let Some(emit) = &a.emit {
         if emit[0] != "slurm" {

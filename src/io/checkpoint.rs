@@ -24,6 +24,21 @@ pub struct Driver {
     /// Length of series.csv at the checkpoint, bytes; rows after it are cut on resume.
     pub series_bytes: u64,
     pub files: Vec<String>,
+    /// The compact record's accumulator (`analysis::record`), None for an undriven scene.
+    /// The three record fields are left out of the file at their defaults, so a checkpoint
+    /// written before them reads back with its checksum.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recorder: Option<crate::analysis::record::Recorder>,
+    /// Lengths of `record-periods.csv` and `record-resampled.csv` at the checkpoint, bytes.
+    #[serde(default, skip_serializing_if = "no_bytes")]
+    pub record_bytes: (u64, u64),
+    /// Only the compact record is written, no series.csv (`--record analysis`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub record_only: bool,
+}
+
+fn no_bytes(b: &(u64, u64)) -> bool {
+    *b == (0, 0)
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -14,6 +14,7 @@ pub mod checkpoint;
 pub mod lock;
 pub mod plot;
 pub mod progress;
+pub mod record;
 pub mod series;
 pub mod snapshot;
 

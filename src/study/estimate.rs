@@ -17,6 +17,36 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+/// Time this thread has spent on a core (Linux: `/proc/thread-self/schedstat`, ns), else wall
+/// time. A probe timed so is not slowed by other processes taking turns on its core (a build,
+/// another sweep): core-hours are what it predicts. Measured here: wall-clock probes beside a
+/// `cargo build` read up to 2.4× slow at single frequencies.
+struct CoreClock {
+    wall: Instant,
+    core_ns: Option<u64>,
+}
+
+impl CoreClock {
+    fn core_ns() -> Option<u64> {
+        let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+        text.split_whitespace().next()?.parse().ok()
+    }
+
+    fn now() -> CoreClock {
+        CoreClock {
+            wall: Instant::now(),
+            core_ns: Self::core_ns(),
+        }
+    }
+
+    fn elapsed_s(&self) -> f64 {
+        match (self.core_ns, Self::core_ns()) {
+            (Some(a), Some(b)) if b > a => (b - a) as f64 * 1e-9,
+            _ => self.wall.elapsed().as_secs_f64(),
+        }
+    }
+}
+
 /// Forcing periods of DEM a probe runs (within [`PROBE_MIN_S`]–[`PROBE_MAX_S`] simulated).
 pub const PROBE_PERIODS: f64 = 1.0;
 /// Longest probe, simulated s: below 5 Hz a period is long, and the resting bed's cost per
@@ -97,11 +127,11 @@ pub fn estimate(
                 engine.step().map_err(|e| format!("{f} Hz probe: {e}"))?;
             }
         }
-        let started = Instant::now();
+        let started = CoreClock::now();
         for _ in 0..probe_steps {
             engine.step().map_err(|e| format!("{f} Hz probe: {e}"))?;
         }
-        let rate = n * probe_steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+        let rate = n * probe_steps as f64 / started.elapsed_s().max(1e-9);
         let particle_steps = n * (s.run.duration_s / dt).round();
         let dem_hours = particle_steps / rate / 3600.0;
         let auto_hours = if lumped {

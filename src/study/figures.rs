@@ -4,12 +4,11 @@
 //! attractors). SVG always, PNG beside it unless `--svg-only`.
 
 use crate::analysis::frf::{self, FrfModel};
-use crate::analysis::poincare::section;
+use crate::analysis::record::{Row, SECTION_PHASES};
 use crate::analysis::regime::Regime;
-use crate::analysis::response::SECTION_TOLERANCE;
+use crate::analysis::response::window;
 use crate::analysis::spectrum::{spectrum, Window};
 use crate::io::plot::{save_panels, Figure};
-use crate::io::series::{Column, Table};
 use crate::study::sweep::{self, Collected};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -137,17 +136,20 @@ fn frf_figure(c: &Collected) -> Result<Figure, String> {
     Ok(fig.right_diamonds("MLE (positive verdicts)", "MLE λ (1/s)", mle))
 }
 
-/// The columns of one frequency's run that the figures read, over the steady window.
+/// What the figures read of one frequency's run: its compact record (issue 16), so that a
+/// 196.83-s run draws like a 4-s one.
 struct Run {
     f: f64,
     lz: f64,
-    t: Vec<f64>,
-    z: Vec<f64>,
-    z_com: Vec<f64>,
-    v_com: Vec<f64>,
-    z_low: Vec<f64>,
-    z_high: Vec<f64>,
-    /// MI delay in samples of this series.
+    /// The last periods at full resolution (Fig. 3 (a)).
+    tail: Vec<Row>,
+    /// z_com resampled over the steady window, and its sample interval, s.
+    y: Vec<f64>,
+    dt_y: f64,
+    /// The section the analysis kept (its phase) over the steady window: (z_com, v_com).
+    section: Vec<(f64, f64)>,
+    section_phase: f64,
+    /// MI delay in samples of `y`.
     tau: usize,
     regime: String,
 }
@@ -161,52 +163,48 @@ impl Run {
         else {
             return Ok(None);
         };
-        let path = sweep::finished_dir(dir, f).join("series.csv");
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let table = Table::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let col = |n: &str| {
-            table
-                .column(&Column::Name(n.into()))
-                .map_err(|e| format!("{}: {e}", path.display()))
-        };
-        let t = col("t")?;
-        let from = t.iter().position(|&x| x >= c.plan.transient_s).unwrap_or(0);
-        let cut = |v: Vec<f64>| v[from..].to_vec();
-        let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1).max(1) as f64;
+        let scene = c.plan.scene_at(f)?;
+        let rec = sweep::read_record(&sweep::finished_dir(dir, f), &scene)?;
+        let win = window(&rec, c.plan.transient_s).map_err(|e| e.to_string())?;
+        let r0 = (win[0].first_sample.div_ceil(rec.stride) as usize).min(rec.resampled.len());
+        let y: Vec<f64> = rec.resampled[r0..].iter().map(|r| r.z_com).collect();
+        let dt_y = rec.output_interval_s * rec.stride as f64;
+        let q = ((row.response.section_phase * SECTION_PHASES as f64).round() as usize)
+            .min(SECTION_PHASES - 1);
+        let section = win
+            .iter()
+            .map(|p| p.section[q])
+            .filter(|(z, v)| z.is_finite() && v.is_finite())
+            .collect();
         let tau = row
             .response
             .mi_delay_periods
-            .map(|p| (p / (f * dt)).round() as usize)
-            .unwrap_or((0.25 / (f * dt)).round() as usize)
+            .map(|p| (p / (f * dt_y)).round() as usize)
+            .unwrap_or((0.25 / (f * dt_y)).round() as usize)
             .max(1);
         Ok(Some(Run {
             f,
-            lz: c.plan.scene()?.enclosure.lz_m,
-            z: cut(col("z")?),
-            z_com: cut(col("z_com")?),
-            v_com: cut(col("v_com")?),
-            z_low: cut(col("z_low")?),
-            z_high: cut(col("z_high")?),
-            t: cut(t),
+            lz: scene.enclosure.lz_m,
+            tail: rec.tail,
+            y,
+            dt_y,
+            section,
+            section_phase: row.response.section_phase,
             tau,
             regime: row.response.regime.to_string(),
         }))
     }
 
     fn detail_panels(&self) -> Vec<Figure> {
-        let n = self.t.len();
         let periods = 4.0;
-        let t_end = self.t[n - 1];
-        let from = self
-            .t
+        let t_end = self.tail.last().map_or(0.0, |r| r.t);
+        let tail: Vec<&Row> = self
+            .tail
             .iter()
-            .position(|&x| x >= t_end - periods / self.f)
-            .unwrap_or(0);
-        let pick = |v: &[f64], shift: f64| -> Vec<(f64, f64)> {
-            (from..n)
-                .map(|i| (self.t[i], 1e3 * (v[i] + shift)))
-                .collect()
+            .filter(|r| r.t >= t_end - periods / self.f)
+            .collect();
+        let pick = |v: fn(&Row) -> f64, shift: f64| -> Vec<(f64, f64)> {
+            tail.iter().map(|r| (r.t, 1e3 * (v(r) + shift))).collect()
         };
         let title =
             |k: &str, what: &str| format!("({k}) f = {} Hz, {}: {what}", self.f, self.regime);
@@ -214,41 +212,30 @@ impl Run {
             .with_size(560.0, 400.0)
             .area(
                 "bed: lowest to highest grain",
-                &pick(&self.z_low, 0.0),
-                &pick(&self.z_high, 0.0),
+                &pick(|r| r.z_low, 0.0),
+                &pick(|r| r.z_high, 0.0),
             )
-            .line("floor", pick(&self.z, 0.0))
-            .line("ceiling", pick(&self.z, self.lz))
-            .line("z_com", pick(&self.z_com, 0.0));
-        let b = match section(
-            &self.t,
-            &self.z_com,
-            Some(&self.v_com),
-            1.0 / self.f,
-            0.0,
-            SECTION_TOLERANCE,
-        ) {
-            Ok(s) => Figure::new(
-                &title("b", &format!("Poincaré section, {} points", s.z.len())),
-                "z_com (mm)",
-                "v_com (m/s)",
-            )
-            .scatter(
-                "t = n/f",
-                s.z.iter()
-                    .zip(&s.z_dot)
-                    .map(|(z, v)| (1e3 * z, *v))
-                    .collect(),
+            .line("floor", pick(|r| r.z, 0.0))
+            .line("ceiling", pick(|r| r.z, self.lz))
+            .line("z_com", pick(|r| r.z_com, 0.0));
+        let b = Figure::new(
+            &title(
+                "b",
+                &format!("Poincaré section, {} points", self.section.len()),
             ),
-            Err(e) => Figure::new(
-                &title("b", &format!("no section: {e}")),
-                "z_com (mm)",
-                "v_com (m/s)",
-            ),
-        }
+            "z_com (mm)",
+            "v_com (m/s)",
+        )
+        .scatter(
+            &if self.section_phase == 0.0 {
+                "t = n/f".to_string()
+            } else {
+                format!("t = (n + {})/f", self.section_phase)
+            },
+            self.section.iter().map(|(z, v)| (1e3 * z, *v)).collect(),
+        )
         .with_size(560.0, 400.0);
-        let dt = (self.t[n - 1] - self.t[0]) / (n - 1) as f64;
-        let c = match spectrum(&self.z_com, dt, Window::Hann, Some(self.f), 0.02) {
+        let c = match spectrum(&self.y, self.dt_y, Window::Hann, Some(self.f), 0.02) {
             Ok(s) => {
                 let fmax = 5.0 * self.f;
                 let mut fig = Figure::new(
@@ -280,7 +267,7 @@ impl Run {
     }
 
     fn attractor(&self) -> Figure {
-        let x = &self.z_com;
+        let x = &self.y;
         let pts: Vec<(f64, f64)> = (0..x.len().saturating_sub(self.tau))
             .map(|i| (1e3 * x[i], 1e3 * x[i + self.tau]))
             .collect();

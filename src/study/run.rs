@@ -2,11 +2,13 @@
 //! and stops cleanly on a guard, an I/O error or Ctrl-C, keeping what it wrote (issue 2,
 //! items 8 and 11).
 
+use crate::analysis::record::{Emitted, Recorder, Row};
 use crate::dem::observe::{Sample, SecondHalf};
 use crate::dem::prepare::SettleReport;
 use crate::dem::{Engine, State};
 use crate::io::checkpoint::{self, Checkpoint, Driver};
 use crate::io::progress::Progress;
+use crate::io::record;
 use crate::io::snapshot;
 use crate::scene::Scene;
 use serde::Serialize;
@@ -28,6 +30,8 @@ pub struct RunOptions {
     pub checkpoint_every_s: Option<f64>,
     /// Steps taken so far, for a caller that draws its own progress (the sweep).
     pub step_counter: Option<Arc<AtomicU64>>,
+    /// Write only the compact record (`analysis::record`), no series.csv (`--record analysis`).
+    pub record_only: bool,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -74,13 +78,29 @@ pub fn run(
 ) -> Result<RunSummary, String> {
     std::fs::create_dir_all(&opts.out_dir)
         .map_err(|e| format!("cannot create {}: {e}", opts.out_dir.display()))?;
-    let series_path = opts.out_dir.join("series.csv");
     let total_steps = total_steps(scene);
-    let mut files = vec![
-        "series.csv".into(),
-        "summary.json".into(),
-        "scene.toml".into(),
-    ];
+    let driven = scene.excitation.frequency_hz > 0.0;
+    if opts.record_only && !driven {
+        return Err(
+            "--record analysis needs a driven scene (excitation.frequency_hz > 0): the record \
+             is kept per forcing period"
+                .into(),
+        );
+    }
+    let mut files: Vec<String> = vec!["summary.json".into(), "scene.toml".into()];
+    if !opts.record_only {
+        files.push("series.csv".into());
+    }
+    if driven {
+        for f in [
+            record::PERIODS_FILE,
+            record::RESAMPLED_FILE,
+            record::TAIL_FILE,
+            record::HEADER_FILE,
+        ] {
+            files.push(f.into());
+        }
+    }
     if opts.checkpoint_every_s.is_some() {
         files.push(checkpoint::FILE_NAME.into());
     }
@@ -95,9 +115,24 @@ pub fn run(
             )
         },
     )?;
-    let file = File::create(&series_path)
-        .map_err(|e| format!("cannot create {}: {e}", series_path.display()))?;
-    let mut out = Counting::new(file);
+    let create = |name: &str| -> Result<Counting, String> {
+        let path = opts.out_dir.join(name);
+        File::create(&path)
+            .map(Counting::new)
+            .map_err(|e| format!("cannot create {}: {e}", path.display()))
+    };
+    let mut out = Outputs {
+        series: if opts.record_only {
+            None
+        } else {
+            Some(create("series.csv")?)
+        },
+        record: if driven {
+            Some((create(record::PERIODS_FILE)?, create(record::RESAMPLED_FILE)?))
+        } else {
+            None
+        },
+    };
     let engine = match Engine::new(scene, state) {
         Ok(e) => e,
         Err(e) => {
@@ -107,21 +142,116 @@ pub fn run(
         }
     };
     let start = engine.energies();
-    let mut stop = None;
-    if let Err(e) =
-        write_header(&mut out, scene).and_then(|_| write_row(&mut out, &engine.sample(&start)))
-    {
-        stop = Some(format!("cannot write {}: {e}", series_path.display()));
-    }
-    let driver = Driver {
+    let f_hz = scene.excitation.frequency_hz;
+    let mut driver = Driver {
         start,
         stats: SecondHalf::new(total_steps / 2),
         series_bytes: 0,
         files,
+        recorder: driven.then(|| Recorder::new(f_hz, output_interval(scene))),
+        record_bytes: (0, 0),
+        record_only: opts.record_only,
     };
+    let hash = scene.hash();
+    let mut stop = None;
+    if let Some(series) = out.series.as_mut() {
+        if let Err(e) = write_header(series, scene) {
+            stop = Some(format!("cannot write series.csv: {e}"));
+        }
+    }
+    if let Some((periods, resampled)) = out.record.as_mut() {
+        if let Err(e) = record::write_periods_header(periods, f_hz, &hash)
+            .and_then(|_| record::write_resampled_header(resampled, f_hz, &hash))
+        {
+            stop = Some(format!("cannot write the record: {e}"));
+        }
+    }
+    if stop.is_none() {
+        let first = engine.sample(&driver.start);
+        if let Err(e) = out.write(&mut driver, &first) {
+            stop = Some(e);
+        }
+    }
     Ok(drive(
         scene, engine, driver, out, summary, stop, opts, interrupt,
     ))
+}
+
+/// Output steps between two samples.
+fn output_every(scene: &Scene) -> u64 {
+    ((scene.run.output_interval_s / scene.run.dt_s).round() as u64).max(1)
+}
+
+/// Time between two output samples as the run takes them (a whole number of steps), s.
+pub fn output_interval(scene: &Scene) -> f64 {
+    output_every(scene) as f64 * scene.run.dt_s
+}
+
+/// The files a run appends to as it goes: the series (unless `--record analysis`) and the
+/// compact record's period and resampled files (driven scenes).
+struct Outputs {
+    series: Option<Counting>,
+    record: Option<(Counting, Counting)>,
+}
+
+impl Outputs {
+    /// One output sample into the series and the record.
+    fn write(&mut self, driver: &mut Driver, sample: &Sample) -> Result<(), String> {
+        if let Some(series) = self.series.as_mut() {
+            write_row(series, sample).map_err(|e| format!("cannot write series.csv: {e}"))?;
+        }
+        if let (Some(rec), Some(files)) = (driver.recorder.as_mut(), self.record.as_mut()) {
+            let mut failed = None;
+            rec.push(&record_row(sample), &mut |e| {
+                if failed.is_none() {
+                    failed = emit(files, e).err();
+                }
+            });
+            if let Some(e) = failed {
+                return Err(format!("cannot write the record: {e}"));
+            }
+        }
+        Ok(())
+    }
+
+    fn each(&mut self) -> impl Iterator<Item = &mut Counting> {
+        self.series.iter_mut().chain(
+            self.record
+                .iter_mut()
+                .flat_map(|(a, b)| [a, b].into_iter()),
+        )
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.each().try_for_each(|c| c.flush())
+    }
+
+    fn sync(&mut self) -> std::io::Result<()> {
+        self.each().try_for_each(|c| c.sync())
+    }
+}
+
+fn emit(files: &mut (Counting, Counting), e: Emitted) -> std::io::Result<()> {
+    match e {
+        Emitted::Period(p) => record::write_period(&mut files.0, &p),
+        Emitted::Resampled(r) => record::write_resampled(&mut files.1, &r),
+    }
+}
+
+/// What the compact record reads of a sample.
+fn record_row(s: &Sample) -> Row {
+    Row {
+        t: s.t,
+        z: s.z,
+        z_com: s.z_com,
+        v_com: s.v_com,
+        z_low: s.z_low,
+        z_high: s.z_high,
+        f_part: s.f_part,
+        floor_contacts: s.floor_contacts as f64,
+        ceiling_contacts: s.ceiling_contacts as f64,
+        grain_dissipated_j: s.flows.normal_dissipated_j + s.flows.friction_dissipated_j,
+    }
 }
 
 /// Continue the run in `dir` from its checkpoint. The rows series.csv holds beyond the
@@ -137,28 +267,47 @@ pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<R
             cp.scene_hash
         ));
     }
-    let series_path = dir.join("series.csv");
-    let file = OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(&series_path)
-        .map_err(|e| format!("cannot open {}: {e}", series_path.display()))?;
-    let len = file
-        .metadata()
-        .map_err(|e| format!("{}: {e}", series_path.display()))?
-        .len();
-    if len < cp.driver.series_bytes {
-        return Err(format!(
-            "{} holds {len} bytes, fewer than the {} the checkpoint wrote; it cannot be continued",
-            series_path.display(),
-            cp.driver.series_bytes
-        ));
-    }
-    file.set_len(cp.driver.series_bytes)
-        .map_err(|e| format!("cannot truncate {}: {e}", series_path.display()))?;
-    let mut out = Counting::new(file);
-    out.seek_end()
-        .map_err(|e| format!("{}: {e}", series_path.display()))?;
+    // Each file the run appends to is cut back to its length at the checkpoint.
+    let reopen = |name: &str, bytes: u64| -> Result<Counting, String> {
+        let path = dir.join(name);
+        let file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)
+            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+        let len = file
+            .metadata()
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .len();
+        if len < bytes {
+            return Err(format!(
+                "{} holds {len} bytes, fewer than the {bytes} the checkpoint wrote; it cannot \
+                 be continued",
+                path.display()
+            ));
+        }
+        file.set_len(bytes)
+            .map_err(|e| format!("cannot truncate {}: {e}", path.display()))?;
+        let mut out = Counting::new(file);
+        out.seek_end()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(out)
+    };
+    let d = &cp.driver;
+    let out = Outputs {
+        series: if d.record_only {
+            None
+        } else {
+            Some(reopen("series.csv", d.series_bytes)?)
+        },
+        record: match d.recorder {
+            Some(_) => Some((
+                reopen(record::PERIODS_FILE, d.record_bytes.0)?,
+                reopen(record::RESAMPLED_FILE, d.record_bytes.1)?,
+            )),
+            None => None,
+        },
+    };
     let state = cp.state();
     let settled = cp.settled.map(|r| (r, cp.settled_from_cache));
     let mut summary = new_summary(
@@ -175,6 +324,7 @@ pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<R
         show_progress: opts.show_progress,
         checkpoint_every_s: Some(cp.checkpoint_every_s),
         step_counter: opts.step_counter.clone(),
+        record_only: cp.driver.record_only,
     };
     Ok(drive(
         &scene, engine, cp.driver, out, summary, None, &opts, interrupt,
@@ -223,16 +373,15 @@ fn drive(
     scene: &Scene,
     mut engine: Engine,
     mut driver: Driver,
-    mut out: Counting,
+    mut out: Outputs,
     mut summary: RunSummary,
     mut stop: Option<String>,
     opts: &RunOptions,
     interrupt: &AtomicBool,
 ) -> RunSummary {
-    let series_path = opts.out_dir.join("series.csv");
     let dt = scene.run.dt_s;
     let total_steps = total_steps(scene);
-    let every = ((scene.run.output_interval_s / dt).round() as u64).max(1);
+    let every = output_every(scene);
     let per = |s: Option<f64>| s.map(|s| ((s / dt).round() as u64).max(1));
     let snap_every = per(opts.snapshot_interval_s);
     let checkpoint_every = per(opts.checkpoint_every_s);
@@ -242,10 +391,11 @@ fn drive(
     let mut progress = Progress::new("run");
     let mut last_flush = Instant::now();
     let settled = summary.settled.map(|r| (r, summary.settled_from_cache));
-    let save = |engine: &Engine, driver: &mut Driver, out: &mut Counting| -> Result<(), String> {
+    let save = |engine: &Engine, driver: &mut Driver, out: &mut Outputs| -> Result<(), String> {
         out.sync()
-            .map_err(|e| format!("cannot write {}: {e}", series_path.display()))?;
-        driver.series_bytes = out.bytes;
+            .map_err(|e| format!("cannot write the run's files: {e}"))?;
+        driver.series_bytes = out.series.as_ref().map_or(0, |c| c.bytes);
+        driver.record_bytes = out.record.as_ref().map_or((0, 0), |(a, b)| (a.bytes, b.bytes));
         let cp = Checkpoint::new(
             scene.to_toml(),
             scene.hash(),
@@ -267,8 +417,8 @@ fn drive(
         driver.stats.observe(k, &engine);
         if k % every == 0 || k == total_steps {
             let row = engine.sample(&driver.start);
-            if let Err(e) = write_row(&mut out, &row) {
-                stop = Some(format!("cannot write {}: {e}", series_path.display()));
+            if let Err(e) = out.write(&mut driver, &row) {
+                stop = Some(e);
                 break;
             }
             if last_flush.elapsed().as_secs_f64() > 2.0 {
@@ -317,10 +467,57 @@ fn drive(
     if opts.show_progress {
         progress.finish();
     }
+    if stop.is_none() {
+        // The run is whole: the record's last period, its tail and its header.
+        if let (Some(rec), Some(files)) = (driver.recorder.take(), out.record.as_mut()) {
+            let (f_hz, h, stride, quiet) = (
+                rec.frequency_hz,
+                rec.output_interval_s,
+                rec.stride,
+                rec.quiet,
+            );
+            let mut failed = None;
+            let tail = rec.finish(&mut |e| {
+                if failed.is_none() {
+                    failed = emit(files, e).err();
+                }
+            });
+            let counted = count_rows(&opts.out_dir);
+            let done = match failed {
+                Some(e) => Err(format!("cannot write the record: {e}")),
+                None => files
+                    .0
+                    .flush()
+                    .and_then(|_| files.1.flush())
+                    .map_err(|e| format!("cannot write the record: {e}"))
+                    .and_then(|_| counted())
+                    .and_then(|(periods, resampled)| {
+                        record::finish(
+                            &opts.out_dir,
+                            &record::header(
+                                &scene.hash(),
+                                f_hz,
+                                h,
+                                stride,
+                                quiet,
+                                periods,
+                                resampled,
+                                tail.len(),
+                            ),
+                            &tail,
+                        )
+                    }),
+            };
+            if let Err(e) = done {
+                stop = Some(e);
+            }
+        }
+    }
     if let Err(e) = out.flush() {
-        stop.get_or_insert(format!("cannot write {}: {e}", series_path.display()));
+        stop.get_or_insert(format!("cannot write the run's files: {e}"));
     }
     // Closed here, before any trim: a later drop would try the unwritten rows again.
+    let series_path = opts.out_dir.join("series.csv");
     drop(out);
     if stop
         .as_deref()
@@ -328,8 +525,16 @@ fn drive(
     {
         // A full disk or a file-size limit can leave half a row: cut back to whole rows, so
         // what was written stays readable (issue 8, item 3).
-        if let Err(e) = trim_to_whole_rows(&series_path) {
-            eprintln!("pdamp: {}: {e}", series_path.display());
+        for path in [
+            series_path.clone(),
+            opts.out_dir.join(record::PERIODS_FILE),
+            opts.out_dir.join(record::RESAMPLED_FILE),
+        ] {
+            if path.exists() {
+                if let Err(e) = trim_to_whole_rows(&path) {
+                    eprintln!("pdamp: {}: {e}", path.display());
+                }
+            }
         }
     }
     let wall = started.elapsed().as_secs_f64();
@@ -403,6 +608,20 @@ impl Write for Counting {
 
     fn flush(&mut self) -> std::io::Result<()> {
         self.inner.flush()
+    }
+}
+
+/// Counts the data rows of the record's two streamed files (for the header).
+fn count_rows(dir: &Path) -> impl Fn() -> Result<(usize, usize), String> + '_ {
+    move || {
+        let count = |name: &str| -> Result<usize, String> {
+            let path = dir.join(name);
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            // Less the column-name line; comments start with '#'.
+            Ok(text.lines().filter(|l| !l.starts_with('#')).count().saturating_sub(1))
+        };
+        Ok((count(record::PERIODS_FILE)?, count(record::RESAMPLED_FILE)?))
     }
 }
 

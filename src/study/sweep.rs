@@ -8,7 +8,8 @@
 //! frequency; [`collect`] merges whatever has finished.
 
 use crate::analysis::frf::{self, FitMode, FrfFit, FrfModel, Weighting};
-use crate::analysis::response::{self, Response, RunSeries, Setting};
+use crate::analysis::record::{self, Record};
+use crate::analysis::response::{self, Response, Setting};
 use crate::dem::prepare::{self, SettleReport};
 use crate::dem::State;
 use crate::io::lock;
@@ -40,6 +41,10 @@ pub struct Plan {
     /// `dem` or `auto` (per frequency the lumped model where the bed rests, `study::auto`).
     #[serde(default)]
     pub model: Model,
+    /// Keep only the compact record of each run, no series.csv (`--record analysis`). Not
+    /// part of what decides the results: the analysis reads the record either way.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub record_only: bool,
 }
 
 impl Plan {
@@ -70,6 +75,7 @@ impl Plan {
             transient_s,
             checkpoint_every_s,
             model: Model::Dem,
+            record_only: false,
         })
     }
 
@@ -198,6 +204,7 @@ pub fn open(out: &Path, plan: &Plan) -> Result<Plan, String> {
             m.frequencies_hz.sort_by(|a, b| a.total_cmp(b));
             m.frequencies_hz.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
             m.checkpoint_every_s = plan.checkpoint_every_s;
+            m.record_only = plan.record_only;
             m
         }
         Err(_) if !path.exists() => plan.clone(),
@@ -304,6 +311,7 @@ pub fn run_frequency(
         out_dir: partial.clone(),
         checkpoint_every_s: plan.checkpoint_every_s,
         step_counter: steps,
+        record_only: plan.record_only,
         ..Default::default()
     };
     let resumable = plan.checkpoint_every_s.is_some()
@@ -400,8 +408,30 @@ fn finish_lumped(
     promote(partial, done, response)
 }
 
-/// The steady-state analysis of the run in `dir` (issue 6, item 3).
+/// The steady-state analysis of the run in `dir` (issue 6, item 3) from its compact record,
+/// or, in a directory written before the record existed, from its series compacted here.
 pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, String> {
+    let scene = plan.scene_at(f_hz)?;
+    let record = read_record(dir, &scene)?;
+    let setting = Setting {
+        frequency_hz: f_hz,
+        transient_s: plan.transient_s,
+        stiffness_n_m: scene.primary.stiffness_n_m,
+    };
+    response::analyse_record(&record, &setting).map_err(|e| e.to_string())
+}
+
+/// The compact record of the run of `scene` in `dir`: its record files, or its series.csv
+/// compacted (the same record: `tests/record.rs`).
+pub fn read_record(dir: &Path, scene: &Scene) -> Result<Record, String> {
+    if crate::io::record::exists(dir) {
+        return crate::io::record::read(dir);
+    }
+    compact_series(dir, scene)
+}
+
+/// The compact record of the series.csv in `dir`, a run of `scene`.
+pub fn compact_series(dir: &Path, scene: &Scene) -> Result<Record, String> {
     let path = dir.join("series.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let table = Table::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -410,25 +440,39 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
             .column(&Column::Name(name.into()))
             .map_err(|e| format!("{}: {e}", path.display()))
     };
-    let normal = col("diss_normal")?;
-    let friction = col("diss_friction")?;
-    let series = RunSeries {
-        t: col("t")?,
-        z: col("z")?,
-        z_com: col("z_com")?,
-        v_com: col("v_com")?,
-        floor_contacts: col("floor_contacts")?,
-        ceiling_contacts: col("ceiling_contacts")?,
-        grain_dissipated_j: normal.iter().zip(&friction).map(|(a, b)| a + b).collect(),
-        f_part: col("f_part")?,
-    };
-    let scene = plan.scene_at(f_hz)?;
-    let setting = Setting {
-        frequency_hz: f_hz,
-        transient_s: plan.transient_s,
-        stiffness_n_m: scene.primary.stiffness_n_m,
-    };
-    response::analyse(&series, &setting).map_err(|e| e.to_string())
+    let c: Vec<Vec<f64>> = [
+        "t",
+        "z",
+        "z_com",
+        "v_com",
+        "z_low",
+        "z_high",
+        "f_part",
+        "floor_contacts",
+        "ceiling_contacts",
+        "diss_normal",
+        "diss_friction",
+    ]
+    .iter()
+    .map(|n| col(n))
+    .collect::<Result<_, _>>()?;
+    let rows = (0..c[0].len()).map(|i| record::Row {
+        t: c[0][i],
+        z: c[1][i],
+        z_com: c[2][i],
+        v_com: c[3][i],
+        z_low: c[4][i],
+        z_high: c[5][i],
+        f_part: c[6][i],
+        floor_contacts: c[7][i],
+        ceiling_contacts: c[8][i],
+        grain_dissipated_j: c[9][i] + c[10][i],
+    });
+    Ok(Record::compact(
+        scene.excitation.frequency_hz,
+        driver::output_interval(scene),
+        rows,
+    ))
 }
 
 /// Progress of a whole sweep, reported to the caller as frequencies finish.
@@ -781,7 +825,7 @@ fn csv_text(c: &Collected) -> String {
             r.x_phase_rad.to_string(),
             row.empty_box_amplitude_m.to_string(),
             r.steady.to_string(),
-            r.steady_change.to_string(),
+            opt(r.steady_change),
             r.grain_energy_per_cycle_j.to_string(),
             r.grain_power_w.to_string(),
             r.grain_mass_re_kg.to_string(),
