@@ -87,29 +87,7 @@ pub fn classify(
             .iter()
             .all(|p| matches!(p.kind, PeakKind::Fundamental | PeakKind::Harmonic { .. }));
     let positive = mle == Verdict::PositiveExponent;
-    let sec = match section {
-        SectionVerdict::Periodic { period, jitter } if *jitter > 0.0 => {
-            format!(
-                "section period-{period} (jitter {:.1} % of the range)",
-                100.0 * jitter
-            )
-        }
-        SectionVerdict::Periodic { period, .. } => format!("section period-{period}"),
-        SectionVerdict::ClosedCurve { dimension } => {
-            format!("section a closed curve (D = {dimension:.2})")
-        }
-        SectionVerdict::OpenCurve {
-            dimension,
-            hole,
-            scattered,
-        } => format!(
-            "section an open curve (D = {dimension:.2}, encloses no hole: largest {:.1} % of \
-             its box; {scattered} scattered points)",
-            100.0 * hole
-        ),
-        SectionVerdict::Cloud { dimension } => format!("section a cloud (D = {dimension:.2})"),
-        SectionVerdict::Undecided { reason } => format!("section undecided ({reason})"),
-    };
+    let sec = describe_section(section);
     let evidence = format!(
         "{sec}; MLE: {}; {} spectral peaks, {incommensurate} incommensurate",
         mle.describe(),
@@ -136,4 +114,31 @@ pub fn classify(
         );
     }
     (regime, evidence)
+}
+
+/// A section's verdict in words (the evidence column).
+pub fn describe_section(section: &SectionVerdict) -> String {
+    match section {
+        SectionVerdict::Periodic { period, jitter } if *jitter > 0.0 => {
+            format!(
+                "section period-{period} (jitter {:.1} % of the range)",
+                100.0 * jitter
+            )
+        }
+        SectionVerdict::Periodic { period, .. } => format!("section period-{period}"),
+        SectionVerdict::ClosedCurve { dimension } => {
+            format!("section a closed curve (D = {dimension:.2})")
+        }
+        SectionVerdict::OpenCurve {
+            dimension,
+            hole,
+            scattered,
+        } => format!(
+            "section an open curve (D = {dimension:.2}, encloses no hole: largest {:.1} % of \
+             its box; {scattered} scattered points)",
+            100.0 * hole
+        ),
+        SectionVerdict::Cloud { dimension } => format!("section a cloud (D = {dimension:.2})"),
+        SectionVerdict::Undecided { reason } => format!("section undecided ({reason})"),
+    }
 }

@@ -25,7 +25,7 @@ use crate::analysis::mutual::mutual;
 use crate::analysis::poincare::{verdict, SectionVerdict};
 use crate::analysis::record::{Period, Record, Row};
 use crate::analysis::regime::{classify, Regime};
-use crate::analysis::spectrum::{spectrum, Peak, Window};
+use crate::analysis::spectrum::{spectrum, Peak, PeakKind, Window};
 use crate::analysis::AnalysisError;
 use serde::Serialize;
 
@@ -100,6 +100,10 @@ pub struct Response {
     /// Phase of the section in forcing periods (t = (n + phase)/f).
     #[serde(default)]
     pub section_phase: f64,
+    /// The section is taken every this many periods (k where the main response is f/k, else
+    /// 1; left out of the file when 1).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub section_every_periods: u32,
     pub mi_delay_periods: Option<f64>,
     pub fnn_dimension: Option<usize>,
     pub mle_verdict: Verdict,
@@ -116,6 +120,25 @@ pub struct Response {
     /// Why `--model auto` chose it (empty without auto).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub model_reason: String,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(k: &u32) -> bool {
+    *k == 1
+}
+
+/// k when the largest spectral peak is the subharmonic f/k (2 ≤ k ≤ 8).
+fn main_subharmonic(peaks: &[Peak]) -> Option<u32> {
+    let main = peaks
+        .iter()
+        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))?;
+    match main.kind {
+        PeakKind::Subharmonic { p: 1, q } if (2..=8).contains(&q) => Some(q),
+        _ => None,
+    }
 }
 
 fn dem() -> String {
@@ -158,6 +181,7 @@ pub fn lumped(
         },
         section_points: 0,
         section_phase: 0.0,
+        section_every_periods: 1,
         mi_delay_periods: None,
         fnn_dimension: None,
         mle_verdict: Verdict::NoPositiveExponent,
@@ -338,6 +362,30 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
             }
         }
     }
+    // Where the main response is a subharmonic f/k the section superposes k branches (a
+    // period-k-like motion, a torus of k loops): read every k-th period instead (issue 16,
+    // item 4). A periodic section needs no second look.
+    let mut section_every = 1;
+    let mut strobe_note = String::new();
+    if let (Some(k), false) = (
+        main_subharmonic(&peaks),
+        matches!(sec, SectionVerdict::Periodic { .. }),
+    ) {
+        let q = (section_phase * SECTION_PHASES as f64).round() as usize;
+        let (z, v): (Vec<f64>, Vec<f64>) = win
+            .iter()
+            .filter(|p| p.index % k as u64 == 0)
+            .map(|p| p.section[q])
+            .filter(|(z, v)| z.is_finite() && v.is_finite())
+            .unzip();
+        strobe_note = format!(
+            "; main response f/{k}: section every {k} periods (once a period: {})",
+            crate::analysis::regime::describe_section(&sec)
+        );
+        sec = verdict(&z, &v, zr, vr, SECTION_TOLERANCE);
+        (sec_z, sec_v) = (z, v);
+        section_every = k;
+    }
     let _ = &sec_v;
 
     let per_period = 1.0 / (f * dt_y);
@@ -355,6 +403,7 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
         // A regime read off a transient is not the steady regime.
         regime = Regime::Undecided;
     }
+    evidence.push_str(&strobe_note);
     if let Err(e) = &nonlinear {
         evidence.push_str(&format!("; embedding not possible: {e}"));
     }
@@ -385,6 +434,7 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
         peaks,
         section_points: sec_z.len(),
         section_phase,
+        section_every_periods: section_every,
         section: sec,
         mi_delay_periods: tau.map(|t| t as f64 / per_period),
         fnn_dimension: dim,

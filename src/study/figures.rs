@@ -149,6 +149,7 @@ struct Run {
     /// The section the analysis kept (its phase) over the steady window: (z_com, v_com).
     section: Vec<(f64, f64)>,
     section_phase: f64,
+    section_every: u64,
     /// MI delay in samples of `y`.
     tau: usize,
     regime: String,
@@ -171,8 +172,10 @@ impl Run {
         let dt_y = rec.output_interval_s * rec.stride as f64;
         let q = ((row.response.section_phase * SECTION_PHASES as f64).round() as usize)
             .min(SECTION_PHASES - 1);
+        let every = row.response.section_every_periods.max(1) as u64;
         let section = win
             .iter()
+            .filter(|p| p.index % every == 0)
             .map(|p| p.section[q])
             .filter(|(z, v)| z.is_finite() && v.is_finite())
             .collect();
@@ -190,6 +193,7 @@ impl Run {
             dt_y,
             section,
             section_phase: row.response.section_phase,
+            section_every: every,
             tau,
             regime: row.response.regime.to_string(),
         }))
@@ -227,10 +231,11 @@ impl Run {
             "v_com (m/s)",
         )
         .scatter(
-            &if self.section_phase == 0.0 {
-                "t = n/f".to_string()
-            } else {
-                format!("t = (n + {})/f", self.section_phase)
+            &match (self.section_every, self.section_phase == 0.0) {
+                (1, true) => "t = n/f".to_string(),
+                (1, false) => format!("t = (n + {})/f", self.section_phase),
+                (k, true) => format!("t = {k}n/f"),
+                (k, false) => format!("t = ({k}n + {})/f", self.section_phase),
             },
             self.section.iter().map(|(z, v)| (1e3 * z, *v)).collect(),
         )

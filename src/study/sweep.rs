@@ -706,7 +706,11 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             "collected_utc": crate::io::utc_now(),
             // As a user types it in the directory that holds the sweep: no absolute path
             // of the machine that ran it.
-            "command": format!("pdamp sweep collect {}", relative_name(out)),
+            "command": format!(
+                "pdamp sweep collect {}{}",
+                if reanalyse { "--reanalyse " } else { "" },
+                relative_name(out)
+            ),
         },
         "plan": c.plan,
         "missing": c.missing,
