@@ -4,8 +4,8 @@
 //! regime label ([`crate::analysis::regime`]). A full series is first compacted
 //! ([`analyse`]), so a run analyses the same from its series and from its record.
 //!
-//! Steady state: the analysis window starts with the first forcing period that begins at or
-//! after `transient_s` (the primary system without grains decays as e^{−Ct/2M}, 0.62 s for
+//! Steady state: the analysis window starts with the forcing period that begins nearest to
+//! `transient_s` ([`window`]; the primary system without grains decays as e^{−Ct/2M}, 0.62 s for
 //! the paper; the grains damp it faster) and runs to the last sample. The bound is checked,
 //! not assumed: the first-harmonic X of the window's two halves (whole periods each) must
 //! agree within [`STEADY_TOLERANCE`], otherwise `steady` is false and the row says so.
@@ -248,17 +248,24 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
     analyse_record(&Record::compact(f, h, rows), set)
 }
 
-/// The whole forcing periods of a record from the end of the transient on: the analysis
-/// window (the last may be partial: the window runs to the run's last sample).
+/// The analysis window of a record: its forcing periods from the period boundary nearest to
+/// `transient_s` on (within half a period of it; the protocols' transients, 1, 2 and 10 s at
+/// half-hertz frequencies, are boundaries themselves). The last period may be partial: the
+/// window runs to the run's last sample.
 pub fn window<'a>(rec: &'a Record, transient_s: f64) -> Result<&'a [Period], AnalysisError> {
     let last_t = rec.tail.last().map_or(0.0, |r| r.t);
-    // The first period that starts at or after the transient (1e-9: t f = p in round-off).
-    let first = (transient_s * rec.frequency_hz - 1e-9).ceil().max(0.0) as u64;
-    let from = rec.periods.iter().position(|p| p.index >= first);
-    match from {
-        Some(k) if last_t >= transient_s => Ok(&rec.periods[k..]),
-        _ => Err(AnalysisError::Input(format!(
+    if last_t < transient_s {
+        return Err(AnalysisError::Input(format!(
             "the run ends at t = {last_t:.4} s, before the transient {transient_s} s is over"
+        )));
+    }
+    let first = (transient_s * rec.frequency_hz).round().max(0.0) as u64;
+    match rec.periods.iter().position(|p| p.index >= first) {
+        Some(k) => Ok(&rec.periods[k..]),
+        None => Err(AnalysisError::Input(format!(
+            "the run ends at t = {last_t:.4} s, before the window's first period (from t = \
+             {:.4} s) begins",
+            first as f64 / rec.frequency_hz
         ))),
     }
 }

@@ -305,12 +305,41 @@ fn estimate(
         e.auto_array_wall_hours,
         freqs.len()
     );
+    // The default stays dem (README, "--model auto"): say when auto pays, and when it does not.
+    let lumped = e.frequencies.iter().filter(|r| r.auto_model == "lumped").count();
+    if a.model == crate::models::Model::Dem && lumped > 0 {
+        let saved = 1.0 - e.auto_core_hours / e.dem_core_hours.max(f64::MIN_POSITIVE);
+        if saved > 0.0 {
+            println!(
+                "  --model auto would save {:.0} % here: {lumped} frequencies rest on the floor, \
+                 where the lumped model is exact",
+                100.0 * saved
+            );
+        } else {
+            println!(
+                "  --model auto would cost {:.0} % more here: its 10-period proofs are longer \
+                 than these runs",
+                -100.0 * saved
+            );
+        }
+    }
     std::fs::create_dir_all(&a.out)
         .map_err(|err| format!("cannot create {}: {err}", a.out.display()))?;
     let path = a.out.join("estimate.json");
+    let mut json = serde_json::to_value(&e).expect("serialises");
+    json["provenance"] = serde_json::json!({
+        "pdamp_version": env!("CARGO_PKG_VERSION"),
+        "engine_revision": crate::dem::ENGINE_REVISION,
+        "utc": crate::io::utc_now(),
+        "command": std::iter::once("pdamp".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" "),
+        "timed_on": "core time of the probing thread (/proc/thread-self/schedstat), else wall time",
+    });
     crate::io::write_atomic(
         &path,
-        serde_json::to_string_pretty(&e)
+        serde_json::to_string_pretty(&json)
             .expect("serialises")
             .as_bytes(),
     )
