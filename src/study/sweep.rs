@@ -440,33 +440,16 @@ pub fn compact_series(dir: &Path, scene: &Scene) -> Result<Record, String> {
             .column(&Column::Name(name.into()))
             .map_err(|e| format!("{}: {e}", path.display()))
     };
-    let c: Vec<Vec<f64>> = [
-        "t",
-        "z",
-        "z_com",
-        "v_com",
-        "z_low",
-        "z_high",
-        "f_part",
-        "floor_contacts",
-        "ceiling_contacts",
-        "diss_normal",
-        "diss_friction",
-    ]
-    .iter()
-    .map(|n| col(n))
-    .collect::<Result<_, _>>()?;
-    let rows = (0..c[0].len()).map(|i| record::Row {
-        t: c[0][i],
-        z: c[1][i],
-        z_com: c[2][i],
-        v_com: c[3][i],
-        z_low: c[4][i],
-        z_high: c[5][i],
-        f_part: c[6][i],
-        floor_contacts: c[7][i],
-        ceiling_contacts: c[8][i],
-        grain_dissipated_j: c[9][i] + c[10][i],
+    // The record's columns are the series' of the same names, but for the grains'
+    // dissipation, which the series keeps as its normal and friction parts.
+    let names = record::Row::COLUMNS[..9]
+        .iter()
+        .chain(&["diss_normal", "diss_friction"]);
+    let c: Vec<Vec<f64>> = names.map(|n| col(n)).collect::<Result<_, _>>()?;
+    let rows = (0..c[0].len()).map(|i| {
+        let mut v: Vec<f64> = c[..9].iter().map(|column| column[i]).collect();
+        v.push(c[9][i] + c[10][i]);
+        record::Row::from_values(&v)
     });
     Ok(Record::compact(
         scene.excitation.frequency_hz,
