@@ -257,3 +257,42 @@ fn an_analysis_written_before_the_model_fields_reads_back() {
         ("dem", "")
     );
 }
+
+/// A modulated period-2 motion (issue 16, item 4): its main response, f/2 with its sidebands,
+/// outweighs the peak at f only as a band (the carrier alone is smaller than the peak at f),
+/// and makes the section be read every two periods, where the torus's two superposed loops
+/// become one closed curve.
+#[test]
+fn a_modulated_period_2_motion_is_strobed_every_two_periods() {
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    // Sidebands at f/2 ± g inside the band (g < 0.05 f); the torus turns by 2g/f = 0.0954 a
+    // strobe, far enough from 1/10 and 1/11 that no k ≤ 16 nearly closes it.
+    let g = f * 0.0477;
+    let z: Vec<f64> = (0..(400.0 / (f * dt)) as usize)
+        .map(|k| {
+            let t = k as f64 * dt;
+            let th = 2.0 * PI * g * t;
+            1.2 * (2.0 * PI * f * t).sin()
+                + (1.0 + 0.5 * th.cos()) * (PI * f * t + 0.5 * th.sin()).sin()
+        })
+        .collect();
+    let v = derivative(&z, dt);
+    let r = analyse(&series(z, v, dt), &setting(f)).unwrap();
+    let at_f = r
+        .peaks
+        .iter()
+        .find(|p| (p.frequency_hz - f).abs() < 0.05)
+        .expect("a peak at f")
+        .amplitude;
+    assert!(
+        r.peaks
+            .iter()
+            .filter(|p| (p.frequency_hz - f).abs() >= 0.05)
+            .all(|p| p.amplitude < at_f),
+        "no single peak outweighs f: {:?}",
+        r.peaks
+    );
+    assert_eq!(r.section_every_periods, 2, "{}", r.evidence);
+    assert_eq!(r.regime, Regime::QuasiPeriodic, "{}", r.evidence);
+    assert!(r.evidence.contains("main response f/2"), "{}", r.evidence);
+}

@@ -165,4 +165,5 @@ fn gaps() {
         let zn: Vec<f64> = zt.iter().zip(&noise).map(|(a, e)| a + 0.03 * e).collect();
         println!("noisy torus seed {seed}: {:?}", curve_shape(&normalised(&zn, &vt)));
     }
+
 }

@@ -249,7 +249,8 @@ pub fn verdict(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdi
 /// (normalised units). Measured (`tests/section_shape.rs`, `gaps`): the torus of
 /// `systems::quasi_periodic` encloses 0.77 of its box (300 points of it 0.70, with noise of
 /// 1 % of its range 0.57); Hénon's attractor at most 0.017 (100–4000 points), the Rössler
-/// return map 0.
+/// return map 0. A limit: a thin lens-shaped loop reads as open (the section every two periods
+/// of a period-2 motion whose phase is modulated by ±1.2 rad encloses 0.024 of its box).
 pub const MIN_HOLE: f64 = 0.05;
 
 /// What [`curve_shape`] finds.

@@ -25,7 +25,7 @@ use crate::analysis::mutual::mutual;
 use crate::analysis::poincare::{verdict, SectionVerdict};
 use crate::analysis::record::{Period, Record, Row};
 use crate::analysis::regime::{classify, Regime};
-use crate::analysis::spectrum::{spectrum, Peak, PeakKind, Window};
+use crate::analysis::spectrum::{spectrum, Peak, Window};
 use crate::analysis::AnalysisError;
 use serde::Serialize;
 
@@ -130,15 +130,28 @@ fn is_one(k: &u32) -> bool {
     *k == 1
 }
 
-/// k when the largest spectral peak is the subharmonic f/k (2 ≤ k ≤ 8).
-fn main_subharmonic(peaks: &[Peak]) -> Option<u32> {
-    let main = peaks
-        .iter()
-        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))?;
-    match main.kind {
-        PeakKind::Subharmonic { p: 1, q } if (2..=8).contains(&q) => Some(q),
-        _ => None,
-    }
+/// Half-width of the band around f/k whose peaks count as that subharmonic's response, as a
+/// fraction of f: a modulated period-k motion spreads f/k into sidebands (13 Hz at 196.83 s:
+/// seven peaks at 6.34–6.66 Hz, none alone as large as the peak at f, together 3.8× it).
+pub const SUBHARMONIC_BAND: f64 = 0.05;
+
+/// k when the main response is the subharmonic f/k (2 ≤ k ≤ 8): the spectral peaks within
+/// [`SUBHARMONIC_BAND`] f of f/k add up to more than every other such band and than the peak
+/// at f.
+fn main_subharmonic(peaks: &[Peak], f: f64) -> Option<u32> {
+    let band = |centre: f64| -> f64 {
+        peaks
+            .iter()
+            .filter(|p| (p.frequency_hz - centre).abs() <= SUBHARMONIC_BAND * f)
+            .map(|p| p.amplitude)
+            .sum()
+    };
+    let fundamental = band(f);
+    (2..=8u32)
+        .map(|k| (k, band(f / k as f64)))
+        .filter(|&(_, a)| a > fundamental)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
 }
 
 fn dem() -> String {
@@ -375,7 +388,7 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
     let mut section_every = 1;
     let mut strobe_note = String::new();
     if let (Some(k), false) = (
-        main_subharmonic(&peaks),
+        main_subharmonic(&peaks, f),
         matches!(sec, SectionVerdict::Periodic { .. }),
     ) {
         let q = (section_phase * SECTION_PHASES as f64).round() as usize;
