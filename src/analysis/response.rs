@@ -368,15 +368,16 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
             .filter(|(z, v)| z.is_finite() && v.is_finite())
             .unzip()
     };
-    let (mut sec_z, mut sec_v) = points(0);
-    let mut sec = verdict(&sec_z, &sec_v, zr, vr, SECTION_TOLERANCE);
+    let (z0, v0) = points(0);
+    let mut sec = verdict(&z0, &v0, zr, vr, SECTION_TOLERANCE);
+    let mut section_points = z0.len();
     let mut section_phase = 0.0;
     if !matches!(sec, SectionVerdict::Periodic { .. }) {
         for q in 1..SECTION_PHASES {
             let (z, v) = points(q);
             let other = verdict(&z, &v, zr, vr, SECTION_TOLERANCE);
             if matches!(other, SectionVerdict::Periodic { .. }) {
-                (sec, sec_z, sec_v) = (other, z, v);
+                (sec, section_points) = (other, z.len());
                 section_phase = q as f64 / SECTION_PHASES as f64;
                 break;
             }
@@ -403,10 +404,9 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
             crate::analysis::regime::describe_section(&sec)
         );
         sec = verdict(&z, &v, zr, vr, SECTION_TOLERANCE);
-        (sec_z, sec_v) = (z, v);
+        section_points = z.len();
         section_every = k;
     }
-    let _ = &sec_v;
 
     let per_period = 1.0 / (f * dt_y);
     let nonlinear = nonlinear(&y, per_period);
@@ -452,7 +452,7 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
         floor_impacts_per_period: floor_impacts as f64 / periods,
         ceiling_impacts_per_period: ceiling_impacts as f64 / periods,
         peaks,
-        section_points: sec_z.len(),
+        section_points,
         section_phase,
         section_every_periods: section_every,
         section: sec,

@@ -482,7 +482,6 @@ fn drive(
                     failed = emit(files, e).err();
                 }
             });
-            let counted = count_rows(&opts.out_dir);
             let done = match failed {
                 Some(e) => Err(format!("cannot write the record: {e}")),
                 None => files
@@ -490,7 +489,7 @@ fn drive(
                     .flush()
                     .and_then(|_| files.1.flush())
                     .map_err(|e| format!("cannot write the record: {e}"))
-                    .and_then(|_| counted())
+                    .and_then(|_| count_rows(&opts.out_dir))
                     .and_then(|(periods, resampled)| {
                         record::finish(
                             &opts.out_dir,
@@ -611,18 +610,16 @@ impl Write for Counting {
     }
 }
 
-/// Counts the data rows of the record's two streamed files (for the header).
-fn count_rows(dir: &Path) -> impl Fn() -> Result<(usize, usize), String> + '_ {
-    move || {
-        let count = |name: &str| -> Result<usize, String> {
-            let path = dir.join(name);
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            // Less the column-name line; comments start with '#'.
-            Ok(text.lines().filter(|l| !l.starts_with('#')).count().saturating_sub(1))
-        };
-        Ok((count(record::PERIODS_FILE)?, count(record::RESAMPLED_FILE)?))
-    }
+/// The data rows of the record's two streamed files (for the header).
+fn count_rows(dir: &Path) -> Result<(usize, usize), String> {
+    let count = |name: &str| -> Result<usize, String> {
+        let path = dir.join(name);
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        // Less the column-name line; comments start with '#'.
+        Ok(text.lines().filter(|l| !l.starts_with('#')).count().saturating_sub(1))
+    };
+    Ok((count(record::PERIODS_FILE)?, count(record::RESAMPLED_FILE)?))
 }
 
 /// Cut a text file after its last newline (no-op when it already ends with one).
