@@ -63,7 +63,11 @@ fn a_run_analyses_the_same_from_its_series_and_from_its_record() {
     let offline = compact_series(&d, &s).unwrap();
     // Debug text: NaN (a section point after the run's end) compares equal to itself there.
     assert_eq!(format!("{online:?}"), format!("{offline:?}"));
-    assert_eq!(online.periods.len(), 13, "12 whole periods and the last sample's");
+    assert_eq!(
+        online.periods.len(),
+        13,
+        "12 whole periods and the last sample's"
+    );
     let impacts: u32 = online.periods.iter().map(|p| p.floor_impacts).sum();
     assert!(impacts > 0, "the test should see the bed land");
     let set = Setting {
@@ -85,7 +89,10 @@ fn a_run_analyses_the_same_from_its_series_and_from_its_record() {
 }
 
 fn files(d: &Path) -> Vec<Vec<u8>> {
-    FILES.iter().map(|n| std::fs::read(d.join(n)).unwrap()).collect()
+    FILES
+        .iter()
+        .map(|n| std::fs::read(d.join(n)).unwrap())
+        .collect()
 }
 
 #[test]
@@ -99,9 +106,19 @@ fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
         ..Default::default()
     };
     let whole = temp("whole");
-    let r = run(&s, start(&s), None, &opts(&whole, None), &AtomicBool::new(false)).unwrap();
+    let r = run(
+        &s,
+        start(&s),
+        None,
+        &opts(&whole, None),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
     assert!(r.complete, "{:?}", r.stopped_because);
-    assert!(!whole.join("series.csv").exists(), "--record analysis keeps no series");
+    assert!(
+        !whole.join("series.csv").exists(),
+        "--record analysis keeps no series"
+    );
 
     // Stopped by an interrupt late (mid-period, mid-checkpoint interval, within the tail).
     let here = temp("machine-a");
@@ -121,7 +138,10 @@ fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
     watch.join().unwrap();
     assert!(!r.complete);
     assert!(here.join("checkpoint.json").exists());
-    assert!(!here.join(record::HEADER_FILE).exists(), "a partial record has no header yet");
+    assert!(
+        !here.join(record::HEADER_FILE).exists(),
+        "a partial record has no header yet"
+    );
     // Rows a dying process wrote after its checkpoint: cut on resume.
     let mut f = std::fs::OpenOptions::new()
         .append(true)
@@ -157,7 +177,10 @@ fn a_damaged_record_is_an_error_naming_the_file_and_line() {
     let cut = text.rfind(',').unwrap();
     std::fs::write(&path, &text[..cut]).unwrap();
     let e = record::read(&d).unwrap_err();
-    assert!(e.contains(record::PERIODS_FILE) && e.contains("line"), "{e}");
+    assert!(
+        e.contains(record::PERIODS_FILE) && e.contains("line"),
+        "{e}"
+    );
     std::fs::write(&path, text.replacen(",0,", ",zero,", 1)).unwrap();
     let e = record::read(&d).unwrap_err();
     assert!(e.contains("not a number"), "{e}");

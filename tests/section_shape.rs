@@ -41,10 +41,7 @@ fn rossler_return_map() -> (Vec<f64>, Vec<f64>) {
         .filter(|&i| x[i] > x[i - 1] && x[i] >= x[i + 1])
         .map(|i| x[i])
         .collect();
-    (
-        maxima[..maxima.len() - 1].to_vec(),
-        maxima[1..].to_vec(),
-    )
+    (maxima[..maxima.len() - 1].to_vec(), maxima[1..].to_vec())
 }
 
 fn torus() -> (Vec<f64>, Vec<f64>) {
@@ -158,12 +155,18 @@ fn gaps() {
         println!("Hénon {n}: {:?}", curve_shape(&normalised(&z, &v)));
     }
     let (z, v) = rossler_return_map();
-    println!("Rössler return map ({} points): {:?}", z.len(), curve_shape(&normalised(&z, &v)));
+    println!(
+        "Rössler return map ({} points): {:?}",
+        z.len(),
+        curve_shape(&normalised(&z, &v))
+    );
     for seed in 1..6 {
         let (zt, vt) = torus();
         let noise = support::noise(zt.len(), seed);
         let zn: Vec<f64> = zt.iter().zip(&noise).map(|(a, e)| a + 0.03 * e).collect();
-        println!("noisy torus seed {seed}: {:?}", curve_shape(&normalised(&zn, &vt)));
+        println!(
+            "noisy torus seed {seed}: {:?}",
+            curve_shape(&normalised(&zn, &vt))
+        );
     }
-
 }

@@ -329,7 +329,12 @@ pub fn curve_shape(points: &[(f64, f64)]) -> CurveShape {
     edges.sort_by(|x, y| x.total_cmp(y));
     let edge = edges[(edges.len() * 95 / 100).min(edges.len() - 1)];
     let (lo0, hi0, lo1, hi1) = kept.iter().fold(
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
         |(a, b, c, e), p| (a.min(p.0), b.max(p.0), c.min(p.1), e.max(p.1)),
     );
     let side = (hi0 - lo0).max(hi1 - lo1).max(f64::MIN_POSITIVE);
@@ -346,7 +351,9 @@ pub fn curve_shape(points: &[(f64, f64)]) -> CurveShape {
     }
     // Flood the empty cells from the border; what stays dry is enclosed.
     let mut wet = vec![false; g * g];
-    let mut stack: Vec<usize> = (0..g).flat_map(|k| [k, (g - 1) * g + k, k * g, k * g + g - 1]).collect();
+    let mut stack: Vec<usize> = (0..g)
+        .flat_map(|k| [k, (g - 1) * g + k, k * g, k * g + g - 1])
+        .collect();
     while let Some(c) = stack.pop() {
         if wet[c] || full[c] {
             continue;

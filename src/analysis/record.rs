@@ -452,7 +452,9 @@ pub fn nine_digits(x: f64) -> f64 {
     if !x.is_finite() {
         return x;
     }
-    format!("{x:.8e}").parse().expect("a formatted number parses")
+    format!("{x:.8e}")
+        .parse()
+        .expect("a formatted number parses")
 }
 
 /// A run's compact record, whole.

@@ -328,9 +328,8 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
     } else {
         None
     };
-    let fold = |g: fn(&Period) -> f64, init: f64, h: fn(f64, f64) -> f64| {
-        win.iter().map(g).fold(init, h)
-    };
+    let fold =
+        |g: fn(&Period) -> f64, init: f64, h: fn(f64, f64) -> f64| win.iter().map(g).fold(init, h);
     let z_lo = fold(|p| p.z_min, f64::INFINITY, f64::min);
     let z_hi = fold(|p| p.z_max, f64::NEG_INFINITY, f64::max);
     let omega = 2.0 * std::f64::consts::PI * f;

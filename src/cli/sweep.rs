@@ -306,7 +306,11 @@ fn estimate(
         freqs.len()
     );
     // The default stays dem (README, "--model auto"): say when auto pays, and when it does not.
-    let lumped = e.frequencies.iter().filter(|r| r.auto_model == "lumped").count();
+    let lumped = e
+        .frequencies
+        .iter()
+        .filter(|r| r.auto_model == "lumped")
+        .count();
     if a.model == crate::models::Model::Dem && lumped > 0 {
         let saved = 1.0 - e.auto_core_hours / e.dem_core_hours.max(f64::MIN_POSITIVE);
         if saved > 0.0 {

@@ -66,7 +66,12 @@ pub fn write_resampled_header(
     f_hz: f64,
     scene_hash: &str,
 ) -> std::io::Result<()> {
-    comment(out, "z and z_com at 40 samples per period", f_hz, scene_hash)?;
+    comment(
+        out,
+        "z and z_com at 40 samples per period",
+        f_hz,
+        scene_hash,
+    )?;
     writeln!(out, "{}", Resampled::COLUMNS.join(","))
 }
 

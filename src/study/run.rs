@@ -128,7 +128,10 @@ pub fn run(
             Some(create("series.csv")?)
         },
         record: if driven {
-            Some((create(record::PERIODS_FILE)?, create(record::RESAMPLED_FILE)?))
+            Some((
+                create(record::PERIODS_FILE)?,
+                create(record::RESAMPLED_FILE)?,
+            ))
         } else {
             None
         },
@@ -215,11 +218,9 @@ impl Outputs {
     }
 
     fn each(&mut self) -> impl Iterator<Item = &mut Counting> {
-        self.series.iter_mut().chain(
-            self.record
-                .iter_mut()
-                .flat_map(|(a, b)| [a, b].into_iter()),
-        )
+        self.series
+            .iter_mut()
+            .chain(self.record.iter_mut().flat_map(|(a, b)| [a, b].into_iter()))
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
@@ -395,7 +396,10 @@ fn drive(
         out.sync()
             .map_err(|e| format!("cannot write the run's files: {e}"))?;
         driver.series_bytes = out.series.as_ref().map_or(0, |c| c.bytes);
-        driver.record_bytes = out.record.as_ref().map_or((0, 0), |(a, b)| (a.bytes, b.bytes));
+        driver.record_bytes = out
+            .record
+            .as_ref()
+            .map_or((0, 0), |(a, b)| (a.bytes, b.bytes));
         let cp = Checkpoint::new(
             scene.to_toml(),
             scene.hash(),
@@ -617,7 +621,11 @@ fn count_rows(dir: &Path) -> Result<(usize, usize), String> {
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         // Less the column-name line; comments start with '#'.
-        Ok(text.lines().filter(|l| !l.starts_with('#')).count().saturating_sub(1))
+        Ok(text
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .count()
+            .saturating_sub(1))
     };
     Ok((count(record::PERIODS_FILE)?, count(record::RESAMPLED_FILE)?))
 }
