@@ -471,7 +471,30 @@ pub struct Record {
     pub tail: Vec<Row>,
 }
 
+/// The section points (z_com, v_com) of `periods` at phase q (t = (p + q/8)/f), of every
+/// `every`-th period by index; points the run ended before are left out.
+pub fn section_points(periods: &[Period], q: usize, every: u64) -> (Vec<f64>, Vec<f64>) {
+    periods
+        .iter()
+        .filter(|p| p.index % every.max(1) == 0)
+        .map(|p| p.section[q])
+        .filter(|(z, v)| z.is_finite() && v.is_finite())
+        .unzip()
+}
+
 impl Record {
+    /// z_com resampled ([`SAMPLES_PER_PERIOD`] per period) from output sample `first_sample`
+    /// on: the series the spectrum, the embedding and the attractor figure read.
+    pub fn z_com_from(&self, first_sample: u64) -> Vec<f64> {
+        let r0 = (first_sample.div_ceil(self.stride) as usize).min(self.resampled.len());
+        self.resampled[r0..].iter().map(|r| r.z_com).collect()
+    }
+
+    /// Time between two resampled points, s.
+    pub fn resampled_interval_s(&self) -> f64 {
+        self.output_interval_s * self.stride as f64
+    }
+
     /// The record of the samples `rows` (in order, from t = 0, every `output_interval_s`).
     pub fn compact(
         frequency_hz: f64,

@@ -23,7 +23,7 @@ use crate::analysis::fnn::{false_nearest, FnnParams};
 use crate::analysis::lyapunov::{fit, kantz_curves, KantzParams, Verdict};
 use crate::analysis::mutual::mutual;
 use crate::analysis::poincare::{verdict, SectionVerdict};
-use crate::analysis::record::{Period, Record, Row};
+use crate::analysis::record::{self, Period, Record, Row};
 use crate::analysis::regime::{classify, Regime};
 use crate::analysis::spectrum::{spectrum, Peak, Window};
 use crate::analysis::AnalysisError;
@@ -343,13 +343,8 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
     let ceiling_impacts: u32 = win.iter().map(|p| p.ceiling_impacts).sum();
 
     // z_com resampled, SAMPLES_PER_PERIOD per forcing period, from the window's first sample.
-    let stride = rec.stride;
-    let r0 = win[0].first_sample.div_ceil(stride) as usize;
-    let y: Vec<f64> = rec.resampled[r0.min(rec.resampled.len())..]
-        .iter()
-        .map(|r| r.z_com)
-        .collect();
-    let dt_y = h * stride as f64;
+    let y = rec.z_com_from(win[0].first_sample);
+    let dt_y = rec.resampled_interval_s();
     let spec = spectrum(&y, dt_y, Window::Hann, Some(f), PEAK_FLOOR)?;
     let peaks: Vec<Peak> = spec.peaks.into_iter().take(8).collect();
     // A period-k orbit is period-k at every phase of the section, but near an impact ż jumps
@@ -361,19 +356,13 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
     let vr = (fold(|p| p.v_com_max, f64::NEG_INFINITY, f64::max)
         - fold(|p| p.v_com_min, f64::INFINITY, f64::min))
     .max(f64::MIN_POSITIVE);
-    let points = |q: usize| -> (Vec<f64>, Vec<f64>) {
-        win.iter()
-            .map(|p| p.section[q])
-            .filter(|(z, v)| z.is_finite() && v.is_finite())
-            .unzip()
-    };
-    let (z0, v0) = points(0);
+    let (z0, v0) = record::section_points(win, 0, 1);
     let mut sec = verdict(&z0, &v0, zr, vr, SECTION_TOLERANCE);
     let mut section_points = z0.len();
     let mut section_phase = 0.0;
     if !matches!(sec, SectionVerdict::Periodic { .. }) {
         for q in 1..SECTION_PHASES {
-            let (z, v) = points(q);
+            let (z, v) = record::section_points(win, q, 1);
             let other = verdict(&z, &v, zr, vr, SECTION_TOLERANCE);
             if matches!(other, SectionVerdict::Periodic { .. }) {
                 (sec, section_points) = (other, z.len());
@@ -391,13 +380,8 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
         main_subharmonic(&peaks, f),
         matches!(sec, SectionVerdict::Periodic { .. }),
     ) {
-        let q = (section_phase * SECTION_PHASES as f64).round() as usize;
-        let (z, v): (Vec<f64>, Vec<f64>) = win
-            .iter()
-            .filter(|p| p.index % k as u64 == 0)
-            .map(|p| p.section[q])
-            .filter(|(z, v)| z.is_finite() && v.is_finite())
-            .unzip();
+        // Phase 0: a non-periodic section is read there (above).
+        let (z, v) = record::section_points(win, 0, k as u64);
         strobe_note = format!(
             "; main response f/{k}: section every {k} periods (once a period: {})",
             crate::analysis::regime::describe_section(&sec)

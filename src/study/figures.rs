@@ -4,7 +4,7 @@
 //! attractors). SVG always, PNG beside it unless `--svg-only`.
 
 use crate::analysis::frf::{self, FrfModel};
-use crate::analysis::record::{Row, SECTION_PHASES};
+use crate::analysis::record::{section_points, Row, SECTION_PHASES};
 use crate::analysis::regime::Regime;
 use crate::analysis::response::window;
 use crate::analysis::spectrum::{spectrum, Window};
@@ -167,18 +167,13 @@ impl Run {
         let scene = c.plan.scene_at(f)?;
         let rec = sweep::read_record(&sweep::finished_dir(dir, f), &scene)?;
         let win = window(&rec, c.plan.transient_s).map_err(|e| e.to_string())?;
-        let r0 = (win[0].first_sample.div_ceil(rec.stride) as usize).min(rec.resampled.len());
-        let y: Vec<f64> = rec.resampled[r0..].iter().map(|r| r.z_com).collect();
-        let dt_y = rec.output_interval_s * rec.stride as f64;
+        let y = rec.z_com_from(win[0].first_sample);
+        let dt_y = rec.resampled_interval_s();
         let q = ((row.response.section_phase * SECTION_PHASES as f64).round() as usize)
             .min(SECTION_PHASES - 1);
         let every = row.response.section_every_periods.max(1) as u64;
-        let section = win
-            .iter()
-            .filter(|p| p.index % every == 0)
-            .map(|p| p.section[q])
-            .filter(|(z, v)| z.is_finite() && v.is_finite())
-            .collect();
+        let (z, v) = section_points(win, q, every);
+        let section = z.into_iter().zip(v).collect();
         let tau = row
             .response
             .mi_delay_periods
