@@ -132,7 +132,7 @@ proptest! {
 
     #[test]
     fn kantz_box_search_equals_brute_force((x, tau, theiler) in series()) {
-        let p = KantzParams { min_dim: 2, max_dim: 3, delay: tau, steps: 10, theiler, eps_count: 2, eps_min: None, eps_max: None, reference_points: None };
+        let p = KantzParams { min_dim: 2, max_dim: 3, delay: tau, steps: 10, theiler, eps_count: 2, eps_min: None, eps_max: None, reference_points: None, threads: 1 };
         let curves = kantz_curves(&x, &p).unwrap();
         let range = rescale(&x).unwrap().range;
         for c in &curves {

@@ -1,69 +1,114 @@
-//! TISEAN's box-assisted neighbour search (Hegger, Kantz & Schreiber 1999): points keyed by
-//! two coordinates are put in square boxes of side ε, box indices wrapped modulo G (a power
-//! of two). Every point within ε of a query in both coordinates lies in the 3×3 boxes around
-//! the query's box, so a search there followed by the full distance test is exact; wrapping
-//! only adds candidates that the distance test rejects.
+//! TISEAN's box-assisted neighbour search (Hegger, Kantz & Schreiber 1999), kept in box
+//! order: points keyed by two coordinates are put in square boxes of side ε, box indices
+//! wrapped modulo G = 1024. Every point within ε of a query in both coordinates lies in the
+//! 3×3 boxes around the query's box, so a search there followed by the full distance test is
+//! exact; wrapping only adds candidates that the distance test rejects. Boxes of side ε/r
+//! searched (2r+1)² at a time do the same with fewer candidates ((2r+1)²/r² box areas of ε²
+//! instead of 9).
+//!
+//! Unlike TISEAN's linked lists the points are sorted by box (and by index within a box), so
+//! the three boxes of a row of the 3×3 are one contiguous run: a search reads a few
+//! contiguous stretches, and a caller can keep its coordinates in the same order
+//! ([`BoxGrid::gather`]) and test candidates in vectorised passes.
+
+use std::ops::Range;
+
+/// Boxes per axis, G (TISEAN's `false_nearest` uses 1024, `lyap_k` 128).
+pub const BOXES: usize = 1024;
+const MASK: usize = BOXES - 1;
 
 pub struct BoxGrid {
-    mask: usize,
-    g: usize,
     eps: f64,
-    head: Vec<u32>,
-    next: Vec<u32>,
+    /// Points of box c are `order[start[c]..start[c + 1]]`, ascending.
+    start: Vec<u32>,
+    order: Vec<u32>,
 }
 
-const EMPTY: u32 = u32::MAX;
+/// TISEAN's box index of a coordinate (rescaled data ≥ 0): `(long)(a/ε) & (G − 1)`.
+#[inline]
+pub fn box_index(a: f64, eps: f64) -> usize {
+    ((a / eps) as i64 as usize) & MASK
+}
 
 impl BoxGrid {
-    /// A grid of G × G boxes, G = 2^bits.
-    pub fn new(bits: u32) -> BoxGrid {
-        let g = 1usize << bits;
-        BoxGrid {
-            mask: g - 1,
-            g,
-            eps: 1.0,
-            head: vec![EMPTY; g * g],
-            next: Vec::new(),
-        }
-    }
-
-    #[inline]
-    fn index(&self, a: f64, b: f64) -> (usize, usize) {
-        (
-            ((a / self.eps) as i64 as usize) & self.mask,
-            ((b / self.eps) as i64 as usize) & self.mask,
-        )
-    }
-
-    /// Put points 0..count in boxes of side `eps` by their keys (a, b) (rescaled data ≥ 0).
-    pub fn fill(&mut self, eps: f64, count: usize, key: impl Fn(usize) -> (f64, f64)) {
-        self.eps = eps;
-        self.head.iter_mut().for_each(|h| *h = EMPTY);
-        self.next.clear();
-        self.next.resize(count, EMPTY);
-        for j in 0..count {
+    /// Points 0..count in boxes of side `eps` by their keys (a, b).
+    pub fn new(eps: f64, count: usize, key: impl Fn(usize) -> (f64, f64)) -> BoxGrid {
+        let cell = |j: usize| {
             let (a, b) = key(j);
-            let (x, y) = self.index(a, b);
-            let cell = x * self.g + y;
-            self.next[j] = self.head[cell];
-            self.head[cell] = j as u32;
+            box_index(a, eps) * BOXES + box_index(b, eps)
+        };
+        let cells: Vec<u32> = (0..count).map(|j| cell(j) as u32).collect();
+        let mut start = vec![0u32; BOXES * BOXES + 1];
+        for &c in &cells {
+            start[c as usize + 1] += 1;
         }
+        for c in 0..BOXES * BOXES {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; count];
+        for (j, &c) in cells.iter().enumerate() {
+            order[fill[c as usize] as usize] = j as u32;
+            fill[c as usize] += 1;
+        }
+        BoxGrid { eps, start, order }
     }
 
-    /// Call `f(j)` for every stored point in the 3×3 boxes around key (a, b).
+    /// The stored points in box order: position p holds point `order()[p]`.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// `f(j)` for every stored point, in box order (a column for vectorised candidate tests).
+    pub fn gather(&self, f: impl Fn(usize) -> f64) -> Vec<f64> {
+        self.order.iter().map(|&j| f(j as usize)).collect()
+    }
+
+    /// The positions (into [`BoxGrid::order`]) of the points in the (2r+1)² boxes around
+    /// key (a, b), r = `reach` ≤ [`MAX_REACH`]: one range per row of boxes, more where a row
+    /// wraps. With boxes of side ε/r these hold every point within ε in both keys.
     #[inline]
-    pub fn for_each_near(&self, a: f64, b: f64, mut f: impl FnMut(usize)) {
-        let (x, y) = self.index(a, b);
-        for dx in [self.mask, 0, 1] {
-            let xx = (x + dx) & self.mask;
-            for dy in [self.mask, 0, 1] {
-                let yy = (y + dy) & self.mask;
-                let mut j = self.head[xx * self.g + yy];
-                while j != EMPTY {
-                    f(j as usize);
-                    j = self.next[j as usize];
+    pub fn near(&self, a: f64, b: f64, reach: usize) -> Near {
+        debug_assert!((1..=MAX_REACH).contains(&reach));
+        let (x, y) = (box_index(a, self.eps), box_index(b, self.eps));
+        let mut near = Near {
+            ranges: std::array::from_fn(|_| 0..0),
+            len: 0,
+        };
+        let at = |xx: usize, yy: usize| self.start[xx * BOXES + yy] as usize;
+        let end = |xx: usize, yy: usize| self.start[xx * BOXES + yy + 1] as usize;
+        for dx in 0..=2 * reach {
+            let xx = (x + BOXES - reach + dx) & MASK;
+            if y >= reach && y + reach <= MASK {
+                near.push(at(xx, y - reach)..end(xx, y + reach));
+            } else {
+                for dy in 0..=2 * reach {
+                    let yy = (y + BOXES - reach + dy) & MASK;
+                    near.push(at(xx, yy)..end(xx, yy));
                 }
             }
         }
+        near
+    }
+}
+
+/// The largest `reach` of [`BoxGrid::near`].
+pub const MAX_REACH: usize = 3;
+
+/// Ranges of positions from [`BoxGrid::near`].
+pub struct Near {
+    ranges: [Range<usize>; (2 * MAX_REACH + 1) * (2 * MAX_REACH + 1)],
+    len: usize,
+}
+
+impl Near {
+    #[inline]
+    fn push(&mut self, r: Range<usize>) {
+        self.ranges[self.len] = r;
+        self.len += 1;
+    }
+
+    pub fn ranges(&self) -> &[Range<usize>] {
+        &self.ranges[..self.len]
     }
 }

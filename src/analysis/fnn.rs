@@ -9,10 +9,11 @@
 //! One difference, named: TISEAN 3.0.1 ignores `-d` for a single column (its `vemb[i] = i`);
 //! pdamp uses the delay as given. At the default τ = 1 the two agree.
 
-use crate::analysis::boxgrid::BoxGrid;
+use crate::analysis::boxgrid::{box_index, BOXES};
 use crate::analysis::series::{check_embedding, rescale, std_dev};
 use crate::analysis::AnalysisError;
 use serde::Serialize;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Clone, Debug)]
 pub struct FnnParams {
@@ -29,6 +30,8 @@ pub struct FnnParams {
     /// as the first m whose fraction is below `threshold` (see [`chosen_dimension`]).
     pub dimension_ratio: f64,
     pub threshold: f64,
+    /// Threads over the reference points; the tables are the same bits for any number.
+    pub threads: usize,
 }
 
 impl Default for FnnParams {
@@ -43,6 +46,7 @@ impl Default for FnnParams {
             attractor_ratio: 2.0,
             dimension_ratio: 10.0,
             threshold: 0.01,
+            threads: 1,
         }
     }
 }
@@ -71,12 +75,10 @@ pub struct Fnn {
 
 /// The fraction table at `p.ratio`, and the dimension chosen at `p.dimension_ratio`.
 pub fn false_nearest(data: &[f64], p: &FnnParams) -> Result<Fnn, AnalysisError> {
-    let fractions = table(data, p, p.ratio)?;
-    let dimension_fractions = if p.dimension_ratio == p.ratio {
-        fractions.clone()
-    } else {
-        table(data, p, p.dimension_ratio)?
-    };
+    // Both tables from one nearest-neighbour search: the neighbour does not depend on R.
+    let mut tables = tables(data, p, &[p.ratio, p.dimension_ratio])?;
+    let dimension_fractions = tables.pop().expect("two tables");
+    let fractions = tables.pop().expect("two tables");
     let (dimension, rule) = chosen_dimension(&dimension_fractions, p.threshold, p.dimension_ratio);
     Ok(Fnn {
         fractions,
@@ -88,16 +90,36 @@ pub fn false_nearest(data: &[f64], p: &FnnParams) -> Result<Fnn, AnalysisError> 
 
 /// One TISEAN `false_nearest` table at escape ratio `ratio`.
 pub fn table(data: &[f64], p: &FnnParams, ratio: f64) -> Result<Vec<FnnRow>, AnalysisError> {
+    Ok(tables(data, p, &[ratio])?.remove(0))
+}
+
+/// TISEAN `false_nearest` tables at several escape ratios, from one search per m.
+///
+/// TISEAN finds each point's nearest neighbour by growing a box size ε from 1e-5 by √2
+/// until the nearest point in the 3×3 boxes lies within ε (and within σ/R); the next m
+/// starts from the ε at which the previous m first found a neighbour. At the ε where a
+/// point is resolved, every point within ε is in those boxes, so what it finds is the exact
+/// nearest neighbour, and among neighbours at the same distance the first in its box order.
+/// Here the exact nearest neighbours (all of them at the smallest distance) come from a k-d
+/// tree, and a tie is settled by TISEAN's box order at that ε ([`tisean_choice`]); the sums
+/// run in TISEAN's order (by ε, then by point), so the tables are TISEAN's to the last bit.
+pub fn tables(
+    data: &[f64],
+    p: &FnnParams,
+    ratios: &[f64],
+) -> Result<Vec<Vec<FnnRow>>, AnalysisError> {
     if p.min_dim < 1 || p.max_dim < p.min_dim {
         return Err(AnalysisError::Input(format!(
             "need 1 ≤ -m/--dim ≤ -M/--max-dim, got {} and {}",
             p.min_dim, p.max_dim
         )));
     }
-    if !(ratio.is_finite() && ratio > 0.0) {
-        return Err(AnalysisError::Input(format!(
-            "the escape ratio must be > 0, got {ratio}"
-        )));
+    for &ratio in ratios {
+        if !(ratio.is_finite() && ratio > 0.0) {
+            return Err(AnalysisError::Input(format!(
+                "the escape ratio must be > 0, got {ratio}"
+            )));
+        }
     }
     // Candidates j < N − (M+1)τ must exist: (M+1)τ + 3 points at least.
     check_embedding(
@@ -110,71 +132,368 @@ pub fn table(data: &[f64], p: &FnnParams, ratio: f64) -> Result<Vec<FnnRow>, Ana
     let r = rescale(data)?;
     let x = &r.values;
     let sigma = std_dev(x);
-    let limit = sigma / ratio;
     let tau = p.delay;
     let n_ref = data.len() - p.max_dim * tau;
     let n_cand = data.len() - (p.max_dim + 1) * tau;
-    let mut grid = BoxGrid::new(10);
-    let mut rows = Vec::new();
-    let mut found = vec![false; n_ref];
-    for m in p.min_dim..=p.max_dim {
-        found.iter_mut().for_each(|f| *f = false);
-        let (mut counted, mut false_count, mut sum_d, mut sum_d2) = (0usize, 0usize, 0.0, 0.0);
+    let limits: Vec<f64> = ratios.iter().map(|r| sigma / r).collect();
+    // TISEAN's box sizes: 1e-5 · √2^k, by repeated multiplication, while below 2σ/R.
+    let widest = limits.iter().cloned().fold(0.0, f64::max);
+    let mut sizes = vec![1e-5f64];
+    while *sizes.last().unwrap() < 2.0 * widest {
+        sizes.push(sizes.last().unwrap() * std::f64::consts::SQRT_2);
+    }
+    let mut first_size = vec![0usize; ratios.len()];
+    let mut out = vec![Vec::new(); ratios.len()];
+    let dims: Vec<usize> = (p.min_dim..=p.max_dim).collect();
+    let trees: Vec<KdTree> = crate::parallel::map(
+        &dims,
+        p.threads.max(1),
+        &AtomicBool::new(false),
+        |t| KdTree::new(n_cand, *t.item, |j, k| x[j + k * tau]),
+        |_| {},
+    )
+    .into_iter()
+    .map(|t| {
+        t.expect("no interrupt is raised")
+            .expect("the build does not panic")
+    })
+    .collect();
+    let all = nearest_neighbours(&trees, x, tau, n_ref, p.theiler, p.threads);
+    for (m, nearest) in dims.iter().copied().zip(all) {
         let last = (m - 1) * tau;
-        // Grow the box size as TISEAN does until every point is resolved or ε ≥ 2σ/R.
-        let mut eps = 1e-5;
-        let mut all_done = false;
-        while !all_done && eps < 2.0 * limit {
-            all_done = true;
-            grid.fill(eps, n_cand, |j| (x[j], x[j + last]));
+        for (t, (&ratio, &limit)) in ratios.iter().zip(&limits).enumerate() {
+            // The box size at which TISEAN resolves each point, and its choice among ties.
+            let mut resolved: Vec<(usize, (usize, usize, f64))> = Vec::new();
             for n in 0..n_ref {
-                if found[n] {
+                let Some((d, ties)) = nearest.get(n) else {
+                    continue;
+                };
+                if d > limit {
                     continue;
                 }
-                let mut best = (usize::MAX, f64::INFINITY);
-                grid.for_each_near(x[n], x[n + last], |j| {
-                    if n.abs_diff(j) <= p.theiler {
-                        return;
-                    }
-                    let mut d: f64 = 0.0;
-                    for k in 0..m {
-                        d = d.max((x[n + k * tau] - x[j + k * tau]).abs());
-                    }
-                    if d > 0.0 && d < best.1 {
-                        best = (j, d);
-                    }
-                });
-                let (j, d) = best;
-                if j != usize::MAX && d <= eps && d <= limit {
-                    found[n] = true;
-                    counted += 1;
-                    sum_d += d;
-                    sum_d2 += d * d;
-                    let gap = (x[n + m * tau] - x[j + m * tau]).abs();
-                    let is_false =
-                        gap / d > ratio || (p.kennel_second && gap / sigma > p.attractor_ratio);
-                    false_count += is_false as usize;
-                } else {
-                    all_done = false;
+                let k = first_size[t] + sizes[first_size[t]..].partition_point(|&e| e < d);
+                if k >= sizes.len() || sizes[k] >= 2.0 * limit {
+                    continue;
                 }
+                let key = |j: usize| (x[j], x[j + last]);
+                resolved.push((k, (n, tisean_choice(key(n), ties, sizes[k], key), d)));
             }
-            eps *= std::f64::consts::SQRT_2;
+            // TISEAN's order: by box size, then by point (a stable counting sort by box size).
+            let resolved = by_size(resolved, sizes.len());
+            let Some(&(k_first, ..)) = resolved.first() else {
+                return Err(AnalysisError::Degenerate(format!(
+                    "no point has a neighbour within σ/R = {:e} (data units) at m = {m}: series too short or too noisy",
+                    limit * r.range
+                )));
+            };
+            first_size[t] = k_first;
+            let (mut false_count, mut sum_d, mut sum_d2) = (0usize, 0.0, 0.0);
+            for &(_, (n, j, d)) in &resolved {
+                sum_d += d;
+                sum_d2 += d * d;
+                let gap = (x[n + m * tau] - x[j + m * tau]).abs();
+                let is_false =
+                    gap / d > ratio || (p.kennel_second && gap / sigma > p.attractor_ratio);
+                false_count += is_false as usize;
+            }
+            let counted = resolved.len();
+            out[t].push(FnnRow {
+                dim: m,
+                fraction: false_count as f64 / counted as f64,
+                mean_distance: sum_d / counted as f64 * r.range,
+                rms_distance: (sum_d2 / counted as f64).sqrt() * r.range,
+                counted,
+            });
         }
-        if counted == 0 {
-            return Err(AnalysisError::Degenerate(format!(
-                "no point has a neighbour within σ/R = {:e} (data units) at m = {m}: series too short or too noisy",
-                limit * r.range
-            )));
-        }
-        rows.push(FnnRow {
-            dim: m,
-            fraction: false_count as f64 / counted as f64,
-            mean_distance: sum_d / counted as f64 * r.range,
-            rms_distance: (sum_d2 / counted as f64).sqrt() * r.range,
-            counted,
-        });
     }
-    Ok(rows)
+    Ok(out)
+}
+
+/// `entries` (box size, …) in pushed order, reordered stably by box size < `sizes`.
+fn by_size<T: Copy>(entries: Vec<(usize, T)>, sizes: usize) -> Vec<(usize, T)> {
+    let mut start = vec![0usize; sizes + 1];
+    for &(k, _) in &entries {
+        start[k + 1] += 1;
+    }
+    for k in 0..sizes {
+        start[k + 1] += start[k];
+    }
+    let mut out = entries.clone();
+    for &e in &entries {
+        out[start[e.0]] = e;
+        start[e.0] += 1;
+    }
+    out
+}
+
+/// Among neighbours at the same distance, the one TISEAN's `find_nearest` meets first at
+/// box size `eps`: boxes in the order (x−1, y−1), (x−1, y), …, (x+1, y+1) around the query's
+/// box, and within a box the latest point first.
+fn tisean_choice(
+    query: (f64, f64),
+    ties: &[u32],
+    eps: f64,
+    key: impl Fn(usize) -> (f64, f64),
+) -> usize {
+    if ties.len() == 1 {
+        return ties[0] as usize;
+    }
+    let offset = |a: f64, b: f64| (box_index(a, eps) + BOXES + 1 - box_index(b, eps)) % BOXES;
+    let rank = |j: usize| {
+        let (a, b) = key(j);
+        (offset(a, query.0), offset(b, query.1), usize::MAX - j)
+    };
+    ties.iter()
+        .map(|&j| j as usize)
+        .min_by_key(|&j| rank(j))
+        .expect("at least one tie")
+}
+
+/// Each reference point's nearest neighbour distance in the max norm (the smallest d > 0
+/// outside the Theiler window) and the neighbours at it, or None. Exact, so the result does
+/// not depend on the threads or the order of the search.
+struct Nearest {
+    /// Per reference point: (d, the neighbours `ties[from..to]`), `to == from` for none.
+    found: Vec<(f64, u32, u32)>,
+    ties: Vec<u32>,
+}
+
+impl Nearest {
+    fn get(&self, n: usize) -> Option<(f64, &[u32])> {
+        let (d, from, to) = self.found[n];
+        (to > from).then(|| (d, &self.ties[from as usize..to as usize]))
+    }
+}
+
+fn nearest_neighbours(
+    trees: &[KdTree],
+    x: &[f64],
+    tau: usize,
+    n_ref: usize,
+    theiler: usize,
+    threads: usize,
+) -> Vec<Nearest> {
+    const CHUNK: usize = 4096;
+    let per_tree = n_ref.div_ceil(CHUNK);
+    // Work items: (tree, chunk of reference points), every tree's chunks in order.
+    let items: Vec<(usize, usize)> = (0..trees.len())
+        .flat_map(|t| (0..per_tree).map(move |c| (t, c)))
+        .collect();
+    let parts = crate::parallel::map(
+        &items,
+        threads.max(1),
+        &AtomicBool::new(false),
+        |t| {
+            let (tree, chunk) = (&trees[t.item.0], t.item.1);
+            let m = tree.dims;
+            let mut q = vec![0.0; m];
+            let mut part = Nearest {
+                found: Vec::with_capacity(CHUNK),
+                ties: Vec::with_capacity(CHUNK),
+            };
+            let mut stack = Vec::new();
+            let mut guess: Option<usize> = None;
+            for n in chunk * CHUNK..((chunk + 1) * CHUNK).min(n_ref) {
+                q.iter_mut()
+                    .enumerate()
+                    .for_each(|(k, v)| *v = x[n + k * tau]);
+                // The successor of the last point's neighbour is usually close: a tight
+                // bound from the start.
+                let bound = guess
+                    .map(|j| j + 1)
+                    .filter(|&j| j < tree.len() && n.abs_diff(j) > theiler)
+                    .map(|j| {
+                        (0..m)
+                            .map(|k| (q[k] - x[j + k * tau]).abs())
+                            .fold(0.0, f64::max)
+                    })
+                    .filter(|&d| d > 0.0)
+                    .unwrap_or(f64::INFINITY);
+                let from = part.ties.len();
+                let d = tree.nearest(
+                    &q,
+                    bound,
+                    |j| n.abs_diff(j) > theiler,
+                    &mut stack,
+                    &mut part.ties,
+                );
+                guess = part.ties[from..].iter().map(|&j| j as usize).max();
+                part.found.push((d, from as u32, part.ties.len() as u32));
+            }
+            part
+        },
+        |_| {},
+    );
+    let mut all: Vec<Nearest> = (0..trees.len())
+        .map(|_| Nearest {
+            found: Vec::with_capacity(n_ref),
+            ties: Vec::with_capacity(n_ref),
+        })
+        .collect();
+    for ((tree, _), part) in items.iter().zip(parts) {
+        let part = part
+            .expect("no interrupt is raised")
+            .expect("the search does not panic");
+        let all = &mut all[*tree];
+        let base = all.ties.len() as u32;
+        all.found
+            .extend(part.found.iter().map(|&(d, a, b)| (d, a + base, b + base)));
+        all.ties.extend(&part.ties);
+    }
+    all
+}
+
+/// A k-d tree over points 0..len with `dims` coordinates, for nearest neighbours in the
+/// max norm. Leaves of at most [`LEAF`] points; each split is at the median of one
+/// coordinate, the coordinates in turn. A search carries each node's distance to its cell: the far
+/// child's is the larger of its parent's and the distance to the splitting plane (max norm),
+/// and a cell farther than the best distance so far is skipped.
+struct KdTree {
+    dims: usize,
+    /// Point indices in tree order, and their coordinates, `dims` per point.
+    points: Vec<u32>,
+    coords: Vec<f64>,
+    nodes: Vec<Node>,
+}
+
+const LEAF: usize = 8;
+
+/// 16 bytes: a split at `at` on coordinate `a`, children the next node and `b`; or a leaf
+/// (`a` has [`Node::LEAF_FLAG`]) of the points at positions `a`..`b`.
+#[derive(Clone, Copy)]
+struct Node {
+    at: f64,
+    a: u32,
+    b: u32,
+}
+
+impl Node {
+    const LEAF_FLAG: u32 = 1 << 31;
+}
+
+impl KdTree {
+    fn new(len: usize, dims: usize, coord: impl Fn(usize, usize) -> f64) -> KdTree {
+        let mut tree = KdTree {
+            dims,
+            points: Vec::new(),
+            coords: Vec::new(),
+            nodes: Vec::new(),
+        };
+        let mut points: Vec<u32> = (0..len as u32).collect();
+        tree.build(&mut points, 0, 0, &coord);
+        tree.coords = points
+            .iter()
+            .flat_map(|&j| (0..dims).map(move |k| (j, k)))
+            .map(|(j, k)| coord(j as usize, k))
+            .collect();
+        tree.points = points;
+        tree
+    }
+
+    /// The subtree of `points` in pre-order (the left child right after its parent).
+    fn build(
+        &mut self,
+        points: &mut [u32],
+        offset: usize,
+        depth: usize,
+        coord: &impl Fn(usize, usize) -> f64,
+    ) {
+        if points.len() <= LEAF {
+            self.nodes.push(Node {
+                at: 0.0,
+                a: Node::LEAF_FLAG | offset as u32,
+                b: (offset + points.len()) as u32,
+            });
+            return;
+        }
+        // Coordinates in turn: a delay vector's coordinates spread alike.
+        let dim = depth % self.dims;
+        let mid = points.len() / 2;
+        // The median selected on (coordinate, point) pairs side by side, not through
+        // scattered reads of the series at every comparison.
+        let mut keyed: Vec<(f64, u32)> = points
+            .iter()
+            .map(|&j| (coord(j as usize, dim), j))
+            .collect();
+        keyed.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        points.iter_mut().zip(&keyed).for_each(|(p, k)| *p = k.1);
+        let at = keyed[mid].0;
+        let me = self.nodes.len();
+        self.nodes.push(Node {
+            at,
+            a: dim as u32,
+            b: 0,
+        });
+        let (left, right) = points.split_at_mut(mid);
+        self.build(left, offset, depth + 1, coord);
+        let right_node = self.nodes.len() as u32;
+        self.build(right, offset + mid, depth + 1, coord);
+        self.nodes[me].b = right_node;
+    }
+
+    fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// The smallest max-norm distance d ≤ `bound`, d > 0, to a point that `allowed`; every
+    /// such point at d is appended to `ties` (none, and `bound` returned, if there is none).
+    fn nearest(
+        &self,
+        q: &[f64],
+        bound: f64,
+        allowed: impl Fn(usize) -> bool,
+        stack: &mut Vec<(u32, f64)>,
+        ties: &mut Vec<u32>,
+    ) -> f64 {
+        let first = ties.len();
+        let mut best = bound;
+        stack.clear();
+        stack.push((0, 0.0));
+        while let Some((node, cell)) = stack.pop() {
+            // Neighbours at exactly the best distance count too (ties): only `>` prunes.
+            if cell > best {
+                continue;
+            }
+            let Node { at, a, b } = self.nodes[node as usize];
+            if a & Node::LEAF_FLAG != 0 {
+                for i in (a & !Node::LEAF_FLAG) as usize..b as usize {
+                    let c = &self.coords[i * self.dims..(i + 1) * self.dims];
+                    let mut d = 0.0f64;
+                    for (a, b) in q.iter().zip(c) {
+                        let v = (a - b).abs();
+                        d = if v > d { v } else { d };
+                    }
+                    if d > best || d == 0.0 {
+                        continue;
+                    }
+                    let j = self.points[i];
+                    if !allowed(j as usize) {
+                        continue;
+                    }
+                    if d < best {
+                        best = d;
+                        ties.truncate(first);
+                    }
+                    ties.push(j);
+                }
+            } else {
+                let gap = q[a as usize] - at;
+                let far_cell = cell.max(gap.abs());
+                let (near, far) = if gap < 0.0 {
+                    (node + 1, b)
+                } else {
+                    (b, node + 1)
+                };
+                // The nearer child last, so it is searched first; the best distance only
+                // shrinks, so a far cell beyond it now stays beyond it.
+                if far_cell <= best {
+                    stack.push((far, far_cell));
+                }
+                stack.push((near, cell));
+            }
+        }
+        best
+    }
 }
 
 /// The dimension rule: the smallest m whose fraction of false neighbours, at escape ratio

@@ -26,6 +26,7 @@ use crate::analysis::boxgrid::BoxGrid;
 use crate::analysis::series::{check_embedding, rescale};
 use crate::analysis::{slope, AnalysisError};
 use serde::Serialize;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Clone, Debug)]
 pub struct KantzParams {
@@ -42,6 +43,8 @@ pub struct KantzParams {
     pub theiler: usize,
     /// At most this many reference points [default: all].
     pub reference_points: Option<usize>,
+    /// Threads over the reference points; the curves are the same bits for any number.
+    pub threads: usize,
 }
 
 impl Default for KantzParams {
@@ -56,6 +59,7 @@ impl Default for KantzParams {
             steps: 50,
             theiler: 0,
             reference_points: None,
+            threads: 1,
         }
     }
 }
@@ -134,7 +138,6 @@ pub fn kantz_curves(data: &[f64], p: &KantzParams) -> Result<Vec<Curve>, Analysi
     )?;
     let r = rescale(data)?;
     let x = &r.values;
-    let (tau, smax, mmax) = (p.delay, p.steps, p.max_dim);
     let mut e0 = p.eps_min.map(|e| e / r.range).unwrap_or(1e-3);
     let mut e1 = p.eps_max.map(|e| e / r.range).unwrap_or(1e-2);
     for (name, e) in [("-r/--eps-min", e0), ("-R/--eps-max", e1)] {
@@ -155,97 +158,317 @@ pub fn kantz_curves(data: &[f64], p: &KantzParams) -> Result<Vec<Curve>, Analysi
     } else {
         (e1 / e0).powf(1.0 / (count - 1) as f64)
     };
-    let blength = x.len() - (mmax - 1) * tau - smax;
+    let eps: Vec<f64> = (0..count).map(|l| e0 * factor.powi(l as i32)).collect();
+    let blength = x.len() - (p.max_dim - 1) * p.delay - p.steps;
     let n_ref = p.reference_points.map_or(blength, |n| n.min(blength));
-    let ndim = mmax - 1; // dims 2..=mmax stored at index m-2
-                         // 1024² boxes (TISEAN uses 128²): at ε = range/1000 far fewer wrapped-in candidates.
-    let mut grid = BoxGrid::new(10);
-    let mut found: Vec<Vec<usize>> = vec![Vec::new(); ndim];
-    let mut sum = vec![0.0f64; smax + 1];
-    let mut hits = vec![0usize; smax + 1];
-    let mut diff = vec![0.0f64; smax + 1 + (mmax - 1) * tau];
-    let mut d2 = vec![0.0f64; smax + 1];
+    // One search at the largest ε serves every ε: the neighbourhoods are nested.
+    let grid = BoxGrid::new(eps[count - 1] / REACH as f64, blength, |j| {
+        (x[j], x[j + p.delay])
+    });
+    let job = Job {
+        x,
+        columns: (0..p.max_dim)
+            .map(|k| grid.gather(|j| x[j + k * p.delay]))
+            .collect(),
+        grid: &grid,
+        eps2: eps.iter().map(|e| e * e).collect(),
+        p,
+    };
+    let chunks: Vec<usize> = (0..n_ref.div_ceil(CHUNK)).collect();
+    let parts = crate::parallel::map(
+        &chunks,
+        p.threads.max(1),
+        &AtomicBool::new(false),
+        |t| job.chunk(*t.item * CHUNK..((*t.item + 1) * CHUNK).min(n_ref)),
+        |_| {},
+    );
+    // Chunks are summed in their order, so the curves do not depend on the thread count.
+    let mut total = Partial::new(job.cells());
+    for part in parts {
+        let part = part
+            .expect("no interrupt is raised")
+            .map_err(|e| AnalysisError::Degenerate(e.to_string()))?;
+        total
+            .lyap
+            .iter_mut()
+            .zip(&part.lyap)
+            .for_each(|(a, b)| *a += b);
+        total
+            .count
+            .iter_mut()
+            .zip(&part.count)
+            .for_each(|(a, b)| *a += b);
+    }
     let mut out = Vec::new();
-    for l in 0..count {
-        let eps = e0 * factor.powi(l as i32);
-        let eps2 = eps * eps;
-        grid.fill(eps, blength, |j| (x[j], x[j + tau]));
-        let mut lyap = vec![vec![0.0f64; smax + 1]; ndim];
-        let mut cnt = vec![vec![0usize; smax + 1]; ndim];
-        for act in 0..n_ref {
-            found.iter_mut().for_each(|f| f.clear());
-            grid.for_each_near(x[act], x[act + tau], |j| {
-                if act.abs_diff(j) <= p.theiler {
-                    return;
-                }
-                let mut dx = (x[act] - x[j]).powi(2);
-                if dx > eps2 {
-                    return;
-                }
-                for k in 1..mmax {
-                    dx += (x[act + k * tau] - x[j + k * tau]).powi(2);
-                    if dx > eps2 {
-                        break;
-                    }
-                    found[k - 1].push(j);
-                }
-            });
-            for d in (p.min_dim - 2)..ndim {
-                if found[d].is_empty() {
-                    continue;
-                }
-                let m = d + 2;
-                sum.iter_mut().for_each(|s| *s = 0.0);
-                hits.iter_mut().for_each(|h| *h = 0);
-                for &j in &found[d] {
-                    // 1-D squared differences along both trajectories, once per neighbour;
-                    // d²(Δn) is their sum at stride τ, accumulated k-outer so that the Δn are
-                    // independent (vectorised) while each d² is still summed in k order.
-                    let span = smax + 1 + (m - 1) * tau;
-                    for (i, v) in diff[..span].iter_mut().enumerate() {
-                        *v = (x[act + i] - x[j + i]).powi(2);
-                    }
-                    d2.copy_from_slice(&diff[..=smax]);
-                    for k in 1..m {
-                        for (acc, v) in d2.iter_mut().zip(&diff[k * tau..k * tau + smax + 1]) {
-                            *acc += v;
-                        }
-                    }
-                    // Zero distances are dropped (SPEC §5): adding them to the sum is exact,
-                    // only the count must skip them.
-                    for dn in 0..=smax {
-                        sum[dn] += d2[dn];
-                        hits[dn] += (d2[dn] > 0.0) as usize;
-                    }
-                }
-                for dn in 0..=smax {
-                    if hits[dn] > 0 {
-                        cnt[d][dn] += 1;
-                        lyap[d][dn] += 0.5 * (sum[dn] / hits[dn] as f64).ln();
-                    }
-                }
-            }
-        }
-        for d in (p.min_dim - 2)..ndim {
-            let s = (0..=smax)
-                .map(|dn| {
-                    if cnt[d][dn] > 0 {
-                        lyap[d][dn] / cnt[d][dn] as f64
-                    } else {
-                        f64::NAN
-                    }
-                })
+    let s1 = p.steps + 1;
+    for (l, e) in eps.iter().enumerate() {
+        for m in p.min_dim..=p.max_dim {
+            let cell = job.cell(m, l) * s1;
+            let count = total.count[cell..cell + s1].to_vec();
+            let s = total.lyap[cell..cell + s1]
+                .iter()
+                .zip(&count)
+                .map(|(&v, &c)| if c > 0 { v / c as f64 } else { f64::NAN })
                 .collect();
             out.push(Curve {
-                eps: eps * r.range,
-                dim: d + 2,
+                eps: e * r.range,
+                dim: m,
                 s,
-                count: cnt[d].clone(),
+                count,
             });
         }
     }
     Ok(out)
 }
+
+/// Boxes of side ε/REACH, searched (2·REACH+1)² at a time: 5.4 ε² of candidates against
+/// TISEAN's 9 ε² (REACH 1, 2, 3: 6.37, 5.97, 5.40 s on Lorenz at ε = 0.2–2, BENCHMARKS.md).
+const REACH: usize = 3;
+
+/// Reference points per unit of work. Fixed, so that the partial sums, and with them the
+/// curves, are the same bits whatever the number of threads.
+const CHUNK: usize = 1024;
+
+/// Σ ½ ln⟨d²(Δn)⟩ and the contributing reference points, per (m, ε, Δn).
+struct Partial {
+    lyap: Vec<f64>,
+    count: Vec<usize>,
+}
+
+impl Partial {
+    fn new(len: usize) -> Partial {
+        Partial {
+            lyap: vec![0.0; len],
+            count: vec![0; len],
+        }
+    }
+}
+
+struct Job<'a> {
+    x: &'a [f64],
+    grid: &'a BoxGrid,
+    /// x_{j+kτ} of the grid's points in box order, per k < M.
+    columns: Vec<Vec<f64>>,
+    /// ε² per level, rescaled units, ascending.
+    eps2: Vec<f64>,
+    p: &'a KantzParams,
+}
+
+impl Job<'_> {
+    fn dims(&self) -> usize {
+        self.p.max_dim - self.p.min_dim + 1
+    }
+
+    /// Index of the (m, level) pair; cells are laid out level-minor.
+    fn cell(&self, m: usize, level: usize) -> usize {
+        (m - self.p.min_dim) * self.eps2.len() + level
+    }
+
+    fn cells(&self) -> usize {
+        self.dims() * self.eps2.len() * (self.p.steps + 1)
+    }
+
+    /// Length of the stretch x[n..n + span] that d²(Δn), Δn = 0..=S_max, reads in m dims.
+    fn span(&self, m: usize) -> usize {
+        self.p.steps + 1 + (m - 1) * self.p.delay
+    }
+
+    /// The curves' sums over reference points `refs`.
+    ///
+    /// Each neighbour j of a reference point n is visited once, at the largest ε, and put in
+    /// the bucket of the smallest ε (per m) that holds it. A bucket keeps Σ_j (x_{n+i} −
+    /// x_{j+i})² for every i of the span: d²(Δn) summed over neighbours is then Σ_k of that
+    /// at i = Δn + kτ, and the ε are nested, so each ε's sum is the buckets' up to it. That
+    /// is one contiguous difference–square–add per neighbour and sample, which vectorises,
+    /// instead of one per neighbour, ε, Δn and k.
+    fn chunk(&self, refs: std::ops::Range<usize>) -> Partial {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked on the line above.
+            return unsafe { self.chunk_avx2(refs) };
+        }
+        self.chunk_body(refs)
+    }
+
+    /// The same code compiled for AVX2 (4 lanes instead of SSE2's 2). No FMA: every sum is
+    /// rounded as in the portable build, so the curves are the same bits on any x86-64.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn chunk_avx2(&self, refs: std::ops::Range<usize>) -> Partial {
+        self.chunk_body(refs)
+    }
+
+    #[inline(always)]
+    fn chunk_body(&self, refs: std::ops::Range<usize>) -> Partial {
+        let (x, p, cols) = (self.x, self.p, &self.columns);
+        let (levels, s1, tau) = (self.eps2.len(), p.steps + 1, p.delay);
+        let span_max = self.span(p.max_dim);
+        let top = self.eps2[levels - 1];
+        let cells = self.dims() * levels;
+        let mut out = Partial::new(self.cells());
+        // Per bucket: its neighbours, the sums over i, and the neighbours at zero distance
+        // per Δn (zero distances are dropped: SPEC §5, TISEAN's `dx > 0`).
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells];
+        let mut sums = vec![0.0f64; cells * span_max];
+        let mut members = vec![0usize; cells];
+        let mut zeros = vec![0usize; cells * s1];
+        let mut d2 = vec![0.0f64; s1];
+        let mut dist = Vec::new();
+        let mut within: Vec<u32> = Vec::new();
+        let mut q = vec![0.0f64; p.max_dim];
+        for n in refs {
+            lists.iter_mut().for_each(|l| l.clear());
+            q.iter_mut()
+                .enumerate()
+                .for_each(|(k, v)| *v = x[n + k * tau]);
+            for range in self.grid.near(q[0], q[1], REACH).ranges() {
+                // Distances in min_dim dimensions of the whole run first (vectorised),
+                // summed in k order as TISEAN does; only the few within ε go on.
+                dist.clear();
+                dist.resize(range.len(), 0.0);
+                for (k, col) in cols.iter().enumerate().take(p.min_dim) {
+                    let c = &col[range.clone()];
+                    dist.iter_mut()
+                        .zip(c)
+                        .for_each(|(d, &v)| *d += (q[k] - v) * (q[k] - v));
+                }
+                // The positions within ε, compacted without a branch (most candidates fail).
+                within.clear();
+                within.resize(range.len(), 0);
+                let mut kept = 0;
+                for (offset, &d_min) in dist.iter().enumerate() {
+                    within[kept] = offset as u32;
+                    kept += (d_min <= top) as usize;
+                }
+                for &offset in &within[..kept] {
+                    let at = range.start + offset as usize;
+                    let d_min = dist[offset as usize];
+                    let j = self.grid.order()[at];
+                    if n.abs_diff(j as usize) <= p.theiler {
+                        continue;
+                    }
+                    let mut dx = d_min;
+                    for m in p.min_dim..=p.max_dim {
+                        if m > p.min_dim {
+                            dx += (q[m - 1] - cols[m - 1][at]).powi(2);
+                            if dx > top {
+                                break;
+                            }
+                        }
+                        let level = self.eps2.iter().take_while(|&&e2| dx > e2).count();
+                        lists[self.cell(m, level)].push(j);
+                    }
+                }
+            }
+            for m in p.min_dim..=p.max_dim {
+                let span = self.span(m);
+                for level in 0..levels {
+                    let cell = self.cell(m, level);
+                    let bucket = &mut sums[cell * span_max..cell * span_max + span];
+                    bucket.iter_mut().for_each(|v| *v = 0.0);
+                    members[cell] = lists[cell].len();
+                    zeros[cell * s1..(cell + 1) * s1]
+                        .iter_mut()
+                        .for_each(|v| *v = 0);
+                    for js in lists[cell].chunks(BATCH) {
+                        if add_squared_differences(bucket, x, n, js) {
+                            // Rare (exact repeats): the Δn at which a neighbour is at zero
+                            // distance.
+                            for &j in js {
+                                let sq = |i: usize| (x[n + i] - x[j as usize + i]).powi(2);
+                                for (dn, z) in
+                                    zeros[cell * s1..(cell + 1) * s1].iter_mut().enumerate()
+                                {
+                                    *z += (0..m).all(|k| sq(dn + k * tau) == 0.0) as usize;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            for m in p.min_dim..=p.max_dim {
+                let span = self.span(m);
+                for level in 0..levels {
+                    let cell = self.cell(m, level);
+                    if level > 0 {
+                        // The ε are nested: this level's neighbours are the buckets' up to it.
+                        let (lower, upper) = sums.split_at_mut(cell * span_max);
+                        let below = &lower[(cell - 1) * span_max..(cell - 1) * span_max + span];
+                        upper[..span]
+                            .iter_mut()
+                            .zip(below)
+                            .for_each(|(a, b)| *a += b);
+                        members[cell] += members[cell - 1];
+                        let (lower, upper) = zeros.split_at_mut(cell * s1);
+                        let below = &lower[(cell - 1) * s1..cell * s1];
+                        upper[..s1].iter_mut().zip(below).for_each(|(a, b)| *a += b);
+                    }
+                    if members[cell] == 0 {
+                        continue;
+                    }
+                    let bucket = &sums[cell * span_max..cell * span_max + span];
+                    d2.copy_from_slice(&bucket[..s1]);
+                    for k in 1..m {
+                        d2.iter_mut()
+                            .zip(&bucket[k * tau..k * tau + s1])
+                            .for_each(|(a, b)| *a += b);
+                    }
+                    for dn in 0..s1 {
+                        let hits = members[cell] - zeros[cell * s1 + dn];
+                        if hits > 0 {
+                            out.count[cell * s1 + dn] += 1;
+                            out.lyap[cell * s1 + dn] += 0.5 * (d2[dn] / hits as f64).ln();
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Neighbours per pass of [`add_squared_differences`]: their stretches of x (BATCH · span
+/// values) stay in the L1 cache while the pass goes over the span block by block.
+const BATCH: usize = 32;
+
+/// acc[i] += Σ_{j ∈ js} (x[n+i] − x[j+i])² for every i of acc, the neighbours added in
+/// order; true if any square is zero. Element-wise, so the sums are the same bits at any
+/// vector width. The span is gone over in blocks of [`LANES`] held in registers while all
+/// of `js` is added: one load, difference, square and add per neighbour and sample.
+#[inline(always)]
+fn add_squared_differences(acc: &mut [f64], x: &[f64], n: usize, js: &[u32]) -> bool {
+    let span = acc.len();
+    let mut smallest = f64::INFINITY;
+    let mut from = 0;
+    while from + LANES <= span {
+        let mut sum: [f64; LANES] = acc[from..from + LANES].try_into().expect("LANES");
+        let mut low = [f64::INFINITY; LANES];
+        let q: [f64; LANES] = x[n + from..n + from + LANES].try_into().expect("LANES");
+        for &j in js {
+            let at = j as usize + from;
+            let v: &[f64; LANES] = x[at..at + LANES].try_into().expect("LANES");
+            for l in 0..LANES {
+                let d = (q[l] - v[l]) * (q[l] - v[l]);
+                sum[l] += d;
+                low[l] = if d < low[l] { d } else { low[l] };
+            }
+        }
+        acc[from..from + LANES].copy_from_slice(&sum);
+        smallest = low.iter().fold(smallest, |a, &b| if b < a { b } else { a });
+        from += LANES;
+    }
+    for &j in js {
+        for i in from..span {
+            let d = (x[n + i] - x[j as usize + i]).powi(2);
+            acc[i] += d;
+            smallest = if d < smallest { d } else { smallest };
+        }
+    }
+    smallest == 0.0
+}
+
+/// Samples per block of [`add_squared_differences`]: four AVX2 registers.
+const LANES: usize = 16;
 
 fn fit_curve(c: &Curve) -> CurveFit {
     let n = c.s.len();

@@ -125,6 +125,9 @@ enum Method {
         /// Also apply Kennel et al.'s second criterion (relative to the attractor size).
         #[arg(long)]
         kennel: bool,
+        /// Threads; the tables are the same bits for any number [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Kantz maximal Lyapunov exponent (TISEAN lyap_k), fitted, with a verdict.
     Lyapunov {
@@ -160,6 +163,9 @@ enum Method {
         /// Sampling interval, s, for λ per second [default: from a `t` column].
         #[arg(long)]
         dt: Option<f64>,
+        /// Threads; the curves are the same bits for any number [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Fit paper eq. 4 to (f, X): M_eff (K, U, C fixed) and (M_eff, C_eff).
     FrfFit {
@@ -512,6 +518,7 @@ pub fn main(a: Args) -> Result<i32, String> {
             dim_ratio,
             threshold,
             kennel,
+            threads,
         } => {
             let l = load(&input)?;
             let p = fnn::FnnParams {
@@ -524,6 +531,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                 attractor_ratio: 2.0,
                 dimension_ratio: dim_ratio,
                 threshold,
+                threads: threads.unwrap_or_else(all_cores),
             };
             let f = fnn::false_nearest(&l.values, &p).map_err(e)?;
             let mut rows = String::new();
@@ -573,6 +581,7 @@ pub fn main(a: Args) -> Result<i32, String> {
             theiler,
             reference,
             dt,
+            threads,
         } => {
             let l = load(&input)?;
             let dt_s = sampling(&l, &input, dt).ok();
@@ -586,6 +595,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                 steps,
                 theiler,
                 reference_points: reference,
+                threads: threads.unwrap_or_else(all_cores),
             };
             let curves = lyapunov::kantz_curves(&l.values, &p).map_err(e)?;
             let f = lyapunov::fit(&curves);
@@ -743,4 +753,9 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     Ok(0)
+}
+
+/// The default of `--threads`: every core this process may use.
+fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

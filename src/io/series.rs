@@ -79,44 +79,65 @@ impl fmt::Display for SeriesError {
 
 impl std::error::Error for SeriesError {}
 
-fn split(line: &str) -> Vec<&str> {
+/// The cells of a line: comma-separated (trimmed) if it has a comma, else by whitespace.
+fn split(line: &str, mut cell: impl FnMut(&str)) {
     if line.contains(',') {
-        line.split(',').map(|c| c.trim()).collect()
+        line.split(',').for_each(|c| cell(c.trim()));
     } else {
-        line.split_whitespace().collect()
+        line.split_whitespace().for_each(cell);
     }
 }
 
-/// A parsed table: optional header and the selected columns as f64.
+/// A parsed table: optional header and the data rows, cells kept as byte ranges of the text
+/// (no allocation per cell: a 1e6-row file reads in a fraction of a second).
 #[derive(Debug)]
 pub struct Table {
     pub header: Option<Vec<String>>,
-    /// (1-based line number, cells) of each data row.
-    rows: Vec<(usize, Vec<String>)>,
+    text: String,
+    /// (1-based line number, first cell, number of cells) of each data row.
+    rows: Vec<(usize, usize, usize)>,
+    /// Byte ranges of the cells in `text`, row after row.
+    cells: Vec<(usize, usize)>,
 }
 
 impl Table {
     pub fn parse(text: &str) -> Result<Table, SeriesError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let base = text.as_ptr() as usize;
         let mut header = None;
         let mut rows = Vec::new();
+        let mut cells: Vec<(usize, usize)> = Vec::new();
         for (k, raw) in text.lines().enumerate() {
             let line = raw.trim();
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let cells: Vec<String> = split(line).into_iter().map(String::from).collect();
-            let numeric = cells.iter().all(|c| c.parse::<f64>().is_ok());
-            if header.is_none() && rows.is_empty() && !numeric {
-                header = Some(cells);
-                continue;
+            let first = cells.len();
+            split(line, |c| {
+                let at = c.as_ptr() as usize - base;
+                cells.push((at, at + c.len()));
+            });
+            if header.is_none() && rows.is_empty() {
+                let cell = |&(a, b): &(usize, usize)| &text[a..b];
+                if !cells[first..]
+                    .iter()
+                    .all(|c| cell(c).parse::<f64>().is_ok())
+                {
+                    header = Some(cells.drain(first..).map(|c| cell(&c).to_string()).collect());
+                    continue;
+                }
             }
-            rows.push((k + 1, cells));
+            rows.push((k + 1, first, cells.len() - first));
         }
         if rows.is_empty() {
             return Err(SeriesError::Empty);
         }
-        Ok(Table { header, rows })
+        Ok(Table {
+            header,
+            text: text.to_string(),
+            rows,
+            cells,
+        })
     }
 
     fn index_of(&self, column: &Column) -> Result<usize, SeriesError> {
@@ -124,7 +145,7 @@ impl Table {
             Column::Index(i) if *i >= 1 => Ok(i - 1),
             Column::Index(i) => Err(SeriesError::ColumnOutOfRange {
                 index: *i,
-                columns: self.rows[0].1.len(),
+                columns: self.rows[0].2,
                 line: self.rows[0].0,
             }),
             Column::Name(name) => match &self.header {
@@ -148,22 +169,26 @@ impl Table {
     pub fn column(&self, column: &Column) -> Result<Vec<f64>, SeriesError> {
         let idx = self.index_of(column)?;
         let mut out = Vec::with_capacity(self.rows.len());
-        for (line, cells) in &self.rows {
-            let cell = cells.get(idx).ok_or(SeriesError::ColumnOutOfRange {
-                index: idx + 1,
-                columns: cells.len(),
-                line: *line,
-            })?;
+        for &(line, first, count) in &self.rows {
+            if idx >= count {
+                return Err(SeriesError::ColumnOutOfRange {
+                    index: idx + 1,
+                    columns: count,
+                    line,
+                });
+            }
+            let (a, b) = self.cells[first + idx];
+            let cell = &self.text[a..b];
             let v: f64 = cell.parse().map_err(|_| SeriesError::NotANumber {
-                line: *line,
+                line,
                 column: idx + 1,
-                text: cell.clone(),
+                text: cell.to_string(),
             })?;
             if !v.is_finite() {
                 return Err(SeriesError::NonFinite {
-                    line: *line,
+                    line,
                     column: idx + 1,
-                    text: cell.clone(),
+                    text: cell.to_string(),
                 });
             }
             out.push(v);
