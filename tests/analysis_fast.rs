@@ -105,7 +105,7 @@ fn quantised(len: usize, seed: u64, levels: f64) -> Vec<f64> {
 }
 
 proptest! {
-    #![proptest_config(support::proptest_config(6))]
+    #![proptest_config(support::proptest_config(12))]
 
     #[test]
     fn fnn_equals_tisean_procedure_bit_for_bit(
@@ -113,12 +113,14 @@ proptest! {
         tau in 1usize..3,
         theiler in 0usize..3,
         levels in prop::sample::select(vec![50.0, 400.0, 1e9]),
+        // 4 and 6 take the searches compiled for a fixed dimension, 9 the general one.
+        max_dim in prop::sample::select(vec![4usize, 6, 9]),
     ) {
         let x = quantised(700, seed, levels);
-        let p = FnnParams { max_dim: 4, delay: tau, theiler, ..Default::default() };
+        let p = FnnParams { max_dim, delay: tau, theiler, ..Default::default() };
         let ours = tables(&x, &p, &[2.0, 10.0]).unwrap();
         for (rows, ratio) in ours.iter().zip([2.0, 10.0]) {
-            let theirs = tisean_fnn(&x, 4, tau, ratio, theiler);
+            let theirs = tisean_fnn(&x, max_dim, tau, ratio, theiler);
             for (a, b) in rows.iter().zip(&theirs) {
                 prop_assert_eq!(a.counted, b.counted, "R = {} m = {}", ratio, a.dim);
                 prop_assert_eq!(a.fraction.to_bits(), b.fraction.to_bits(), "R = {} m = {}: {} vs {}", ratio, a.dim, a.fraction, b.fraction);

@@ -5,7 +5,8 @@
 //! known. And the regime rule treats an open curve without a positive exponent as a conflict,
 //! never as quasi-periodicity.
 //! Catches: the earlier rule, which called any section of correlation dimension near 1 a
-//! closed curve (the 13-Hz bed at 196.83 s: an open arc labelled a torus).
+//! closed curve (the 13-Hz bed at 196.83 s: an open arc labelled a torus), and the earlier
+//! periodicity test, which called a torus near locking periodic (the 8-Hz bed).
 
 mod support;
 
@@ -66,6 +67,49 @@ fn a_torus_section_is_a_closed_curve() {
     let zn: Vec<f64> = z.iter().zip(&noise).map(|(a, e)| a + 0.01 * e).collect();
     assert!(
         matches!(verdict_of(&zn, &v), SectionVerdict::ClosedCurve { .. }),
+        "{:?}",
+        verdict_of(&zn, &v)
+    );
+}
+
+/// A torus near 2:15 locking: the points return within 0.5 % of the range after 15 turns,
+/// and drift along the loop, which they fill over the window. Caught: the earlier periodicity
+/// test compared each point with the one k before it only and called this period-15 (the
+/// 8-Hz bed at 196.83 s). The locked orbit itself, exact or with noise, stays period-15.
+#[test]
+fn a_torus_near_locking_is_not_periodic() {
+    let turn = |rho: f64, n: usize| -> (Vec<f64>, Vec<f64>) {
+        (0..n)
+            .map(|k| (2.0 * PI * rho * k as f64).sin_cos())
+            .map(|(s, c)| (c, s))
+            .unzip()
+    };
+    let (z, v) = turn(2.0 / 15.0 + 1e-4, 1500);
+    let step15 = (15..z.len())
+        .map(|i| (z[i] - z[i - 15]).abs() / range(&z))
+        .fold(0.0, f64::max);
+    assert!(step15 < 0.01, "returns within {step15} after 15 turns");
+    assert!(
+        matches!(verdict_of(&z, &v), SectionVerdict::ClosedCurve { .. }),
+        "{:?}",
+        verdict_of(&z, &v)
+    );
+    let (z, v) = turn(2.0 / 15.0, 1500);
+    assert!(
+        matches!(
+            verdict_of(&z, &v),
+            SectionVerdict::Periodic { period: 15, .. }
+        ),
+        "{:?}",
+        verdict_of(&z, &v)
+    );
+    let noise = support::noise(z.len(), 5);
+    let zn: Vec<f64> = z.iter().zip(&noise).map(|(a, e)| a + 0.003 * e).collect();
+    assert!(
+        matches!(
+            verdict_of(&zn, &v),
+            SectionVerdict::Periodic { period: 15, .. }
+        ),
         "{:?}",
         verdict_of(&zn, &v)
     );

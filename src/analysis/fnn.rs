@@ -121,6 +121,20 @@ pub fn tables(
             )));
         }
     }
+    // A ratio asked for twice (`--dim-ratio` equal to `-f`) is one table.
+    let mut unique: Vec<f64> = Vec::new();
+    for &r in ratios {
+        if !unique.contains(&r) {
+            unique.push(r);
+        }
+    }
+    if unique.len() < ratios.len() {
+        let found = tables(data, p, &unique)?;
+        return Ok(ratios
+            .iter()
+            .map(|r| found[unique.iter().position(|u| u == r).expect("listed")].clone())
+            .collect());
+    }
     // Candidates j < N − (M+1)τ must exist: (M+1)τ + 3 points at least.
     check_embedding(
         data.len(),
@@ -145,68 +159,117 @@ pub fn tables(
     let mut first_size = vec![0usize; ratios.len()];
     let mut out = vec![Vec::new(); ratios.len()];
     let dims: Vec<usize> = (p.min_dim..=p.max_dim).collect();
-    let trees: Vec<KdTree> = crate::parallel::map(
-        &dims,
-        p.threads.max(1),
-        &AtomicBool::new(false),
-        |t| KdTree::new(n_cand, *t.item, |j, k| x[j + k * tau]),
-        |_| {},
-    )
-    .into_iter()
-    .map(|t| {
-        t.expect("no interrupt is raised")
-            .expect("the build does not panic")
-    })
-    .collect();
+    // Each m's work runs in parallel ([`over_dims`]).
+    let trees = over_dims(&dims, p.threads, &|_, m| {
+        KdTree::new(n_cand, m, |j, k| x[j + k * tau])
+    });
     let all = nearest_neighbours(&trees, x, tau, n_ref, p.theiler, p.threads);
-    for (m, nearest) in dims.iter().copied().zip(all) {
-        let last = (m - 1) * tau;
-        for (t, (&ratio, &limit)) in ratios.iter().zip(&limits).enumerate() {
-            // The box size at which TISEAN resolves each point, and its choice among ties.
-            let mut resolved: Vec<(usize, (usize, usize, f64))> = Vec::new();
-            for n in 0..n_ref {
-                let Some((d, ties)) = nearest.get(n) else {
-                    continue;
-                };
-                if d > limit {
-                    continue;
-                }
-                let k = first_size[t] + sizes[first_size[t]..].partition_point(|&e| e < d);
-                if k >= sizes.len() || sizes[k] >= 2.0 * limit {
-                    continue;
-                }
-                let key = |j: usize| (x[j], x[j + last]);
-                resolved.push((k, (n, tisean_choice(key(n), ties, sizes[k], key), d)));
-            }
-            // TISEAN's order: by box size, then by point (a stable counting sort by box size).
-            let resolved = by_size(resolved, sizes.len());
-            let Some(&(k_first, ..)) = resolved.first() else {
+    // Per m and ratio, the points with a neighbour within σ/R and the smallest box size
+    // index at least as large as their distance (in parallel over m).
+    let candidates: Vec<Vec<Vec<(u32, u32)>>> = over_dims(&dims, p.threads, &|i, _| {
+        limits
+            .iter()
+            .map(|&limit| {
+                (0..n_ref)
+                    .filter_map(|n| {
+                        let (d, _) = all[i].get(n)?;
+                        (d <= limit).then(|| (n as u32, sizes.partition_point(|&e| e < d) as u32))
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    // TISEAN starts each m's search at the box size where the previous m first resolved a
+    // point, so a point is resolved at the larger of that and its own size. This carries
+    // over from m to m, so it is settled here in order, before the tables.
+    let mut start = vec![vec![0usize; ratios.len()]; dims.len()];
+    for (i, &m) in dims.iter().enumerate() {
+        for (t, &limit) in limits.iter().enumerate() {
+            start[i][t] = first_size[t];
+            let first = candidates[i][t]
+                .iter()
+                .map(|&(_, k)| first_size[t].max(k as usize))
+                .filter(|&k| k < sizes.len() && sizes[k] < 2.0 * limit)
+                .min();
+            let Some(first) = first else {
                 return Err(AnalysisError::Degenerate(format!(
                     "no point has a neighbour within σ/R = {:e} (data units) at m = {m}: series too short or too noisy",
                     limit * r.range
                 )));
             };
-            first_size[t] = k_first;
-            let (mut false_count, mut sum_d, mut sum_d2) = (0usize, 0.0, 0.0);
-            for &(_, (n, j, d)) in &resolved {
-                sum_d += d;
-                sum_d2 += d * d;
-                let gap = (x[n + m * tau] - x[j + m * tau]).abs();
-                let is_false =
-                    gap / d > ratio || (p.kennel_second && gap / sigma > p.attractor_ratio);
-                false_count += is_false as usize;
-            }
-            let counted = resolved.len();
-            out[t].push(FnnRow {
-                dim: m,
-                fraction: false_count as f64 / counted as f64,
-                mean_distance: sum_d / counted as f64 * r.range,
-                rms_distance: (sum_d2 / counted as f64).sqrt() * r.range,
-                counted,
-            });
+            first_size[t] = first;
+        }
+    }
+    let rows = over_dims(&dims, p.threads, &|i, m| {
+        let last = (m - 1) * tau;
+        let nearest = &all[i];
+        ratios
+            .iter()
+            .zip(&limits)
+            .enumerate()
+            .map(|(t, (&ratio, &limit))| {
+                // The box size at which TISEAN resolves each point, and its choice among
+                // ties.
+                let mut resolved: Vec<(usize, (usize, usize, f64))> = Vec::new();
+                for &(n, k) in &candidates[i][t] {
+                    let (n, k) = (n as usize, start[i][t].max(k as usize));
+                    if k >= sizes.len() || sizes[k] >= 2.0 * limit {
+                        continue;
+                    }
+                    let (d, ties) = nearest.get(n).expect("a candidate has a neighbour");
+                    let key = |j: usize| (x[j], x[j + last]);
+                    resolved.push((k, (n, tisean_choice(key(n), ties, sizes[k], key), d)));
+                }
+                // TISEAN's order: by box size, then by point (a stable counting sort by
+                // box size).
+                let resolved = by_size(resolved, sizes.len());
+                let (mut false_count, mut sum_d, mut sum_d2) = (0usize, 0.0, 0.0);
+                for &(_, (n, j, d)) in &resolved {
+                    sum_d += d;
+                    sum_d2 += d * d;
+                    let gap = (x[n + m * tau] - x[j + m * tau]).abs();
+                    let is_false =
+                        gap / d > ratio || (p.kennel_second && gap / sigma > p.attractor_ratio);
+                    false_count += is_false as usize;
+                }
+                let counted = resolved.len();
+                FnnRow {
+                    dim: m,
+                    fraction: false_count as f64 / counted as f64,
+                    mean_distance: sum_d / counted as f64 * r.range,
+                    rms_distance: (sum_d2 / counted as f64).sqrt() * r.range,
+                    counted,
+                }
+            })
+            .collect::<Vec<_>>()
+    });
+    for row in rows {
+        for (t, row) in row.into_iter().enumerate() {
+            out[t].push(row);
         }
     }
     Ok(out)
+}
+
+/// `work(index, m)` for every m of `dims`, on `threads` threads, the results in the order of m.
+fn over_dims<R: Send>(
+    dims: &[usize],
+    threads: usize,
+    work: &(dyn Fn(usize, usize) -> R + Sync),
+) -> Vec<R> {
+    crate::parallel::map(
+        dims,
+        threads.max(1),
+        &AtomicBool::new(false),
+        |t| work(t.index, *t.item),
+        |_| {},
+    )
+    .into_iter()
+    .map(|r| {
+        r.expect("no interrupt is raised")
+            .expect("the work does not panic")
+    })
+    .collect()
 }
 
 /// `entries` (box size, …) in pushed order, reordered stably by box size < `sizes`.
@@ -285,42 +348,19 @@ fn nearest_neighbours(
         &AtomicBool::new(false),
         |t| {
             let (tree, chunk) = (&trees[t.item.0], t.item.1);
-            let m = tree.dims;
-            let mut q = vec![0.0; m];
-            let mut part = Nearest {
-                found: Vec::with_capacity(CHUNK),
-                ties: Vec::with_capacity(CHUNK),
-            };
-            let mut stack = Vec::new();
-            let mut guess: Option<usize> = None;
-            for n in chunk * CHUNK..((chunk + 1) * CHUNK).min(n_ref) {
-                q.iter_mut()
-                    .enumerate()
-                    .for_each(|(k, v)| *v = x[n + k * tau]);
-                // The successor of the last point's neighbour is usually close: a tight
-                // bound from the start.
-                let bound = guess
-                    .map(|j| j + 1)
-                    .filter(|&j| j < tree.len() && n.abs_diff(j) > theiler)
-                    .map(|j| {
-                        (0..m)
-                            .map(|k| (q[k] - x[j + k * tau]).abs())
-                            .fold(0.0, f64::max)
-                    })
-                    .filter(|&d| d > 0.0)
-                    .unwrap_or(f64::INFINITY);
-                let from = part.ties.len();
-                let d = tree.nearest(
-                    &q,
-                    bound,
-                    |j| n.abs_diff(j) > theiler,
-                    &mut stack,
-                    &mut part.ties,
-                );
-                guess = part.ties[from..].iter().map(|&j| j as usize).max();
-                part.found.push((d, from as u32, part.ties.len() as u32));
+            let points = chunk * CHUNK..((chunk + 1) * CHUNK).min(n_ref);
+            // The common dimensions with their length known to the compiler, so the distance
+            // loops unroll and vectorise.
+            match tree.dims {
+                2 => search_chunk::<2>(tree, x, tau, points, theiler),
+                3 => search_chunk::<3>(tree, x, tau, points, theiler),
+                4 => search_chunk::<4>(tree, x, tau, points, theiler),
+                5 => search_chunk::<5>(tree, x, tau, points, theiler),
+                6 => search_chunk::<6>(tree, x, tau, points, theiler),
+                7 => search_chunk::<7>(tree, x, tau, points, theiler),
+                8 => search_chunk::<8>(tree, x, tau, points, theiler),
+                _ => search_chunk::<0>(tree, x, tau, points, theiler),
             }
-            part
         },
         |_| {},
     );
@@ -343,6 +383,52 @@ fn nearest_neighbours(
     all
 }
 
+/// The nearest neighbours of the reference points `points` in `tree`. `M` is the dimension,
+/// or 0 for one known only at run time.
+fn search_chunk<const M: usize>(
+    tree: &KdTree,
+    x: &[f64],
+    tau: usize,
+    points: std::ops::Range<usize>,
+    theiler: usize,
+) -> Nearest {
+    let m = tree.dims;
+    let mut q = vec![0.0; m];
+    let mut part = Nearest {
+        found: Vec::with_capacity(points.len()),
+        ties: Vec::with_capacity(points.len()),
+    };
+    let mut stack = Vec::new();
+    let mut guess: Option<usize> = None;
+    for n in points {
+        q.iter_mut()
+            .enumerate()
+            .for_each(|(k, v)| *v = x[n + k * tau]);
+        // The successor of the last point's neighbour is usually close: a tight bound from
+        // the start.
+        let bound = guess
+            .map(|j| j + 1)
+            .filter(|&j| j < tree.len() && n.abs_diff(j) > theiler)
+            .map(|j| max_distance::<M>(&q, x, j, tau))
+            .filter(|&d| d > 0.0)
+            .unwrap_or(f64::INFINITY);
+        let from = part.ties.len();
+        let d = tree.nearest::<M>(
+            x,
+            tau,
+            n,
+            &q,
+            bound,
+            |j| n.abs_diff(j) > theiler,
+            &mut stack,
+            &mut part.ties,
+        );
+        guess = part.ties[from..].iter().map(|&j| j as usize).max();
+        part.found.push((d, from as u32, part.ties.len() as u32));
+    }
+    part
+}
+
 /// A k-d tree over points 0..len with `dims` coordinates, for nearest neighbours in the
 /// max norm. Leaves of at most [`LEAF`] points; each split is at the median of one
 /// coordinate, the coordinates in turn. A search carries each node's distance to its cell: the far
@@ -350,13 +436,16 @@ fn nearest_neighbours(
 /// and a cell farther than the best distance so far is skipped.
 struct KdTree {
     dims: usize,
-    /// Point indices in tree order, and their coordinates, `dims` per point.
+    /// Point indices in tree order. A point's coordinates are read from the series itself,
+    /// which is far smaller than a copy per tree and so stays in cache.
     points: Vec<u32>,
-    coords: Vec<f64>,
     nodes: Vec<Node>,
+    /// One coordinate: no nodes; `points` sorted by value and `rank[j]` the position of j.
+    rank: Vec<u32>,
 }
 
-const LEAF: usize = 8;
+/// Measured on 1e5 Lorenz points, m = 1…8: 16 beats 4, 8 and 32.
+const LEAF: usize = 16;
 
 /// 16 bytes: a split at `at` on coordinate `a`, children the next node and `b`; or a leaf
 /// (`a` has [`Node::LEAF_FLAG`]) of the points at positions `a`..`b`.
@@ -376,24 +465,31 @@ impl KdTree {
         let mut tree = KdTree {
             dims,
             points: Vec::new(),
-            coords: Vec::new(),
             nodes: Vec::new(),
+            rank: Vec::new(),
         };
-        let mut points: Vec<u32> = (0..len as u32).collect();
-        tree.build(&mut points, 0, 0, &coord);
-        tree.coords = points
-            .iter()
-            .flat_map(|&j| (0..dims).map(move |k| (j, k)))
-            .map(|(j, k)| coord(j as usize, k))
-            .collect();
-        tree.points = points;
+        let mut keyed: Vec<(f64, u32)> = (0..len as u32).map(|j| (0.0, j)).collect();
+        if dims == 1 {
+            keyed.iter_mut().for_each(|p| p.0 = coord(p.1 as usize, 0));
+            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            tree.rank = vec![0; len];
+            for (at, p) in keyed.iter().enumerate() {
+                tree.rank[p.1 as usize] = at as u32;
+            }
+            tree.points = keyed.iter().map(|p| p.1).collect();
+            return tree;
+        }
+        tree.build(&mut keyed, 0, 0, &coord);
+        tree.points = keyed.iter().map(|p| p.1).collect();
         tree
     }
 
-    /// The subtree of `points` in pre-order (the left child right after its parent).
+    /// The subtree of `points` in pre-order (the left child right after its parent). The
+    /// points travel with their key, the coordinate being split; the key is rewritten in
+    /// place at each level, so the build allocates nothing per node.
     fn build(
         &mut self,
-        points: &mut [u32],
+        points: &mut [(f64, u32)],
         offset: usize,
         depth: usize,
         coord: &impl Fn(usize, usize) -> f64,
@@ -409,15 +505,11 @@ impl KdTree {
         // Coordinates in turn: a delay vector's coordinates spread alike.
         let dim = depth % self.dims;
         let mid = points.len() / 2;
-        // The median selected on (coordinate, point) pairs side by side, not through
-        // scattered reads of the series at every comparison.
-        let mut keyed: Vec<(f64, u32)> = points
-            .iter()
-            .map(|&j| (coord(j as usize, dim), j))
-            .collect();
-        keyed.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
-        points.iter_mut().zip(&keyed).for_each(|(p, k)| *p = k.1);
-        let at = keyed[mid].0;
+        points
+            .iter_mut()
+            .for_each(|p| p.0 = coord(p.1 as usize, dim));
+        points.select_nth_unstable_by(mid, |a, b| a.0.total_cmp(&b.0));
+        let at = points[mid].0;
         let me = self.nodes.len();
         self.nodes.push(Node {
             at,
@@ -437,46 +529,38 @@ impl KdTree {
 
     /// The smallest max-norm distance d ≤ `bound`, d > 0, to a point that `allowed`; every
     /// such point at d is appended to `ties` (none, and `bound` returned, if there is none).
-    fn nearest(
+    /// Point j's coordinates are `x[j + k τ]`, k < dims; `q` is those of point `query`.
+    #[allow(clippy::too_many_arguments)]
+    fn nearest<const M: usize>(
         &self,
+        x: &[f64],
+        tau: usize,
+        query: usize,
         q: &[f64],
         bound: f64,
         allowed: impl Fn(usize) -> bool,
         stack: &mut Vec<(u32, f64)>,
         ties: &mut Vec<u32>,
     ) -> f64 {
+        if self.dims == 1 {
+            return self.nearest_sorted(x, query, q[0], bound, allowed, ties);
+        }
         let first = ties.len();
         let mut best = bound;
         stack.clear();
         stack.push((0, 0.0));
-        while let Some((node, cell)) = stack.pop() {
+        while let Some((mut node, cell)) = stack.pop() {
             // Neighbours at exactly the best distance count too (ties): only `>` prunes.
             if cell > best {
                 continue;
             }
-            let Node { at, a, b } = self.nodes[node as usize];
-            if a & Node::LEAF_FLAG != 0 {
-                for i in (a & !Node::LEAF_FLAG) as usize..b as usize {
-                    let c = &self.coords[i * self.dims..(i + 1) * self.dims];
-                    let mut d = 0.0f64;
-                    for (a, b) in q.iter().zip(c) {
-                        let v = (a - b).abs();
-                        d = if v > d { v } else { d };
-                    }
-                    if d > best || d == 0.0 {
-                        continue;
-                    }
-                    let j = self.points[i];
-                    if !allowed(j as usize) {
-                        continue;
-                    }
-                    if d < best {
-                        best = d;
-                        ties.truncate(first);
-                    }
-                    ties.push(j);
+            // Down to a leaf along the nearer children, the farther ones kept for later; the
+            // best distance only shrinks, so a far cell beyond it now stays beyond it.
+            let (from, to) = loop {
+                let Node { at, a, b } = self.nodes[node as usize];
+                if a & Node::LEAF_FLAG != 0 {
+                    break ((a & !Node::LEAF_FLAG) as usize, b as usize);
                 }
-            } else {
                 let gap = q[a as usize] - at;
                 let far_cell = cell.max(gap.abs());
                 let (near, far) = if gap < 0.0 {
@@ -484,16 +568,99 @@ impl KdTree {
                 } else {
                     (b, node + 1)
                 };
-                // The nearer child last, so it is searched first; the best distance only
-                // shrinks, so a far cell beyond it now stays beyond it.
                 if far_cell <= best {
                     stack.push((far, far_cell));
                 }
-                stack.push((near, cell));
+                node = near;
+            };
+            for &j in &self.points[from..to] {
+                let d = max_distance::<M>(q, x, j as usize, tau);
+                if d > best || d == 0.0 {
+                    continue;
+                }
+                if !allowed(j as usize) {
+                    continue;
+                }
+                if d < best {
+                    best = d;
+                    ties.truncate(first);
+                }
+                ties.push(j);
             }
         }
         best
     }
+}
+
+impl KdTree {
+    /// [`KdTree::nearest`] for one coordinate: outward from the query's place in the sorted
+    /// order, on each side until the gap exceeds the best distance.
+    fn nearest_sorted(
+        &self,
+        x: &[f64],
+        query: usize,
+        q: f64,
+        bound: f64,
+        allowed: impl Fn(usize) -> bool,
+        ties: &mut Vec<u32>,
+    ) -> f64 {
+        let first = ties.len();
+        let mut best = bound;
+        let value = |at: usize| x[self.points[at] as usize];
+        // A candidate's own place, or the first position whose value is ≥ q. Either way the
+        // values before it are ≤ q and those from it on ≥ q.
+        let split = match self.rank.get(query) {
+            Some(&at) => at as usize,
+            None => self.points.partition_point(|&j| x[j as usize] < q),
+        };
+        let mut visit = |at: usize, best: &mut f64| -> bool {
+            let d = (q - value(at)).abs();
+            if d > *best {
+                return false;
+            }
+            let j = self.points[at];
+            if d > 0.0 && allowed(j as usize) {
+                if d < *best {
+                    *best = d;
+                    ties.truncate(first);
+                }
+                ties.push(j);
+            }
+            true
+        };
+        for at in (0..split).rev() {
+            if !visit(at, &mut best) {
+                break;
+            }
+        }
+        for at in split..self.points.len() {
+            if !visit(at, &mut best) {
+                break;
+            }
+        }
+        best
+    }
+}
+
+/// The max-norm distance from `q` to point j's delay vector `x[j + k τ]`, k < q.len(). `M`
+/// is q.len(), or 0 for a length known only at run time.
+#[inline(always)]
+fn max_distance<const M: usize>(q: &[f64], x: &[f64], j: usize, tau: usize) -> f64 {
+    let m = if M == 0 { q.len() } else { M };
+    let q = &q[..m];
+    let mut d = 0.0f64;
+    if tau == 1 {
+        for (a, b) in q.iter().zip(&x[j..j + m]) {
+            let v = (a - b).abs();
+            d = if v > d { v } else { d };
+        }
+    } else {
+        for (k, a) in q.iter().enumerate() {
+            let v = (a - x[j + k * tau]).abs();
+            d = if v > d { v } else { d };
+        }
+    }
+    d
 }
 
 /// The dimension rule: the smallest m whose fraction of false neighbours, at escape ratio

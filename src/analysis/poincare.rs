@@ -6,8 +6,8 @@
 //! The error estimate is reported, with the fourth (or second) differences of the data
 //! standing in for the derivatives.
 //!
-//! Verdict: period-k if the section repeats itself after k points to within `tol` of the
-//! trajectory's range in each coordinate (smallest k ≤ 16), or if its points form k clusters
+//! Verdict: period-k if every point lies within `tol` of the trajectory's range (in each
+//! coordinate) of the first point of its class n mod k (smallest k ≤ 16), or if its points form k clusters
 //! visited in turn, each within 5 % of the range and told apart (`noisy_period`); otherwise the section points'
 //! correlation dimension between 2 % and 8 % of their diameter says a curve (0.6 < D < 1.4)
 //! or a cloud (D ≥ 1.4); with fewer than 50 points, undecided. A curve is closed (a torus) or
@@ -186,8 +186,12 @@ pub fn verdict(z: &[f64], v: &[f64], zr: f64, vr: f64, tol: f64) -> SectionVerdi
         };
     }
     for k in 1..=16.min(n / 3) {
-        let repeats = (0..n - k)
-            .all(|i| (z[i + k] - z[i]).abs() <= tol * zr && (v[i + k] - v[i]).abs() <= tol * vr);
+        // Every point against the first of its class, not against the point k before it: a
+        // torus near k-periodic locking moves a little along its loop every k returns and
+        // passes the local test, while over the window it fills the loop (the 8-Hz bed at
+        // 196.83 s: 1495 points, within 1 % after 15 returns, spread over 15 % in all).
+        let repeats = (k..n)
+            .all(|i| (z[i] - z[i % k]).abs() <= tol * zr && (v[i] - v[i % k]).abs() <= tol * vr);
         if repeats {
             return SectionVerdict::Periodic {
                 period: k,
