@@ -590,9 +590,7 @@ impl KdTree {
         }
         best
     }
-}
 
-impl KdTree {
     /// [`KdTree::nearest`] for one coordinate: outward from the query's place in the sorted
     /// order, on each side until the gap exceeds the best distance.
     fn nearest_sorted(
