@@ -7,12 +7,13 @@
 //! standing in for the derivatives.
 //!
 //! Verdict: period-k if every point lies within `tol` of the trajectory's range (in each
-//! coordinate) of the first point of its class n mod k (smallest k ≤ 16), or if its points form k clusters
-//! visited in turn, each within 5 % of the range and told apart (`noisy_period`); otherwise the section points'
-//! correlation dimension between 2 % and 8 % of their diameter says a curve (0.6 < D < 1.4)
-//! or a cloud (D ≥ 1.4); with fewer than 50 points, undecided. A curve is closed (a torus) or
-//! open (an arc or a folded curve: a strange attractor's section), told apart by whether it
-//! encloses a hole ([`curve_shape`], issue 16 item 4).
+//! coordinate) of the first point of its class n mod k (smallest k ≤ 16), or if its points
+//! form k clusters visited in turn, each within 5 % of the range and told apart
+//! (`noisy_period`); otherwise the section points' correlation dimension between 2 % and
+//! 8 % of their diameter says a curve (0.6 < D < 1.4) or a cloud (D ≥ 1.4); with fewer than
+//! 50 points, undecided. A curve is closed (a torus) or open (an arc or a folded curve: a
+//! strange attractor's section), told apart by whether it encloses a hole ([`curve_shape`],
+//! issue 16 item 4).
 
 use crate::analysis::AnalysisError;
 use serde::Serialize;
