@@ -8,6 +8,7 @@
 //! cached in `$PDAMP_CACHE` or `.pdamp-cache`, as `pdamp run` caches it.
 
 use pdamp::dem::observe::SecondHalf;
+use pdamp::dem::DemEngine;
 use pdamp::dem::{prepare, Engine};
 use pdamp::scene::Scene;
 use std::path::Path;
@@ -37,7 +38,7 @@ fn main() -> Result<(), String> {
     let mut second_half = SecondHalf::new(steps / 2);
     for k in 1..=steps {
         engine.step().map_err(|e| e.to_string())?;
-        second_half.observe(k, &engine);
+        second_half.observe(k, engine.state.box_z, engine.flows(), engine.time());
     }
     let last = engine.sample(&at_start);
     println!(

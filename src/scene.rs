@@ -91,6 +91,32 @@ impl Integrator {
     }
 }
 
+/// Which DEM engine steps the scene (issue 18). Both integrate the same physics; the
+/// conformance suite (every test over `support::engines()`) holds each to the same claims.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum EngineKind {
+    /// `dem::integrator::Engine`: the deliberately simple engine every reference file rests on.
+    #[default]
+    Reference,
+    /// `dem::fast::FastEngine`: structure of arrays in cell order, a 4-lane pair kernel,
+    /// threads for large N; velocity Verlet only.
+    Fast,
+}
+
+impl EngineKind {
+    pub fn is_reference(&self) -> bool {
+        *self == EngineKind::Reference
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            EngineKind::Reference => "reference",
+            EngineKind::Fast => "fast",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
@@ -179,6 +205,10 @@ pub struct Run {
     /// or `gear`.
     #[serde(default, skip_serializing_if = "Integrator::is_verlet")]
     pub integrator: Integrator,
+    /// `reference` (default; left out of the canonical form, so older scenes keep their hash)
+    /// or `fast` (issue 18).
+    #[serde(default, skip_serializing_if = "EngineKind::is_reference")]
+    pub engine: EngineKind,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -370,6 +400,14 @@ impl Scene {
                 "run.max_overlap_fraction",
                 r.max_overlap_fraction,
                 "must lie in (0, 1)",
+            ));
+        }
+        if r.engine == EngineKind::Fast && r.integrator == Integrator::Gear {
+            return Err(invalid(
+                "run.engine",
+                "\"fast\"",
+                "the fast engine integrates with velocity Verlet only; use run.integrator = \"verlet\" \
+                 or run.engine = \"reference\" for Gear",
             ));
         }
         let s = &self.prepare;

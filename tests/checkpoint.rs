@@ -36,7 +36,15 @@ fn physics(summary: &Path) -> serde_json::Value {
 
 #[test]
 fn an_interrupted_run_resumes_bit_identically() {
-    let mut scene = support::small_scene(60);
+    // Conformance suite: each engine keeps its own bit-identical resume (issue 18).
+    for kind in support::engines() {
+        resumes_bit_identically(kind);
+    }
+}
+
+fn resumes_bit_identically(kind: pdamp::scene::EngineKind) {
+    let name = |n: &str| format!("{n}-{}", kind.name());
+    let mut scene = support::with_engine(&support::small_scene(60), kind);
     scene.primary.motion = pdamp::scene::Motion::Coupled;
     scene.run.duration_s = 0.012;
     scene.run.output_interval_s = 2e-4;
@@ -46,7 +54,7 @@ fn an_interrupted_run_resumes_bit_identically() {
         ..Default::default()
     };
     let start = || pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
-    let whole = temp("whole");
+    let whole = temp(&name("whole"));
     let s = run(
         &scene,
         start(),
@@ -62,7 +70,7 @@ fn an_interrupted_run_resumes_bit_identically() {
     );
 
     // Stopped at its first sample by an interrupt, then resumed, interrupted, resumed again.
-    let parts = temp("parts");
+    let parts = temp(&name("parts"));
     let s = run(&scene, start(), None, &opts(&parts), &AtomicBool::new(true)).unwrap();
     assert!(!s.complete);
     assert!(s.stopped_because.as_deref().unwrap().contains("--resume"));

@@ -1,4 +1,5 @@
-//! Invariants of the tangential law (paper eq. 2, SPEC §2–3):
+//! Invariants of the tangential law (paper eq. 2, SPEC §2–3), through the engine for each
+//! engine of the conformance suite (`support::engines()`):
 //! - |F_s| ≤ μ_d |F_n| for any contact (property test on the pure law) and at every contact
 //!   and step of random oblique impacts through the engine;
 //! - a sphere launched sliding on the floor decelerates at μ_d g while it slides and ends
@@ -10,8 +11,8 @@
 mod support;
 
 use pdamp::dem::contact::{Clamp, ContactKinematics, ContactLaw};
-use pdamp::dem::{Engine, State, Vec3};
-use pdamp::scene::{Motion, Scene};
+use pdamp::dem::{State, Vec3};
+use pdamp::scene::{EngineKind, Motion, Scene};
 use proptest::prelude::*;
 
 fn vec3() -> impl Strategy<Value = Vec3> {
@@ -66,20 +67,28 @@ proptest! {
             s.spins = vec![Vec3::new(0.0, spin, 0.0), Vec3::zeros()];
             s
         };
-        let mut e = Engine::new(&scene, state).unwrap();
-        let mut touched = false;
-        for _ in 0..3000 {
-            e.step().unwrap();
-            let c = e.contacts();
-            touched |= c.floor + c.particle_pairs > 0;
-            prop_assert_eq!(c.coulomb_violations, 0);
+        for kind in support::engines() {
+            let mut e = support::engine(&scene, kind, state.clone());
+            let mut touched = false;
+            for _ in 0..3000 {
+                e.step().unwrap();
+                let c = e.contacts();
+                touched |= c.floor + c.particle_pairs > 0;
+                prop_assert_eq!(c.coulomb_violations, 0, "{:?}", kind);
+            }
+            prop_assert!(touched);
         }
-        prop_assert!(touched);
     }
 }
 
 #[test]
 fn sliding_sphere_ends_rolling_at_five_sevenths() {
+    for kind in support::engines() {
+        rolls_at_five_sevenths(kind);
+    }
+}
+
+fn rolls_at_five_sevenths(kind: EngineKind) {
     let mut scene: Scene = support::small_scene(1);
     scene.primary.motion = Motion::Fixed;
     scene.enclosure.lx_m = 0.2;
@@ -101,28 +110,28 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
         r - static_overlap,
     )]);
     s.velocities = vec![Vec3::new(v0, 0.0, 0.0)];
-    let mut e = Engine::new(&scene, s).unwrap();
+    let mut e = support::engine(&scene, kind, s);
     let dt = scene.run.dt_s;
     // Coulomb phase: theory gives t_roll = 2 v0 / (7 μ g) = 0.0486 s; measure over 0.02 s.
     let n1 = (0.02 / dt) as usize;
     for _ in 0..n1 {
         e.step().unwrap();
     }
-    let decel = (v0 - e.state.velocities[0].x) / e.time();
+    let decel = (v0 - e.state().velocities[0].x) / e.time();
     assert!(
         (decel - mu * g).abs() < 1e-3 * mu * g,
-        "deceleration {decel} vs μg = {}",
+        "{kind:?}: deceleration {decel} vs μg = {}",
         mu * g
     );
     let n2 = (0.1 / dt) as usize;
     for _ in 0..n2 {
         e.step().unwrap();
     }
-    let v = e.state.velocities[0].x;
-    let w = e.state.spins[0].y;
+    let v = e.state().velocities[0].x;
+    let w = e.state().spins[0].y;
     assert!(
         (v - 5.0 / 7.0 * v0).abs() < 1e-9 * v0,
-        "final speed {v} vs 5/7 v0 = {}",
+        "{kind:?}: final speed {v} vs 5/7 v0 = {}",
         5.0 / 7.0 * v0
     );
     assert!(

@@ -1,4 +1,5 @@
-//! Invariants of the energy ledger (issue 2):
+//! Invariants of the energy ledger (issue 2), each for every engine of the conformance suite
+//! (`support::engines()`, issue 18):
 //! 1. With the box fixed (no work in), the grains' mechanical energy never rises between
 //!    consecutive steps by more than velocity Verlet's energy fluctuation bound, for random
 //!    initial states; that bound is far below the energy one collision dissipates.
@@ -20,8 +21,8 @@
 mod support;
 
 use pdamp::dem::integrator::hertz_stiffness;
-use pdamp::dem::{Engine, State, Vec3};
-use pdamp::scene::{Motion, Scene};
+use pdamp::dem::{State, Vec3};
+use pdamp::scene::{EngineKind, Integrator, Motion, Scene};
 use proptest::prelude::*;
 
 /// Random non-overlapping grains on a jittered lattice with random velocities.
@@ -68,8 +69,8 @@ fn box_scene(n: usize, gravity: bool, dissipative: bool) -> Scene {
     s
 }
 
-fn max_rise(scene: &Scene, state: State, steps: usize) -> (f64, f64, f64) {
-    let mut e = Engine::new(scene, state).unwrap();
+fn max_rise(scene: &Scene, kind: EngineKind, state: State, steps: usize) -> (f64, f64, f64) {
+    let mut e = support::engine(scene, kind, state);
     let start = e.energies();
     let e0 = start.grains();
     let motion0 = start.kinetic_translational_j + start.kinetic_rotational_j + start.elastic_j;
@@ -92,13 +93,15 @@ proptest! {
         let scene = box_scene(40, gravity, true);
         let v_max = 2.0 * 3f64.sqrt() * speed + 1.0;
         let eps_rel = (omega_max(&scene, v_max) * scene.run.dt_s).powi(2) / 4.0;
-        let (rise, motion0, change) = max_rise(&scene, random_state(&scene, seed, speed), 40_000);
-        let eps = eps_rel * motion0;
-        prop_assert!(rise <= eps, "energy rose by {rise:e} J in one step; bound {eps:e} J");
-        // The bound is far below what one collision dissipates: (1 − e²) of its energy with
-        // e ≈ 0.9 is ~0.2, against eps_rel ~1e-4.
-        prop_assert!(eps_rel < 1e-3);
-        prop_assert!(change < 0.0, "a dissipative box must lose energy: change {change:e}");
+        for kind in support::engines() {
+            let (rise, motion0, change) = max_rise(&scene, kind, random_state(&scene, seed, speed), 40_000);
+            let eps = eps_rel * motion0;
+            prop_assert!(rise <= eps, "{kind:?}: energy rose by {rise:e} J in one step; bound {eps:e} J");
+            // The bound is far below what one collision dissipates: (1 − e²) of its energy
+            // with e ≈ 0.9 is ~0.2, against eps_rel ~1e-4.
+            prop_assert!(eps_rel < 1e-3);
+            prop_assert!(change < 0.0, "{kind:?}: a dissipative box must lose energy: change {change:e}");
+        }
     }
 
     #[test]
@@ -106,15 +109,17 @@ proptest! {
         let scene = box_scene(40, true, false);
         let v_max = 2.0 * 3f64.sqrt() * speed + 1.0;
         let eps_rel = (omega_max(&scene, v_max) * scene.run.dt_s).powi(2) / 4.0;
-        let mut e = Engine::new(&scene, random_state(&scene, seed, speed)).unwrap();
-        let start = e.energies();
-        let scale = start.kinetic_translational_j + start.kinetic_rotational_j + start.elastic_j;
-        let mut worst: f64 = 0.0;
-        for _ in 0..40_000 {
-            e.step().unwrap();
-            worst = worst.max((e.energies().grains() - start.grains()).abs());
+        for kind in support::engines() {
+            let mut e = support::engine(&scene, kind, random_state(&scene, seed, speed));
+            let start = e.energies();
+            let scale = start.kinetic_translational_j + start.kinetic_rotational_j + start.elastic_j;
+            let mut worst: f64 = 0.0;
+            for _ in 0..40_000 {
+                e.step().unwrap();
+                worst = worst.max((e.energies().grains() - start.grains()).abs());
+            }
+            prop_assert!(worst <= eps_rel * scale, "{kind:?}: drift {worst:e} J, bound {:e} J", eps_rel * scale);
         }
-        prop_assert!(worst <= eps_rel * scale, "drift {worst:e} J, bound {:e} J", eps_rel * scale);
     }
 }
 
@@ -137,21 +142,25 @@ proptest! {
         scene.run.dt_s = dt;
         let v_max = 2.0 * 3f64.sqrt() * speed + 1.0;
         let eps_rel = (omega_max(&scene, v_max) * dt).powi(2) / 4.0;
-        let mut e = Engine::new(&scene, random_state(&scene, seed, speed)).unwrap();
-        let start = e.energies();
-        let motion0 = start.kinetic_translational_j + start.kinetic_rotational_j + start.elastic_j;
-        let mut gain: f64 = 0.0;
-        for _ in 0..(0.01 / dt) as usize {
-            e.step().unwrap();
-            gain = gain.max(e.energies().grains() - start.grains());
+        // The fast engine integrates with Verlet only (the scene refuses it with Gear).
+        let kinds = support::engines().into_iter().filter(|&k| k == EngineKind::Reference || scene.run.integrator == Integrator::Verlet);
+        for kind in kinds {
+            let mut e = support::engine(&scene, kind, random_state(&scene, seed, speed));
+            let start = e.energies();
+            let motion0 = start.kinetic_translational_j + start.kinetic_rotational_j + start.elastic_j;
+            let mut gain: f64 = 0.0;
+            for _ in 0..(0.01 / dt) as usize {
+                e.step().unwrap();
+                gain = gain.max(e.energies().grains() - start.grains());
+            }
+            prop_assert!(
+                gain <= eps_rel * motion0,
+                "{kind:?} engine, {}: δt = {dt:e} s gained {gain:e} J; bound {:e} J",
+                variant.name(),
+                eps_rel * motion0
+            );
+            prop_assert!(e.energies().grains() < start.grains());
         }
-        prop_assert!(
-            gain <= eps_rel * motion0,
-            "{}: δt = {dt:e} s gained {gain:e} J; bound {:e} J",
-            variant.name(),
-            eps_rel * motion0
-        );
-        prop_assert!(e.energies().grains() < start.grains());
     }
 }
 
@@ -163,14 +172,14 @@ proptest! {
 /// hitting the grains at up to 0.57 m/s) 4.5e-7 and 1.2e-7. The test asserts the order
 /// (ratio 4 ± 1 per halving) and a ceiling of 1e-6 at δt; a sign error in any flow gives
 /// O(1), a first-order term a ratio near 2.
-fn worst_residual(motion: Motion, dt_factor: f64) -> f64 {
+fn worst_residual(kind: EngineKind, motion: Motion, dt_factor: f64) -> f64 {
     let mut scene = support::small_scene(60);
     scene.primary.motion = motion;
     scene.primary.prescribed_amplitude_m = 0.006;
     scene.excitation.frequency_hz = 15.0;
     scene.run.dt_s *= dt_factor;
     let state = pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
-    let mut e = Engine::new(&scene, state).unwrap();
+    let mut e = support::engine(&scene, kind, state);
     let start = e.energies();
     let steps = (0.04 / scene.run.dt_s) as usize;
     let mut worst: f64 = 0.0;
@@ -190,19 +199,24 @@ fn worst_residual(motion: Motion, dt_factor: f64) -> f64 {
 
 #[test]
 fn driven_ledger_closes_at_second_order() {
-    for motion in [Motion::Coupled, Motion::Prescribed] {
-        let coarse = worst_residual(motion, 1.0);
-        let fine = worst_residual(motion, 0.5);
+    for (kind, motion) in support::engines()
+        .into_iter()
+        .flat_map(|k| [(k, Motion::Coupled), (k, Motion::Prescribed)])
+    {
+        let coarse = worst_residual(kind, motion, 1.0);
+        let fine = worst_residual(kind, motion, 0.5);
 
         let ratio = coarse / fine;
-        println!("{motion:?}: residual {coarse:e} at dt, {fine:e} at dt/2 (ratio {ratio})");
+        println!(
+            "{kind:?} {motion:?}: residual {coarse:e} at dt, {fine:e} at dt/2 (ratio {ratio})"
+        );
         assert!(
             coarse < 1e-6,
-            "{motion:?}: ledger residual {coarse:e} at the paper's dt"
+            "{kind:?} {motion:?}: ledger residual {coarse:e} at the paper's dt"
         );
         assert!(
             (3.0..5.0).contains(&ratio),
-            "{motion:?}: residual {coarse:e} -> {fine:e} on halving dt (ratio {ratio})"
+            "{kind:?} {motion:?}: residual {coarse:e} -> {fine:e} on halving dt (ratio {ratio})"
         );
     }
 }

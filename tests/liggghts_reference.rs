@@ -12,7 +12,7 @@
 //! initial state without regenerated reference data, a parser that misreads the dump.
 
 use pdamp::dem::collide::{collide, Pair};
-use pdamp::dem::State;
+use pdamp::dem::{DemEngine, State};
 use pdamp::liggghts::cases::{self, Kind};
 use pdamp::liggghts::{reference, steady};
 use pdamp::scene::{DampingVelocity, Scene};

@@ -1,11 +1,12 @@
-//! Invariant: particle–particle contacts conserve linear momentum to round-off (no walls
+//! Invariant (conformance suite: each engine of `support::engines()`): particle–particle
+//! contacts conserve linear momentum to round-off (no walls
 //! touched, no gravity), because every pair force is applied to i and j with opposite signs.
 //! Catches: a force added to one partner only, a pair counted twice in one direction,
 //! torques or friction that leak into the centre-of-mass motion.
 
 mod support;
 
-use pdamp::dem::{Engine, Vec3};
+use pdamp::dem::Vec3;
 
 #[test]
 fn pair_collisions_conserve_linear_momentum() {
@@ -35,9 +36,19 @@ fn pair_collisions_conserve_linear_momentum() {
     }
     let mut state = pdamp::dem::State::at_rest(positions);
     state.velocities = velocities;
-    let mut e = Engine::new(&scene, state).unwrap();
-    let p0: Vec3 = e.state.velocities.iter().sum();
-    let scale: f64 = e.state.velocities.iter().map(|v| v.norm()).sum();
+    for kind in support::engines() {
+        conserves(&scene, kind, state.clone());
+    }
+}
+
+fn conserves(
+    scene: &pdamp::scene::Scene,
+    kind: pdamp::scene::EngineKind,
+    state: pdamp::dem::State,
+) {
+    let mut e = support::engine(scene, kind, state);
+    let p0: Vec3 = e.state().velocities.iter().sum();
+    let scale: f64 = e.state().velocities.iter().map(|v| v.norm()).sum();
     let mut contacts = 0;
     for _ in 0..20_000 {
         e.step().unwrap();
@@ -52,10 +63,10 @@ fn pair_collisions_conserve_linear_momentum() {
         contacts > 1000,
         "the cluster must collide ({contacts} contact-steps)"
     );
-    let p1: Vec3 = e.state.velocities.iter().sum();
+    let p1: Vec3 = e.state().velocities.iter().sum();
     assert!(
         (p1 - p0).norm() <= 1e-13 * scale,
-        "momentum changed by {:e} (scale {scale:e})",
+        "{kind:?}: momentum changed by {:e} (scale {scale:e})",
         (p1 - p0).norm()
     );
 }

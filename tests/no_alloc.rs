@@ -1,4 +1,5 @@
-//! Invariant: the step loop does not allocate once warm (issue 2): after the first steps have
+//! Invariant (conformance suite: each engine of `support::engines()`, the fast one on one
+//! thread): the step loop does not allocate once warm (issue 2): after the first steps have
 //! grown the neighbour list's buffers, thousands of steps of a dense, moving bed — neighbour
 //! rebuilds included — make no heap allocation.
 //! Catches: a Vec built per step or per rebuild, a clone in the force loop, a collect.
@@ -31,11 +32,17 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn steps_do_not_allocate() {
+    for kind in support::engines() {
+        does_not_allocate(kind);
+    }
+}
+
+fn does_not_allocate(kind: pdamp::scene::EngineKind) {
     let mut scene = support::small_scene(150);
     scene.primary.motion = pdamp::scene::Motion::Coupled;
     scene.excitation.frequency_hz = 15.0;
     let state = pdamp::dem::prepare::start_state(&scene, &pdamp::dem::prepare::fill(&scene));
-    let mut e = pdamp::dem::Engine::new(&scene, state).unwrap();
+    let mut e = support::engine(&scene, kind, state);
     for _ in 0..20_000 {
         e.step().unwrap();
     }
@@ -47,12 +54,12 @@ fn steps_do_not_allocate() {
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(
         e.neighbour_builds() > builds,
-        "the measured stretch must include neighbour rebuilds"
+        "{kind:?}: the measured stretch must include neighbour rebuilds"
     );
     assert_eq!(
         after - before,
         0,
-        "{} allocations in 50 000 steps",
+        "{kind:?}: {} allocations in 50 000 steps",
         after - before
     );
 }

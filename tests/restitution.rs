@@ -1,4 +1,5 @@
-//! Invariant: head-on collisions through the full engine give the coefficient of restitution
+//! Invariant (conformance suite: each engine of `support::engines()`): head-on collisions
+//! through the full engine give the coefficient of restitution
 //! of paper eq. 1 to within 1e-4 of an independent high-accuracy ODE solution, and the
 //! contact duration within one step, from 1 mm/s to 3 m/s, pp and pw, clamp on and off.
 //! Catches: a wrong stiffness reading (SPEC §2), a damping term with the wrong velocity or
@@ -18,18 +19,21 @@ fn check(pair: Pair, clamp: Clamp, velocity: DampingVelocity) {
     scene.contact.clamp = clamp;
     scene.contact.damping_velocity = velocity;
     let dt = scene.run.dt_s;
-    for v in SPEEDS {
-        let got = collide(&scene, pair, v, dt).unwrap();
+    for (kind, v) in support::engines()
+        .into_iter()
+        .flat_map(|k| SPEEDS.map(|v| (k, v)))
+    {
+        let got = collide(&support::with_engine(&scene, kind), pair, v, dt).unwrap();
         let want = reference_for(&scene, pair == Pair::Pw, clamp == Clamp::On, v);
         assert!(
             (got.e - want.e).abs() < 1e-4,
-            "{pair:?} {clamp:?} {velocity:?} v = {v}: e = {} vs reference {}",
+            "{kind:?} engine, {pair:?} {clamp:?} {velocity:?} v = {v}: e = {} vs reference {}",
             got.e,
             want.e
         );
         assert!(
             (got.contact_time - want.contact_time).abs() < dt,
-            "{pair:?} {clamp:?} v = {v}: contact time {} vs reference {} (dt {dt})",
+            "{kind:?} engine, {pair:?} {clamp:?} v = {v}: contact time {} vs reference {} (dt {dt})",
             got.contact_time,
             want.contact_time
         );

@@ -2,9 +2,9 @@
 //! (b) the bed in a box shaken 6 mm at 15 Hz, and the same two scenes run by LIGGGHTS and
 //! LAMMPS in the same session when they are installed, reported as ratios (issue 2).
 
-use crate::dem::{prepare, Engine};
+use crate::dem::prepare;
 use crate::io::cache;
-use crate::scene::{Motion, Scene};
+use crate::scene::{EngineKind, Motion, Scene};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -19,6 +19,17 @@ pub struct Args {
     /// Also run LIGGGHTS and LAMMPS (if installed) on the same scenes.
     #[arg(long)]
     peers: bool,
+    /// Grain counts to measure, e.g. 250,1000,4000,16000: the scene with `count` = N and the
+    /// box widened (lx = ly ∝ √N) at the same fill height (issue 18) [default: the scene's].
+    #[arg(long, value_delimiter = ',')]
+    sizes: Vec<usize>,
+    /// Engines to measure [default: both].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    engines: Vec<EngineKind>,
+    /// Thread counts to measure the fast engine (and the peers, as `mpirun -np T`) with, at
+    /// N ≥ 4000 for T > 1 [default: 1].
+    #[arg(long, value_delimiter = ',')]
+    threads: Vec<usize>,
     /// Work directory for the peers' decks and logs.
     #[arg(long, default_value = "pdamp-out/bench")]
     out: PathBuf,
@@ -26,6 +37,29 @@ pub struct Args {
     scene: Option<PathBuf>,
     #[arg(long)]
     json: bool,
+}
+
+/// The smallest N at which the bench measures more than one thread (below it a step is too
+/// short for a second thread to pay; `dem::fast::partitions`).
+pub const THREADED_FROM: usize = 4000;
+
+/// The base scene with `n` grains in a box widened to keep the fill height: lx = ly scaled by
+/// √(n / count). A size other than the base's is settled by the fast engine to the same
+/// kinetic energy per grain (the threshold scaled by n / count): the bench's preparation, not a
+/// result, and it keeps settling 16 000 grains to minutes. Every code is then measured from
+/// that one bed.
+pub fn sized(base: &Scene, n: usize) -> Scene {
+    let mut s = base.clone();
+    if n == base.particles.count {
+        return s;
+    }
+    let ratio = n as f64 / base.particles.count.max(1) as f64;
+    s.particles.count = n;
+    s.enclosure.lx_m = base.enclosure.lx_m * ratio.sqrt();
+    s.enclosure.ly_m = base.enclosure.ly_m * ratio.sqrt();
+    s.prepare.settle_kinetic_energy_j *= ratio;
+    s.run.engine = EngineKind::Fast;
+    s
 }
 
 /// The two benchmark scenes from a base scene: settled bed in a fixed box, and the box
@@ -45,86 +79,154 @@ pub fn scenes(base: &Scene) -> [(&'static str, Scene); 2] {
     ]
 }
 
-/// Best particle-steps per second over `repeats` runs of `duration` s from `start`.
+/// Best particle-steps per second over `repeats` runs of `duration` s from `start`, by the
+/// scene's engine (`run.engine`) on `threads` threads.
 pub fn measure(
     scene: &Scene,
     start: &crate::dem::State,
     duration: f64,
     repeats: usize,
+    threads: usize,
 ) -> Result<f64, String> {
     let steps = (duration / scene.run.dt_s) as u64;
     let mut best: f64 = 0.0;
     for _ in 0..repeats.max(1) {
-        let mut e =
-            Engine::new(scene, prepare::start_state(scene, start)).map_err(|e| e.to_string())?;
+        let mut e = crate::dem::select::build(scene, prepare::start_state(scene, start))
+            .map_err(|e| e.to_string())?;
+        e.set_threads(threads);
         let t = Instant::now();
         for _ in 0..steps {
             e.step().map_err(|e| e.to_string())?;
         }
         let secs = t.elapsed().as_secs_f64();
-        best = best.max(e.state.positions.len() as f64 * steps as f64 / secs);
+        best = best.max(e.len() as f64 * steps as f64 / secs);
     }
     Ok(best)
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
     let base = super::load_scene(a.scene.as_deref())?;
-    let (settled, report, _) = crate::study::bed::settled(&base, &cache::default_dir(), |_, _| {
-        !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
-    })?;
+    let sizes = if a.sizes.is_empty() {
+        vec![base.particles.count]
+    } else {
+        a.sizes.clone()
+    };
+    if let Some(n) = sizes.iter().find(|&&n| n == 0) {
+        return Err(format!(
+            "--sizes: {n} grains; every size must be at least 1"
+        ));
+    }
+    let engines = if a.engines.is_empty() {
+        vec![EngineKind::Reference, EngineKind::Fast]
+    } else {
+        a.engines.clone()
+    };
+    let threads = if a.threads.is_empty() {
+        vec![1]
+    } else {
+        a.threads.clone()
+    };
+    if threads.contains(&0) {
+        return Err("--threads: a thread count must be at least 1".into());
+    }
     eprintln!(
-        "pdamp bench: {} particles, dt = {:e} s, {} s per measurement, best of {}",
-        base.particles.count, base.run.dt_s, a.duration, a.repeats
+        "pdamp bench: sizes {sizes:?}, engines {:?}, threads {threads:?}, dt = {:e} s, {} s per measurement, best of {}",
+        engines.iter().map(|e| e.name()).collect::<Vec<_>>(), base.run.dt_s, a.duration, a.repeats
     );
     let mut rows = Vec::new();
-    for (name, scene) in scenes(&base) {
-        let ours = measure(&scene, &settled, a.duration, a.repeats)?;
-        let mut row = serde_json::json!({"scene": name, "pdamp_particle_steps_per_s": ours});
-        if a.peers {
-            for peer in [
-                crate::liggghts::Peer::Liggghts,
-                crate::liggghts::Peer::Lammps,
-            ] {
-                match crate::liggghts::bench::run_peer(peer, &scene, &settled, a.duration, &a.out) {
-                    Ok(rate) => {
-                        row[format!("{}_particle_steps_per_s", peer.name())] = rate.into();
-                        row[format!("ratio_vs_{}", peer.name())] = (ours / rate).into();
+    let mut beds = Vec::new();
+    for &n in &sizes {
+        let scene_n = sized(&base, n);
+        eprintln!("pdamp bench: N = {n}: settling (cached after the first time)");
+        let (settled, report, _) =
+            crate::study::bed::settled(&scene_n, &cache::default_dir(), |_, _| {
+                !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+            })?;
+        beds.push(serde_json::json!({"particles": n, "box_m": scene_n.enclosure.lx_m, "settled_bed_height_m": report.bed_height_m}));
+        for (name, scene) in scenes(&scene_n) {
+            for &t in threads.iter().filter(|&&t| t == 1 || n >= THREADED_FROM) {
+                let mut row = serde_json::json!({"scene": name, "particles": n, "box_m": scene.enclosure.lx_m, "threads": t});
+                let mut best_ours: f64 = 0.0;
+                for &engine in &engines {
+                    if engine == EngineKind::Reference && t > 1 {
+                        continue;
                     }
-                    Err(e) => eprintln!("pdamp bench: {} skipped: {e}", peer.name()),
+                    let mut s = scene.clone();
+                    s.run.engine = engine;
+                    let ours = measure(&s, &settled, a.duration, a.repeats, t)?;
+                    row[format!("{}_particle_steps_per_s", engine.name())] = ours.into();
+                    best_ours = best_ours.max(ours);
                 }
+                if a.peers {
+                    let mut fastest_peer: f64 = 0.0;
+                    for peer in [
+                        crate::liggghts::Peer::Liggghts,
+                        crate::liggghts::Peer::Lammps,
+                    ] {
+                        match crate::liggghts::bench::run_peer(
+                            peer, &scene, &settled, a.duration, &a.out, t,
+                        ) {
+                            Ok(rate) => {
+                                row[format!("{}_particle_steps_per_s", peer.name())] = rate.into();
+                                fastest_peer = fastest_peer.max(rate);
+                            }
+                            Err(e) => eprintln!("pdamp bench: {} skipped: {e}", peer.name()),
+                        }
+                    }
+                    if fastest_peer > 0.0 {
+                        for &engine in &engines {
+                            if let Some(r) = row
+                                .get(format!("{}_particle_steps_per_s", engine.name()))
+                                .and_then(|v| v.as_f64())
+                            {
+                                row[format!("{}_over_fastest_peer", engine.name())] =
+                                    (r / fastest_peer).into();
+                            }
+                        }
+                    }
+                }
+                eprintln!("  {row}");
+                if !a.json {
+                    println!("{}", line(&row));
+                }
+                rows.push(row);
             }
         }
-        eprintln!("  {name}: {row}");
-        rows.push(row);
     }
-    let out = serde_json::json!({"date_utc": crate::io::utc_now(), "particles": base.particles.count, "dt_s": base.run.dt_s, "settled_bed_height_m": report.bed_height_m, "results": rows});
+    let out = serde_json::json!({"date_utc": crate::io::utc_now(), "dt_s": base.run.dt_s, "duration_s": a.duration, "repeats": a.repeats, "beds": beds, "results": rows});
     if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&out).expect("serialises")
         );
-    } else {
-        for r in &rows {
-            println!(
-                "{}: pdamp {:.3e} particle-steps/s{}{}",
-                r["scene"].as_str().unwrap_or(""),
-                r["pdamp_particle_steps_per_s"].as_f64().unwrap_or(0.0),
-                r.get("liggghts_particle_steps_per_s")
-                    .map(|v| format!(
-                        "; LIGGGHTS {:.3e} (pdamp/LIGGGHTS {:.2})",
-                        v.as_f64().unwrap_or(0.0),
-                        r["ratio_vs_liggghts"].as_f64().unwrap_or(0.0)
-                    ))
-                    .unwrap_or_default(),
-                r.get("lammps_particle_steps_per_s")
-                    .map(|v| format!(
-                        "; LAMMPS {:.3e} (pdamp/LAMMPS {:.2})",
-                        v.as_f64().unwrap_or(0.0),
-                        r["ratio_vs_lammps"].as_f64().unwrap_or(0.0)
-                    ))
-                    .unwrap_or_default()
-            );
-        }
     }
     Ok(0)
+}
+
+/// One result as a line of text: million particle-steps per second per code, and the ratios.
+fn line(r: &serde_json::Value) -> String {
+    let mut s = format!(
+        "N = {} {} ({} thread{}):",
+        r["particles"],
+        r["scene"].as_str().unwrap_or(""),
+        r["threads"],
+        if r["threads"] == 1 { "" } else { "s" }
+    );
+    for code in ["reference", "fast", "lammps", "liggghts"] {
+        if let Some(v) = r
+            .get(format!("{code}_particle_steps_per_s"))
+            .and_then(|v| v.as_f64())
+        {
+            s += &format!(" {code} {:.2}e6", v / 1e6);
+        }
+    }
+    for code in ["reference", "fast"] {
+        if let Some(v) = r
+            .get(format!("{code}_over_fastest_peer"))
+            .and_then(|v| v.as_f64())
+        {
+            s += &format!("; {code}/fastest peer {v:.2}");
+        }
+    }
+    s
 }

@@ -15,6 +15,9 @@ pub struct Args {
     /// Time step, s [default: the scene's run.dt_s].
     #[arg(long)]
     dt: Option<f64>,
+    /// The DEM engine: reference or fast [default: the scene's run.engine, reference].
+    #[arg(long, value_enum)]
+    engine: Option<crate::scene::EngineKind>,
     /// Scene with the material and contact law [default: the bundled paper scene].
     #[arg(long)]
     scene: Option<PathBuf>,
@@ -30,6 +33,9 @@ pub fn main(a: Args) -> Result<i32, String> {
         } else {
             crate::dem::contact::Clamp::Off
         };
+    }
+    if let Some(e) = a.engine {
+        scene.run.engine = e;
     }
     if !(a.speed.is_finite() && a.speed > 0.0) {
         return Err(format!("--speed {} must be a finite number > 0", a.speed));

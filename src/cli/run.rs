@@ -18,6 +18,11 @@ pub struct Args {
     /// Time step, s [default: the scene's run.dt_s].
     #[arg(long)]
     pub dt: Option<f64>,
+    /// The DEM engine: reference (the simple one every reference file rests on) or fast
+    /// (issue 18; checked against the reference by the conformance suite)
+    /// [default: the scene's run.engine, reference].
+    #[arg(long, value_enum)]
+    pub engine: Option<crate::scene::EngineKind>,
     /// Output directory [default: pdamp-out/run-<f>Hz].
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -34,7 +39,7 @@ pub struct Args {
     #[arg(long, value_name = "S")]
     pub checkpoint_every: Option<f64>,
     /// Continue the run in DIR from its checkpoint; the scene and options come from there.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "freq", "duration", "dt", "out", "snapshots", "checkpoint_every"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "freq", "duration", "dt", "engine", "out", "snapshots", "checkpoint_every"])]
     pub resume: Option<PathBuf>,
     /// The damper model: dem (the grains, default), lumped (a mass on the box, eq. 4 with
     /// M + N m), impact (the bed as one inelastic body in the gap; see `pdamp models`), or
@@ -92,6 +97,9 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
     if let Some(dt) = a.dt {
         scene.run.dt_s = dt;
+    }
+    if let Some(e) = a.engine {
+        scene.run.engine = e;
     }
     scene
         .validate()

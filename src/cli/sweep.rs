@@ -24,6 +24,10 @@ pub struct Args {
     /// Time step, s [default: 1.75e-7, twice the paper's: reference/accuracy/README.md].
     #[arg(long, default_value_t = SWEEP_DT_S)]
     pub dt: f64,
+    /// The DEM engine: reference or fast (issue 18) [default: the scene's run.engine,
+    /// reference]. The engine is part of the scene, so its runs are told apart by their hash.
+    #[arg(long, value_enum)]
+    pub engine: Option<crate::scene::EngineKind>,
     /// Frequencies run at once [default: all cores].
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -95,6 +99,9 @@ pub fn main(a: Args) -> Result<i32, String> {
     let mut scene = super::load_scene(a.scene.as_deref())?;
     scene.run.duration_s = a.duration;
     scene.run.dt_s = a.dt;
+    if let Some(e) = a.engine {
+        scene.run.engine = e;
+    }
     let freqs = sweep::parse_frequencies(&a.freqs)?;
     scene.excitation.frequency_hz = freqs[0];
     scene

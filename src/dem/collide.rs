@@ -6,7 +6,8 @@
 //! of α between steps. With the clamp on, the force reaches zero while α > 0 and the spheres
 //! then separate force-free for γ_n/k_n (SPEC §3); that interval counts as contact.
 
-use crate::dem::{Engine, State, StepError, Vec3};
+use crate::dem::DemEngine;
+use crate::dem::{State, StepError, Vec3};
 use crate::scene::{Motion, Scene};
 use serde::Serialize;
 
@@ -130,10 +131,13 @@ pub fn collision_steps(base: &Scene, pair: Pair, speed: f64, dt: f64) -> u64 {
 pub fn collide(base: &Scene, pair: Pair, speed: f64, dt: f64) -> Result<Collision, StepError> {
     let (scene, state) = collision_setup(base, pair, speed, dt);
     let r = scene.particles.radius_m;
-    let mut engine = Engine::new(&scene, state)?;
+    let mut engine = crate::dem::select::build(&scene, state)?;
     let steps = collision_steps(base, pair, speed, dt);
     let mut record = Vec::with_capacity(steps as usize + 1);
-    let at = |e: &Engine| overlap_and_approach(pair, r, &e.state.positions, &e.state.velocities);
+    let at = |e: &Box<dyn DemEngine>| {
+        let s = e.state();
+        overlap_and_approach(pair, r, &s.positions, &s.velocities)
+    };
     record.push((engine.time(), at(&engine).0));
     for _ in 0..steps {
         engine.step()?;

@@ -165,3 +165,15 @@ struct Normal {
     overlap_rate: f64,
     sqrt_a: f64,
 }
+
+/// Hertz stiffness k_n = (4/3) E* √R*, N m^-3/2, with E* = E / (2(1−ν²)) for two bodies of
+/// the same material. For two equal spheres R* = R/2, which is the paper's (2/3) E √(R/2) / (1−ν²);
+/// for a sphere on a flat wall R* = R (SPEC §2).
+pub fn hertz_stiffness(youngs_pa: f64, poisson: f64, reduced_radius_m: f64) -> f64 {
+    4.0 / 3.0 * effective_modulus(youngs_pa, poisson) * reduced_radius_m.sqrt()
+}
+
+/// E* = E / (2(1−ν²)), Pa, for two bodies of the same material (SPEC §2).
+pub fn effective_modulus(youngs_pa: f64, poisson: f64) -> f64 {
+    youngs_pa / (2.0 * (1.0 - poisson * poisson))
+}

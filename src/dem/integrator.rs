@@ -10,259 +10,16 @@
 //!
 //! Time is n·δt, never an accumulated sum (SPEC §3). The step loop does not allocate.
 
-use crate::dem::contact::{ContactKinematics, ContactLaw};
+use crate::dem::contact::ContactKinematics;
+pub use crate::dem::contact::{effective_modulus, hertz_stiffness};
+use crate::dem::engine::{Bed, DemEngine};
+pub use crate::dem::engine::{Carry, Contacts, GearHistory, Other, Params, State, StepError};
 use crate::dem::ledger::{Energies, Flows};
+pub use crate::dem::neighbours::SKIN_FRACTION;
 use crate::dem::neighbours::{Check, NeighbourList};
-use crate::dem::walls::{BoxWalls, Wall};
+use crate::dem::walls::Wall;
 use crate::dem::Vec3;
-use crate::scene::{DampingVelocity, Integrator, LeverArm, Motion, Scene};
-use crate::sdof::PrimarySystem;
-use serde::{Deserialize, Serialize};
-use std::fmt;
-
-/// The dynamic state: everything needed to continue a run bit-identically.
-#[derive(Clone, Debug, PartialEq)]
-pub struct State {
-    /// Centre positions, m.
-    pub positions: Vec<Vec3>,
-    /// Centre velocities, m/s.
-    pub velocities: Vec<Vec3>,
-    /// Angular velocities, rad/s.
-    pub spins: Vec<Vec3>,
-    /// Primary mass (box floor) position z, m.
-    pub box_z: f64,
-    /// Primary mass velocity ż, m/s.
-    pub box_v: f64,
-    /// Steps taken since t = 0; t = step · δt.
-    pub step: u64,
-}
-
-impl State {
-    pub fn at_rest(positions: Vec<Vec3>) -> State {
-        let n = positions.len();
-        State {
-            positions,
-            velocities: vec![Vec3::zeros(); n],
-            spins: vec![Vec3::zeros(); n],
-            box_z: 0.0,
-            box_v: 0.0,
-            step: 0,
-        }
-    }
-}
-
-/// Who a grain was touching when the run was stopped.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Other {
-    Particle(usize),
-    Wall(Wall),
-}
-
-/// Why a step could not be taken. Each says when, who, and the likely cause.
-#[derive(Clone, Debug, PartialEq)]
-pub enum StepError {
-    NonFinite {
-        time_s: f64,
-        particle: usize,
-    },
-    Overlap {
-        time_s: f64,
-        particle: usize,
-        other: Other,
-        fraction_of_radius: f64,
-        limit: f64,
-    },
-}
-
-impl fmt::Display for StepError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            StepError::NonFinite { time_s, particle } => write!(
-                f,
-                "non-finite position of particle {particle} at t = {time_s:.9} s; likely cause: \
-                 the time step is too large for this contact law (see `pdamp info`)"
-            ),
-            StepError::Overlap {
-                time_s,
-                particle,
-                other,
-                fraction_of_radius,
-                limit,
-            } => {
-                let who = match other {
-                    Other::Particle(j) => format!("particle {j}"),
-                    Other::Wall(w) => format!("the {}", w.name()),
-                };
-                write!(
-                    f,
-                    "overlap of particle {particle} with {who} reached {fraction_of_radius:.3} R \
-                     (limit run.max_overlap_fraction = {limit}) at t = {time_s:.9} s; likely \
-                     cause: the time step is too large (see `pdamp info`)"
-                )
-            }
-        }
-    }
-}
-
-impl std::error::Error for StepError {}
-
-/// Constants of a run, computed once from the scene.
-#[derive(Clone, Debug)]
-pub struct Params {
-    /// δt, s.
-    pub dt: f64,
-    pub radius: f64,
-    /// Particle mass m, kg.
-    pub mass: f64,
-    /// Moment of inertia (2/5) m R², kg m².
-    pub inertia: f64,
-    pub gravity: f64,
-    pub pp: ContactLaw,
-    pub pw: ContactLaw,
-    pub lever_arm: LeverArm,
-    pub damping_velocity: DampingVelocity,
-    pub friction: bool,
-    pub rotation: bool,
-    pub walls: BoxWalls,
-    pub motion: Motion,
-    pub primary: PrimarySystem,
-    pub prescribed_amplitude: f64,
-    pub prescribed_phase: f64,
-    /// Overlap guard, m.
-    pub max_overlap: f64,
-    pub max_overlap_fraction: f64,
-}
-
-/// Hertz stiffness k_n = (4/3) E* √R*, N m^-3/2, with E* = E / (2(1−ν²)) for two bodies of
-/// the same material. For two equal spheres R* = R/2, which is the paper's (2/3) E √(R/2) / (1−ν²);
-/// for a sphere on a flat wall R* = R (SPEC §2).
-pub fn hertz_stiffness(youngs_pa: f64, poisson: f64, reduced_radius_m: f64) -> f64 {
-    4.0 / 3.0 * effective_modulus(youngs_pa, poisson) * reduced_radius_m.sqrt()
-}
-
-/// E* = E / (2(1−ν²)), Pa, for two bodies of the same material (SPEC §2).
-pub fn effective_modulus(youngs_pa: f64, poisson: f64) -> f64 {
-    youngs_pa / (2.0 * (1.0 - poisson * poisson))
-}
-
-impl Params {
-    pub fn from_scene(scene: &Scene) -> Params {
-        let p = &scene.particles;
-        let c = &scene.contact;
-        let mass = scene.particle_mass();
-        let law = |reduced_radius: f64| ContactLaw {
-            k_n: hertz_stiffness(p.youngs_modulus_pa, p.poisson_ratio, reduced_radius),
-            gamma_n: c.normal_damping,
-            gamma_s: if scene.physics.friction {
-                c.shear_damping
-            } else {
-                0.0
-            },
-            mu: if scene.physics.friction {
-                c.friction
-            } else {
-                0.0
-            },
-            clamp: c.clamp,
-        };
-        Params {
-            dt: scene.run.dt_s,
-            radius: p.radius_m,
-            mass,
-            inertia: 0.4 * mass * p.radius_m * p.radius_m,
-            gravity: scene.physics.gravity_m_s2,
-            pp: law(0.5 * p.radius_m),
-            pw: law(p.radius_m),
-            lever_arm: c.lever_arm,
-            damping_velocity: c.damping_velocity,
-            friction: scene.physics.friction,
-            rotation: scene.physics.rotation,
-            walls: BoxWalls {
-                lx: scene.enclosure.lx_m,
-                ly: scene.enclosure.ly_m,
-                lz: scene.enclosure.lz_m,
-            },
-            motion: scene.primary.motion,
-            primary: scene.primary_system(),
-            prescribed_amplitude: scene.primary.prescribed_amplitude_m,
-            prescribed_phase: scene.primary.prescribed_phase_rad,
-            max_overlap: scene.run.max_overlap_fraction * p.radius_m,
-            max_overlap_fraction: scene.run.max_overlap_fraction,
-        }
-    }
-
-    /// Box position and velocity imposed at time t (prescribed and fixed modes).
-    fn imposed_box(&self, t: f64) -> (f64, f64) {
-        match self.motion {
-            Motion::Prescribed => {
-                let w = self.primary.omega_rad_s;
-                let (s, c) = (w * t + self.prescribed_phase).sin_cos();
-                (
-                    self.prescribed_amplitude * c,
-                    -self.prescribed_amplitude * w * s,
-                )
-            }
-            Motion::Fixed | Motion::Coupled => (0.0, 0.0),
-        }
-    }
-
-    /// Lever arm from a centre to the contact point, m.
-    #[inline(always)]
-    fn lever(&self, overlap: f64) -> f64 {
-        match self.lever_arm {
-            LeverArm::Radius => self.radius,
-            // LIGGGHTS uses R − δ/2 for particle pairs and walls alike (SPEC §4).
-            LeverArm::RadiusMinusHalfOverlap => self.radius - 0.5 * overlap,
-        }
-    }
-}
-
-/// Counters a test or a driver can read after each step.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Contacts {
-    pub particle_pairs: u32,
-    pub floor: u32,
-    pub ceiling: u32,
-    pub side: u32,
-    /// Contacts at which |F_t| exceeded μ|F_n| (must stay 0; checked by the tests).
-    pub coulomb_violations: u64,
-}
-
-/// What the next step reads besides the [`State`]: the forces of the last evaluation, made with
-/// the predicted velocities and so not recomputable from the state, and the ledger's running
-/// sums. `State` + `Carry` continue a run bit-identically ([`Engine::resume`]). The neighbour
-/// list is not carried: its pairs are sorted and non-touching pairs add nothing, so a list
-/// rebuilt at the resume sums the same contacts in the same order.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Carry {
-    /// Force on each grain at the last evaluation, N.
-    pub force: Vec<[f64; 3]>,
-    /// Torque on each grain at the last evaluation, N m.
-    pub torque: Vec<[f64; 3]>,
-    /// Primary mass acceleration, m/s².
-    pub box_accel: f64,
-    /// z-force of the grains on the walls, N.
-    pub f_part: f64,
-    /// Elastic energy in the contacts, J.
-    pub elastic_j: f64,
-    /// Powers at the last evaluation (normal, friction, damper, base), W.
-    pub powers_w: [f64; 4],
-    pub flows: Flows,
-    pub contacts: Contacts,
-    /// Gear's higher derivatives ([`Integrator::Gear`] only).
-    #[serde(default)]
-    pub gear: Option<GearHistory>,
-}
-
-/// Gear's Nordsieck vector beyond the state's x, v and ω: the scaled higher derivatives
-/// h^k/k! d^k x/dt^k (translation, k = 2..4, m), h^k/k! d^k ω/dt^k (rotation, k = 1..3,
-/// rad/s) and the primary mass's [h²/2 z̈, h³/6 z⃛, h⁴/24 z⁗], m.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct GearHistory {
-    pub x: [Vec<[f64; 3]>; 3],
-    pub w: [Vec<[f64; 3]>; 3],
-    pub z: [f64; 3],
-}
+use crate::scene::{DampingVelocity, EngineKind, Integrator, Motion, Scene};
 
 /// Corrector coefficients of the 5-value Gear method for a second-order equation whose force
 /// depends on the velocity (c0 = 19/90 rather than 19/120; Gear 1971; Allen & Tildesley,
@@ -341,10 +98,6 @@ pub struct Engine {
     gear: Option<Gear>,
 }
 
-/// Skin of the Verlet list as a fraction of R. Measured with `pdamp bench`: 0.05 R beats 0.1 R and
-/// 0.2 R on both the settled and the shaken bed (fewer listed pairs out of contact).
-pub const SKIN_FRACTION: f64 = 0.05;
-
 impl Engine {
     /// Build the engine and evaluate the forces of the initial state.
     pub fn new(scene: &Scene, state: State) -> Result<Engine, StepError> {
@@ -389,22 +142,6 @@ impl Engine {
         Ok(engine)
     }
 
-    /// What, with the state, continues this run bit-identically.
-    pub fn carry(&self) -> Carry {
-        let arr = |v: &Vec3| [v.x, v.y, v.z];
-        Carry {
-            force: self.force.iter().map(arr).collect(),
-            torque: self.torque.iter().map(arr).collect(),
-            box_accel: self.box_accel,
-            f_part: self.f_part,
-            elastic_j: self.elastic,
-            powers_w: self.powers,
-            flows: self.flows,
-            contacts: self.contacts,
-            gear: self.gear.as_ref().map(Gear::history),
-        }
-    }
-
     /// Continue a run from a state and its carry, without re-evaluating the forces.
     pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<Engine, String> {
         let n = state.positions.len();
@@ -443,36 +180,6 @@ impl Engine {
             flows: carry.flows,
             contacts: carry.contacts,
         })
-    }
-
-    /// Simulated time t = step · δt, s.
-    pub fn time(&self) -> f64 {
-        self.state.step as f64 * self.params.dt
-    }
-
-    pub fn flows(&self) -> &Flows {
-        &self.flows
-    }
-
-    pub fn contacts(&self) -> &Contacts {
-        &self.contacts
-    }
-
-    /// z-force of the particles on the six walls at the current state, N.
-    pub fn particle_force_on_box(&self) -> f64 {
-        self.f_part
-    }
-
-    pub fn neighbour_builds(&self) -> u64 {
-        self.neighbours.builds()
-    }
-
-    /// One step of the scene's integrator.
-    pub fn step(&mut self) -> Result<(), StepError> {
-        if self.gear.is_some() {
-            return self.gear_step();
-        }
-        self.verlet_step()
     }
 
     /// One step of Gear's predictor–corrector: predict the Nordsieck vector by its Taylor
@@ -645,33 +352,16 @@ impl Engine {
         self.elastic = sums.elastic;
 
         let p = &self.params;
-        let z = self.state.box_z;
-        let (damper_power, base_power) = match p.motion {
-            Motion::Coupled => {
-                let sys = &p.primary;
-                let (u, u_dot) = sys.base(t);
-                let rel = box_v_eval - u_dot;
-                let f = -sys.stiffness_n_m * (z - u) - sys.damping_n_s_m * rel;
-                self.box_accel = (f + sums.f_part) / sys.mass_kg;
-                (sys.damping_n_s_m * rel * rel, u_dot * f)
-            }
-            // The moving walls do work on the grains: −F_part ż.
-            Motion::Prescribed | Motion::Fixed => {
-                self.box_accel = 0.0;
-                (0.0, -sums.f_part * box_v_eval)
-            }
-        };
+        let (box_accel, damper_power, base_power) =
+            p.primary_response(t, self.state.box_z, box_v_eval, sums.f_part);
+        self.box_accel = box_accel;
         let new = [
             sums.normal_power,
             sums.friction_power,
             damper_power,
             base_power,
         ];
-        let h = 0.5 * p.dt;
-        self.flows.normal_dissipated_j += h * (self.powers[0] + new[0]);
-        self.flows.friction_dissipated_j += h * (self.powers[1] + new[1]);
-        self.flows.damper_dissipated_j += h * (self.powers[2] + new[2]);
-        self.flows.base_work_j += h * (self.powers[3] + new[3]);
+        self.flows.add_trapezoid(0.5 * p.dt, &self.powers, &new);
         self.powers = new;
         Ok(())
     }
@@ -803,9 +493,57 @@ impl Engine {
         }
         Ok(sums)
     }
+}
 
-    /// Energies held now (velocities at the full step), J.
-    pub fn energies(&self) -> Energies {
+impl DemEngine for Engine {
+    fn kind(&self) -> EngineKind {
+        EngineKind::Reference
+    }
+
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn step(&mut self) -> Result<(), StepError> {
+        if self.gear.is_some() {
+            return self.gear_step();
+        }
+        self.verlet_step()
+    }
+
+    fn steps(&self) -> u64 {
+        self.state.step
+    }
+
+    fn box_motion(&self) -> (f64, f64) {
+        (self.state.box_z, self.state.box_v)
+    }
+
+    fn len(&self) -> usize {
+        self.state.positions.len()
+    }
+
+    fn state(&self) -> State {
+        self.state.clone()
+    }
+
+    fn carry(&self) -> Carry {
+        let arr = |v: &Vec3| [v.x, v.y, v.z];
+        Carry {
+            force: self.force.iter().map(arr).collect(),
+            torque: self.torque.iter().map(arr).collect(),
+            box_accel: self.box_accel,
+            f_part: self.f_part,
+            elastic_j: self.elastic,
+            powers_w: self.powers,
+            flows: self.flows,
+            contacts: self.contacts,
+            gear: self.gear.as_ref().map(Gear::history),
+            order: None,
+        }
+    }
+
+    fn energies(&self) -> Energies {
         let p = &self.params;
         let s = &self.state;
         let mut e = Energies::default();
@@ -815,12 +553,39 @@ impl Engine {
             e.gravitational_j += p.mass * p.gravity * s.positions[i].z;
         }
         e.elastic_j = self.elastic;
-        if p.motion == Motion::Coupled {
-            let (u, _) = p.primary.base(self.time());
-            e.box_kinetic_j = 0.5 * p.primary.mass_kg * s.box_v * s.box_v;
-            e.spring_j = 0.5 * p.primary.stiffness_n_m * (s.box_z - u) * (s.box_z - u);
-        }
+        p.add_primary_energies(&mut e, s.box_z, s.box_v, self.time());
         e
+    }
+
+    fn flows(&self) -> &Flows {
+        &self.flows
+    }
+
+    fn contacts(&self) -> &Contacts {
+        &self.contacts
+    }
+
+    fn particle_force_on_box(&self) -> f64 {
+        self.f_part
+    }
+
+    fn bed(&self) -> Bed {
+        let s = &self.state;
+        let r = self.params.radius;
+        let n = s.positions.len();
+        let (mut zc, mut vc) = (0.0, 0.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..n {
+            zc += s.positions[i].z;
+            vc += s.velocities[i].z;
+            lo = lo.min(s.positions[i].z - r);
+            hi = hi.max(s.positions[i].z + r);
+        }
+        Bed::from_sums(n, zc, vc, lo, hi)
+    }
+
+    fn neighbour_builds(&self) -> u64 {
+        self.neighbours.builds()
     }
 }
 

@@ -17,6 +17,15 @@ pub struct Flows {
 }
 
 impl Flows {
+    /// Trapezoidal step of the flows over one δt = 2h, from the powers (normal, friction,
+    /// damper, base; W) at the last evaluation to those at this one.
+    pub fn add_trapezoid(&mut self, h: f64, last: &[f64; 4], now: &[f64; 4]) {
+        self.normal_dissipated_j += h * (last[0] + now[0]);
+        self.friction_dissipated_j += h * (last[1] + now[1]);
+        self.damper_dissipated_j += h * (last[2] + now[2]);
+        self.base_work_j += h * (last[3] + now[3]);
+    }
+
     pub fn dissipated(&self) -> f64 {
         self.normal_dissipated_j + self.friction_dissipated_j + self.damper_dissipated_j
     }

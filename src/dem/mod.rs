@@ -11,12 +11,15 @@
 
 pub mod collide;
 pub mod contact;
+pub mod engine;
+pub mod fast;
 pub mod integrator;
 pub mod ledger;
 pub mod neighbours;
 pub mod observe;
 pub mod prepare;
 pub mod rng;
+pub mod select;
 pub mod stability;
 pub mod walls;
 
@@ -28,4 +31,6 @@ pub const ENGINE_REVISION: u32 = 2;
 /// Three-vector of f64 used throughout the core.
 pub type Vec3 = nalgebra::Vector3<f64>;
 
-pub use integrator::{Engine, State, StepError};
+pub use engine::DemEngine;
+pub use engine::{State, StepError};
+pub use integrator::Engine;

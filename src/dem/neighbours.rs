@@ -9,6 +9,10 @@
 use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::Vec3;
 
+/// Skin of the Verlet list as a fraction of R. Measured with `pdamp bench`: 0.05 R beats 0.1 R and
+/// 0.2 R on both the settled and the shaken bed (fewer listed pairs out of contact).
+pub const SKIN_FRACTION: f64 = 0.05;
+
 pub struct NeighbourList {
     /// Pair cut-off at build time, 2R + skin, m.
     cutoff: f64,

@@ -1,9 +1,7 @@
 //! What a run records at each output sample (issue 2, item 8): box motion, the grains' centre
 //! of mass and envelope, the force on the box and the energy ledger.
 
-use crate::dem::ledger::{balance, Balance, Energies, Flows};
-use crate::dem::Engine;
-use crate::scene::Motion;
+use crate::dem::ledger::{Balance, Energies, Flows};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -94,49 +92,6 @@ impl Sample {
     }
 }
 
-impl Engine {
-    /// Observe the current state. `start` is the energy at the start of the run.
-    pub fn sample(&self, start: &Energies) -> Sample {
-        let p = &self.params;
-        let s = &self.state;
-        let t = self.time();
-        let n = s.positions.len();
-        let (mut zc, mut vc) = (0.0, 0.0);
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..n {
-            zc += s.positions[i].z;
-            vc += s.velocities[i].z;
-            lo = lo.min(s.positions[i].z - p.radius);
-            hi = hi.max(s.positions[i].z + p.radius);
-        }
-        let inv = if n > 0 { 1.0 / n as f64 } else { f64::NAN };
-        let u = if p.motion == Motion::Coupled {
-            p.primary.base(t).0
-        } else {
-            0.0
-        };
-        let energies = self.energies();
-        let c = self.contacts();
-        Sample {
-            t,
-            u,
-            z: s.box_z,
-            z_dot: s.box_v,
-            z_com: zc * inv,
-            v_com: vc * inv,
-            z_low: if n > 0 { lo } else { f64::NAN },
-            z_high: if n > 0 { hi } else { f64::NAN },
-            f_part: self.particle_force_on_box(),
-            floor_contacts: c.floor,
-            ceiling_contacts: c.ceiling,
-            pair_contacts: c.particle_pairs,
-            energies,
-            flows: *self.flows(),
-            balance: balance(start, &energies, self.flows()),
-        }
-    }
-}
-
 /// Box extremes and grain dissipation over the second half of the run, seen every step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SecondHalf {
@@ -156,19 +111,18 @@ impl SecondHalf {
     }
 
     #[inline]
-    pub fn observe(&mut self, step: u64, e: &Engine) {
+    /// The state after step `step`: box position z (m), ledger flows and time t (s).
+    pub fn observe(&mut self, step: u64, z: f64, flows: &Flows, t: f64) {
         if step < self.from_step {
             return;
         }
-        let z = e.state.box_z;
         self.extremes = Some(match self.extremes {
             Some((lo, hi)) => (lo.min(z), hi.max(z)),
             None => (z, z),
         });
         if self.dissipated_at_start.is_none() {
-            let f = e.flows();
             self.dissipated_at_start =
-                Some((e.time(), f.normal_dissipated_j + f.friction_dissipated_j));
+                Some((t, flows.normal_dissipated_j + flows.friction_dissipated_j));
         }
     }
 
@@ -176,11 +130,11 @@ impl SecondHalf {
         self.extremes.map_or(f64::NAN, |(lo, hi)| 0.5 * (hi - lo))
     }
 
-    pub fn grain_power(&self, e: &Engine) -> f64 {
+    /// Mean grain dissipation (W) from the start of the second half to time t with `flows`.
+    pub fn grain_power(&self, t: f64, flows: &Flows) -> f64 {
         match self.dissipated_at_start {
-            Some((t0, d0)) if e.time() > t0 => {
-                let f = e.flows();
-                (f.normal_dissipated_j + f.friction_dissipated_j - d0) / (e.time() - t0)
+            Some((t0, d0)) if t > t0 => {
+                (flows.normal_dissipated_j + flows.friction_dissipated_j - d0) / (t - t0)
             }
             _ => f64::NAN,
         }

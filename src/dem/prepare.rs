@@ -7,7 +7,7 @@
 //! settled bed still creeps (SPEC §4): the criterion is an energy and a time, not "at rest".
 
 use crate::dem::rng::SplitMix64;
-use crate::dem::{Engine, State, StepError, Vec3};
+use crate::dem::{State, StepError, Vec3};
 use crate::scene::{Motion, Scene, LATTICE_PITCH_RADII};
 use std::fmt;
 
@@ -103,7 +103,8 @@ pub fn settle(
     mut progress: impl FnMut(f64, f64) -> bool,
 ) -> Result<(State, SettleReport), SettleError> {
     let s = settling_scene(scene);
-    let mut engine = Engine::new(&s, fill(&s)).map_err(SettleError::Step)?;
+    // The scene's engine (`run.engine`): the reference unless a scene asks for the fast one.
+    let mut engine = crate::dem::select::build(&s, fill(&s)).map_err(SettleError::Step)?;
     let dt = s.run.dt_s;
     let check_every = ((1e-3 / dt).round() as u64).max(1);
     let max_steps = (s.prepare.settle_max_s / dt).ceil() as u64;
@@ -119,9 +120,9 @@ pub fn settle(
                 at_s: engine.time(),
             });
         }
-        let n = engine.state.step;
+        let n = engine.steps();
         if n >= min_steps && ke < s.prepare.settle_kinetic_energy_j {
-            let mut state = engine.state.clone();
+            let mut state = engine.state();
             state.step = 0;
             let report = bed_report(&state, s.particles.radius_m, engine.time(), ke);
             return Ok((state, report));

@@ -6,15 +6,16 @@ use crate::scene::Scene;
 use std::path::Path;
 
 /// Particle-steps per second of `peer` on `scene` starting from `settled`, timed by the
-/// peer's own loop timer (set-up and file reading excluded, as for pdamp).
+/// peer's own loop timer (set-up and file reading excluded, as for pdamp), on `np` MPI ranks.
 pub fn run_peer(
     peer: Peer,
     scene: &Scene,
     settled: &State,
     duration: f64,
     work: &Path,
+    np: usize,
 ) -> Result<f64, String> {
-    let dir = work.join(format!("{}-{}", peer.name(), scene.hash()));
+    let dir = work.join(format!("{}-{}-np{np}", peer.name(), scene.hash()));
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let s = scene.clone();
     if s.primary.motion == crate::scene::Motion::Prescribed
@@ -32,7 +33,7 @@ pub fn run_peer(
     write("particles.data", deck::data_file(&s, &start))?;
     write("box.stl", deck::box_stl(&s, 0.0))?;
     write("in.bench", deck::bench_deck(peer, &s, steps))?;
-    let log = runner::run(peer, &dir, "in.bench")?;
+    let log = runner::run_np(peer, &dir, "in.bench", np)?;
     let (secs, n, atoms) = runner::loop_time(&log)
         .ok_or_else(|| format!("no 'Loop time' line in {}/log.txt", dir.display()))?;
     if atoms as usize != start.positions.len() {

@@ -8,6 +8,7 @@
 //! steady-state statistics in [`crate::liggghts::steady`].
 
 use crate::dem::collide::{self, Pair};
+use crate::dem::DemEngine;
 use crate::dem::{Engine, State, Vec3};
 use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
 use crate::liggghts::steady;

@@ -10,6 +10,7 @@
 //! at that step, and the block means over every step since the last record of the grains'
 //! z-force on the box F and of the power the box puts into the grains, −F ż_box.
 
+use crate::dem::DemEngine;
 use crate::dem::{Engine, State};
 use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
 use std::fmt::Write as _;

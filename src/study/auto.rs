@@ -15,6 +15,7 @@
 //!    [`PROOF_X_TOLERANCE`]. If either fails, the frequency runs the DEM.
 
 use crate::dem::prepare::lumped_start;
+use crate::dem::DemEngine;
 use crate::dem::{Engine, State};
 use crate::models::{lumped_acceleration_over_g, lumped_amplitude, Model};
 use crate::scene::Scene;

@@ -15,6 +15,7 @@ use crate::dem::collide::{collide, Pair};
 use crate::dem::prepare::{self, lumped_start};
 use crate::dem::rng::SplitMix64;
 use crate::dem::stability;
+use crate::dem::DemEngine;
 use crate::dem::{Engine, State, Vec3};
 use crate::io::plot::{save_panels, Figure};
 use crate::scene::{Motion, Scene};

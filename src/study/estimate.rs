@@ -9,6 +9,7 @@
 //! Slurm array of one task per frequency.
 
 use crate::dem::prepare::lumped_start;
+use crate::dem::DemEngine;
 use crate::dem::{Engine, State};
 use crate::models::{lumped_acceleration_over_g, Model};
 use crate::scene::Scene;

@@ -5,7 +5,8 @@
 use crate::analysis::record::{Emitted, Recorder, Row};
 use crate::dem::observe::{Sample, SecondHalf};
 use crate::dem::prepare::SettleReport;
-use crate::dem::{Engine, State};
+use crate::dem::DemEngine;
+use crate::dem::State;
 use crate::io::checkpoint::{self, Checkpoint, Driver};
 use crate::io::progress::Progress;
 use crate::io::record;
@@ -136,7 +137,7 @@ pub fn run(
             None
         },
     };
-    let engine = match Engine::new(scene, state) {
+    let engine = match crate::dem::select::build(scene, state) {
         Ok(e) => e,
         Err(e) => {
             summary.stopped_because = Some(e.to_string());
@@ -318,7 +319,7 @@ pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<R
         cp.driver.files.clone(),
     );
     summary.resumed_from_step = Some(cp.step);
-    let engine = Engine::resume(&scene, state, cp.carry.clone())?;
+    let engine = crate::dem::select::resume(&scene, state, cp.carry.clone())?;
     let opts = RunOptions {
         out_dir: dir.to_path_buf(),
         snapshot_interval_s: cp.snapshot_interval_s,
@@ -372,7 +373,7 @@ fn new_summary(
 #[allow(clippy::too_many_arguments)]
 fn drive(
     scene: &Scene,
-    mut engine: Engine,
+    mut engine: Box<dyn DemEngine>,
     mut driver: Driver,
     mut out: Outputs,
     mut summary: RunSummary,
@@ -386,39 +387,42 @@ fn drive(
     let per = |s: Option<f64>| s.map(|s| ((s / dt).round() as u64).max(1));
     let snap_every = per(opts.snapshot_interval_s);
     let checkpoint_every = per(opts.checkpoint_every_s);
-    let n = engine.state.positions.len();
-    let first_step = engine.state.step;
+    let n = engine.len();
+    let first_step = engine.steps();
     let started = Instant::now();
     let mut progress = Progress::new("run");
     let mut last_flush = Instant::now();
     let settled = summary.settled.map(|r| (r, summary.settled_from_cache));
-    let save = |engine: &Engine, driver: &mut Driver, out: &mut Outputs| -> Result<(), String> {
-        out.sync()
-            .map_err(|e| format!("cannot write the run's files: {e}"))?;
-        driver.series_bytes = out.series.as_ref().map_or(0, |c| c.bytes);
-        driver.record_bytes = out
-            .record
-            .as_ref()
-            .map_or((0, 0), |(a, b)| (a.bytes, b.bytes));
-        let cp = Checkpoint::new(
-            scene.to_toml(),
-            scene.hash(),
-            opts.snapshot_interval_s,
-            opts.checkpoint_every_s.unwrap_or(0.0),
-            settled,
-            &engine.state,
-            engine.carry(),
-            driver.clone(),
-        );
-        checkpoint::write(&opts.out_dir, &cp)
-    };
-    while stop.is_none() && engine.state.step < total_steps {
+    let save =
+        |engine: &dyn DemEngine, driver: &mut Driver, out: &mut Outputs| -> Result<(), String> {
+            out.sync()
+                .map_err(|e| format!("cannot write the run's files: {e}"))?;
+            driver.series_bytes = out.series.as_ref().map_or(0, |c| c.bytes);
+            driver.record_bytes = out
+                .record
+                .as_ref()
+                .map_or((0, 0), |(a, b)| (a.bytes, b.bytes));
+            let cp = Checkpoint::new(
+                scene.to_toml(),
+                scene.hash(),
+                opts.snapshot_interval_s,
+                opts.checkpoint_every_s.unwrap_or(0.0),
+                settled,
+                &engine.state(),
+                engine.carry(),
+                driver.clone(),
+            );
+            checkpoint::write(&opts.out_dir, &cp)
+        };
+    while stop.is_none() && engine.steps() < total_steps {
         if let Err(e) = engine.step() {
             stop = Some(e.to_string());
             break;
         }
-        let k = engine.state.step;
-        driver.stats.observe(k, &engine);
+        let k = engine.steps();
+        driver
+            .stats
+            .observe(k, engine.box_motion().0, engine.flows(), engine.time());
         if k % every == 0 || k == total_steps {
             let row = engine.sample(&driver.start);
             if let Err(e) = out.write(&mut driver, &row) {
@@ -444,7 +448,7 @@ fn drive(
         }
         if let Some(se) = snap_every {
             if k % se == 0 {
-                if let Err(e) = write_snapshot(&opts.out_dir, &engine, k / se, &mut driver.files) {
+                if let Err(e) = write_snapshot(&opts.out_dir, &*engine, k / se, &mut driver.files) {
                     stop = Some(e);
                 }
             }
@@ -452,7 +456,7 @@ fn drive(
         let interrupted = stop.is_some() && interrupt.load(Ordering::SeqCst);
         if let Some(ce) = checkpoint_every {
             if (k % ce == 0 || interrupted) && k < total_steps {
-                if let Err(e) = save(&engine, &mut driver, &mut out) {
+                if let Err(e) = save(&*engine, &mut driver, &mut out) {
                     stop.get_or_insert(e);
                 } else {
                     summary.steps = k;
@@ -542,8 +546,8 @@ fn drive(
     }
     let wall = started.elapsed().as_secs_f64();
     let last = engine.sample(&driver.start);
-    let steps_here = engine.state.step - first_step;
-    summary.steps = engine.state.step;
+    let steps_here = engine.steps() - first_step;
+    summary.steps = engine.steps();
     summary.simulated_s = engine.time();
     summary.wall_time_s = wall;
     summary.particle_steps_per_s = if wall > 0.0 {
@@ -554,7 +558,7 @@ fn drive(
     summary.balance_residual_rel = last.balance.relative;
     summary.balance_residual_j = last.balance.residual_j;
     summary.box_amplitude_half_pp_m = driver.stats.half_peak_to_peak();
-    summary.grain_dissipation_w = driver.stats.grain_power(&engine);
+    summary.grain_dissipation_w = driver.stats.grain_power(engine.time(), engine.flows());
     summary.files = driver.files.clone();
     summary.complete = stop.is_none();
     if summary.complete && checkpoint_every.is_some() {
@@ -667,18 +671,19 @@ fn write_row(out: &mut impl Write, s: &Sample) -> std::io::Result<()> {
 
 fn write_snapshot(
     dir: &Path,
-    engine: &Engine,
+    engine: &dyn DemEngine,
     index: u64,
     files: &mut Vec<String>,
 ) -> Result<(), String> {
     let t = engine.time();
     let csv_name = format!("snapshot-{index:06}.csv");
     let vtk_name = format!("snapshot-{index:06}.vtk");
-    std::fs::write(dir.join(&csv_name), snapshot::csv(&engine.state, t))
+    let state = engine.state();
+    std::fs::write(dir.join(&csv_name), snapshot::csv(&state, t))
         .map_err(|e| format!("cannot write {csv_name}: {e}"))?;
     std::fs::write(
         dir.join(&vtk_name),
-        snapshot::vtk(&engine.state, t, engine.params.radius),
+        snapshot::vtk(&state, t, engine.params().radius),
     )
     .map_err(|e| format!("cannot write {vtk_name}: {e}"))?;
     files.push(csv_name);

@@ -2,7 +2,27 @@
 //! contact reference is in the library, `pdamp::accuracy::ode`, shared with the chart.
 #![allow(dead_code)]
 
-use pdamp::scene::Scene;
+use pdamp::dem::{DemEngine, State};
+use pdamp::scene::{EngineKind, Scene};
+
+/// The engines the conformance suite holds to the same claims: every test that calls
+/// [`engines`] runs its claim on each (README, "The conformance suite"). A third engine is
+/// added here, after it joins `EngineKind` and `pdamp::dem::select::build`.
+pub fn engines() -> [EngineKind; 2] {
+    [EngineKind::Reference, EngineKind::Fast]
+}
+
+/// `scene` run by engine `kind`.
+pub fn with_engine(scene: &Scene, kind: EngineKind) -> Scene {
+    let mut s = scene.clone();
+    s.run.engine = kind;
+    s
+}
+
+/// Engine `kind` on `scene` from `state`, its forces evaluated.
+pub fn engine(scene: &Scene, kind: EngineKind, state: State) -> Box<dyn DemEngine> {
+    pdamp::dem::select::build(&with_engine(scene, kind), state).expect("the engine starts")
+}
 
 /// The paper scene, made small: `n` particles, fixed box, short run.
 pub fn small_scene(n: usize) -> Scene {

@@ -1,0 +1,1631 @@
+//! The fast engine (issue 18): the reference's physics (paper eqs. 1–3, SPEC §2–3) and
+//! velocity Verlet step, laid out for speed. The reference ([`crate::dem::Engine`]) stays the
+//! simple one; this one is held to the same claims by the conformance suite
+//! (every test over `support::engines()`) and to the reference's trajectories by
+//! `tests/fast_engine.rs`.
+//!
+//! What differs, and why it is faster (each step measured in `reference/BENCHMARKS.md`):
+//! - **Structure of arrays.** x, y, z of every per-grain vector in their own `Vec<f64>`, so the
+//!   Verlet updates and the displacement check are plain vector loops.
+//! - **Cell order.** Every [`REORDER_EVERY`] steps the grains are renumbered in the order of
+//!   the neighbour grid's cells, so the partners of a contact sit close in memory. The scene's
+//!   numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
+//! - **Contacts first, then forces.** A first pass over the Verlet list writes the slots of the
+//!   pairs that touch into a compact buffer, without a branch. The force pass then
+//!   runs over touching pairs only, [`LANES`] at a time, with the viscous/Coulomb choice of
+//!   eq. 2 and the clamp of eq. 1 made by selection, not branches. Compiled for AVX2 when the
+//!   CPU has it (four lanes in one register), else SSE2; both give the same bits, because no
+//!   fused multiply–add is used and every lane does the IEEE operations of one contact.
+//! - **Partitions.** For large N the touching pairs are split by the first grain's slot into
+//!   [`partitions`] parts whose forces go to separate buffers, summed in a fixed order. The
+//!   number of parts depends on N only, so the bits do not depend on the number of threads.
+//!
+//! Determinism and resume: the sums run in an order fixed by the slots of the touching pairs,
+//! which the list's extra (non-touching) pairs do not change; the renumbering happens at fixed
+//! steps; the carry holds the slot order. So a resumed run repeats a run never stopped bit for
+//! bit (`tests/checkpoint.rs`, `tests/fast_engine.rs`).
+
+use crate::dem::contact::{Clamp, ContactKinematics, ContactLaw};
+use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
+use crate::dem::ledger::{Energies, Flows};
+use crate::dem::walls::Wall;
+use crate::dem::{State, StepError, Vec3};
+use crate::scene::{DampingVelocity, EngineKind, Integrator, LeverArm, Motion, Scene};
+
+/// Contacts evaluated together in the pair kernel: one AVX2 register of f64.
+pub const LANES: usize = 4;
+
+/// Steps between renumberings of the grains into cell order. A granular bed rearranges over
+/// many thousands of steps at δt ≈ 1e-7 s, so this keeps the order fresh at a cost of one
+/// extra list build per 1000 steps.
+pub const REORDER_EVERY: u64 = 1000;
+
+/// Skin of the Verlet list as a fraction of R, as the reference's (measured there).
+const SKIN_FRACTION: f64 = crate::dem::neighbours::SKIN_FRACTION;
+
+/// Number of force partitions for `n` grains: one below 2000 grains (the reduction would cost
+/// more than a second thread saves), then one per 2000 grains up to [`MAX_PARTITIONS`].
+pub fn partitions(n: usize) -> usize {
+    (n / 2000).clamp(1, MAX_PARTITIONS)
+}
+
+/// The most force partitions (and so the most threads the pair pass can use).
+pub const MAX_PARTITIONS: usize = 8;
+
+/// Three components of a per-grain vector, each in its own array.
+#[derive(Clone, Debug, Default)]
+struct Soa3 {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl Soa3 {
+    fn zeros(n: usize) -> Soa3 {
+        Soa3 {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            z: vec![0.0; n],
+        }
+    }
+
+    fn from_rows(rows: impl Iterator<Item = [f64; 3]>) -> Soa3 {
+        let mut s = Soa3::default();
+        for [a, b, c] in rows {
+            s.x.push(a);
+            s.y.push(b);
+            s.z.push(c);
+        }
+        s
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x[i], self.y[i], self.z[i])
+    }
+
+    #[inline(always)]
+    fn add(&mut self, i: usize, v: Vec3) {
+        self.x[i] += v.x;
+        self.y[i] += v.y;
+        self.z[i] += v.z;
+    }
+
+    /// Copy `other` into the existing buffers (no allocation once they are large enough).
+    fn copy_from(&mut self, other: &Soa3) {
+        for (d, s) in [
+            (&mut self.x, &other.x),
+            (&mut self.y, &other.y),
+            (&mut self.z, &other.z),
+        ] {
+            d.clear();
+            d.extend_from_slice(s);
+        }
+    }
+
+    fn fill(&mut self, v: [f64; 3]) {
+        self.x.fill(v[0]);
+        self.y.fill(v[1]);
+        self.z.fill(v[2]);
+    }
+
+    /// Rearrange so that new slot k holds old slot `order[k]`.
+    fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+        for c in [&mut self.x, &mut self.y, &mut self.z] {
+            scratch.clear();
+            scratch.extend(order.iter().map(|&o| c[o as usize]));
+            std::mem::swap(c, scratch);
+        }
+    }
+
+    /// The rows in the scene's numbering: row `id[k]` is slot k.
+    fn rows_by_id(&self, id: &[u32]) -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; id.len()];
+        for (k, &i) in id.iter().enumerate() {
+            out[i as usize] = [self.x[k], self.y[k], self.z[k]];
+        }
+        out
+    }
+}
+
+/// The Verlet list in slot numbering (same skin and validity rule as the reference's,
+/// [`crate::dem::neighbours`]), with its wall candidates grouped by wall.
+struct List {
+    /// 2R + skin, m.
+    cutoff: f64,
+    /// skin/2, m.
+    trigger: f64,
+    radius: f64,
+    pi: Vec<u32>,
+    pj: Vec<u32>,
+    /// Candidates per wall, in the order of [`WALLS`], each in slot order.
+    walls: [Vec<u32>; 6],
+    reference: Soa3,
+    reference_floor: f64,
+    builds: u64,
+    cell_head: Vec<u32>,
+    cell_next: Vec<u32>,
+    cell_of: Vec<u32>,
+    pairs_scratch: Vec<(u32, u32)>,
+}
+
+const WALLS: [Wall; 6] = [
+    Wall::Floor,
+    Wall::Ceiling,
+    Wall::XLow,
+    Wall::XHigh,
+    Wall::YLow,
+    Wall::YHigh,
+];
+
+const EMPTY: u32 = u32::MAX;
+
+/// The cell grid over the grains' bounding box, cells of side ≥ `c`.
+struct Grid {
+    lo: [f64; 3],
+    c: f64,
+    dims: [usize; 3],
+}
+
+impl Grid {
+    fn over(x: &Soa3, c: f64) -> Grid {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for (k, comp) in [&x.x, &x.y, &x.z].into_iter().enumerate() {
+            for &v in comp.iter() {
+                lo[k] = lo[k].min(v);
+                hi[k] = hi[k].max(v);
+            }
+        }
+        let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
+        Grid { lo, c, dims }
+    }
+
+    #[inline(always)]
+    fn coords(&self, p: [f64; 3]) -> [usize; 3] {
+        [0, 1, 2].map(|k| (((p[k] - self.lo[k]) / self.c) as usize).min(self.dims[k] - 1))
+    }
+
+    #[inline(always)]
+    fn id(&self, [a, b, d]: [usize; 3]) -> usize {
+        (d * self.dims[1] + b) * self.dims[0] + a
+    }
+
+    fn cells(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+}
+
+impl List {
+    fn new(radius: f64, n: usize) -> List {
+        let skin = SKIN_FRACTION * radius;
+        List {
+            cutoff: 2.0 * radius + skin,
+            trigger: 0.5 * skin,
+            radius,
+            pi: Vec::with_capacity(8 * n),
+            pj: Vec::with_capacity(8 * n),
+            walls: std::array::from_fn(|_| Vec::with_capacity(n)),
+            reference: Soa3::zeros(n),
+            reference_floor: 0.0,
+            builds: 0,
+            cell_head: Vec::new(),
+            cell_next: vec![EMPTY; n],
+            cell_of: vec![0; n],
+            pairs_scratch: Vec::with_capacity(8 * n),
+        }
+    }
+
+    /// Whether some grain moved more than skin/2 since the last build, in the lab frame or
+    /// relative to the box; `Err(slot)` for a non-finite position.
+    fn stale(&self, x: &Soa3, floor_z: f64) -> Result<bool, usize> {
+        if self.builds == 0 {
+            return Ok(true);
+        }
+        let t2 = self.trigger * self.trigger;
+        let shift = floor_z - self.reference_floor;
+        let r = &self.reference;
+        let mut stale = false;
+        // A non-finite coordinate makes the sum non-finite; the sum is checked once, after.
+        let mut total = 0.0;
+        for k in 0..x.x.len() {
+            let (dx, dy, dz) = (x.x[k] - r.x[k], x.y[k] - r.y[k], x.z[k] - r.z[k]);
+            let lateral = dx * dx + dy * dy;
+            let lab = lateral + dz * dz;
+            let boxed = lateral + (dz - shift) * (dz - shift);
+            stale |= (lab > t2) | (boxed > t2);
+            total += lab;
+        }
+        if !total.is_finite() {
+            let finite = |k: usize| {
+                (x.x[k] - r.x[k]).is_finite()
+                    && (x.y[k] - r.y[k]).is_finite()
+                    && (x.z[k] - r.z[k]).is_finite()
+            };
+            if let Some(bad) = (0..x.x.len()).find(|&k| !finite(k)) {
+                return Err(bad);
+            }
+        }
+        Ok(stale)
+    }
+
+    /// Build the list at positions `x` (slot numbering), sorted by (i, j).
+    fn rebuild(&mut self, x: &Soa3, walls: &crate::dem::walls::BoxWalls, floor_z: f64) {
+        let n = x.x.len();
+        self.builds += 1;
+        self.reference.copy_from(x);
+        self.reference_floor = floor_z;
+        let reach = self.radius + 2.0 * self.trigger;
+        for w in self.walls.iter_mut() {
+            w.clear();
+        }
+        for k in 0..n {
+            let p = x.get(k);
+            for (m, (_, distance, _)) in walls.distances(&p, floor_z).into_iter().enumerate() {
+                if distance < reach {
+                    self.walls[m].push(k as u32);
+                }
+            }
+        }
+        self.pi.clear();
+        self.pj.clear();
+        if n < 2 {
+            return;
+        }
+        let g = Grid::over(x, self.cutoff);
+        self.cell_head.clear();
+        self.cell_head.resize(g.cells(), EMPTY);
+        self.cell_next.resize(n, EMPTY);
+        self.cell_of.resize(n, 0);
+        for k in 0..n {
+            let id = g.id(g.coords([x.x[k], x.y[k], x.z[k]]));
+            self.cell_of[k] = id as u32;
+            self.cell_next[k] = self.cell_head[id];
+            self.cell_head[id] = k as u32;
+        }
+        let c2 = self.cutoff * self.cutoff;
+        let pairs = &mut self.pairs_scratch;
+        pairs.clear();
+        for k in 0..n {
+            let [a, b, d] = g.coords([x.x[k], x.y[k], x.z[k]]);
+            for dz in d.saturating_sub(1)..=(d + 1).min(g.dims[2] - 1) {
+                for dy in b.saturating_sub(1)..=(b + 1).min(g.dims[1] - 1) {
+                    for dx in a.saturating_sub(1)..=(a + 1).min(g.dims[0] - 1) {
+                        let mut j = self.cell_head[g.id([dx, dy, dz])];
+                        while j != EMPTY {
+                            let ju = j as usize;
+                            if ju > k {
+                                let (ex, ey, ez) =
+                                    (x.x[ju] - x.x[k], x.y[ju] - x.y[k], x.z[ju] - x.z[k]);
+                                if ex * ex + ey * ey + ez * ez < c2 {
+                                    pairs.push((k as u32, j));
+                                }
+                            }
+                            j = self.cell_next[ju];
+                        }
+                    }
+                }
+            }
+        }
+        pairs.sort_unstable();
+        self.pi.extend(pairs.iter().map(|p| p.0));
+        self.pj.extend(pairs.iter().map(|p| p.1));
+    }
+}
+
+/// The touching pairs of one evaluation, as slots.
+#[derive(Default)]
+struct Touching {
+    i: Vec<u32>,
+    j: Vec<u32>,
+}
+
+impl Touching {
+    fn reserve(&mut self, n: usize) {
+        for v in [&mut self.i, &mut self.j] {
+            if v.len() < n {
+                v.resize(n, 0);
+            }
+        }
+    }
+}
+
+/// Writes the listed pairs closer than √c2 to `out_i`, `out_j` (each at least [`LANES`]
+/// longer than the list) in list order, without a branch; returns how many, and whether one is
+/// closer than √guard2. Every slot in `pi`, `pj` must be < the length of `x`, `y` and `z`:
+/// the list is built from those grains ([`List::rebuild`]).
+#[allow(clippy::too_many_arguments)]
+fn touching_pairs(
+    x: &[f64],
+    y: &[f64],
+    z: &[f64],
+    pi: &[u32],
+    pj: &[u32],
+    c2: f64,
+    guard2: f64,
+    out_i: &mut [u32],
+    out_j: &mut [u32],
+    simd: bool,
+) -> (usize, bool) {
+    assert!(
+        out_i.len() >= pi.len() + LANES && out_j.len() >= pi.len() + LANES && pj.len() == pi.len()
+    );
+    assert!(x.len() == y.len() && y.len() == z.len());
+    debug_assert!(pi.iter().chain(pj).all(|&k| (k as usize) < x.len()));
+    let (mut m, mut over, mut k) = (0, false, 0);
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: the CPU has AVX2 (`simd`); the slots and lengths are as documented above.
+        (m, over, k) = unsafe { avx2::touching_pairs(x, y, z, pi, pj, c2, guard2, out_i, out_j) };
+    }
+    let _ = simd;
+    for k in k..pi.len() {
+        // SAFETY: k < pi.len() = pj.len(); every slot < x.len() (documented above);
+        // m ≤ k < out.len().
+        unsafe {
+            let (i, j) = (*pi.get_unchecked(k), *pj.get_unchecked(k));
+            let (iu, ju) = (i as usize, j as usize);
+            let dx = x.get_unchecked(iu) - x.get_unchecked(ju);
+            let dy = y.get_unchecked(iu) - y.get_unchecked(ju);
+            let dz = z.get_unchecked(iu) - z.get_unchecked(ju);
+            let d2 = dx * dx + dy * dy + dz * dz;
+            *out_i.get_unchecked_mut(m) = i;
+            *out_j.get_unchecked_mut(m) = j;
+            over |= d2 < guard2;
+            m += (d2 < c2) as usize;
+        }
+    }
+    (m, over)
+}
+
+/// One partition's output: its force and torque buffers (not used by partition 0, which
+/// writes the engine's own) and its sums.
+#[derive(Default)]
+struct Part {
+    f: Soa3,
+    t: Soa3,
+    sums: Sums,
+}
+
+#[derive(Clone, Copy, Default)]
+struct Sums {
+    f_part: f64,
+    elastic: f64,
+    normal_power: f64,
+    friction_power: f64,
+    violations: u64,
+}
+
+/// Constants of the pair kernel.
+#[derive(Clone, Copy)]
+struct PairLaw {
+    law: ContactLaw,
+    d_contact: f64,
+    radius: f64,
+    /// ℓ = R − this · α: 0 for ℓ = R (then exactly R), ½ for LIGGGHTS' R − α/2 (SPEC §4).
+    lever_per_overlap: f64,
+}
+
+/// The fast engine: the state in slots (cell order), the Verlet list and the buffers the step
+/// reuses. It reports everything in the scene's numbering ([`DemEngine`]).
+pub struct FastEngine {
+    params: Params,
+    step: u64,
+    box_z: f64,
+    box_v: f64,
+    x: Soa3,
+    v: Soa3,
+    w: Soa3,
+    f: Soa3,
+    t: Soa3,
+    ve: Soa3,
+    we: Soa3,
+    /// Scene index of the grain in each slot.
+    id: Vec<u32>,
+    list: List,
+    touching: Touching,
+    parts: Vec<Part>,
+    box_accel: f64,
+    f_part: f64,
+    elastic: f64,
+    powers: [f64; 4],
+    flows: Flows,
+    contacts: Contacts,
+    /// Use the AVX2 build of the pair kernel (when the CPU has it).
+    simd: bool,
+    /// Threads for the pair forces (at most one per partition; the bits do not depend on it).
+    threads: usize,
+    scratch: Vec<f64>,
+    order_scratch: Vec<u32>,
+    /// (cell, scene index, slot) of each grain at a renumbering.
+    keyed: Vec<(u32, u32, u32)>,
+}
+
+impl FastEngine {
+    /// Build the engine and evaluate the forces of the initial state, as [`crate::dem::Engine::new`].
+    pub fn new(scene: &Scene, state: State) -> Result<FastEngine, StepError> {
+        let n = state.positions.len();
+        let rows = |v: &[Vec3]| Soa3::from_rows(v.iter().map(|p| [p.x, p.y, p.z]));
+        let mut e = FastEngine::with_parts(
+            scene,
+            &state,
+            rows(&state.positions),
+            rows(&state.velocities),
+            rows(&state.spins),
+            (0..n as u32).collect(),
+        );
+        if e.params.motion != Motion::Coupled {
+            (e.box_z, e.box_v) = e.params.imposed_box(e.time());
+        }
+        e.ve.clone_from(&e.v);
+        e.we.clone_from(&e.w);
+        let box_v = e.box_v;
+        e.evaluate(box_v, true)?;
+        e.flows = Flows::default();
+        Ok(e)
+    }
+
+    /// Continue a run from a state and its carry, as [`crate::dem::Engine::resume`]; the carry's
+    /// slot order (absent in a reference engine's carry: then the scene's numbering) is restored.
+    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<FastEngine, String> {
+        let n = state.positions.len();
+        if carry.force.len() != n || carry.torque.len() != n {
+            return Err(format!(
+                "the carry holds forces for {} and torques for {} grains, the state {n}",
+                carry.force.len(),
+                carry.torque.len()
+            ));
+        }
+        if carry.gear.is_some() || scene.run.integrator != Integrator::Verlet {
+            return Err("the fast engine continues velocity Verlet runs only".into());
+        }
+        let id: Vec<u32> = match &carry.order {
+            Some(o) => o.clone(),
+            None => (0..n as u32).collect(),
+        };
+        let mut seen = vec![false; n];
+        for &i in &id {
+            match seen.get_mut(i as usize) {
+                Some(s) if !*s => *s = true,
+                _ => {
+                    return Err(format!(
+                        "the carry's slot order is not a permutation of the {n} grains"
+                    ))
+                }
+            }
+        }
+        if id.len() != n {
+            return Err(format!(
+                "the carry's slot order holds {} grains, the state {n}",
+                id.len()
+            ));
+        }
+        let by_slot = |v: &[Vec3]| {
+            Soa3::from_rows(id.iter().map(|&i| v[i as usize]).map(|p| [p.x, p.y, p.z]))
+        };
+        let by_slot_rows = |v: &[[f64; 3]]| Soa3::from_rows(id.iter().map(|&i| v[i as usize]));
+        let mut e = FastEngine::with_parts(
+            scene,
+            &state,
+            by_slot(&state.positions),
+            by_slot(&state.velocities),
+            by_slot(&state.spins),
+            id.clone(),
+        );
+        e.f = by_slot_rows(&carry.force);
+        e.t = by_slot_rows(&carry.torque);
+        e.ve.clone_from(&e.v);
+        e.we.clone_from(&e.w);
+        e.box_accel = carry.box_accel;
+        e.f_part = carry.f_part;
+        e.elastic = carry.elastic_j;
+        e.powers = carry.powers_w;
+        e.flows = carry.flows;
+        e.contacts = carry.contacts;
+        Ok(e)
+    }
+
+    fn with_parts(
+        scene: &Scene,
+        state: &State,
+        x: Soa3,
+        v: Soa3,
+        w: Soa3,
+        id: Vec<u32>,
+    ) -> FastEngine {
+        let params = Params::from_scene(scene);
+        let n = id.len();
+        let parts = (0..partitions(n))
+            .map(|p| Part {
+                f: if p == 0 {
+                    Soa3::default()
+                } else {
+                    Soa3::zeros(n)
+                },
+                t: if p == 0 {
+                    Soa3::default()
+                } else {
+                    Soa3::zeros(n)
+                },
+                sums: Sums::default(),
+            })
+            .collect();
+        FastEngine {
+            list: List::new(params.radius, n),
+            params,
+            step: state.step,
+            box_z: state.box_z,
+            box_v: state.box_v,
+            x,
+            v,
+            w,
+            f: Soa3::zeros(n),
+            t: Soa3::zeros(n),
+            ve: Soa3::zeros(n),
+            we: Soa3::zeros(n),
+            id,
+            // As many as the list's initial capacity, so that a warm step does not allocate.
+            touching: {
+                let mut t = Touching::default();
+                t.reserve(8 * n + LANES);
+                t
+            },
+            parts,
+            box_accel: 0.0,
+            f_part: 0.0,
+            elastic: 0.0,
+            powers: [0.0; 4],
+            flows: Flows::default(),
+            contacts: Contacts::default(),
+            simd: simd_available(),
+            threads: 1,
+            scratch: Vec::with_capacity(n),
+            order_scratch: Vec::with_capacity(n),
+            keyed: Vec::with_capacity(n),
+        }
+    }
+
+    /// Use the portable (SSE2) build of the pair kernel instead of the AVX2 one; the results
+    /// are the same bits (checked by `tests/fast_engine.rs`).
+    pub fn set_simd(&mut self, on: bool) {
+        self.simd = on && simd_available();
+    }
+
+    /// Renumber the grains in the order of the neighbour grid's cells (z, then y, then x), ties
+    /// by scene index, so that the result depends on the positions only.
+    fn reorder(&mut self) {
+        let n = self.id.len();
+        if n < 2 {
+            return;
+        }
+        let g = Grid::over(&self.x, self.list.cutoff);
+        let keyed = &mut self.keyed;
+        keyed.clear();
+        keyed.extend((0..n).map(|k| {
+            let c = g.id(g.coords([self.x.x[k], self.x.y[k], self.x.z[k]])) as u32;
+            (c, self.id[k], k as u32)
+        }));
+        keyed.sort_unstable();
+        let order = &mut self.order_scratch;
+        order.clear();
+        order.extend(keyed.iter().map(|t| t.2));
+        for s in [
+            &mut self.x,
+            &mut self.v,
+            &mut self.w,
+            &mut self.ve,
+            &mut self.we,
+        ] {
+            s.permute(order, &mut self.scratch);
+        }
+        for (id, t) in self.id.iter_mut().zip(keyed.iter()) {
+            *id = t.1;
+        }
+    }
+
+    /// One velocity Verlet step, as the reference's (SPEC §3).
+    fn verlet_step(&mut self) -> Result<(), StepError> {
+        let p = &self.params;
+        let dt = p.dt;
+        let h = 0.5 * dt;
+        let km = h / p.mass;
+        let ki = h / p.inertia;
+        let predicted = p.damping_velocity == DampingVelocity::Predicted;
+        let rotation = p.rotation;
+        let n = self.id.len();
+        {
+            let (x, v, f, ve) = (&mut self.x, &mut self.v, &self.f, &mut self.ve);
+            for (xc, vc, fc, ec) in [
+                (&mut x.x, &mut v.x, &f.x, &mut ve.x),
+                (&mut x.y, &mut v.y, &f.y, &mut ve.y),
+                (&mut x.z, &mut v.z, &f.z, &mut ve.z),
+            ] {
+                kick_drift(
+                    &mut xc[..n],
+                    &mut vc[..n],
+                    &fc[..n],
+                    &mut ec[..n],
+                    km,
+                    dt,
+                    predicted,
+                );
+            }
+        }
+        if rotation {
+            let (w, t, we) = (&mut self.w, &self.t, &mut self.we);
+            for (wc, tc, ec) in [
+                (&mut w.x, &t.x, &mut we.x),
+                (&mut w.y, &t.y, &mut we.y),
+                (&mut w.z, &t.z, &mut we.z),
+            ] {
+                kick_only(&mut wc[..n], &tc[..n], &mut ec[..n], ki, predicted);
+            }
+        }
+        self.step += 1;
+        let box_v_eval = match p.motion {
+            Motion::Coupled => {
+                let dv = h * self.box_accel;
+                self.box_v += dv;
+                self.box_z += self.box_v * dt;
+                if predicted {
+                    self.box_v + dv
+                } else {
+                    self.box_v
+                }
+            }
+            Motion::Prescribed | Motion::Fixed => {
+                let (z, v) = p.imposed_box(self.step as f64 * dt);
+                self.box_z = z;
+                self.box_v = v;
+                v
+            }
+        };
+        let reorder = self.step % REORDER_EVERY == 0;
+        self.evaluate(box_v_eval, reorder)?;
+        let p = &self.params;
+        for (vc, fc) in [
+            (&mut self.v.x, &self.f.x),
+            (&mut self.v.y, &self.f.y),
+            (&mut self.v.z, &self.f.z),
+        ] {
+            for (v, f) in vc.iter_mut().zip(fc.iter()) {
+                *v += f * km;
+            }
+        }
+        if p.rotation {
+            for (wc, tc) in [
+                (&mut self.w.x, &self.t.x),
+                (&mut self.w.y, &self.t.y),
+                (&mut self.w.z, &self.t.z),
+            ] {
+                for (w, t) in wc.iter_mut().zip(tc.iter()) {
+                    *w += t * ki;
+                }
+            }
+        }
+        if p.motion == Motion::Coupled {
+            self.box_v += h * self.box_accel;
+        }
+        Ok(())
+    }
+
+    /// Forces and torques at the current positions with the evaluation velocities, the box
+    /// acceleration and the ledger's flows, as the reference's `evaluate`.
+    fn evaluate(&mut self, box_v_eval: f64, reorder: bool) -> Result<(), StepError> {
+        let t = self.time();
+        let stale = match self.list.stale(&self.x, self.box_z) {
+            Ok(s) => s,
+            Err(slot) => {
+                return Err(StepError::NonFinite {
+                    time_s: t,
+                    particle: self.id[slot] as usize,
+                })
+            }
+        };
+        if reorder {
+            self.reorder();
+        }
+        if stale || reorder {
+            self.list.rebuild(&self.x, &self.params.walls, self.box_z);
+        }
+        if !(self.box_z.is_finite() && box_v_eval.is_finite()) {
+            return Err(StepError::NonFinite {
+                time_s: t,
+                particle: usize::MAX,
+            });
+        }
+        let sums = self.contact_forces(box_v_eval)?;
+        self.f_part = sums.f_part;
+        self.elastic = sums.elastic;
+        let p = &self.params;
+        let (box_accel, damper_power, base_power) =
+            p.primary_response(t, self.box_z, box_v_eval, sums.f_part);
+        self.box_accel = box_accel;
+        let new = [
+            sums.normal_power,
+            sums.friction_power,
+            damper_power,
+            base_power,
+        ];
+        self.flows.add_trapezoid(0.5 * p.dt, &self.powers, &new);
+        self.powers = new;
+        Ok(())
+    }
+
+    fn contact_forces(&mut self, box_v_eval: f64) -> Result<Sums, StepError> {
+        let p = &self.params;
+        let n = self.id.len();
+        self.f.fill([0.0, 0.0, -p.mass * p.gravity]);
+        if p.rotation {
+            self.t.fill([0.0; 3]);
+        }
+        let mut contacts = Contacts {
+            coulomb_violations: self.contacts.coulomb_violations,
+            ..Contacts::default()
+        };
+        let mut sums = Sums::default();
+        let mut worst: Option<(usize, Other, f64)> = None;
+        let r = p.radius;
+        let wall_velocity = Vec3::new(0.0, 0.0, box_v_eval);
+        // Walls: few contacts (a floor and four sides against ≈ 3 pairs per grain), evaluated
+        // with the reference's law in the reference's form.
+        for (m, wall) in WALLS.into_iter().enumerate() {
+            for &k in &self.list.walls[m] {
+                let k = k as usize;
+                let (distance, normal) = p.walls.distance(wall, &self.x.get(k), self.box_z);
+                let overlap = r - distance;
+                if overlap <= 0.0 {
+                    continue;
+                }
+                if overlap > p.max_overlap && worst.is_none() {
+                    worst = Some((k, Other::Wall(wall), overlap));
+                }
+                let kin = ContactKinematics {
+                    overlap,
+                    normal,
+                    relative_velocity: self.ve.get(k) - wall_velocity,
+                    spin_i: if p.rotation {
+                        self.we.get(k)
+                    } else {
+                        Vec3::zeros()
+                    },
+                    spin_j: Vec3::zeros(),
+                    lever_i: p.lever(overlap),
+                    lever_j: 0.0,
+                };
+                let out = if p.friction {
+                    p.pw.evaluate(&kin)
+                } else {
+                    p.pw.evaluate_normal(&kin)
+                };
+                self.f.add(k, out.force_on_i);
+                if p.rotation {
+                    self.t.add(k, out.torque_on_i);
+                }
+                if p.friction
+                    && exceeds_coulomb(out.tangential.norm_squared(), p.pw.mu * out.normal)
+                {
+                    contacts.coulomb_violations += 1;
+                }
+                sums.f_part -= out.force_on_i.z;
+                sums.elastic += out.elastic_energy;
+                sums.normal_power += out.normal_dissipation;
+                sums.friction_power += out.friction_dissipation;
+                match wall {
+                    Wall::Floor => contacts.floor += 1,
+                    Wall::Ceiling => contacts.ceiling += 1,
+                    _ => contacts.side += 1,
+                }
+            }
+        }
+
+        // Pairs: the touching ones, compacted without a branch.
+        let d_contact = 2.0 * r;
+        let c2 = d_contact * d_contact;
+        let guard = d_contact - p.max_overlap;
+        let guard2 = guard * guard;
+        let listed = self.list.pi.len();
+        let tc = &mut self.touching;
+        tc.reserve(listed + LANES);
+        let (m, over) = touching_pairs(
+            &self.x.x,
+            &self.x.y,
+            &self.x.z,
+            &self.list.pi,
+            &self.list.pj,
+            c2,
+            guard2,
+            &mut tc.i,
+            &mut tc.j,
+            self.simd,
+        );
+        contacts.particle_pairs = m as u32;
+        let pl = PairLaw {
+            law: p.pp,
+            d_contact,
+            radius: r,
+            lever_per_overlap: match p.lever_arm {
+                LeverArm::Radius => 0.0,
+                LeverArm::RadiusMinusHalfOverlap => 0.5,
+            },
+        };
+        let (friction, rotation, simd) = (p.friction, p.rotation, self.simd);
+        let np = self.parts.len();
+        // Partition q takes the touching pairs whose first slot lies in [n q / P, n (q+1) / P).
+        let mut bounds = [m; MAX_PARTITIONS + 1];
+        for (q, b) in bounds.iter_mut().enumerate().take(np) {
+            let lo = (n * q / np) as u32;
+            *b = tc.i[..m].partition_point(|&i| i < lo);
+        }
+        // Partition q on thread q mod T: each writes only its own buffers.
+        let (x, ve, we, tc) = (&self.x, &self.ve, &self.we, &*tc);
+        let work = |q: usize, f: &mut Soa3, t: &mut Soa3| {
+            if q > 0 {
+                f.fill([0.0; 3]);
+                if rotation {
+                    t.fill([0.0; 3]);
+                }
+            }
+            pair_range(
+                &pl,
+                tc,
+                bounds[q],
+                bounds[q + 1],
+                x,
+                ve,
+                we,
+                f,
+                t,
+                friction,
+                rotation,
+                simd,
+            )
+        };
+        let threads = self.threads.clamp(1, np);
+        let (first, rest) = self
+            .parts
+            .split_first_mut()
+            .expect("at least one partition");
+        if threads == 1 {
+            first.sums = work(0, &mut self.f, &mut self.t);
+            for (k, part) in rest.iter_mut().enumerate() {
+                part.sums = work(k + 1, &mut part.f, &mut part.t);
+            }
+        } else {
+            let (f0, t0) = (&mut self.f, &mut self.t);
+            std::thread::scope(|scope| {
+                let work = &work;
+                let mut lanes: Vec<Vec<(usize, &mut Part)>> =
+                    (0..threads).map(|_| Vec::new()).collect();
+                for (k, part) in rest.iter_mut().enumerate() {
+                    lanes[(k + 1) % threads].push((k + 1, part));
+                }
+                let mut lanes = lanes.into_iter();
+                let mine = lanes.next().expect("thread 0");
+                let helpers: Vec<_> = lanes
+                    .map(|parts| {
+                        scope.spawn(move || {
+                            for (q, part) in parts {
+                                part.sums = work(q, &mut part.f, &mut part.t);
+                            }
+                        })
+                    })
+                    .collect();
+                first.sums = work(0, f0, t0);
+                for (q, part) in mine {
+                    part.sums = work(q, &mut part.f, &mut part.t);
+                }
+                for h in helpers {
+                    h.join().expect("a pair-force thread panicked");
+                }
+            });
+        }
+        for q in 1..np {
+            let part = &self.parts[q];
+            for (dst, src) in [
+                (&mut self.f.x, &part.f.x),
+                (&mut self.f.y, &part.f.y),
+                (&mut self.f.z, &part.f.z),
+            ] {
+                for (d, s) in dst.iter_mut().zip(src) {
+                    *d += s;
+                }
+            }
+            if rotation {
+                for (dst, src) in [
+                    (&mut self.t.x, &part.t.x),
+                    (&mut self.t.y, &part.t.y),
+                    (&mut self.t.z, &part.t.z),
+                ] {
+                    for (d, s) in dst.iter_mut().zip(src) {
+                        *d += s;
+                    }
+                }
+            }
+        }
+        for part in &self.parts {
+            sums.elastic += part.sums.elastic;
+            sums.normal_power += part.sums.normal_power;
+            sums.friction_power += part.sums.friction_power;
+            contacts.coulomb_violations += part.sums.violations;
+        }
+        if worst.is_none() && over {
+            // The first pair beyond the guard, in the order the reference reports (pairs sorted).
+            let d2 = |k: usize| {
+                (self.x.get(tc.i[k] as usize) - self.x.get(tc.j[k] as usize)).norm_squared()
+            };
+            if let Some(k) = (0..m).find(|&k| d2(k) < guard2) {
+                let (i, j) = (tc.i[k] as usize, tc.j[k] as usize);
+                worst = Some((
+                    i,
+                    Other::Particle(self.id[j] as usize),
+                    d_contact - d2(k).sqrt(),
+                ));
+            }
+        }
+        self.contacts = contacts;
+        if let Some((slot, other, overlap)) = worst {
+            return Err(StepError::Overlap {
+                time_s: self.step as f64 * p.dt,
+                particle: self.id[slot] as usize,
+                other,
+                fraction_of_radius: overlap / r,
+                limit: p.max_overlap_fraction,
+            });
+        }
+        Ok(sums)
+    }
+}
+
+/// |F_t|² > (μ F_n)² beyond round-off (the reference's test, `coulomb_exceeded`).
+#[inline(always)]
+fn exceeds_coulomb(ft2: f64, cap: f64) -> bool {
+    ft2 > cap * cap * (1.0 + 1e-12)
+}
+
+/// First half-kick and drift of one component: v += f km; x += v δt; the evaluation velocity.
+#[inline(always)]
+fn kick_drift(
+    x: &mut [f64],
+    v: &mut [f64],
+    f: &[f64],
+    ve: &mut [f64],
+    km: f64,
+    dt: f64,
+    predicted: bool,
+) {
+    for k in 0..x.len() {
+        let dv = f[k] * km;
+        v[k] += dv;
+        x[k] += v[k] * dt;
+        ve[k] = if predicted { v[k] + dv } else { v[k] };
+    }
+}
+
+/// First half-kick of one spin component and its evaluation value.
+#[inline(always)]
+fn kick_only(w: &mut [f64], t: &[f64], we: &mut [f64], ki: f64, predicted: bool) {
+    for k in 0..w.len() {
+        let dw = t[k] * ki;
+        w[k] += dw;
+        we[k] = if predicted { w[k] + dw } else { w[k] };
+    }
+}
+
+fn simd_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The pair forces of touching pairs a..b, scattered into `f` and `t`.
+#[allow(clippy::too_many_arguments)]
+fn pair_range(
+    pl: &PairLaw,
+    tc: &Touching,
+    a: usize,
+    b: usize,
+    x: &Soa3,
+    ve: &Soa3,
+    we: &Soa3,
+    f: &mut Soa3,
+    t: &mut Soa3,
+    friction: bool,
+    rotation: bool,
+    simd: bool,
+) -> Sums {
+    let g = Grains { x, v: ve, w: we };
+    macro_rules! go {
+        ($fr:literal, $ro:literal) => {{
+            #[cfg(target_arch = "x86_64")]
+            if simd {
+                // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
+                return unsafe {
+                    avx2::pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], &g, f, t)
+                };
+            }
+            let _ = simd;
+            portable_pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], &g, f, t)
+        }};
+    }
+    match (friction, rotation) {
+        (true, true) => go!(true, true),
+        (true, false) => go!(true, false),
+        (false, _) => go!(false, false),
+    }
+}
+
+/// What the pair kernel reads per grain: positions and evaluation velocities and spins.
+struct Grains<'a> {
+    x: &'a Soa3,
+    v: &'a Soa3,
+    w: &'a Soa3,
+}
+
+/// The results of one contact.
+#[derive(Clone, Copy, Default)]
+struct PairOut {
+    f: [f64; 3],
+    torque: [f64; 3],
+    elastic: f64,
+    normal: f64,
+    friction: f64,
+    violation: bool,
+}
+
+/// The portable kernel: one contact at a time, in the lane arithmetic of [`avx2`] (so the
+/// two give the same bits), four running sums as the four lanes.
+fn portable_pair_range<const FRICTION: bool, const ROTATION: bool>(
+    pl: &PairLaw,
+    ii: &[u32],
+    jj: &[u32],
+    g: &Grains,
+    f: &mut Soa3,
+    t: &mut Soa3,
+) -> Sums {
+    let mut lanes = [(0.0, 0.0, 0.0, 0u64); LANES];
+    let full = ii.len() / LANES * LANES;
+    let mut tail = (0.0, 0.0, 0.0, 0u64);
+    for (k, (&i, &j)) in ii.iter().zip(jj).enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        let o = pair_force::<FRICTION, ROTATION>(pl, i, j, g);
+        scatter_one::<ROTATION>(&o, i, j, f, t);
+        let acc = if k < full {
+            &mut lanes[k % LANES]
+        } else {
+            &mut tail
+        };
+        acc.0 += o.elastic;
+        acc.1 += o.normal;
+        acc.2 += o.friction;
+        acc.3 += o.violation as u64;
+    }
+    lane_total(&lanes, tail)
+}
+
+/// The sums of the lanes in lane order, then the tail.
+fn lane_total(lanes: &[(f64, f64, f64, u64); LANES], tail: (f64, f64, f64, u64)) -> Sums {
+    let mut s = Sums::default();
+    for l in lanes.iter().chain(std::iter::once(&tail)) {
+        s.elastic += l.0;
+        s.normal_power += l.1;
+        s.friction_power += l.2;
+        s.violations += l.3;
+    }
+    s
+}
+
+/// Paper eqs. 1–2 for one touching pair (i, j): the reference's law
+/// (`ContactLaw::evaluate`) with n = d · (1/|d|) and each choice made by selection.
+#[inline(always)]
+fn pair_force<const FRICTION: bool, const ROTATION: bool>(
+    pl: &PairLaw,
+    i: usize,
+    j: usize,
+    g: &Grains,
+) -> PairOut {
+    let law = &pl.law;
+    let (x, v, w) = (g.x, g.v, g.w);
+    let d = [x.x[i] - x.x[j], x.y[i] - x.y[j], x.z[i] - x.z[j]];
+    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let dist = d2.sqrt();
+    let inv = 1.0 / dist;
+    let n = [d[0] * inv, d[1] * inv, d[2] * inv];
+    let overlap = pl.d_contact - dist;
+    let lever = pl.radius - pl.lever_per_overlap * overlap;
+    let vr = [v.x[i] - v.x[j], v.y[i] - v.y[j], v.z[i] - v.z[j]];
+    let sqrt_a = overlap.sqrt();
+    let rate = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+    let elastic = law.k_n * overlap * sqrt_a;
+    let raw = elastic + law.gamma_n * rate * sqrt_a;
+    // As `_mm256_max_pd(raw, 0)`: 0 for raw ≤ 0 and for NaN.
+    let f_n = match law.clamp {
+        Clamp::On => {
+            if raw > 0.0 {
+                raw
+            } else {
+                0.0
+            }
+        }
+        Clamp::Off => raw,
+    };
+    let mut o = PairOut {
+        f: [n[0] * f_n, n[1] * f_n, n[2] * f_n],
+        elastic: 0.4 * elastic * overlap,
+        normal: (f_n - elastic) * rate,
+        ..PairOut::default()
+    };
+    if FRICTION {
+        // v_c = v − (ℓ (ω_i + ω_j)) × n: the pair's two levers are equal.
+        let vc = if ROTATION {
+            let s = [
+                (w.x[i] + w.x[j]) * lever,
+                (w.y[i] + w.y[j]) * lever,
+                (w.z[i] + w.z[j]) * lever,
+            ];
+            [
+                vr[0] - (s[1] * n[2] - s[2] * n[1]),
+                vr[1] - (s[2] * n[0] - s[0] * n[2]),
+                vr[2] - (s[0] * n[1] - s[1] * n[0]),
+            ]
+        } else {
+            vr
+        };
+        let vn = vc[0] * n[0] + vc[1] * n[1] + vc[2] * n[2];
+        let vt = [vc[0] - n[0] * vn, vc[1] - n[1] * vn, vc[2] - n[2] * vn];
+        let slip2 = vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];
+        let viscous = law.gamma_s * sqrt_a;
+        let coulomb = law.mu * f_n.abs();
+        let is_viscous = viscous * viscous * slip2 <= coulomb * coulomb;
+        let slip = slip2.sqrt();
+        // In a viscous contact this quotient may be 0/0; it is not selected.
+        let scale = if is_viscous {
+            -viscous
+        } else {
+            -(coulomb / slip)
+        };
+        o.friction = if is_viscous {
+            viscous * slip2
+        } else {
+            coulomb * slip
+        };
+        let ft = [vt[0] * scale, vt[1] * scale, vt[2] * scale];
+        o.f = [o.f[0] + ft[0], o.f[1] + ft[1], o.f[2] + ft[2]];
+        if ROTATION {
+            // ℓ (−n) × F_t, the same on both grains.
+            o.torque = [
+                -(n[1] * ft[2] - n[2] * ft[1]) * lever,
+                -(n[2] * ft[0] - n[0] * ft[2]) * lever,
+                -(n[0] * ft[1] - n[1] * ft[0]) * lever,
+            ];
+        }
+        let ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
+        o.violation = exceeds_coulomb(ft2, law.mu * f_n);
+    }
+    o
+}
+
+/// Newton's third law for one contact: +F on i, −F on j, the torque on both.
+#[inline(always)]
+fn scatter_one<const ROTATION: bool>(o: &PairOut, i: usize, j: usize, f: &mut Soa3, t: &mut Soa3) {
+    f.x[i] += o.f[0];
+    f.y[i] += o.f[1];
+    f.z[i] += o.f[2];
+    f.x[j] -= o.f[0];
+    f.y[j] -= o.f[1];
+    f.z[j] -= o.f[2];
+    if ROTATION {
+        t.x[i] += o.torque[0];
+        t.y[i] += o.torque[1];
+        t.z[i] += o.torque[2];
+        t.x[j] += o.torque[0];
+        t.y[j] += o.torque[1];
+        t.z[j] += o.torque[2];
+    }
+}
+
+/// The pair kernel in AVX2, four contacts per register, in exactly the operations of
+/// [`pair_force`] (no fused multiply–add), so its bits equal the portable kernel's.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::*;
+    use std::arch::x86_64::*;
+
+    /// Four lanes of one component of `s`, at slots `k`.
+    #[inline(always)]
+    unsafe fn gather(s: &[f64], k: [usize; 4]) -> __m256d {
+        // SAFETY (of the caller): every slot is < s.len(), as the list holds only grains.
+        _mm256_set_pd(
+            *s.get_unchecked(k[3]),
+            *s.get_unchecked(k[2]),
+            *s.get_unchecked(k[1]),
+            *s.get_unchecked(k[0]),
+        )
+    }
+
+    #[inline(always)]
+    unsafe fn lanes(v: __m256d) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        _mm256_storeu_pd(out.as_mut_ptr(), v);
+        out
+    }
+
+    /// `_mm_shuffle_epi8` controls that move the u32 lanes set in a 4-bit mask to the front,
+    /// in order.
+    const COMPRESS: [[u8; 16]; 16] = {
+        let mut t = [[0x80u8; 16]; 16];
+        let mut mask = 0;
+        while mask < 16 {
+            let (mut out, mut lane) = (0, 0);
+            while lane < 4 {
+                if mask & (1 << lane) != 0 {
+                    let mut b = 0;
+                    while b < 4 {
+                        t[mask][4 * out + b] = (4 * lane + b) as u8;
+                        b += 1;
+                    }
+                    out += 1;
+                }
+                lane += 1;
+            }
+            mask += 1;
+        }
+        t
+    };
+
+    /// [`super::touching_pairs`] four listed pairs at a time; returns (touching, any closer
+    /// than the guard, listed pairs done).
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn touching_pairs(
+        x: &[f64],
+        y: &[f64],
+        z: &[f64],
+        pi: &[u32],
+        pj: &[u32],
+        c2: f64,
+        guard2: f64,
+        out_i: &mut [u32],
+        out_j: &mut [u32],
+    ) -> (usize, bool, usize) {
+        let (c2, g2) = (_mm256_set1_pd(c2), _mm256_set1_pd(guard2));
+        let full = pi.len() / LANES * LANES;
+        let (mut m, mut over, mut k) = (0usize, 0i32, 0usize);
+        while k < full {
+            let vi = _mm_loadu_si128(pi.as_ptr().add(k) as *const __m128i);
+            let vj = _mm_loadu_si128(pj.as_ptr().add(k) as *const __m128i);
+            let d = |s: &[f64]| {
+                _mm256_sub_pd(
+                    _mm256_i32gather_pd::<8>(s.as_ptr(), vi),
+                    _mm256_i32gather_pd::<8>(s.as_ptr(), vj),
+                )
+            };
+            let (dx, dy, dz) = (d(x), d(y), d(z));
+            let d2 = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                _mm256_mul_pd(dz, dz),
+            );
+            let touching = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, c2)) as usize;
+            over |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, g2));
+            let control = _mm_loadu_si128(COMPRESS[touching].as_ptr() as *const __m128i);
+            _mm_storeu_si128(
+                out_i.as_mut_ptr().add(m) as *mut __m128i,
+                _mm_shuffle_epi8(vi, control),
+            );
+            _mm_storeu_si128(
+                out_j.as_mut_ptr().add(m) as *mut __m128i,
+                _mm_shuffle_epi8(vj, control),
+            );
+            m += touching.count_ones() as usize;
+            k += LANES;
+        }
+        (m, over != 0, k)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
+        pl: &PairLaw,
+        ii: &[u32],
+        jj: &[u32],
+        g: &Grains,
+        f: &mut Soa3,
+        t: &mut Soa3,
+    ) -> Sums {
+        let law = &pl.law;
+        let (x, v, w) = (g.x, g.v, g.w);
+        let n_grains = x.x.len();
+        debug_assert!(ii.iter().chain(jj).all(|&k| (k as usize) < n_grains));
+        let set = _mm256_set1_pd;
+        let (zero, sign) = (_mm256_setzero_pd(), set(-0.0));
+        let (kn, gn, gs, mu) = (
+            set(law.k_n),
+            set(law.gamma_n),
+            set(law.gamma_s),
+            set(law.mu),
+        );
+        let (dc, rad, lpo) = (set(pl.d_contact), set(pl.radius), set(pl.lever_per_overlap));
+        let (one, two_fifths, slack) = (set(1.0), set(0.4), set(1.0 + 1e-12));
+        let clamp = law.clamp == Clamp::On;
+        let (mut acc_e, mut acc_n, mut acc_f) = (zero, zero, zero);
+        let mut viol = [0u64; LANES];
+        let full = ii.len() / LANES * LANES;
+        let mut k = 0;
+        while k < full {
+            let i = [
+                ii[k] as usize,
+                ii[k + 1] as usize,
+                ii[k + 2] as usize,
+                ii[k + 3] as usize,
+            ];
+            let j = [
+                jj[k] as usize,
+                jj[k + 1] as usize,
+                jj[k + 2] as usize,
+                jj[k + 3] as usize,
+            ];
+            let dx = _mm256_sub_pd(gather(&x.x, i), gather(&x.x, j));
+            let dy = _mm256_sub_pd(gather(&x.y, i), gather(&x.y, j));
+            let dz = _mm256_sub_pd(gather(&x.z, i), gather(&x.z, j));
+            let d2 = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                _mm256_mul_pd(dz, dz),
+            );
+            let dist = _mm256_sqrt_pd(d2);
+            let inv = _mm256_div_pd(one, dist);
+            let (nx, ny, nz) = (
+                _mm256_mul_pd(dx, inv),
+                _mm256_mul_pd(dy, inv),
+                _mm256_mul_pd(dz, inv),
+            );
+            let overlap = _mm256_sub_pd(dc, dist);
+            let lever = _mm256_sub_pd(rad, _mm256_mul_pd(lpo, overlap));
+            let vx = _mm256_sub_pd(gather(&v.x, i), gather(&v.x, j));
+            let vy = _mm256_sub_pd(gather(&v.y, i), gather(&v.y, j));
+            let vz = _mm256_sub_pd(gather(&v.z, i), gather(&v.z, j));
+            let sqrt_a = _mm256_sqrt_pd(overlap);
+            let dot = |ax, ay, az, bx, by, bz| {
+                _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(ax, bx), _mm256_mul_pd(ay, by)),
+                    _mm256_mul_pd(az, bz),
+                )
+            };
+            let rate = _mm256_xor_pd(dot(vx, vy, vz, nx, ny, nz), sign);
+            let elastic = _mm256_mul_pd(_mm256_mul_pd(kn, overlap), sqrt_a);
+            let raw = _mm256_add_pd(elastic, _mm256_mul_pd(_mm256_mul_pd(gn, rate), sqrt_a));
+            let f_n = if clamp { _mm256_max_pd(raw, zero) } else { raw };
+            let mut fx = _mm256_mul_pd(nx, f_n);
+            let mut fy = _mm256_mul_pd(ny, f_n);
+            let mut fz = _mm256_mul_pd(nz, f_n);
+            let (mut tx, mut ty, mut tz) = (zero, zero, zero);
+            acc_e = _mm256_add_pd(
+                acc_e,
+                _mm256_mul_pd(_mm256_mul_pd(two_fifths, elastic), overlap),
+            );
+            acc_n = _mm256_add_pd(acc_n, _mm256_mul_pd(_mm256_sub_pd(f_n, elastic), rate));
+            if FRICTION {
+                let (cx, cy, cz) = if ROTATION {
+                    let sx = _mm256_mul_pd(_mm256_add_pd(gather(&w.x, i), gather(&w.x, j)), lever);
+                    let sy = _mm256_mul_pd(_mm256_add_pd(gather(&w.y, i), gather(&w.y, j)), lever);
+                    let sz = _mm256_mul_pd(_mm256_add_pd(gather(&w.z, i), gather(&w.z, j)), lever);
+                    (
+                        _mm256_sub_pd(
+                            vx,
+                            _mm256_sub_pd(_mm256_mul_pd(sy, nz), _mm256_mul_pd(sz, ny)),
+                        ),
+                        _mm256_sub_pd(
+                            vy,
+                            _mm256_sub_pd(_mm256_mul_pd(sz, nx), _mm256_mul_pd(sx, nz)),
+                        ),
+                        _mm256_sub_pd(
+                            vz,
+                            _mm256_sub_pd(_mm256_mul_pd(sx, ny), _mm256_mul_pd(sy, nx)),
+                        ),
+                    )
+                } else {
+                    (vx, vy, vz)
+                };
+                let vn = dot(cx, cy, cz, nx, ny, nz);
+                let tvx = _mm256_sub_pd(cx, _mm256_mul_pd(nx, vn));
+                let tvy = _mm256_sub_pd(cy, _mm256_mul_pd(ny, vn));
+                let tvz = _mm256_sub_pd(cz, _mm256_mul_pd(nz, vn));
+                let slip2 = dot(tvx, tvy, tvz, tvx, tvy, tvz);
+                let viscous = _mm256_mul_pd(gs, sqrt_a);
+                let coulomb = _mm256_mul_pd(mu, _mm256_andnot_pd(sign, f_n));
+                let is_viscous = _mm256_cmp_pd::<_CMP_LE_OQ>(
+                    _mm256_mul_pd(_mm256_mul_pd(viscous, viscous), slip2),
+                    _mm256_mul_pd(coulomb, coulomb),
+                );
+                let slip = _mm256_sqrt_pd(slip2);
+                let scale = _mm256_blendv_pd(
+                    _mm256_xor_pd(_mm256_div_pd(coulomb, slip), sign),
+                    _mm256_xor_pd(viscous, sign),
+                    is_viscous,
+                );
+                let power = _mm256_blendv_pd(
+                    _mm256_mul_pd(coulomb, slip),
+                    _mm256_mul_pd(viscous, slip2),
+                    is_viscous,
+                );
+                acc_f = _mm256_add_pd(acc_f, power);
+                let (ftx, fty, ftz) = (
+                    _mm256_mul_pd(tvx, scale),
+                    _mm256_mul_pd(tvy, scale),
+                    _mm256_mul_pd(tvz, scale),
+                );
+                fx = _mm256_add_pd(fx, ftx);
+                fy = _mm256_add_pd(fy, fty);
+                fz = _mm256_add_pd(fz, ftz);
+                if ROTATION {
+                    tx = _mm256_mul_pd(
+                        _mm256_xor_pd(
+                            _mm256_sub_pd(_mm256_mul_pd(ny, ftz), _mm256_mul_pd(nz, fty)),
+                            sign,
+                        ),
+                        lever,
+                    );
+                    ty = _mm256_mul_pd(
+                        _mm256_xor_pd(
+                            _mm256_sub_pd(_mm256_mul_pd(nz, ftx), _mm256_mul_pd(nx, ftz)),
+                            sign,
+                        ),
+                        lever,
+                    );
+                    tz = _mm256_mul_pd(
+                        _mm256_xor_pd(
+                            _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx)),
+                            sign,
+                        ),
+                        lever,
+                    );
+                }
+                let ft2 = dot(ftx, fty, ftz, ftx, fty, ftz);
+                let cap = _mm256_mul_pd(mu, f_n);
+                let over =
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(ft2, _mm256_mul_pd(_mm256_mul_pd(cap, cap), slack));
+                let bits = _mm256_movemask_pd(over);
+                for (l, c) in viol.iter_mut().enumerate() {
+                    *c += ((bits >> l) & 1) as u64;
+                }
+            }
+            let (fx, fy, fz) = (lanes(fx), lanes(fy), lanes(fz));
+            let (tx, ty, tz) = (lanes(tx), lanes(ty), lanes(tz));
+            for l in 0..LANES {
+                let o = PairOut {
+                    f: [fx[l], fy[l], fz[l]],
+                    torque: [tx[l], ty[l], tz[l]],
+                    ..PairOut::default()
+                };
+                scatter_one::<ROTATION>(&o, i[l], j[l], f, t);
+            }
+            k += LANES;
+        }
+        let (e, n, fr) = (lanes(acc_e), lanes(acc_n), lanes(acc_f));
+        let mut lanes_sum = [(0.0, 0.0, 0.0, 0u64); LANES];
+        for l in 0..LANES {
+            lanes_sum[l] = (e[l], n[l], fr[l], viol[l]);
+        }
+        let mut tail = (0.0, 0.0, 0.0, 0u64);
+        for k in full..ii.len() {
+            let (i, j) = (ii[k] as usize, jj[k] as usize);
+            let o = pair_force::<FRICTION, ROTATION>(pl, i, j, g);
+            scatter_one::<ROTATION>(&o, i, j, f, t);
+            tail.0 += o.elastic;
+            tail.1 += o.normal;
+            tail.2 += o.friction;
+            tail.3 += o.violation as u64;
+        }
+        lane_total(&lanes_sum, tail)
+    }
+}
+
+impl DemEngine for FastEngine {
+    fn kind(&self) -> EngineKind {
+        EngineKind::Fast
+    }
+
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn step(&mut self) -> Result<(), StepError> {
+        self.verlet_step()
+    }
+
+    fn steps(&self) -> u64 {
+        self.step
+    }
+
+    fn box_motion(&self) -> (f64, f64) {
+        (self.box_z, self.box_v)
+    }
+
+    fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    fn state(&self) -> State {
+        let vecs = |s: &Soa3| {
+            s.rows_by_id(&self.id)
+                .into_iter()
+                .map(|[a, b, c]| Vec3::new(a, b, c))
+                .collect()
+        };
+        State {
+            positions: vecs(&self.x),
+            velocities: vecs(&self.v),
+            spins: vecs(&self.w),
+            box_z: self.box_z,
+            box_v: self.box_v,
+            step: self.step,
+        }
+    }
+
+    fn carry(&self) -> Carry {
+        Carry {
+            force: self.f.rows_by_id(&self.id),
+            torque: self.t.rows_by_id(&self.id),
+            box_accel: self.box_accel,
+            f_part: self.f_part,
+            elastic_j: self.elastic,
+            powers_w: self.powers,
+            flows: self.flows,
+            contacts: self.contacts,
+            gear: None,
+            order: Some(self.id.clone()),
+        }
+    }
+
+    fn energies(&self) -> Energies {
+        let p = &self.params;
+        let mut e = Energies::default();
+        for k in 0..self.id.len() {
+            let (v, w) = (&self.v, &self.w);
+            e.kinetic_translational_j +=
+                0.5 * p.mass * (v.x[k] * v.x[k] + v.y[k] * v.y[k] + v.z[k] * v.z[k]);
+            e.kinetic_rotational_j +=
+                0.5 * p.inertia * (w.x[k] * w.x[k] + w.y[k] * w.y[k] + w.z[k] * w.z[k]);
+            e.gravitational_j += p.mass * p.gravity * self.x.z[k];
+        }
+        e.elastic_j = self.elastic;
+        p.add_primary_energies(&mut e, self.box_z, self.box_v, self.time());
+        e
+    }
+
+    fn flows(&self) -> &Flows {
+        &self.flows
+    }
+
+    fn contacts(&self) -> &Contacts {
+        &self.contacts
+    }
+
+    fn particle_force_on_box(&self) -> f64 {
+        self.f_part
+    }
+
+    fn bed(&self) -> Bed {
+        let r = self.params.radius;
+        let (mut zc, mut vc) = (0.0, 0.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..self.id.len() {
+            zc += self.x.z[k];
+            vc += self.v.z[k];
+            lo = lo.min(self.x.z[k] - r);
+            hi = hi.max(self.x.z[k] + r);
+        }
+        Bed::from_sums(self.id.len(), zc, vc, lo, hi)
+    }
+
+    fn neighbour_builds(&self) -> u64 {
+        self.list.builds
+    }
+
+    fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+    }
+}
