@@ -103,6 +103,13 @@ impl Soa3 {
         }
     }
 
+    /// Set every component of slots `from..` to `v`.
+    fn fill_from(&mut self, from: usize, v: f64) {
+        for c in [&mut self.x, &mut self.y, &mut self.z] {
+            c[from..].fill(v);
+        }
+    }
+
     fn fill(&mut self, v: [f64; 3]) {
         self.x.fill(v[0]);
         self.y.fill(v[1]);
@@ -225,26 +232,28 @@ impl List {
         let t2 = self.trigger * self.trigger;
         let shift = floor_z - self.reference_floor;
         let r = &self.reference;
-        let mut stale = false;
-        // A non-finite coordinate makes the sum non-finite; the sum is checked once, after.
-        let mut total = 0.0;
-        for k in 0..x.x.len() {
-            let (dx, dy, dz) = (x.x[k] - r.x[k], x.y[k] - r.y[k], x.z[k] - r.z[k]);
-            let lateral = dx * dx + dy * dy;
-            let lab = lateral + dz * dz;
+        let n = x.x.len();
+        let (xx, xy, xz) = (&x.x[..n], &x.y[..n], &x.z[..n]);
+        let (rx, ry, rz) = (&r.x[..n], &r.y[..n], &r.z[..n]);
+        let lab = |k: usize| {
+            let (dx, dy, dz) = (xx[k] - rx[k], xy[k] - ry[k], xz[k] - rz[k]);
+            (dx * dx + dy * dy, dz)
+        };
+        // Flags, not sums or maxima, so that the loop vectorises; `!(d < ∞)` is a NaN or an ∞.
+        let (mut stale, mut bad) = (false, false);
+        for k in 0..n {
+            let (lateral, dz) = lab(k);
+            let moved = lateral + dz * dz;
             let boxed = lateral + (dz - shift) * (dz - shift);
-            stale |= (lab > t2) | (boxed > t2);
-            total += lab;
+            stale |= (moved > t2) | (boxed > t2);
+            bad |= !(moved < f64::INFINITY);
         }
-        if !total.is_finite() {
-            let finite = |k: usize| {
-                (x.x[k] - r.x[k]).is_finite()
-                    && (x.y[k] - r.y[k]).is_finite()
-                    && (x.z[k] - r.z[k]).is_finite()
-            };
-            if let Some(bad) = (0..x.x.len()).find(|&k| !finite(k)) {
-                return Err(bad);
-            }
+        if bad {
+            let first = (0..n).find(|&k| {
+                let (lateral, dz) = lab(k);
+                !(lateral + dz * dz < f64::INFINITY)
+            });
+            return Err(first.unwrap_or(0));
         }
         Ok(stale)
     }
@@ -859,11 +868,14 @@ impl FastEngine {
         }
         // Partition q on thread q mod T: each writes only its own buffers.
         let (x, ve, we, tc) = (&self.x, &self.ve, &self.we, &*tc);
+        // Partition q's pairs (i, j) have slots i ≥ n q / P and j > i, so its buffers are
+        // zeroed, and summed below, from there on only.
+        let from = |q: usize| n * q / np;
         let work = |q: usize, f: &mut Soa3, t: &mut Soa3| {
             if q > 0 {
-                f.fill([0.0; 3]);
+                f.fill_from(from(q), 0.0);
                 if rotation {
-                    t.fill([0.0; 3]);
+                    t.fill_from(from(q), 0.0);
                 }
             }
             pair_range(
@@ -921,13 +933,13 @@ impl FastEngine {
             });
         }
         for q in 1..np {
-            let part = &self.parts[q];
+            let (part, lo) = (&self.parts[q], n * q / np);
             for (dst, src) in [
                 (&mut self.f.x, &part.f.x),
                 (&mut self.f.y, &part.f.y),
                 (&mut self.f.z, &part.f.z),
             ] {
-                for (d, s) in dst.iter_mut().zip(src) {
+                for (d, s) in dst[lo..].iter_mut().zip(&src[lo..]) {
                     *d += s;
                 }
             }
@@ -937,7 +949,7 @@ impl FastEngine {
                     (&mut self.t.y, &part.t.y),
                     (&mut self.t.z, &part.t.z),
                 ] {
-                    for (d, s) in dst.iter_mut().zip(src) {
+                    for (d, s) in dst[lo..].iter_mut().zip(&src[lo..]) {
                         *d += s;
                     }
                 }
