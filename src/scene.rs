@@ -479,10 +479,14 @@ impl Scene {
             &self.physics,
             &self.prepare,
         );
-        format!(
-            "{:016x}",
-            fnv1a(serde_json::to_string(&key).expect("serialises").as_bytes())
-        )
+        let text = serde_json::to_string(&key).expect("serialises");
+        // Settling runs the scene's engine (`dem::prepare::settle`), so a bed the fast engine
+        // settled has a key of its own; the reference's keys, and so its beds, are unchanged.
+        let text = match self.run.engine {
+            EngineKind::Reference => text,
+            other => format!("{text}|engine={}", other.name()),
+        };
+        format!("{:016x}", fnv1a(text.as_bytes()))
     }
 }
 

@@ -155,6 +155,17 @@ fn the_fast_engine_follows_the_reference_within_round_off_growth() {
     );
 }
 
+/// A bed settled by the fast engine is cached under a key of its own, so a reference run never
+/// starts from it; the reference's key is what it was (no `engine` in it).
+#[test]
+fn the_fast_engines_beds_are_cached_apart() {
+    let paper = Scene::paper();
+    let reference = support::with_engine(&paper, EngineKind::Reference);
+    let fast = support::with_engine(&paper, EngineKind::Fast);
+    assert_eq!(paper.preparation_hash(), reference.preparation_hash());
+    assert_ne!(paper.preparation_hash(), fast.preparation_hash());
+}
+
 #[test]
 fn the_avx2_and_portable_kernels_give_the_same_bits() {
     let (scene, state) = bed();
