@@ -141,6 +141,35 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
 }
 
 #[test]
+fn a_reanalysis_keeps_the_model_chosen_when_the_run_started() {
+    // `--model auto` chooses at the start of a run; `collect --reanalyse` redoes only the
+    // analysis, so the DEM row keeps its reason and sweep.csv its bytes.
+    let scene = small_scene();
+    let mut plan = Plan::new(&scene, vec![21.0], 0.02, None).unwrap();
+    plan.model = pdamp::models::Model::Auto;
+    let out = temp("reanalyse-auto");
+    let plan = open(&out, &plan).unwrap();
+    let never = AtomicBool::new(false);
+    let r = run_local(
+        &plan,
+        &plan.frequencies_hz,
+        &bed(&scene),
+        &out,
+        1,
+        &never,
+        |_| {},
+    );
+    assert!(matches!(r[0], (_, Outcome::Done(_))), "{r:?}");
+    let first = collect(&out, false).unwrap();
+    let reason = first.rows[0].response.model_reason.clone();
+    assert!(reason.contains("leave the floor"), "{reason:?}");
+    let csv = std::fs::read(out.join("sweep.csv")).unwrap();
+    let again = collect(&out, true).unwrap();
+    assert_eq!(again.rows[0].response.model_reason, reason);
+    assert!(std::fs::read(out.join("sweep.csv")).unwrap() == csv);
+}
+
+#[test]
 fn another_scene_in_the_same_directory_is_refused() {
     let scene = small_scene();
     let out = temp("mixed");

@@ -280,16 +280,17 @@ impl Period {
     }
 }
 
-/// z and z_com at one resampled output sample (every `stride`-th, 9 significant digits).
+/// z and z_com at one resampled output sample (every `stride`-th, 9 significant digits). Its
+/// time is not kept: the k-th is at t = k · stride · output_interval_s
+/// ([`Record::resampled_interval_s`]), which would otherwise be a third of the record.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Resampled {
-    pub t: f64,
     pub z: f64,
     pub z_com: f64,
 }
 
 impl Resampled {
-    pub const COLUMNS: [&'static str; 3] = ["t", "z", "z_com"];
+    pub const COLUMNS: [&'static str; 2] = ["z", "z_com"];
 }
 
 /// What the recorder hands out as it goes: written to the record's files by the run driver,
@@ -397,7 +398,6 @@ impl Recorder {
         c.ceiling_impacts += ceiling as u32;
         if self.next_sample % self.stride == 0 {
             out(Emitted::Resampled(Resampled {
-                t: nine_digits(row.t),
                 z: nine_digits(row.z),
                 z_com: nine_digits(row.z_com),
             }));

@@ -1,7 +1,8 @@
 //! The compact record's files (issue 16; the record is `analysis::record`): CSV a spreadsheet,
 //! pandas or gnuplot reads, beside a small JSON header.
 //! - `record-periods.csv`: one row per forcing period ([`Period::columns`]);
-//! - `record-resampled.csv`: t, z, z_com at 40 samples per period;
+//! - `record-resampled.csv`: z, z_com at 40 samples per period, the k-th row at
+//!   t = k · stride · output_interval_s (the header comment gives the interval);
 //! - `record-tail.csv`: the last periods at full resolution ([`Row::COLUMNS`]);
 //! - `record.json`: frequency, output interval, stride, quiet time, row counts.
 //!
@@ -19,7 +20,8 @@ pub const PERIODS_FILE: &str = "record-periods.csv";
 pub const RESAMPLED_FILE: &str = "record-resampled.csv";
 pub const TAIL_FILE: &str = "record-tail.csv";
 pub const HEADER_FILE: &str = "record.json";
-const FORMAT: &str = "pdamp-record 1";
+/// Format 2 dropped the resampled rows' time column (derivable, a third of the file).
+const FORMAT: &str = "pdamp-record 2";
 
 /// `record.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -64,11 +66,12 @@ pub fn write_periods_header(
 pub fn write_resampled_header(
     out: &mut impl Write,
     f_hz: f64,
+    interval_s: f64,
     scene_hash: &str,
 ) -> std::io::Result<()> {
     comment(
         out,
-        "z and z_com at 40 samples per period",
+        &format!("z and z_com at 40 samples per period, row k at t = k * {interval_s:e} s"),
         f_hz,
         scene_hash,
     )?;
@@ -91,7 +94,7 @@ pub fn write_period(out: &mut impl Write, p: &Period) -> std::io::Result<()> {
 
 pub fn write_resampled(out: &mut impl Write, r: &Resampled) -> std::io::Result<()> {
     // 9 significant digits, as `record::nine_digits` rounded them.
-    writeln!(out, "{:.8e},{:.8e},{:.8e}", r.t, r.z, r.z_com)
+    writeln!(out, "{:.8e},{:.8e}", r.z, r.z_com)
 }
 
 /// Write the tail and the header: the end of a run's record.
@@ -214,9 +217,8 @@ pub fn read(dir: &Path) -> Result<Record, String> {
     let resampled: Vec<Resampled> = rows(&dir.join(RESAMPLED_FILE), &strings(&Resampled::COLUMNS))?
         .iter()
         .map(|v| Resampled {
-            t: v[0],
-            z: v[1],
-            z_com: v[2],
+            z: v[0],
+            z_com: v[1],
         })
         .collect();
     let tail: Vec<Row> = rows(&dir.join(TAIL_FILE), &strings(&Row::COLUMNS))?

@@ -163,9 +163,10 @@ pub fn run(
             stop = Some(format!("cannot write series.csv: {e}"));
         }
     }
-    if let Some((periods, resampled)) = out.record.as_mut() {
+    if let (Some((periods, resampled)), Some(rec)) = (out.record.as_mut(), &driver.recorder) {
+        let interval_s = rec.output_interval_s * rec.stride as f64;
         if let Err(e) = record::write_periods_header(periods, f_hz, &hash)
-            .and_then(|_| record::write_resampled_header(resampled, f_hz, &hash))
+            .and_then(|_| record::write_resampled_header(resampled, f_hz, interval_s, &hash))
         {
             stop = Some(format!("cannot write the record: {e}"));
         }

@@ -627,7 +627,12 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             continue;
         }
         let response: Response = if reanalyse {
-            let r = analyse_dir(&dir, &plan, f)?;
+            let mut r = analyse_dir(&dir, &plan, f)?;
+            // The model was chosen when the run started (`--model auto`); the analysis does
+            // not choose it again, so the reason is carried over.
+            if let Ok(old) = read_analysis(&dir) {
+                r.model_reason = old.model_reason;
+            }
             write_analysis(&dir, &r)?;
             r
         } else {
