@@ -8,6 +8,8 @@
 //!   `pdamp info` prints, and nothing fails at or below the δt `pdamp run` allows;
 //! - below that δt the undriven, undamped box keeps its energy and the settled floor carries
 //!   the weight.
+//! The fast engine (issue 18) is charted as a fourth variant and must show the predicted
+//! variant's orders.
 //! Catches: a damping velocity taken from the wrong half step, a Gear corrector with wrong
 //! coefficients (it would not converge), a stability bound that is not one, a chart whose
 //! reference is the thing measured.
@@ -59,11 +61,14 @@ fn the_quick_chart_has_the_predicted_shape() {
             let t = format!("contact time {pair} {speed} m/s");
             let e = format!("e {pair} {speed} m/s");
             let half = order(&c, &t, Variant::VerletHalfStep);
-            let pred = order(&c, &t, Variant::VerletPredicted);
             assert!((0.85..1.35).contains(&half), "{t}: half-step order {half}");
-            assert!((1.8..2.3).contains(&pred), "{t}: predicted order {pred}");
             assert!(order(&c, &e, Variant::VerletHalfStep) > 0.85, "{e}");
-            assert!(order(&c, &e, Variant::VerletPredicted) > 1.7, "{e}");
+            // The fast engine integrates as the reference's predicted variant does.
+            for v in [Variant::VerletPredicted, Variant::FastPredicted] {
+                let pred = order(&c, &t, v);
+                assert!((1.8..2.3).contains(&pred), "{t}: {} order {pred}", v.name());
+                assert!(order(&c, &e, v) > 1.7, "{e} ({})", v.name());
+            }
             for obs in [&t, &e] {
                 let g = order(&c, obs, Variant::Gear);
                 assert!(g > 0.6, "{obs}: Gear's error does not fall (order {g})");
@@ -72,15 +77,18 @@ fn the_quick_chart_has_the_predicted_shape() {
     }
     let ledger = "ledger residual 14.5 Hz";
     let half = order(&c, ledger, Variant::VerletHalfStep);
-    let pred = order(&c, ledger, Variant::VerletPredicted);
     assert!(
         (0.8..1.4).contains(&half),
         "{ledger}: half-step order {half}"
     );
-    assert!(
-        (1.7..2.5).contains(&pred),
-        "{ledger}: predicted order {pred}"
-    );
+    for v in [Variant::VerletPredicted, Variant::FastPredicted] {
+        let pred = order(&c, ledger, v);
+        assert!(
+            (1.7..2.5).contains(&pred),
+            "{ledger}: {} order {pred}",
+            v.name()
+        );
+    }
 
     for v in Variant::ALL {
         let i = c.instability(v);

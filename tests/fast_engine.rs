@@ -223,16 +223,28 @@ fn the_slot_order_is_invisible() {
     assert_eq!(e.carry(), resumed.carry());
 }
 
-/// 4000 grains, enough for two force partitions (`dem::fast::partitions`), colliding: filled
-/// on the lattice with random velocities of up to 1 m/s.
+/// 4000 grains, enough for two force partitions (`dem::fast::partitions`), on a cubic lattice
+/// 20 × 20 × 10 pressed 0.1 % closer than touching, so that every neighbour touches (≈ 11 000
+/// pairs: enough for two threads, `dem::fast::PAIRS_PER_THREAD`), with random velocities of up
+/// to 1 cm/s.
 fn partitioned_box() -> (Scene, State) {
     let mut scene = support::small_scene(4000);
-    scene.enclosure.lx_m *= 4.0;
-    scene.enclosure.ly_m *= 4.0;
+    let r = scene.particles.radius_m;
+    let spacing = 2.0 * r * (1.0 - 1e-3);
+    scene.enclosure.lx_m = 20.0 * spacing;
+    scene.enclosure.ly_m = 20.0 * spacing;
     let mut state = pdamp::dem::prepare::fill(&scene);
     let mut rng = pdamp::dem::rng::SplitMix64::new(11);
-    for v in &mut state.velocities {
-        *v = Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric());
+    for (k, (x, v)) in state
+        .positions
+        .iter_mut()
+        .zip(&mut state.velocities)
+        .enumerate()
+    {
+        let (a, b, c) = (k % 20, (k / 20) % 20, k / 400);
+        let at = |i: usize| (i as f64 + 0.5) * spacing;
+        *x = Vec3::new(at(a), at(b), at(c));
+        *v = 0.01 * Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric());
     }
     (scene, state)
 }
@@ -246,17 +258,17 @@ fn threads_do_not_change_the_bits_and_partitions_follow_the_reference() {
     let mut two = FastEngine::new(&fast_scene, state.clone()).unwrap();
     two.set_threads(2);
     let mut reference = support::engine(&scene, EngineKind::Reference, state);
-    let mut touched = 0;
-    for _ in 0..3_000 {
+    let threaded = 2 * pdamp::dem::fast::PAIRS_PER_THREAD as u32;
+    for step in 0..3_000 {
         one.step().unwrap();
         two.step().unwrap();
         reference.step().unwrap();
-        touched += one.contacts().particle_pairs;
+        let pairs = one.contacts().particle_pairs;
+        assert!(
+            pairs >= threaded,
+            "step {step}: {pairs} touching pairs, too few for two threads ({threaded})"
+        );
     }
-    assert!(
-        touched > 10_000,
-        "the grains must collide ({touched} contact-steps)"
-    );
     assert_eq!(one.state(), two.state());
     assert_eq!(one.carry(), two.carry());
     let d = distance(&one.state(), &reference.state());

@@ -12,7 +12,7 @@
 
 pub mod ode;
 
-use crate::scene::{DampingVelocity, Integrator, Scene};
+use crate::scene::{DampingVelocity, EngineKind, Integrator, Scene};
 use serde::{Deserialize, Serialize};
 
 /// The paper's time step, s: the first rung of every ladder.
@@ -28,13 +28,17 @@ pub enum Variant {
     VerletPredicted,
     /// Gear's 5-value predictor–corrector.
     Gear,
+    /// The fast engine (`dem::fast`, issue 18): velocity Verlet with predicted damping
+    /// velocities, as [`Variant::VerletPredicted`] but in another sum order and layout.
+    FastPredicted,
 }
 
 impl Variant {
-    pub const ALL: [Variant; 3] = [
+    pub const ALL: [Variant; 4] = [
         Variant::VerletHalfStep,
         Variant::VerletPredicted,
         Variant::Gear,
+        Variant::FastPredicted,
     ];
 
     pub fn name(&self) -> &'static str {
@@ -42,6 +46,7 @@ impl Variant {
             Variant::VerletHalfStep => "verlet-half-step",
             Variant::VerletPredicted => "verlet-predicted",
             Variant::Gear => "gear",
+            Variant::FastPredicted => "fast-verlet-predicted",
         }
     }
 
@@ -52,11 +57,18 @@ impl Variant {
             Variant::Gear => Integrator::Gear,
             _ => Integrator::Verlet,
         };
-        if *self == Variant::VerletHalfStep {
-            s.contact.damping_velocity = DampingVelocity::HalfStep;
-        } else if *self == Variant::VerletPredicted {
-            s.contact.damping_velocity = DampingVelocity::Predicted;
+        match self {
+            Variant::VerletHalfStep => s.contact.damping_velocity = DampingVelocity::HalfStep,
+            Variant::VerletPredicted | Variant::FastPredicted => {
+                s.contact.damping_velocity = DampingVelocity::Predicted
+            }
+            Variant::Gear => {}
         }
+        s.run.engine = if *self == Variant::FastPredicted {
+            EngineKind::Fast
+        } else {
+            EngineKind::Reference
+        };
         s
     }
 
@@ -72,6 +84,7 @@ impl Variant {
             Variant::VerletHalfStep => 1.0,
             Variant::VerletPredicted => 2.0,
             Variant::Gear => 2.0,
+            Variant::FastPredicted => 2.0,
         }
     }
 }

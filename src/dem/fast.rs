@@ -52,6 +52,12 @@ pub fn partitions(n: usize) -> usize {
 /// The most force partitions (and so the most threads the pair pass can use).
 pub const MAX_PARTITIONS: usize = 8;
 
+/// Touching pairs each thread of the pair pass must have, else fewer threads run it. A scoped
+/// thread costs tens of µs to start and join, a pair about 25 ns: in a shaken box of 4000
+/// grains (a few hundred touching pairs) two threads ran 2.5× slower than one (BENCHMARKS).
+/// Which thread computes a partition never changes its bits, so the choice is free.
+pub const PAIRS_PER_THREAD: usize = 2000;
+
 /// Three components of a per-grain vector, each in its own array.
 #[derive(Clone, Debug, Default)]
 struct Soa3 {
@@ -893,7 +899,7 @@ impl FastEngine {
                 simd,
             )
         };
-        let threads = self.threads.clamp(1, np);
+        let threads = self.threads.min(m / PAIRS_PER_THREAD).clamp(1, np);
         let (first, rest) = self
             .parts
             .split_first_mut()

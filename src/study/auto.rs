@@ -15,8 +15,7 @@
 //!    [`PROOF_X_TOLERANCE`]. If either fails, the frequency runs the DEM.
 
 use crate::dem::prepare::lumped_start;
-use crate::dem::DemEngine;
-use crate::dem::{Engine, State};
+use crate::dem::State;
 use crate::models::{lumped_acceleration_over_g, lumped_amplitude, Model};
 use crate::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -61,7 +60,8 @@ pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Choi
     }
     let dt = scene.run.dt_s;
     let steps = (PROOF_PERIODS / scene.excitation.frequency_hz / dt).ceil() as u64;
-    let mut engine = Engine::new(scene, lumped_start(scene, bed)).map_err(|e| e.to_string())?;
+    let mut engine =
+        crate::dem::select::build(scene, lumped_start(scene, bed)).map_err(|e| e.to_string())?;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 1..=steps {
         if k % 100_000 == 0 && interrupt.load(Ordering::SeqCst) {
@@ -80,7 +80,7 @@ pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Choi
             ));
         }
         if k > steps / 2 {
-            let z = engine.state.box_z;
+            let z = engine.box_motion().0;
             (lo, hi) = (lo.min(z), hi.max(z));
         }
     }

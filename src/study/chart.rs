@@ -15,8 +15,7 @@ use crate::dem::collide::{collide, Pair};
 use crate::dem::prepare::{self, lumped_start};
 use crate::dem::rng::SplitMix64;
 use crate::dem::stability;
-use crate::dem::DemEngine;
-use crate::dem::{Engine, State, Vec3};
+use crate::dem::{State, Vec3};
 use crate::io::plot::{save_panels, Figure};
 use crate::scene::{Motion, Scene};
 use crate::study::sweep::{self, Bed, Outcome, Plan};
@@ -757,14 +756,15 @@ fn probe(scene: &Scene, bed: &State, dt: f64, seconds: f64) -> Result<(f64, f64)
     s.run.dt_s = dt;
     s.primary.motion = Motion::Coupled;
     s.excitation.frequency_hz = 14.5;
-    let mut engine = Engine::new(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
+    let mut engine =
+        crate::dem::select::build(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
     let steps = ((seconds / dt).round() as u64).max(20);
     let t0 = Instant::now();
     for _ in 0..steps {
         engine.step().map_err(|e| e.to_string())?;
     }
     let wall = t0.elapsed().as_secs_f64();
-    let n = engine.state.positions.len() as f64;
+    let n = engine.len() as f64;
     Ok((wall / (steps as f64 * dt), n * steps as f64 / wall))
 }
 
@@ -794,7 +794,7 @@ pub fn undriven_box(scene: &Scene, grains: usize) -> (Scene, State) {
 pub fn drift(scene: &Scene, state: &State, dt: f64, seconds: f64) -> Result<(f64, f64), String> {
     let mut s = scene.clone();
     s.run.dt_s = dt;
-    let mut engine = Engine::new(&s, state.clone()).map_err(|e| e.to_string())?;
+    let mut engine = crate::dem::select::build(&s, state.clone()).map_err(|e| e.to_string())?;
     let e0 = engine.energies().total();
     let steps = ((seconds / dt).round() as u64).max(20);
     let every = ((1e-5 / dt).round() as u64).max(1);
@@ -947,8 +947,8 @@ fn run_task(
                 .map_err(|e| e.to_string())?;
             // The force on the floor at one instant rings with the bed's elastic modes: its
             // mean over FLOOR_WINDOW_S is what must equal the weight.
-            let mut engine =
-                Engine::new(&prepare::settling_scene(&s), state).map_err(|e| e.to_string())?;
+            let mut engine = crate::dem::select::build(&prepare::settling_scene(&s), state)
+                .map_err(|e| e.to_string())?;
             let steps = (FLOOR_WINDOW_S / dt).round() as u64;
             let mut sum = 0.0;
             for _ in 0..steps {

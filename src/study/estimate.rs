@@ -9,8 +9,7 @@
 //! Slurm array of one task per frequency.
 
 use crate::dem::prepare::lumped_start;
-use crate::dem::DemEngine;
-use crate::dem::{Engine, State};
+use crate::dem::State;
 use crate::models::{lumped_acceleration_over_g, Model};
 use crate::scene::Scene;
 use crate::study::auto::{MARGIN, PROOF_PERIODS};
@@ -120,7 +119,8 @@ pub fn estimate(
         let probe_s = (PROBE_PERIODS / f).clamp(PROBE_MIN_S, PROBE_MAX_S);
         let probe_steps = (probe_s / dt).ceil() as u64;
         let lumped = a_g < MARGIN;
-        let mut engine = Engine::new(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
+        let mut engine =
+            crate::dem::select::build(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
         // A bed that will leave the floor starts the lumped state dense, the slowest case, and
         // loosens within a few periods: time it after those (a resting bed is typical at once).
         if !lumped {
