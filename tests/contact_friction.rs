@@ -97,7 +97,7 @@ fn rolls_at_five_sevenths(kind: EngineKind) {
     let g = scene.physics.gravity_m_s2;
     let mu = scene.contact.friction;
     // Start at the static overlap so the normal force is the weight from the first step.
-    let k_pw = pdamp::dem::integrator::hertz_stiffness(
+    let k_pw = pdamp::dem::contact::hertz_stiffness(
         scene.particles.youngs_modulus_pa,
         scene.particles.poisson_ratio,
         r,

@@ -20,7 +20,7 @@
 
 mod support;
 
-use pdamp::dem::integrator::hertz_stiffness;
+use pdamp::dem::contact::hertz_stiffness;
 use pdamp::dem::{State, Vec3};
 use pdamp::scene::{EngineKind, Integrator, Motion, Scene};
 use proptest::prelude::*;

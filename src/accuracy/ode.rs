@@ -149,7 +149,7 @@ pub fn reference_for(scene: &Scene, wall: bool, clamp: bool, v: f64) -> Referenc
     let m = scene.particle_mass();
     let r = scene.particles.radius_m;
     let (m_star, r_star) = if wall { (m, r) } else { (0.5 * m, 0.5 * r) };
-    let k = crate::dem::integrator::hertz_stiffness(
+    let k = crate::dem::contact::hertz_stiffness(
         scene.particles.youngs_modulus_pa,
         scene.particles.poisson_ratio,
         r_star,

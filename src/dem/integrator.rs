@@ -11,11 +11,10 @@
 //! Time is n·δt, never an accumulated sum (SPEC §3). The step loop does not allocate.
 
 use crate::dem::contact::ContactKinematics;
-pub use crate::dem::contact::{effective_modulus, hertz_stiffness};
 use crate::dem::engine::{Bed, DemEngine};
-pub use crate::dem::engine::{Carry, Contacts, GearHistory, Other, Params, State, StepError};
+use crate::dem::engine::{Carry, Contacts, GearHistory, Other, Params, State, StepError};
 use crate::dem::ledger::{Energies, Flows};
-pub use crate::dem::neighbours::SKIN_FRACTION;
+use crate::dem::neighbours::SKIN_FRACTION;
 use crate::dem::neighbours::{Check, NeighbourList};
 use crate::dem::walls::Wall;
 use crate::dem::Vec3;

@@ -1,7 +1,7 @@
 //! Stability bounds of the explicit step for this contact law, and the reference times
 //! (SPEC §3). `pdamp info` prints them; `pdamp run` refuses a δt above the bound.
 
-use crate::dem::integrator::hertz_stiffness;
+use crate::dem::contact::hertz_stiffness;
 use crate::scene::{DampingVelocity, Motion, Scene};
 use serde::Serialize;
 
@@ -87,7 +87,7 @@ pub fn pair_bounds(scene: &Scene, wall: bool, v: f64) -> PairBounds {
         (0.5 * m, 0.5 * p.radius_m, m / 7.0)
     };
     let k_n = hertz_stiffness(p.youngs_modulus_pa, p.poisson_ratio, r_star);
-    let e_star = crate::dem::integrator::effective_modulus(p.youngs_modulus_pa, p.poisson_ratio);
+    let e_star = crate::dem::contact::effective_modulus(p.youngs_modulus_pa, p.poisson_ratio);
     let alpha = (5.0 * m_star * v * v / (4.0 * k_n)).powf(0.4);
     let omega = (1.5 * k_n * alpha.sqrt() / m_star).sqrt();
     let rate = scene.contact.normal_damping * alpha.sqrt() / m_star;

@@ -3,7 +3,7 @@
 //! checksum of its payload, written atomically: a run killed while writing keeps the previous
 //! checkpoint, and a damaged file is refused rather than resumed from.
 
-use crate::dem::integrator::Carry;
+use crate::dem::engine::Carry;
 use crate::dem::ledger::Energies;
 use crate::dem::prepare::SettleReport;
 use crate::dem::State;

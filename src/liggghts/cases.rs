@@ -167,7 +167,7 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
             let r = scene.particles.radius_m;
             scene.enclosure.lx_m = 0.2;
             let m = scene.particle_mass();
-            let k = crate::dem::integrator::hertz_stiffness(
+            let k = crate::dem::contact::hertz_stiffness(
                 scene.particles.youngs_modulus_pa,
                 scene.particles.poisson_ratio,
                 r,

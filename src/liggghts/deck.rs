@@ -159,7 +159,7 @@ pub fn liggghts_preamble_with_proxy(scene: &Scene) -> String {
 
 fn preamble(scene: &Scene, gravity_group: &str) -> String {
     let c = coefficients(scene);
-    let skin = crate::dem::integrator::SKIN_FRACTION * scene.particles.radius_m;
+    let skin = crate::dem::neighbours::SKIN_FRACTION * scene.particles.radius_m;
     let mut s = format!(
         "# LIGGGHTS deck written by pdamp {} for scene {} (SPEC §4 mapping)\n\
 atom_style granular\natom_modify map array\nboundary f f f\nnewton off\ncommunicate single vel yes\nunits si\n\
@@ -231,7 +231,7 @@ fn liggghts_deck(scene: &Scene, steps: u64) -> String {
 
 fn lammps_deck(scene: &Scene, steps: u64) -> String {
     let c = coefficients(scene);
-    let skin = crate::dem::integrator::SKIN_FRACTION * scene.particles.radius_m;
+    let skin = crate::dem::neighbours::SKIN_FRACTION * scene.particles.radius_m;
     let b = &scene.enclosure;
     let xgt = if scene.contact.normal_damping > 0.0 {
         scene.contact.shear_damping / scene.contact.normal_damping

@@ -24,7 +24,7 @@ pub fn coefficients(scene: &Scene) -> Coefficients {
     let p = &scene.particles;
     let m = scene.particle_mass();
     let r = p.radius_m;
-    let e_star = crate::dem::integrator::effective_modulus(p.youngs_modulus_pa, p.poisson_ratio);
+    let e_star = crate::dem::contact::effective_modulus(p.youngs_modulus_pa, p.poisson_ratio);
     let (mpp, rpp) = (0.5 * m, 0.5 * r);
     let (mpw, rpw) = (m, r);
     let gs = if scene.physics.friction {
