@@ -58,6 +58,13 @@ pub const MAX_PARTITIONS: usize = 8;
 /// Which thread computes a partition never changes its bits, so the choice is free.
 pub const PAIRS_PER_THREAD: usize = 2000;
 
+/// One grain's position (x, y, z, 0) in one aligned 256-bit word: the compaction loads a
+/// pair's separation with two loads instead of six gathers (Zen 3 gathers cost several µops
+/// a lane). A copy of `x`, refreshed before each force evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+struct P4([f64; 4]);
+
 /// Three components of a per-grain vector, each in its own array.
 #[derive(Clone, Debug, Default)]
 struct Soa3 {
@@ -245,23 +252,28 @@ impl List {
             let (dx, dy, dz) = (xx[k] - rx[k], xy[k] - ry[k], xz[k] - rz[k]);
             (dx * dx + dy * dy, dz)
         };
-        // Flags, not sums or maxima, so that the loop vectorises; `!(d < ∞)` is a NaN or an ∞.
-        let (mut stale, mut bad) = (false, false);
-        for k in 0..n {
-            let (lateral, dz) = lab(k);
+        // Flags as integers, not sums or maxima, and no call in the loop, so that it
+        // vectorises (a closure here stayed a scalar call per grain: 20 % of a shaken step);
+        // `!(d < ∞)` is a NaN or an ∞.
+        let (mut stale, mut bad) = (0u8, 0u8);
+        for (((x, y), z), ((rx, ry), rz)) in
+            xx.iter().zip(xy).zip(xz).zip(rx.iter().zip(ry).zip(rz))
+        {
+            let (dx, dy, dz) = (x - rx, y - ry, z - rz);
+            let lateral = dx * dx + dy * dy;
             let moved = lateral + dz * dz;
             let boxed = lateral + (dz - shift) * (dz - shift);
-            stale |= (moved > t2) | (boxed > t2);
-            bad |= !(moved < f64::INFINITY);
+            stale |= ((moved > t2) | (boxed > t2)) as u8;
+            bad |= (!(moved < f64::INFINITY)) as u8;
         }
-        if bad {
+        if bad != 0 {
             let first = (0..n).find(|&k| {
                 let (lateral, dz) = lab(k);
                 !(lateral + dz * dz < f64::INFINITY)
             });
             return Err(first.unwrap_or(0));
         }
-        Ok(stale)
+        Ok(stale != 0)
     }
 
     /// Build the list at positions `x` (slot numbering), sorted by (i, j).
@@ -328,11 +340,15 @@ impl List {
     }
 }
 
-/// The touching pairs of one evaluation, as slots.
+/// One partition's touching pairs of one evaluation, as slots: the first `len` of `i`, `j`
+/// (longer, for the compaction's whole-register stores); `over` if one is closer than the
+/// overlap guard.
 #[derive(Default)]
 struct Touching {
     i: Vec<u32>,
     j: Vec<u32>,
+    len: usize,
+    over: bool,
 }
 
 impl Touching {
@@ -354,6 +370,7 @@ fn touching_pairs(
     x: &[f64],
     y: &[f64],
     z: &[f64],
+    packed: &[P4],
     pi: &[u32],
     pj: &[u32],
     c2: f64,
@@ -365,13 +382,13 @@ fn touching_pairs(
     assert!(
         out_i.len() >= pi.len() + LANES && out_j.len() >= pi.len() + LANES && pj.len() == pi.len()
     );
-    assert!(x.len() == y.len() && y.len() == z.len());
+    assert!(x.len() == y.len() && y.len() == z.len() && packed.len() == x.len());
     debug_assert!(pi.iter().chain(pj).all(|&k| (k as usize) < x.len()));
     let (mut m, mut over, mut k) = (0, false, 0);
     #[cfg(target_arch = "x86_64")]
     if simd {
         // SAFETY: the CPU has AVX2 (`simd`); the slots and lengths are as documented above.
-        (m, over, k) = unsafe { avx2::touching_pairs(x, y, z, pi, pj, c2, guard2, out_i, out_j) };
+        (m, over, k) = unsafe { avx2::touching_pairs(packed, pi, pj, c2, guard2, out_i, out_j) };
     }
     let _ = simd;
     for k in k..pi.len() {
@@ -393,10 +410,11 @@ fn touching_pairs(
     (m, over)
 }
 
-/// One partition's output: its force and torque buffers (not used by partition 0, which
-/// writes the engine's own) and its sums.
+/// One partition's work and output: its touching pairs, its force and torque buffers (empty
+/// for partition 0, which writes the engine's own) and its sums.
 #[derive(Default)]
 struct Part {
+    touching: Touching,
     f: Soa3,
     t: Soa3,
     sums: Sums,
@@ -438,7 +456,6 @@ pub struct FastEngine {
     /// Scene index of the grain in each slot.
     id: Vec<u32>,
     list: List,
-    touching: Touching,
     parts: Vec<Part>,
     box_accel: f64,
     f_part: f64,
@@ -450,6 +467,8 @@ pub struct FastEngine {
     simd: bool,
     /// Threads for the pair forces (at most one per partition; the bits do not depend on it).
     threads: usize,
+    /// `x` packed per grain for the compaction ([`P4`]).
+    packed: Vec<P4>,
     scratch: Vec<f64>,
     order_scratch: Vec<u32>,
     /// (cell, scene index, slot) of each grain at a renumbering.
@@ -563,6 +582,12 @@ impl FastEngine {
                     Soa3::zeros(n)
                 },
                 sums: Sums::default(),
+                // The list's initial capacity, so that a warm step does not allocate.
+                touching: {
+                    let mut t = Touching::default();
+                    t.reserve(8 * n + LANES);
+                    t
+                },
             })
             .collect();
         FastEngine {
@@ -579,12 +604,6 @@ impl FastEngine {
             ve: Soa3::zeros(n),
             we: Soa3::zeros(n),
             id,
-            // As many as the list's initial capacity, so that a warm step does not allocate.
-            touching: {
-                let mut t = Touching::default();
-                t.reserve(8 * n + LANES);
-                t
-            },
             parts,
             box_accel: 0.0,
             f_part: 0.0,
@@ -597,6 +616,7 @@ impl FastEngine {
             scratch: Vec::with_capacity(n),
             order_scratch: Vec::with_capacity(n),
             keyed: Vec::with_capacity(n),
+            packed: vec![P4::default(); n],
         }
     }
 
@@ -839,22 +859,6 @@ impl FastEngine {
         let c2 = d_contact * d_contact;
         let guard = d_contact - p.max_overlap;
         let guard2 = guard * guard;
-        let listed = self.list.pi.len();
-        let tc = &mut self.touching;
-        tc.reserve(listed + LANES);
-        let (m, over) = touching_pairs(
-            &self.x.x,
-            &self.x.y,
-            &self.x.z,
-            &self.list.pi,
-            &self.list.pj,
-            c2,
-            guard2,
-            &mut tc.i,
-            &mut tc.j,
-            self.simd,
-        );
-        contacts.particle_pairs = m as u32;
         let pl = PairLaw {
             law: p.pp,
             d_contact,
@@ -866,48 +870,63 @@ impl FastEngine {
         };
         let (friction, rotation, simd) = (p.friction, p.rotation, self.simd);
         let np = self.parts.len();
-        // Partition q takes the touching pairs whose first slot lies in [n q / P, n (q+1) / P).
-        let mut bounds = [m; MAX_PARTITIONS + 1];
+        // Partition q takes the listed pairs whose first slot lies in [n q / P, n (q+1) / P):
+        // a contiguous range of the list, sorted by (i, j). Each partition compacts its range
+        // to its touching pairs and runs the kernel over them, so the whole pair pass is
+        // parallel and the pairs are summed in the order a single pass would take them.
+        let (pi, pj) = (&self.list.pi, &self.list.pj);
+        let mut bounds = [pi.len(); MAX_PARTITIONS + 1];
         for (q, b) in bounds.iter_mut().enumerate().take(np) {
             let lo = (n * q / np) as u32;
-            *b = tc.i[..m].partition_point(|&i| i < lo);
+            *b = pi.partition_point(|&i| i < lo);
         }
-        // Partition q on thread q mod T: each writes only its own buffers.
-        let (x, ve, we, tc) = (&self.x, &self.ve, &self.we, &*tc);
+        for (k, p) in self.packed.iter_mut().enumerate().take(n) {
+            *p = P4([self.x.x[k], self.x.y[k], self.x.z[k], 0.0]);
+        }
+        let (x, ve, we, packed) = (&self.x, &self.ve, &self.we, &self.packed[..n]);
         // Partition q's pairs (i, j) have slots i ≥ n q / P and j > i, so its buffers are
         // zeroed, and summed below, from there on only.
         let from = |q: usize| n * q / np;
-        let work = |q: usize, f: &mut Soa3, t: &mut Soa3| {
+        let work = |q: usize, f: &mut Soa3, t: &mut Soa3, tc: &mut Touching| {
+            let (a, b) = (bounds[q], bounds[q + 1]);
+            tc.reserve(b - a + LANES);
+            let (m, over) = touching_pairs(
+                &x.x,
+                &x.y,
+                &x.z,
+                packed,
+                &pi[a..b],
+                &pj[a..b],
+                c2,
+                guard2,
+                &mut tc.i,
+                &mut tc.j,
+                simd,
+            );
+            tc.len = m;
+            tc.over = over;
             if q > 0 {
                 f.fill_from(from(q), 0.0);
                 if rotation {
                     t.fill_from(from(q), 0.0);
                 }
             }
-            pair_range(
-                &pl,
-                tc,
-                bounds[q],
-                bounds[q + 1],
-                x,
-                ve,
-                we,
-                f,
-                t,
-                friction,
-                rotation,
-                simd,
-            )
+            pair_range(&pl, tc, 0, m, x, ve, we, f, t, friction, rotation, simd)
         };
-        let threads = self.threads.min(m / PAIRS_PER_THREAD).clamp(1, np);
+        // Threads only where the last step's touching pairs pay for them (the choice never
+        // changes the bits).
+        let threads = self
+            .threads
+            .min(self.contacts.particle_pairs as usize / PAIRS_PER_THREAD)
+            .clamp(1, np);
         let (first, rest) = self
             .parts
             .split_first_mut()
             .expect("at least one partition");
         if threads == 1 {
-            first.sums = work(0, &mut self.f, &mut self.t);
+            first.sums = work(0, &mut self.f, &mut self.t, &mut first.touching);
             for (k, part) in rest.iter_mut().enumerate() {
-                part.sums = work(k + 1, &mut part.f, &mut part.t);
+                part.sums = work(k + 1, &mut part.f, &mut part.t, &mut part.touching);
             }
         } else {
             let (f0, t0) = (&mut self.f, &mut self.t);
@@ -924,14 +943,14 @@ impl FastEngine {
                     .map(|parts| {
                         scope.spawn(move || {
                             for (q, part) in parts {
-                                part.sums = work(q, &mut part.f, &mut part.t);
+                                part.sums = work(q, &mut part.f, &mut part.t, &mut part.touching);
                             }
                         })
                     })
                     .collect();
-                first.sums = work(0, f0, t0);
+                first.sums = work(0, f0, t0, &mut first.touching);
                 for (q, part) in mine {
-                    part.sums = work(q, &mut part.f, &mut part.t);
+                    part.sums = work(q, &mut part.f, &mut part.t, &mut part.touching);
                 }
                 for h in helpers {
                     h.join().expect("a pair-force thread panicked");
@@ -961,23 +980,33 @@ impl FastEngine {
                 }
             }
         }
+        let mut over = false;
         for part in &self.parts {
             sums.elastic += part.sums.elastic;
             sums.normal_power += part.sums.normal_power;
             sums.friction_power += part.sums.friction_power;
             contacts.coulomb_violations += part.sums.violations;
+            contacts.particle_pairs += part.touching.len as u32;
+            over |= part.touching.over;
         }
         if worst.is_none() && over {
-            // The first pair beyond the guard, in the order the reference reports (pairs sorted).
-            let d2 = |k: usize| {
-                (self.x.get(tc.i[k] as usize) - self.x.get(tc.j[k] as usize)).norm_squared()
-            };
-            if let Some(k) = (0..m).find(|&k| d2(k) < guard2) {
-                let (i, j) = (tc.i[k] as usize, tc.j[k] as usize);
+            // The first pair beyond the guard, in the order the reference reports (pairs
+            // sorted): the partitions' touching pairs in partition order.
+            let d2 =
+                |i: u32, j: u32| (self.x.get(i as usize) - self.x.get(j as usize)).norm_squared();
+            let first = self
+                .parts
+                .iter()
+                .flat_map(|part| {
+                    let tc = &part.touching;
+                    tc.i[..tc.len].iter().zip(&tc.j[..tc.len])
+                })
+                .find(|(&i, &j)| d2(i, j) < guard2);
+            if let Some((&i, &j)) = first {
                 worst = Some((
-                    i,
-                    Other::Particle(self.id[j] as usize),
-                    d_contact - d2(k).sqrt(),
+                    i as usize,
+                    Other::Particle(self.id[j as usize] as usize),
+                    d_contact - d2(i, j).sqrt(),
                 ));
             }
         }
@@ -1301,9 +1330,7 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
     pub(super) unsafe fn touching_pairs(
-        x: &[f64],
-        y: &[f64],
-        z: &[f64],
+        packed: &[P4],
         pi: &[u32],
         pj: &[u32],
         c2: f64,
@@ -1314,19 +1341,27 @@ mod avx2 {
         let (c2, g2) = (_mm256_set1_pd(c2), _mm256_set1_pd(guard2));
         let full = pi.len() / LANES * LANES;
         let (mut m, mut over, mut k) = (0usize, 0i32, 0usize);
+        let base = packed.as_ptr() as *const f64;
+        // (dx², dy², dz², 0) of listed pair k + l.
+        let squared = |k: usize| {
+            let (i, j) = (*pi.get_unchecked(k) as usize, *pj.get_unchecked(k) as usize);
+            let d = _mm256_sub_pd(
+                _mm256_load_pd(base.add(4 * i)),
+                _mm256_load_pd(base.add(4 * j)),
+            );
+            _mm256_mul_pd(d, d)
+        };
         while k < full {
             let vi = _mm_loadu_si128(pi.as_ptr().add(k) as *const __m128i);
             let vj = _mm_loadu_si128(pj.as_ptr().add(k) as *const __m128i);
-            let d = |s: &[f64]| {
-                _mm256_sub_pd(
-                    _mm256_i32gather_pd::<8>(s.as_ptr(), vi),
-                    _mm256_i32gather_pd::<8>(s.as_ptr(), vj),
-                )
-            };
-            let (dx, dy, dz) = (d(x), d(y), d(z));
+            let (s0, s1, s2, s3) = (squared(k), squared(k + 1), squared(k + 2), squared(k + 3));
+            // (dx² + dy²) + (dz² + 0) per lane: the bits of (dx² + dy²) + dz², the order of
+            // the kernel and the reference.
+            let h01 = _mm256_hadd_pd(s0, s1);
+            let h23 = _mm256_hadd_pd(s2, s3);
             let d2 = _mm256_add_pd(
-                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                _mm256_mul_pd(dz, dz),
+                _mm256_permute2f128_pd::<0x20>(h01, h23),
+                _mm256_permute2f128_pd::<0x31>(h01, h23),
             );
             let touching = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, c2)) as usize;
             over |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, g2));
