@@ -11,14 +11,16 @@
 //!   the neighbour grid's cells, so the partners of a contact sit close in memory. The scene's
 //!   numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
 //! - **Contacts first, then forces.** A first pass over the Verlet list writes the slots of the
-//!   pairs that touch into a compact buffer, without a branch. The force pass then
+//!   pairs that touch into a compact buffer, without a branch (the positions packed four
+//!   doubles a grain, so a pair's separation is two loads, `P4`). The force pass then
 //!   runs over touching pairs only, [`LANES`] at a time, with the viscous/Coulomb choice of
 //!   eq. 2 and the clamp of eq. 1 made by selection, not branches. Compiled for AVX2 when the
 //!   CPU has it (four lanes in one register), else SSE2; both give the same bits, because no
 //!   fused multiply–add is used and every lane does the IEEE operations of one contact.
-//! - **Partitions.** For large N the touching pairs are split by the first grain's slot into
-//!   [`partitions`] parts whose forces go to separate buffers, summed in a fixed order. The
-//!   number of parts depends on N only, so the bits do not depend on the number of threads.
+//! - **Partitions.** For large N the listed pairs are split by the first grain's slot into
+//!   [`partitions`] parts, each compacted and evaluated on its own, whose forces go to separate
+//!   buffers, summed in a fixed order. The number of parts depends on N only, so the bits do
+//!   not depend on the number of threads.
 //!
 //! Determinism and resume: the sums run in an order fixed by the slots of the touching pairs,
 //! which the list's extra (non-touching) pairs do not change; the renumbering happens at fixed
