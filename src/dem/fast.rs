@@ -20,7 +20,8 @@
 //! - **Partitions.** For large N the listed pairs are split by the first grain's slot into
 //!   [`partitions`] parts, each compacted and evaluated on its own, whose forces go to separate
 //!   buffers, summed in a fixed order. The number of parts depends on N only, so the bits do
-//!   not depend on the number of threads.
+//!   not depend on the number of threads. The parts run on the engine's own helper threads
+//!   ([`crate::dem::pool`]), started once by `set_threads`, not per step.
 //!
 //! Determinism and resume: the sums run in an order fixed by the slots of the touching pairs,
 //! which the list's extra (non-touching) pairs do not change; the renumbering happens at fixed
@@ -30,6 +31,7 @@
 use crate::dem::contact::{Clamp, ContactKinematics, ContactLaw};
 use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
 use crate::dem::ledger::{Energies, Flows};
+use crate::dem::pool::Pool;
 use crate::dem::walls::Wall;
 use crate::dem::{State, StepError, Vec3};
 use crate::scene::{DampingVelocity, EngineKind, Integrator, LeverArm, Motion, Scene};
@@ -54,11 +56,23 @@ pub fn partitions(n: usize) -> usize {
 /// The most force partitions (and so the most threads the pair pass can use).
 pub const MAX_PARTITIONS: usize = 8;
 
-/// Touching pairs each thread of the pair pass must have, else fewer threads run it. A scoped
-/// thread costs tens of µs to start and join, a pair about 25 ns: in a shaken box of 4000
-/// grains (a few hundred touching pairs) two threads ran 2.5× slower than one (BENCHMARKS).
-/// Which thread computes a partition never changes its bits, so the choice is free.
+/// Touching pairs each thread of the pair pass must have, else fewer threads run it. Handing
+/// the pass to the [`Pool`] costs ≈ 0.5 µs, but the grains' state the other thread reads and
+/// the forces it writes cross between the cores' caches every step, tens of µs for 4000
+/// grains, against ≈ 25 ns a pair (BENCHMARKS). Which thread computes a partition never
+/// changes its bits, so the choice is free.
 pub const PAIRS_PER_THREAD: usize = 2000;
+
+/// The pair pass's mutable buffers, lent to the threads of [`Pool::run`]: partition q's
+/// forces go to `parts[q]`, partition 0's to the engine's own `f0`, `t0`.
+struct Shards {
+    parts: *mut Part,
+    f0: *mut Soa3,
+    t0: *mut Soa3,
+}
+
+// SAFETY: the threads reach disjoint partitions through these pointers (see their one use).
+unsafe impl Sync for Shards {}
 
 /// One grain's position (x, y, z, 0) in one aligned 256-bit word: the compaction loads a
 /// pair's separation with two loads instead of six gathers (Zen 3 gathers cost several µops
@@ -469,6 +483,8 @@ pub struct FastEngine {
     simd: bool,
     /// Threads for the pair forces (at most one per partition; the bits do not depend on it).
     threads: usize,
+    /// The helper threads of the pair pass, started by `set_threads` (none for one thread).
+    pool: Option<Pool>,
     /// `x` packed per grain for the compaction ([`P4`]).
     packed: Vec<P4>,
     scratch: Vec<f64>,
@@ -615,6 +631,7 @@ impl FastEngine {
             contacts: Contacts::default(),
             simd: simd_available(),
             threads: 1,
+            pool: None,
             scratch: Vec::with_capacity(n),
             order_scratch: Vec::with_capacity(n),
             keyed: Vec::with_capacity(n),
@@ -921,41 +938,39 @@ impl FastEngine {
             .threads
             .min(self.contacts.particle_pairs as usize / PAIRS_PER_THREAD)
             .clamp(1, np);
-        let (first, rest) = self
-            .parts
-            .split_first_mut()
-            .expect("at least one partition");
         if threads == 1 {
+            let (first, rest) = self
+                .parts
+                .split_first_mut()
+                .expect("at least one partition");
             first.sums = work(0, &mut self.f, &mut self.t, &mut first.touching);
             for (k, part) in rest.iter_mut().enumerate() {
                 part.sums = work(k + 1, &mut part.f, &mut part.t, &mut part.touching);
             }
         } else {
-            let (f0, t0) = (&mut self.f, &mut self.t);
-            std::thread::scope(|scope| {
-                let work = &work;
-                let mut lanes: Vec<Vec<(usize, &mut Part)>> =
-                    (0..threads).map(|_| Vec::new()).collect();
-                for (k, part) in rest.iter_mut().enumerate() {
-                    lanes[(k + 1) % threads].push((k + 1, part));
+            let shards = Shards {
+                parts: self.parts.as_mut_ptr(),
+                f0: &mut self.f,
+                t0: &mut self.t,
+            };
+            let shards = &shards;
+            let pool = self.pool.as_ref().expect("set_threads starts the pool");
+            // Thread h < threads takes partitions h, h + threads, …: each partition by one
+            // thread (a larger team's other threads idle this step).
+            pool.run(&|h: usize| {
+                if h >= threads {
+                    return;
                 }
-                let mut lanes = lanes.into_iter();
-                let mine = lanes.next().expect("thread 0");
-                let helpers: Vec<_> = lanes
-                    .map(|parts| {
-                        scope.spawn(move || {
-                            for (q, part) in parts {
-                                part.sums = work(q, &mut part.f, &mut part.t, &mut part.touching);
-                            }
-                        })
-                    })
-                    .collect();
-                first.sums = work(0, f0, t0, &mut first.touching);
-                for (q, part) in mine {
-                    part.sums = work(q, &mut part.f, &mut part.t, &mut part.touching);
-                }
-                for h in helpers {
-                    h.join().expect("a pair-force thread panicked");
+                for q in (h..np).step_by(threads) {
+                    // SAFETY: partition q is touched by this thread only (q ≡ h mod threads),
+                    // and `run` returns before the borrows of `self` behind `shards` end.
+                    let part = unsafe { &mut *shards.parts.add(q) };
+                    let (f, t) = if q == 0 {
+                        unsafe { (&mut *shards.f0, &mut *shards.t0) }
+                    } else {
+                        (&mut part.f, &mut part.t)
+                    };
+                    part.sums = work(q, f, t, &mut part.touching);
                 }
             });
         }
@@ -1681,6 +1696,8 @@ impl DemEngine for FastEngine {
     }
 
     fn set_threads(&mut self, threads: usize) {
-        self.threads = threads.max(1);
+        // More threads than partitions would only wait.
+        self.threads = threads.clamp(1, self.parts.len());
+        self.pool = (self.threads > 1).then(|| Pool::new(self.threads));
     }
 }

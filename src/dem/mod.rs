@@ -17,6 +17,7 @@ pub mod integrator;
 pub mod ledger;
 pub mod neighbours;
 pub mod observe;
+pub mod pool;
 pub mod prepare;
 pub mod rng;
 pub mod select;
