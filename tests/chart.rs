@@ -9,7 +9,7 @@
 //! - below that δt the undriven, undamped box keeps its energy and the settled floor carries
 //!   the weight.
 //! The fast engine (issue 18) is charted as a fourth variant and must show the predicted
-//! variant's orders.
+//! variant's orders; `--engine` picks an engine's variants and keeps the baseline.
 //! Catches: a damping velocity taken from the wrong half step, a Gear corrector with wrong
 //! coefficients (it would not converge), a stability bound that is not one, a chart whose
 //! reference is the thing measured.
@@ -29,6 +29,7 @@ fn quick_chart() -> Chart {
         cache_dir: d.join("cache"),
         jobs: 2,
         show_progress: false,
+        variants: Variant::ALL.to_vec(),
     };
     let c = chart(&Scene::paper(), &o, &AtomicBool::new(false)).unwrap();
     write(&c, &o.out_dir).unwrap();
@@ -127,4 +128,35 @@ fn the_quick_chart_has_the_predicted_shape() {
         .choices
         .iter()
         .any(|k| k.variant == Variant::VerletPredicted));
+}
+
+/// `pdamp chart --engine`: each engine's variants, and always the baseline every cost and
+/// regime run is measured against.
+#[test]
+fn a_chart_of_one_engine_keeps_the_baseline() {
+    use pdamp::scene::EngineKind;
+    assert_eq!(
+        Variant::of_engines(&[EngineKind::Fast]),
+        [Variant::VerletPredicted, Variant::FastPredicted]
+    );
+    assert_eq!(
+        Variant::of_engines(&[EngineKind::Reference]),
+        [
+            Variant::VerletHalfStep,
+            Variant::VerletPredicted,
+            Variant::Gear
+        ]
+    );
+    assert_eq!(
+        Variant::of_engines(&[EngineKind::Reference, EngineKind::Fast]),
+        Variant::ALL
+    );
+    for v in Variant::ALL {
+        assert_eq!(
+            v.apply(&Scene::paper()).run.engine,
+            v.engine(),
+            "{}",
+            v.name()
+        );
+    }
 }

@@ -41,6 +41,25 @@ impl Variant {
         Variant::FastPredicted,
     ];
 
+    /// The variants a chart of `engines` draws: each engine's, and always
+    /// [`Variant::VerletPredicted`], the reference at the paper's δt that every cost and the
+    /// regime runs are measured against.
+    pub fn of_engines(engines: &[EngineKind]) -> Vec<Variant> {
+        Variant::ALL
+            .into_iter()
+            .filter(|v| *v == Variant::VerletPredicted || engines.contains(&v.engine()))
+            .collect()
+    }
+
+    /// The engine that steps this variant.
+    pub fn engine(&self) -> EngineKind {
+        if *self == Variant::FastPredicted {
+            EngineKind::Fast
+        } else {
+            EngineKind::Reference
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             Variant::VerletHalfStep => "verlet-half-step",
@@ -64,11 +83,7 @@ impl Variant {
             }
             Variant::Gear => {}
         }
-        s.run.engine = if *self == Variant::FastPredicted {
-            EngineKind::Fast
-        } else {
-            EngineKind::Reference
-        };
+        s.run.engine = self.engine();
         s
     }
 

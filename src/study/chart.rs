@@ -36,6 +36,8 @@ pub struct ChartOptions {
     pub cache_dir: PathBuf,
     pub jobs: usize,
     pub show_progress: bool,
+    /// The variants to chart ([`Variant::of_engines`]; all by default).
+    pub variants: Vec<Variant>,
 }
 
 /// The sizes of one chart.
@@ -239,7 +241,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
     // Costs first, alone on the machine's pdamp side: one core, nothing else of ours running.
     say(o, "cost on the shaken bed (one core) …");
     let mut costs = Vec::new();
-    for v in Variant::ALL {
+    for v in o.variants.iter().copied() {
         for &dt in &dts {
             check(interrupt)?;
             match probe(&v.apply(&base), &bed.state, dt, plan.probe_s) {
@@ -278,7 +280,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
 
     let mut points = Vec::new();
     say(o, "collisions against the ODE reference …");
-    for v in Variant::ALL {
+    for v in o.variants.iter().copied() {
         let s = v.apply(scene);
         for pair in [Pair::Pp, Pair::Pw] {
             let tag = if pair == Pair::Pp { "pp" } else { "pw" };
@@ -322,7 +324,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
     }
 
     say(o, "undriven, frictionless, undamped box: energy drift …");
-    for v in Variant::ALL {
+    for v in o.variants.iter().copied() {
         let (s, state) = undriven_box(&v.apply(scene), plan.drift_grains);
         for &dt in &dts {
             check(interrupt)?;
@@ -349,7 +351,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
 
     // The runs that take time, `jobs` at a time.
     let mut tasks: Vec<Task> = Vec::new();
-    for v in Variant::ALL {
+    for v in o.variants.iter().copied() {
         for &dt in &plan.settle_dts {
             tasks.push(Task::Settle {
                 variant: v,
@@ -578,7 +580,8 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
         }
     }
 
-    let instability = Variant::ALL
+    let instability = o
+        .variants
         .iter()
         .map(|&v| {
             let failed = failure.get(&v).cloned();
