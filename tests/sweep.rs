@@ -416,3 +416,47 @@ fn a_slurm_task_started_twice_does_not_corrupt_its_frequency() {
         "the series was written by two processes: {err}"
     );
 }
+
+#[test]
+fn a_sweep_with_a_lumped_frequency_still_draws_its_figures() {
+    // `--model auto` gives 5.5 Hz to the lumped model (the bed rests): it keeps no DEM record,
+    // so its detail figure is skipped and said so, and the other frequencies' figures are drawn
+    // (a 196.83-s sweep once stopped at "5.5 Hz: series.csv: no such file").
+    let scene = small_scene();
+    let mut plan = Plan::new(&scene, vec![5.5, 21.0], 0.02, None).unwrap();
+    plan.model = pdamp::models::Model::Auto;
+    let out = temp("lumped-figures");
+    let plan = open(&out, &plan).unwrap();
+    let never = AtomicBool::new(false);
+    let r = run_local(
+        &plan,
+        &plan.frequencies_hz,
+        &bed(&scene),
+        &out,
+        1,
+        &never,
+        |_| {},
+    );
+    assert!(r.iter().all(|x| matches!(x.1, Outcome::Done(_))), "{r:?}");
+    let c = collect(&out, false).unwrap();
+    assert_eq!(
+        c.rows[0].response.model, "lumped",
+        "{:?}",
+        c.rows[0].response.model_reason
+    );
+    let (files, skipped) = pdamp::study::figures::draw(&out, &out.join("figures"), false).unwrap();
+    assert!(
+        skipped.contains(&(5.5, "run by the lumped model (no DEM record)")),
+        "{skipped:?}"
+    );
+    for name in [
+        "fig2-frf.svg",
+        "fig-detail-f-021.000Hz.svg",
+        "fig8-attractors.svg",
+    ] {
+        assert!(
+            files.contains(&out.join("figures").join(name)),
+            "{name} not in {files:?}"
+        );
+    }
+}

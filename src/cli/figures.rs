@@ -35,12 +35,11 @@ pub fn main(a: Args) -> Result<i32, String> {
     for f in &files {
         println!("  {}", f.display());
     }
-    if !absent.is_empty() {
-        let list: Vec<String> = absent.iter().map(|f| format!("{f} Hz")).collect();
-        println!(
-            "  not in the sweep (no detail figure): {} — add them with --freqs",
-            list.join(", ")
-        );
+    for (f, why) in &absent {
+        println!("  no detail figure at {f} Hz: {why}");
+    }
+    if absent.iter().any(|(_, why)| why.starts_with("not in")) {
+        println!("  (add the missing frequencies to the sweep with --freqs)");
     }
     println!("pdamp figures: {} files in {}", files.len(), out.display());
     Ok(0)

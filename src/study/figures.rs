@@ -28,8 +28,13 @@ pub fn draw_frf(collected_json: &Path, out: &Path, png: bool) -> Result<PathBuf,
 }
 
 /// Draw every figure the sweep in `dir` has data for into `out`; returns the files written
-/// and the frequencies that were asked for but are not in the sweep.
-pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>), String> {
+/// and the detail frequencies not drawn, each with why (not in the sweep, or run by the lumped
+/// model, which keeps no DEM record).
+pub fn draw(
+    dir: &Path,
+    out: &Path,
+    png: bool,
+) -> Result<(Vec<PathBuf>, Vec<(f64, &'static str)>), String> {
     let c = sweep::collect(dir, false)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
@@ -38,8 +43,12 @@ pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>
     save_panels(&[frf_figure(&c)?], 1, &p, png)?;
     written.push(p);
     for f in DETAIL_HZ {
+        if lumped(&c, f) {
+            absent.push((f, "run by the lumped model (no DEM record)"));
+            continue;
+        }
         let Some(run) = Run::load(dir, &c, f)? else {
-            absent.push(f);
+            absent.push((f, "not in the sweep"));
             continue;
         };
         let p = out.join(format!("fig-detail-{}.svg", sweep::dir_name(f)));
@@ -47,7 +56,7 @@ pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>
         written.push(p);
     }
     let mut panels = Vec::new();
-    for f in ATTRACTOR_HZ {
+    for f in ATTRACTOR_HZ.into_iter().filter(|&f| !lumped(&c, f)) {
         if let Some(run) = Run::load(dir, &c, f)? {
             panels.push(run.attractor());
         }
@@ -58,6 +67,14 @@ pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>
         written.push(p);
     }
     Ok((written, absent))
+}
+
+/// Whether the sweep ran frequency `f` with the lumped model (`--model auto`): the bed moved
+/// with the box, and no DEM record was kept to draw.
+fn lumped(c: &Collected, f: f64) -> bool {
+    c.rows
+        .iter()
+        .any(|r| (r.response.frequency_hz - f).abs() < 1e-6 && r.response.model == "lumped")
 }
 
 /// Shade of a regime band: periodic clear, quasi-periodic (the transition) dark, chaotic
