@@ -140,14 +140,12 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
     assert_eq!(text.lines().filter(|l| !l.starts_with('#')).count(), 4);
 }
 
-#[test]
-fn a_reanalysis_keeps_the_model_chosen_when_the_run_started() {
-    // `--model auto` chooses at the start of a run; `collect --reanalyse` redoes only the
-    // analysis, so the DEM row keeps its reason and sweep.csv its bytes.
+/// The small scene swept with `--model auto` at `freqs` in a fresh directory, every run done.
+fn auto_sweep(freqs: &[f64], name: &str) -> PathBuf {
     let scene = small_scene();
-    let mut plan = Plan::new(&scene, vec![21.0], 0.02, None).unwrap();
+    let mut plan = Plan::new(&scene, freqs.to_vec(), 0.02, None).unwrap();
     plan.model = pdamp::models::Model::Auto;
-    let out = temp("reanalyse-auto");
+    let out = temp(name);
     let plan = open(&out, &plan).unwrap();
     let never = AtomicBool::new(false);
     let r = run_local(
@@ -159,7 +157,15 @@ fn a_reanalysis_keeps_the_model_chosen_when_the_run_started() {
         &never,
         |_| {},
     );
-    assert!(matches!(r[0], (_, Outcome::Done(_))), "{r:?}");
+    assert!(r.iter().all(|x| matches!(x.1, Outcome::Done(_))), "{r:?}");
+    out
+}
+
+#[test]
+fn a_reanalysis_keeps_the_model_chosen_when_the_run_started() {
+    // `--model auto` chooses at the start of a run; `collect --reanalyse` redoes only the
+    // analysis, so the DEM row keeps its reason and sweep.csv its bytes.
+    let out = auto_sweep(&[21.0], "reanalyse-auto");
     let first = collect(&out, false).unwrap();
     let reason = first.rows[0].response.model_reason.clone();
     assert!(reason.contains("leave the floor"), "{reason:?}");
@@ -422,22 +428,7 @@ fn a_sweep_with_a_lumped_frequency_still_draws_its_figures() {
     // `--model auto` gives 5.5 Hz to the lumped model (the bed rests): it keeps no DEM record,
     // so its detail figure is skipped and said so, and the other frequencies' figures are drawn
     // (a 196.83-s sweep once stopped at "5.5 Hz: series.csv: no such file").
-    let scene = small_scene();
-    let mut plan = Plan::new(&scene, vec![5.5, 21.0], 0.02, None).unwrap();
-    plan.model = pdamp::models::Model::Auto;
-    let out = temp("lumped-figures");
-    let plan = open(&out, &plan).unwrap();
-    let never = AtomicBool::new(false);
-    let r = run_local(
-        &plan,
-        &plan.frequencies_hz,
-        &bed(&scene),
-        &out,
-        1,
-        &never,
-        |_| {},
-    );
-    assert!(r.iter().all(|x| matches!(x.1, Outcome::Done(_))), "{r:?}");
+    let out = auto_sweep(&[5.5, 21.0], "lumped-figures");
     let c = collect(&out, false).unwrap();
     assert_eq!(
         c.rows[0].response.model, "lumped",
