@@ -6,7 +6,9 @@
 //! Catches: an online accumulator that drifts from the offline one (a period boundary, a
 //! section point or an impact attributed differently), recorder state lost or doubled at a
 //! checkpoint, record rows written after the checkpoint kept on resume, absolute paths in a
-//! checkpoint.
+//! checkpoint; a record of the older format 2 (with a resampled z column) that `pdamp upgrade`
+//! converts to other bytes than this pdamp writes, or whose checkpoint then points at another
+//! row, so that the resumed run differs from one never stopped.
 
 mod support;
 
@@ -95,33 +97,35 @@ fn files(d: &Path) -> Vec<Vec<u8>> {
         .collect()
 }
 
-#[test]
-fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
-    let s = scene();
-    let opts = |d: &Path, steps: Option<Arc<AtomicU64>>| RunOptions {
+fn record_only(d: &Path, steps: Option<Arc<AtomicU64>>) -> RunOptions {
+    RunOptions {
         out_dir: d.to_path_buf(),
         checkpoint_every_s: Some(0.04),
         record_only: true,
         step_counter: steps,
         ..Default::default()
-    };
-    let whole = temp("whole");
+    }
+}
+
+/// The scene run whole into a new directory `name`, keeping only its record.
+fn whole_run(s: &Scene, name: &str) -> PathBuf {
+    let whole = temp(name);
     let r = run(
-        &s,
-        start(&s),
+        s,
+        start(s),
         None,
-        &opts(&whole, None),
+        &record_only(&whole, None),
         &AtomicBool::new(false),
     )
     .unwrap();
     assert!(r.complete, "{:?}", r.stopped_because);
-    assert!(
-        !whole.join("series.csv").exists(),
-        "--record analysis keeps no series"
-    );
+    whole
+}
 
-    // Stopped by an interrupt late (mid-period, mid-checkpoint interval, within the tail).
-    let here = temp("machine-a");
+/// The scene run into a new directory `name` and stopped by an interrupt late (mid-period,
+/// mid-checkpoint interval, within the tail).
+fn stopped_run(s: &Scene, name: &str) -> PathBuf {
+    let here = temp(name);
     let steps = Arc::new(AtomicU64::new(0));
     let stop = Arc::new(AtomicBool::new(false));
     let total = (s.run.duration_s / s.run.dt_s).round() as u64;
@@ -134,7 +138,7 @@ fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
             stop.store(true, Ordering::SeqCst);
         })
     };
-    let r = run(&s, start(&s), None, &opts(&here, Some(steps)), &stop).unwrap();
+    let r = run(s, start(s), None, &record_only(&here, Some(steps)), &stop).unwrap();
     watch.join().unwrap();
     assert!(!r.complete);
     assert!(here.join("checkpoint.json").exists());
@@ -142,12 +146,24 @@ fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
         !here.join(record::HEADER_FILE).exists(),
         "a partial record has no header yet"
     );
+    here
+}
+
+#[test]
+fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
+    let s = scene();
+    let whole = whole_run(&s, "whole");
+    assert!(
+        !whole.join("series.csv").exists(),
+        "--record analysis keeps no series"
+    );
+    let here = stopped_run(&s, "machine-a");
     // Rows a dying process wrote after its checkpoint: cut on resume.
     let mut f = std::fs::OpenOptions::new()
         .append(true)
         .open(here.join(record::RESAMPLED_FILE))
         .unwrap();
-    std::io::Write::write_all(&mut f, b"0.25,1.5e-2,").unwrap();
+    std::io::Write::write_all(&mut f, b"1.5e-2\n1.6").unwrap();
     drop(f);
 
     // The directory moved elsewhere (a commit checked out on another machine).
@@ -159,6 +175,67 @@ fn a_compact_run_moved_to_another_directory_resumes_to_the_same_bytes() {
     assert!(
         files(&whole) == files(&there),
         "the resumed record differs from the uninterrupted one"
+    );
+}
+
+/// `text` of a resampled file as format 2 wrote it: a z column before z_com.
+fn as_format_2(text: &str) -> String {
+    let mut columns_seen = false;
+    text.split_inclusive('\n')
+        .map(|l| {
+            if l.starts_with('#') {
+                l.replacen("z_com at", "z and z_com at", 1)
+            } else if !columns_seen {
+                columns_seen = true;
+                "z,z_com\n".to_string()
+            } else {
+                format!("{:.8e},{l}", -4.1e-3)
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn a_format_2_record_upgraded_reads_and_resumes_to_the_same_bytes() {
+    use pdamp::io::{checkpoint, record::Upgraded};
+    let s = scene();
+    let whole = whole_run(&s, "v3-whole");
+
+    // A finished run of format 2: refused with the remedy, then upgraded to this pdamp's bytes.
+    let old = temp("v2-finished");
+    for n in FILES {
+        std::fs::copy(whole.join(n), old.join(n)).unwrap();
+    }
+    let path = old.join(record::RESAMPLED_FILE);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, as_format_2(&text)).unwrap();
+    let header = old.join(record::HEADER_FILE);
+    let json = std::fs::read_to_string(&header).unwrap();
+    std::fs::write(&header, json.replace("pdamp-record 3", "pdamp-record 2")).unwrap();
+    let e = record::read(&old).unwrap_err();
+    assert!(e.contains("pdamp upgrade"), "{e}");
+    assert_eq!(record::upgrade(&old).unwrap(), Upgraded::Finished);
+    assert!(files(&whole) == files(&old), "the upgraded record differs");
+    assert_eq!(record::upgrade(&old).unwrap(), Upgraded::Current);
+
+    // A run in progress of format 2, with its checkpoint's length of the old file.
+    let here = stopped_run(&s, "v2-partial");
+    let path = here.join(record::RESAMPLED_FILE);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut cp = checkpoint::read(&here).unwrap();
+    let at = cp.driver.record_bytes.1 as usize;
+    cp.driver.record_bytes.1 = as_format_2(&text[..at]).len() as u64;
+    checkpoint::write(&here, &cp).unwrap();
+    std::fs::write(&path, as_format_2(&text)).unwrap();
+    let e = resume(&here, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    assert!(e.contains("pdamp upgrade"), "{e}");
+    assert_eq!(record::upgrade(&here).unwrap(), Upgraded::Partial);
+    assert_eq!(record::upgrade(&here).unwrap(), Upgraded::Current);
+    let r = resume(&here, &RunOptions::default(), &AtomicBool::new(false)).unwrap();
+    assert!(r.complete, "{:?}", r.stopped_because);
+    assert!(
+        files(&whole) == files(&here),
+        "the upgraded and resumed record differs from the uninterrupted one"
     );
 }
 

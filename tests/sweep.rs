@@ -427,9 +427,12 @@ fn a_slurm_task_started_twice_does_not_corrupt_its_frequency() {
 fn a_sweep_with_a_lumped_frequency_still_draws_its_figures() {
     // `--model auto` gives 5.5 Hz to the lumped model (the bed rests): it keeps no DEM record,
     // so its detail figure is skipped and said so, and the other frequencies' figures are drawn
-    // (a 196.83-s sweep once stopped at "5.5 Hz: series.csv: no such file").
+    // (a 196.83-s sweep once stopped at "5.5 Hz: series.csv: no such file"), and
+    // `collect --reanalyse` keeps its analysis, the model's (it once stopped there too).
     let out = auto_sweep(&[5.5, 21.0], "lumped-figures");
-    let c = collect(&out, false).unwrap();
+    let kept = collect(&out, false).unwrap().rows[0].response.clone();
+    let c = collect(&out, true).unwrap();
+    assert_eq!(format!("{kept:?}"), format!("{:?}", c.rows[0].response));
     assert_eq!(
         c.rows[0].response.model, "lumped",
         "{:?}",

@@ -12,10 +12,11 @@
 //!   dissipation at its first sample, and the stroboscopic section (z_com, v_com) at the
 //!   [`SECTION_PHASES`] phases t = (p + q/8)/f, interpolated between the two samples around it
 //!   as `poincare::section` does (cubic Hermite);
-//! - z and z_com at every `stride`-th sample, [`SAMPLES_PER_PERIOD`] per forcing period (the
+//! - z_com at every `stride`-th sample, [`SAMPLES_PER_PERIOD`] per forcing period (the
 //!   analysis' resampling for the spectrum, MI, FNN and Kantz, and the attractor figure),
 //!   rounded to 9 significant digits (5e-10 of the value: far below the bed's fluctuations
-//!   and the smallest Kantz ε), which is what makes the record small;
+//!   and the smallest Kantz ε), which is what makes the record small; the box's z is not
+//!   resampled (format 3: nothing reads it, and it made the 21-Hz record 4.5 MB);
 //! - the last [`TAIL_PERIODS`] periods at full resolution (Fig. 3 (a)); its last row is the
 //!   run's last sample.
 //!
@@ -28,7 +29,7 @@ use crate::analysis::poincare::interpolate;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-/// Resampling of z and z_com, points per forcing period.
+/// Resampling of z_com, points per forcing period.
 pub const SAMPLES_PER_PERIOD: f64 = 40.0;
 /// Phases of the stroboscopic section per period.
 pub const SECTION_PHASES: usize = 8;
@@ -280,25 +281,17 @@ impl Period {
     }
 }
 
-/// z and z_com at one resampled output sample (every `stride`-th, 9 significant digits). Its
-/// time is not kept: the k-th is at t = k · stride · output_interval_s
-/// ([`Record::resampled_interval_s`]), which would otherwise be a third of the record.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Resampled {
-    pub z: f64,
-    pub z_com: f64,
-}
-
-impl Resampled {
-    pub const COLUMNS: [&'static str; 2] = ["z", "z_com"];
-}
-
 /// What the recorder hands out as it goes: written to the record's files by the run driver,
 /// collected by [`Record::compact`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Emitted {
     Period(Box<Period>),
-    Resampled(Resampled),
+    /// z_com at one resampled output sample (every `stride`-th, 9 significant digits). Its
+    /// time is not kept: the k-th is at t = k · stride · output_interval_s
+    /// ([`Record::resampled_interval_s`]), which would otherwise be a third of the record.
+    /// The box's z is not resampled: the periods keep its harmonics and extremes, the tail
+    /// keeps it whole, and nothing the analysis or the figures read needs more (format 3).
+    Resampled(f64),
 }
 
 /// The online accumulator of a record. Serialisable: a checkpoint carries it, and a resumed
@@ -343,6 +336,12 @@ impl Recorder {
             ceiling_zeros: quiet,
             tail: VecDeque::new(),
         }
+    }
+
+    /// How many resampled points it has handed out: one at every `stride`-th sample from the
+    /// first.
+    pub fn resampled_rows(&self) -> u64 {
+        self.next_sample.div_ceil(self.stride)
     }
 
     /// The section time of phase q in period m, as `poincare::section` computes it.
@@ -397,10 +396,7 @@ impl Recorder {
         c.floor_impacts += floor as u32;
         c.ceiling_impacts += ceiling as u32;
         if self.next_sample % self.stride == 0 {
-            out(Emitted::Resampled(Resampled {
-                z: nine_digits(row.z),
-                z_com: nine_digits(row.z_com),
-            }));
+            out(Emitted::Resampled(nine_digits(row.z_com)));
         }
         self.tail.push_back(*row);
         let keep_from = row.t - TAIL_PERIODS / f;
@@ -466,7 +462,8 @@ pub struct Record {
     pub quiet: u64,
     /// Every period of the run in order; the last may be partial.
     pub periods: Vec<Period>,
-    pub resampled: Vec<Resampled>,
+    /// z_com at every `stride`-th output sample ([`Emitted::Resampled`]).
+    pub z_com_resampled: Vec<f64>,
     /// The last [`TAIL_PERIODS`] periods at full resolution, ending with the run's last sample.
     pub tail: Vec<Row>,
 }
@@ -486,8 +483,8 @@ impl Record {
     /// z_com resampled ([`SAMPLES_PER_PERIOD`] per period) from output sample `first_sample`
     /// on: the series the spectrum, the embedding and the attractor figure read.
     pub fn z_com_from(&self, first_sample: u64) -> Vec<f64> {
-        let r0 = (first_sample.div_ceil(self.stride) as usize).min(self.resampled.len());
-        self.resampled[r0..].iter().map(|r| r.z_com).collect()
+        let r0 = (first_sample.div_ceil(self.stride) as usize).min(self.z_com_resampled.len());
+        self.z_com_resampled[r0..].to_vec()
     }
 
     /// Time between two resampled points, s.
@@ -504,10 +501,10 @@ impl Record {
         let mut recorder = Recorder::new(frequency_hz, output_interval_s);
         let (stride, quiet) = (recorder.stride, recorder.quiet);
         let mut periods = Vec::new();
-        let mut resampled = Vec::new();
+        let mut z_com_resampled = Vec::new();
         let mut take = |e: Emitted| match e {
             Emitted::Period(p) => periods.push(*p),
-            Emitted::Resampled(r) => resampled.push(r),
+            Emitted::Resampled(z_com) => z_com_resampled.push(z_com),
         };
         for row in rows {
             recorder.push(&row, &mut take);
@@ -519,7 +516,7 @@ impl Record {
             stride,
             quiet,
             periods,
-            resampled,
+            z_com_resampled,
             tail,
         }
     }

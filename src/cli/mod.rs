@@ -24,6 +24,7 @@ mod liggghts;
 mod models;
 mod run;
 mod sweep;
+mod upgrade;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -73,6 +74,8 @@ enum Command {
     Verify(verify::Args),
     /// Write a known system's time series (henon, logistic, lorenz, rossler, sine) as CSV.
     Generate(generate::Args),
+    /// Bring run or sweep directories written by an older pdamp to the current record format.
+    Upgrade(upgrade::Args),
 }
 
 /// `pdamp` with the process's arguments, Ctrl-C and SIGTERM stopping long runs cleanly.
@@ -104,6 +107,7 @@ where
         Some(Command::Models(a)) => models::main(a),
         Some(Command::Chart(a)) => chart::main(a),
         Some(Command::Verify(a)) => verify::main(a),
+        Some(Command::Upgrade(a)) => upgrade::main(a),
     };
     match result {
         Ok(code) => code,

@@ -1,7 +1,7 @@
 //! The compact record's files (issue 16; the record is `analysis::record`): CSV a spreadsheet,
 //! pandas or gnuplot reads, beside a small JSON header.
 //! - `record-periods.csv`: one row per forcing period ([`Period::columns`]);
-//! - `record-resampled.csv`: z, z_com at 40 samples per period, the k-th row at
+//! - `record-resampled.csv`: z_com at 40 samples per period, the k-th row at
 //!   t = k · stride · output_interval_s (the header comment gives the interval);
 //! - `record-tail.csv`: the last periods at full resolution ([`Row::COLUMNS`]);
 //! - `record.json`: frequency, output interval, stride, quiet time, row counts.
@@ -11,7 +11,7 @@
 //! Numbers are written as Rust prints an f64 (shortest text that reads back the same value),
 //! the resampled ones at 9 significant digits (the recorder rounds them first).
 
-use crate::analysis::record::{Period, Record, Resampled, Row};
+use crate::analysis::record::{Period, Record, Row};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
@@ -20,8 +20,13 @@ pub const PERIODS_FILE: &str = "record-periods.csv";
 pub const RESAMPLED_FILE: &str = "record-resampled.csv";
 pub const TAIL_FILE: &str = "record-tail.csv";
 pub const HEADER_FILE: &str = "record.json";
-/// Format 2 dropped the resampled rows' time column (derivable, a third of the file).
-const FORMAT: &str = "pdamp-record 2";
+/// Format 2 dropped the resampled rows' time column (derivable, a third of the file); format 3
+/// dropped their z column (read by nothing: half the file). [`upgrade`] converts format 2.
+const FORMAT: &str = "pdamp-record 3";
+const FORMAT_2: &str = "pdamp-record 2";
+/// The column line of `record-resampled.csv`, and that of format 2.
+const RESAMPLED_COLUMN: &str = "z_com";
+const RESAMPLED_COLUMNS_2: &str = "z,z_com";
 
 /// `record.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -71,11 +76,11 @@ pub fn write_resampled_header(
 ) -> std::io::Result<()> {
     comment(
         out,
-        &format!("z and z_com at 40 samples per period, row k at t = k * {interval_s:e} s"),
+        &format!("z_com at 40 samples per period, row k at t = k * {interval_s:e} s"),
         f_hz,
         scene_hash,
     )?;
-    writeln!(out, "{}", Resampled::COLUMNS.join(","))
+    writeln!(out, "{RESAMPLED_COLUMN}")
 }
 
 fn write_values(out: &mut impl Write, v: &[f64]) -> std::io::Result<()> {
@@ -92,9 +97,9 @@ pub fn write_period(out: &mut impl Write, p: &Period) -> std::io::Result<()> {
     write_values(out, &p.values())
 }
 
-pub fn write_resampled(out: &mut impl Write, r: &Resampled) -> std::io::Result<()> {
+pub fn write_resampled(out: &mut impl Write, z_com: f64) -> std::io::Result<()> {
     // 9 significant digits, as `record::nine_digits` rounded them.
-    writeln!(out, "{:.8e},{:.8e}", r.z, r.z_com)
+    writeln!(out, "{z_com:.8e}")
 }
 
 /// Write the tail and the header: the end of a run's record.
@@ -202,6 +207,14 @@ pub fn read(dir: &Path) -> Result<Record, String> {
     let hp = dir.join(HEADER_FILE);
     let text = std::fs::read_to_string(&hp).map_err(|e| format!("{}: {e}", hp.display()))?;
     let h: Header = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", hp.display()))?;
+    if h.format == FORMAT_2 {
+        return Err(format!(
+            "{}: format {FORMAT_2:?}, written by an older pdamp; `pdamp upgrade {}` converts it \
+             to {FORMAT:?}",
+            hp.display(),
+            dir.display()
+        ));
+    }
     if h.format != FORMAT {
         return Err(format!(
             "{}: format {:?}, this pdamp reads {FORMAT:?}",
@@ -214,18 +227,15 @@ pub fn read(dir: &Path) -> Result<Record, String> {
         .iter()
         .map(|v| Period::from_values(v))
         .collect();
-    let resampled: Vec<Resampled> = rows(&dir.join(RESAMPLED_FILE), &strings(&Resampled::COLUMNS))?
+    let z_com_resampled: Vec<f64> = rows(&dir.join(RESAMPLED_FILE), &strings(&[RESAMPLED_COLUMN]))?
         .iter()
-        .map(|v| Resampled {
-            z: v[0],
-            z_com: v[1],
-        })
+        .map(|v| v[0])
         .collect();
     let tail: Vec<Row> = rows(&dir.join(TAIL_FILE), &strings(&Row::COLUMNS))?
         .iter()
         .map(|v| Row::from_values(v))
         .collect();
-    let counts = (periods.len(), resampled.len(), tail.len());
+    let counts = (periods.len(), z_com_resampled.len(), tail.len());
     if counts != (h.periods, h.resampled, h.tail) {
         return Err(format!(
             "{}: the header counts {} periods, {} resampled and {} tail rows, the files hold {}, \
@@ -245,7 +255,155 @@ pub fn read(dir: &Path) -> Result<Record, String> {
         stride: h.stride,
         quiet: h.quiet,
         periods,
-        resampled,
+        z_com_resampled,
         tail,
     })
+}
+
+/// The column line of a resampled file's text: its first line that is not a comment.
+fn column_line(text: &str) -> Option<&str> {
+    text.lines().find(|l| !l.starts_with('#'))
+}
+
+/// Refuse to continue a run whose `record-resampled.csv` is in format 2: the rows this pdamp
+/// appends would not match it.
+pub fn check_resumable(dir: &Path) -> Result<(), String> {
+    let path = dir.join(RESAMPLED_FILE);
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    match column_line(&text) {
+        Some(RESAMPLED_COLUMN) => Ok(()),
+        Some(RESAMPLED_COLUMNS_2) => Err(format!(
+            "{}: record format 2 (columns z,z_com), written by an older pdamp; `pdamp upgrade {}` \
+             converts it, and the run then resumes",
+            path.display(),
+            dir.display()
+        )),
+        _ => Err(format!(
+            "{}: no column line {RESAMPLED_COLUMN:?}; not a pdamp record",
+            path.display()
+        )),
+    }
+}
+
+/// What [`upgrade`] found in a run directory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Upgraded {
+    /// Its record was already in the current format.
+    Current,
+    /// A finished run's record was converted.
+    Finished,
+    /// A run in progress: its record so far was converted and its checkpoint now points at the
+    /// same resampled row as before.
+    Partial,
+}
+
+/// Convert the record in the run directory `dir` from format 2 to the current format: drop the
+/// resampled z column and restate the file's comment; then, for a finished run, the format in
+/// `record.json`, and for a run in progress, its checkpoint's length of the resampled file. The
+/// z_com column is kept as its text, so the result is byte for byte what this pdamp writes
+/// (`tests/record.rs`). The checkpoint's length is derived from its recorder's count of
+/// resampled rows, not from the old length, so an upgrade interrupted between its two writes
+/// is finished by running it again.
+pub fn upgrade(dir: &Path) -> Result<Upgraded, String> {
+    let path = dir.join(RESAMPLED_FILE);
+    let old = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (text, converted) = match column_line(&old) {
+        Some(RESAMPLED_COLUMN) => (old, false),
+        Some(RESAMPLED_COLUMNS_2) => {
+            let new = drop_z(&old, &path)?;
+            crate::io::write_atomic(&path, new.as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            (new, true)
+        }
+        _ => {
+            return Err(format!(
+                "{}: neither record format 2 nor 3 (its column line)",
+                path.display()
+            ))
+        }
+    };
+    let header_path = dir.join(HEADER_FILE);
+    if header_path.exists() {
+        let json = std::fs::read_to_string(&header_path)
+            .map_err(|e| format!("{}: {e}", header_path.display()))?;
+        let mut h: Header =
+            serde_json::from_str(&json).map_err(|e| format!("{}: {e}", header_path.display()))?;
+        if h.format == FORMAT && !converted {
+            return Ok(Upgraded::Current);
+        }
+        h.format = FORMAT.into();
+        let json = serde_json::to_string_pretty(&h).expect("serialises");
+        crate::io::write_atomic(&header_path, json.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", header_path.display()))?;
+        return Ok(Upgraded::Finished);
+    }
+    let mut cp = crate::io::checkpoint::read(dir)?;
+    let Some(recorder) = &cp.driver.recorder else {
+        return Err(format!(
+            "{}: a compact record, but the checkpoint has no recorder",
+            dir.display()
+        ));
+    };
+    let rows = recorder.resampled_rows();
+    let bytes = offset_after_row(&text, rows).ok_or_else(|| {
+        format!(
+            "{}: fewer rows than the {rows} the checkpoint wrote",
+            path.display()
+        )
+    })?;
+    if !converted && cp.driver.record_bytes.1 == bytes {
+        return Ok(Upgraded::Current);
+    }
+    cp.driver.record_bytes.1 = bytes;
+    crate::io::checkpoint::write(dir, &cp)?;
+    Ok(Upgraded::Partial)
+}
+
+/// A format-2 resampled file's text in the current format. A last line cut short (a run killed
+/// while writing it, past its checkpoint) is dropped.
+fn drop_z(text: &str, path: &Path) -> Result<String, String> {
+    let mut out = String::with_capacity(text.len() / 2);
+    let mut columns_seen = false;
+    for (k, line) in text.split_inclusive('\n').enumerate() {
+        if line.starts_with('#') {
+            out.push_str(&line.replacen("z and z_com at", "z_com at", 1));
+        } else if !columns_seen {
+            columns_seen = true;
+            out.push_str(RESAMPLED_COLUMN);
+            out.push('\n');
+        } else if let Some((_, z_com)) = line.split_once(',') {
+            if line.ends_with('\n') {
+                out.push_str(z_com);
+            }
+        } else if line.ends_with('\n') {
+            return Err(format!(
+                "{} line {}: {line:?} is not a format-2 row (z,z_com)",
+                path.display(),
+                k + 1
+            ));
+        }
+    }
+    Ok(out)
+}
+
+/// The byte offset just after the `rows`-th data row of a resampled file's text (after its
+/// column line if `rows` is 0); None if it holds fewer whole rows.
+fn offset_after_row(text: &str, rows: u64) -> Option<u64> {
+    let mut offset = 0;
+    let mut seen: Option<u64> = None; // data rows after the column line
+    for line in text.split_inclusive('\n') {
+        if !line.ends_with('\n') {
+            break;
+        }
+        offset += line.len() as u64;
+        if line.starts_with('#') {
+            continue;
+        }
+        let n = seen.map_or(0, |n| n + 1);
+        seen = Some(n);
+        if n == rows {
+            return Some(offset);
+        }
+    }
+    None
 }

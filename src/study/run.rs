@@ -237,7 +237,7 @@ impl Outputs {
 fn emit(files: &mut (Counting, Counting), e: Emitted) -> std::io::Result<()> {
     match e {
         Emitted::Period(p) => record::write_period(&mut files.0, &p),
-        Emitted::Resampled(r) => record::write_resampled(&mut files.1, &r),
+        Emitted::Resampled(z_com) => record::write_resampled(&mut files.1, z_com),
     }
 }
 
@@ -297,6 +297,9 @@ pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<R
         Ok(out)
     };
     let d = &cp.driver;
+    if d.recorder.is_some() {
+        record::check_resumable(dir)?;
+    }
     let out = Outputs {
         series: if d.record_only {
             None

@@ -626,17 +626,21 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             missing.push((f, why));
             continue;
         }
-        let response: Response = if reanalyse {
-            let mut r = analyse_dir(&dir, &plan, f)?;
-            // The model was chosen when the run started (`--model auto`); the analysis does
-            // not choose it again, so the reason is carried over.
-            if let Ok(old) = read_analysis(&dir) {
-                r.model_reason = old.model_reason;
+        let response: Response = match read_analysis(&dir) {
+            // A lumped run's analysis is the model's closed form (`finish_lumped`): there is
+            // no record to redo it from.
+            Ok(old) if !reanalyse || old.model == "lumped" => old,
+            Err(e) if !reanalyse => return Err(e),
+            old => {
+                let mut r = analyse_dir(&dir, &plan, f)?;
+                // The model was chosen when the run started (`--model auto`); the analysis does
+                // not choose it again, so the reason is carried over.
+                if let Ok(old) = old {
+                    r.model_reason = old.model_reason;
+                }
+                write_analysis(&dir, &r)?;
+                r
             }
-            write_analysis(&dir, &r)?;
-            r
-        } else {
-            read_analysis(&dir)?
         };
         let s: serde_json::Value = read_json(&dir.join("summary.json"))?;
         let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
