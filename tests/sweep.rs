@@ -9,6 +9,7 @@
 //! finished one, a rerun that silently mixes two scenes, frequency lists built by summation,
 //! two processes interleaving rows in one series.csv.
 
+use pdamp::analysis::poincare::SectionVerdict;
 use pdamp::study::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -424,27 +425,21 @@ fn a_slurm_task_started_twice_does_not_corrupt_its_frequency() {
 }
 
 #[test]
-fn a_sweep_with_a_lumped_frequency_still_draws_its_figures() {
-    // `--model auto` gives 5.5 Hz to the lumped model (the bed rests): it keeps no DEM record,
-    // so its detail figure is skipped and said so, and the other frequencies' figures are drawn
-    // (a 196.83-s sweep once stopped at "5.5 Hz: series.csv: no such file"), and
-    // `collect --reanalyse` keeps its analysis, the model's (it once stopped there too).
+fn a_lumped_frequency_keeps_the_record_of_its_rigid_motion_and_draws_its_figures() {
+    // `--model auto` gives 5.5 Hz to the lumped model (the bed rests). Its analysis is the
+    // model's closed form, which `collect --reanalyse` keeps (it once stopped at "series.csv:
+    // no such file"); its compact record is the bed carried rigidly by the box, which the
+    // figures draw like any run (the paper's Figs. 3 and 8 begin at 5.5 Hz).
     let out = auto_sweep(&[5.5, 21.0], "lumped-figures");
     let kept = collect(&out, false).unwrap().rows[0].response.clone();
+    assert_eq!(kept.model, "lumped", "{:?}", kept.model_reason);
     let c = collect(&out, true).unwrap();
     assert_eq!(format!("{kept:?}"), format!("{:?}", c.rows[0].response));
-    assert_eq!(
-        c.rows[0].response.model, "lumped",
-        "{:?}",
-        c.rows[0].response.model_reason
-    );
-    let (files, skipped) = pdamp::study::figures::draw(&out, &out.join("figures"), false).unwrap();
-    assert!(
-        skipped.contains(&(5.5, "run by the lumped model (no DEM record)")),
-        "{skipped:?}"
-    );
+
+    let (files, absent) = pdamp::study::figures::draw(&out, &out.join("figures"), false).unwrap();
     for name in [
         "fig2-frf.svg",
+        "fig-detail-f-005.500Hz.svg",
         "fig-detail-f-021.000Hz.svg",
         "fig8-attractors.svg",
     ] {
@@ -453,4 +448,50 @@ fn a_sweep_with_a_lumped_frequency_still_draws_its_figures() {
             "{name} not in {files:?}"
         );
     }
+    assert_eq!(absent, [7.5, 8.0, 10.0, 10.5, 11.0, 13.0, 14.5]);
+}
+
+#[test]
+fn the_record_of_the_lumped_motion_analyses_as_the_lumped_model_says() {
+    // The rows `lumped_rows` writes for a lumped frequency, through the sweep's analysis:
+    // X = X_lumped, a section of one point (period 1), no impacts, no grain dissipation, and
+    // the grains' force a mass N m moving with the box. Catches a sign or phase slip in the
+    // rigid motion (a wrong f_part gives another grain mass, a wrong v_com a cloud).
+    let mut scene = small_scene();
+    scene.excitation.frequency_hz = 5.5;
+    scene.run.duration_s = 4.0;
+    let bed = bed(&scene);
+    let rows = pdamp::study::auto::lumped_rows(&scene, &bed.state).unwrap();
+    let interval = pdamp::study::run::output_interval(&scene);
+    let rec = pdamp::analysis::record::Record::compact(5.5, interval, rows);
+    let set = pdamp::analysis::response::Setting {
+        frequency_hz: 5.5,
+        transient_s: 1.0,
+        stiffness_n_m: scene.primary.stiffness_n_m,
+    };
+    let r = pdamp::analysis::response::analyse_record(&rec, &set).unwrap();
+    let grains = scene.particles.count as f64 * scene.particle_mass();
+    let x_lumped = pdamp::models::lumped_amplitude(&scene.primary_system(), grains, scene.omega());
+    let x = r.x_first_harmonic_m;
+    assert!(
+        (x / x_lumped - 1.0).abs() < 1e-9,
+        "X {x} against {x_lumped}"
+    );
+    assert!(
+        matches!(r.section, SectionVerdict::Periodic { period: 1, .. }),
+        "{:?}",
+        r.section
+    );
+    assert_eq!(r.floor_impacts_per_period, 0.0);
+    assert_eq!(r.grain_power_w, 0.0);
+    let m = r.grain_mass_re_kg;
+    assert!(
+        (m / grains - 1.0).abs() < 1e-6,
+        "grain mass {m} against N m = {grains}"
+    );
+    assert!(
+        r.grain_mass_im_kg.abs() < 1e-6 * grains,
+        "{}",
+        r.grain_mass_im_kg
+    );
 }

@@ -28,8 +28,8 @@ pub struct Args {
     pub cache: Option<PathBuf>,
     /// Engines to chart: the reference's three integrator variants, the fast engine's one, or
     /// both; verlet-predicted (the reference at the paper's δt, the baseline of every cost and
-    /// of the regime runs) is always charted [default: both].
-    #[arg(long, value_delimiter = ',')]
+    /// of the regime runs) is always charted.
+    #[arg(long, value_delimiter = ',', default_values = ["reference", "fast"])]
     pub engine: Vec<crate::scene::EngineKind>,
     /// Only redraw the figure and the tables of the chart in DIR from its chart.json.
     #[arg(long, value_name = "DIR")]
@@ -64,11 +64,7 @@ pub fn main(a: Args) -> Result<i32, String> {
             .jobs
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
         show_progress: true,
-        variants: if a.engine.is_empty() {
-            Variant::ALL.to_vec()
-        } else {
-            Variant::of_engines(&a.engine)
-        },
+        variants: Variant::of_engines(&a.engine),
     };
     let c = chart(&scene, &o, &super::INTERRUPTED)?;
     write(&c, &out)?;

@@ -35,10 +35,10 @@ pub fn main(a: Args) -> Result<i32, String> {
     for f in &files {
         println!("  {}", f.display());
     }
-    for (f, why) in &absent {
-        println!("  no detail figure at {f} Hz: {why}");
+    for f in &absent {
+        println!("  no detail figure at {f} Hz: not in the sweep");
     }
-    if absent.iter().any(|(_, why)| why.starts_with("not in")) {
+    if !absent.is_empty() {
         println!("  (add the missing frequencies to the sweep with --freqs)");
     }
     println!("pdamp figures: {} files in {}", files.len(), out.display());

@@ -154,6 +154,11 @@ impl Figure {
         self
     }
 
+    pub fn with_y_range(mut self, lo: f64, hi: f64) -> Self {
+        self.y_range = Some((lo, hi));
+        self
+    }
+
     pub fn line(mut self, label: &str, points: Vec<(f64, f64)>) -> Self {
         self.series.push(Series {
             label: label.into(),

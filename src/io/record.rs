@@ -125,6 +125,44 @@ pub fn finish(dir: &Path, header: &Header, tail: &[Row]) -> Result<(), String> {
     write(HEADER_FILE, json.as_bytes())
 }
 
+/// A whole record written at once (a run that is not stepped: the lumped model's,
+/// `study::auto::lumped_rows`), in the files and bytes a run writes as it goes.
+pub fn write(dir: &Path, rec: &Record, scene_hash: &str) -> Result<(), String> {
+    let f = rec.frequency_hz;
+    let mut periods = Vec::new();
+    let mut resampled = Vec::new();
+    write_periods_header(&mut periods, f, scene_hash)
+        .and_then(|_| {
+            write_resampled_header(&mut resampled, f, rec.resampled_interval_s(), scene_hash)
+        })
+        .and_then(|_| {
+            rec.periods
+                .iter()
+                .try_for_each(|p| write_period(&mut periods, p))
+        })
+        .and_then(|_| {
+            rec.z_com_resampled
+                .iter()
+                .try_for_each(|&z| write_resampled(&mut resampled, z))
+        })
+        .expect("writes to memory");
+    for (name, bytes) in [(PERIODS_FILE, &periods), (RESAMPLED_FILE, &resampled)] {
+        crate::io::write_atomic(&dir.join(name), bytes)
+            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))?;
+    }
+    let h = header(
+        scene_hash,
+        f,
+        rec.output_interval_s,
+        rec.stride,
+        rec.quiet,
+        rec.periods.len(),
+        rec.z_com_resampled.len(),
+        rec.tail.len(),
+    );
+    finish(dir, &h, &rec.tail)
+}
+
 /// A new header for a record of these sizes.
 #[allow(clippy::too_many_arguments)]
 pub fn header(

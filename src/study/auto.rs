@@ -14,6 +14,7 @@
 //!    whose X (half peak-to-peak of z over its second half) agrees with X_lumped within
 //!    [`PROOF_X_TOLERANCE`]. If either fails, the frequency runs the DEM.
 
+use crate::analysis::record::Row;
 use crate::dem::prepare::lumped_start;
 use crate::dem::State;
 use crate::models::{lumped_acceleration_over_g, lumped_amplitude, Model};
@@ -103,4 +104,39 @@ pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Choi
         x_lumped_m: x_lumped,
         proof_particle_steps: particle_steps,
     })
+}
+
+/// The lumped model's motion as a run's output samples, for its compact record (the figures
+/// of a lumped frequency, issue 16): the bed as it rests at t = 0 (`lumped_start`, the proof
+/// run's start) carried rigidly by the box, every grain moving with the lumped steady state
+/// z(t) of eq. 4 with M + N m. So z_com, z_low and z_high keep their offsets from the floor,
+/// v_com is ż, the grains' force on the box is −N m (g + z̈) with z̈ = −ω² z, the contacts
+/// stay those of the resting bed and the grains dissipate nothing. Sampled at the steps a DEM
+/// run of the scene samples at ([`crate::study::run::sample_steps`]).
+pub fn lumped_rows(scene: &Scene, bed: &State) -> Result<impl Iterator<Item = Row>, String> {
+    let engine =
+        crate::dem::select::build(scene, lumped_start(scene, bed)).map_err(|e| e.to_string())?;
+    let rest = engine.sample(&engine.energies());
+    let grains = scene.particles.count as f64 * scene.particle_mass();
+    let mut lumped = scene.primary_system();
+    lumped.mass_kg += grains;
+    let (omega, g, dt) = (scene.omega(), scene.physics.gravity_m_s2, scene.run.dt_s);
+    let z0 = lumped.steady_state(0.0).0;
+    Ok(crate::study::run::sample_steps(scene).map(move |k| {
+        let t = k as f64 * dt;
+        let (z, v) = lumped.steady_state(t);
+        let d = z - z0;
+        Row {
+            t,
+            z: rest.z + d,
+            z_com: rest.z_com + d,
+            v_com: v,
+            z_low: rest.z_low + d,
+            z_high: rest.z_high + d,
+            f_part: -grains * (g - omega * omega * z),
+            floor_contacts: rest.floor_contacts as f64,
+            ceiling_contacts: rest.ceiling_contacts as f64,
+            grain_dissipated_j: 0.0,
+        }
+    }))
 }

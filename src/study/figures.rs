@@ -4,9 +4,9 @@
 //! attractors). SVG always, PNG beside it unless `--svg-only`.
 
 use crate::analysis::frf::{self, FrfModel};
-use crate::analysis::record::{section_points, Row, SECTION_PHASES};
+use crate::analysis::record::{section_points, Period, Row, SECTION_PHASES};
 use crate::analysis::regime::Regime;
-use crate::analysis::response::window;
+use crate::analysis::response::{window, SECTION_TOLERANCE};
 use crate::analysis::spectrum::{spectrum, Window};
 use crate::io::plot::{save_panels, Figure};
 use crate::study::sweep::{self, Collected};
@@ -28,13 +28,9 @@ pub fn draw_frf(collected_json: &Path, out: &Path, png: bool) -> Result<PathBuf,
 }
 
 /// Draw every figure the sweep in `dir` has data for into `out`; returns the files written
-/// and the detail frequencies not drawn, each with why (not in the sweep, or run by the lumped
-/// model, which keeps no DEM record).
-pub fn draw(
-    dir: &Path,
-    out: &Path,
-    png: bool,
-) -> Result<(Vec<PathBuf>, Vec<(f64, &'static str)>), String> {
+/// and the detail frequencies not in the sweep. A frequency the lumped model ran is drawn
+/// from the record of its rigid motion (`study::auto::lumped_rows`).
+pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>), String> {
     let c = sweep::collect(dir, false)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
@@ -43,12 +39,8 @@ pub fn draw(
     save_panels(&[frf_figure(&c)?], 1, &p, png)?;
     written.push(p);
     for f in DETAIL_HZ {
-        if lumped(&c, f) {
-            absent.push((f, "run by the lumped model (no DEM record)"));
-            continue;
-        }
         let Some(run) = Run::load(dir, &c, f)? else {
-            absent.push((f, "not in the sweep"));
+            absent.push(f);
             continue;
         };
         let p = out.join(format!("fig-detail-{}.svg", sweep::dir_name(f)));
@@ -56,7 +48,7 @@ pub fn draw(
         written.push(p);
     }
     let mut panels = Vec::new();
-    for f in ATTRACTOR_HZ.into_iter().filter(|&f| !lumped(&c, f)) {
+    for f in ATTRACTOR_HZ {
         if let Some(run) = Run::load(dir, &c, f)? {
             panels.push(run.attractor());
         }
@@ -69,12 +61,14 @@ pub fn draw(
     Ok((written, absent))
 }
 
-/// Whether the sweep ran frequency `f` with the lumped model (`--model auto`): the bed moved
-/// with the box, and no DEM record was kept to draw.
-fn lumped(c: &Collected, f: f64) -> bool {
-    c.rows
-        .iter()
-        .any(|r| (r.response.frequency_hz - f).abs() < 1e-6 && r.response.model == "lumped")
+/// The axis range c ± `span` around the centre c of `values` if they span less than `span`
+/// (else None: the data's own range).
+fn at_least(values: impl Iterator<Item = f64>, span: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let c = 0.5 * (lo + hi);
+    (hi - lo < span && c.is_finite() && span > 0.0).then_some((c - span, c + span))
 }
 
 /// Shade of a regime band: periodic clear, quasi-periodic (the transition) dark, chaotic
@@ -167,12 +161,18 @@ struct Run {
     section: Vec<(f64, f64)>,
     section_phase: f64,
     section_every: u64,
+    /// The smallest spans (z_com in m, v_com in m/s) the section's axes show: the analysis's
+    /// periodicity tolerance ([`SECTION_TOLERANCE`]) of the trajectory's range, so that a
+    /// section the analysis calls one point is drawn as one, not as its round-off magnified
+    /// into a curve (the lumped model's section at 5.5 Hz spans 1e-12 m).
+    section_min_span: (f64, f64),
     /// MI delay in samples of `y`.
     tau: usize,
     regime: String,
 }
 
 impl Run {
+    /// The run at `f`, None if the sweep has no finished run there.
     fn load(dir: &Path, c: &Collected, f: f64) -> Result<Option<Run>, String> {
         let Some(row) = c
             .rows
@@ -191,6 +191,14 @@ impl Run {
         let every = row.response.section_every_periods.max(1) as u64;
         let (z, v) = section_points(win, q, every);
         let section = z.into_iter().zip(v).collect();
+        let range = |lo: fn(&Period) -> f64, hi: fn(&Period) -> f64| {
+            let top = win.iter().map(hi).fold(f64::NEG_INFINITY, f64::max);
+            top - win.iter().map(lo).fold(f64::INFINITY, f64::min)
+        };
+        let section_min_span = (
+            SECTION_TOLERANCE * range(|p| p.z_com_min, |p| p.z_com_max),
+            SECTION_TOLERANCE * range(|p| p.v_com_min, |p| p.v_com_max),
+        );
         let tau = row
             .response
             .mi_delay_periods
@@ -206,8 +214,12 @@ impl Run {
             section,
             section_phase: row.response.section_phase,
             section_every: every,
+            section_min_span,
             tau,
-            regime: row.response.regime.to_string(),
+            regime: match row.response.model.as_str() {
+                "lumped" => format!("{} (lumped model)", row.response.regime),
+                _ => row.response.regime.to_string(),
+            },
         }))
     }
 
@@ -252,6 +264,17 @@ impl Run {
             self.section.iter().map(|(z, v)| (1e3 * z, *v)).collect(),
         )
         .with_size(560.0, 400.0);
+        let b = match at_least(
+            self.section.iter().map(|p| 1e3 * p.0),
+            1e3 * self.section_min_span.0,
+        ) {
+            Some((lo, hi)) => b.with_x_range(lo, hi),
+            None => b,
+        };
+        let b = match at_least(self.section.iter().map(|p| p.1), self.section_min_span.1) {
+            Some((lo, hi)) => b.with_y_range(lo, hi),
+            None => b,
+        };
         let c = match spectrum(&self.y, self.dt_y, Window::Hann, Some(self.f), 0.02) {
             Ok(s) => {
                 let fmax = 5.0 * self.f;
@@ -298,5 +321,20 @@ impl Run {
         )
         .with_size(520.0, 480.0)
         .line("reconstructed attractor", pts)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::at_least;
+
+    #[test]
+    fn a_section_narrower_than_the_tolerance_is_drawn_at_the_tolerance() {
+        // Round-off (1e-12) is not magnified into a curve; real spread keeps its own range.
+        let tiny = [24.9159, 24.9159 + 1e-12];
+        let (lo, hi) = at_least(tiny.into_iter(), 0.2).unwrap();
+        assert!((lo - 24.7159).abs() < 1e-9 && (hi - 25.1159).abs() < 1e-9, "{lo} {hi}");
+        assert_eq!(at_least([1.0, 2.0].into_iter(), 0.5), None);
+        assert_eq!(at_least(std::iter::empty(), 0.5), None);
     }
 }

@@ -187,6 +187,15 @@ fn output_every(scene: &Scene) -> u64 {
     ((scene.run.output_interval_s / scene.run.dt_s).round() as u64).max(1)
 }
 
+/// The steps at which a run of `scene` takes its output samples: every [`output_every`]-th
+/// from 0, and the last.
+pub fn sample_steps(scene: &Scene) -> impl Iterator<Item = u64> {
+    let (every, total) = (output_every(scene), total_steps(scene));
+    (0..=total / every)
+        .map(move |k| k * every)
+        .chain((total % every != 0).then_some(total))
+}
+
 /// Time between two output samples as the run takes them (a whole number of steps), s.
 pub fn output_interval(scene: &Scene) -> f64 {
     output_every(scene) as f64 * scene.run.dt_s

@@ -300,7 +300,7 @@ pub fn run_frequency(
     if plan.model == Model::Auto {
         match crate::study::auto::choose(&scene, &bed.state, interrupt) {
             Ok(c) if c.model == Model::Lumped => {
-                return finish_lumped(&scene, f_hz, &c, &partial, &done);
+                return finish_lumped(&scene, &bed.state, f_hz, &c, &partial, &done);
             }
             Ok(c) => model_reason = c.reason,
             Err(e) if interrupt.load(Ordering::SeqCst) => return Outcome::Interrupted(e),
@@ -365,10 +365,12 @@ fn promote(partial: &Path, done: &Path, response: Response) -> Outcome {
     Outcome::Done(Box::new(response))
 }
 
-/// A frequency `--model auto` gave to the lumped model: its analysis and a summary, written
-/// and renamed as a DEM frequency's are.
+/// A frequency `--model auto` gave to the lumped model: its analysis (the model's closed form),
+/// a summary and the compact record of its motion (`auto::lumped_rows`, which the figures
+/// draw), written and renamed as a DEM frequency's are.
 fn finish_lumped(
     scene: &Scene,
+    bed: &State,
     f_hz: f64,
     choice: &crate::study::auto::Choice,
     partial: &Path,
@@ -401,6 +403,11 @@ fn finish_lumped(
             )
             .map_err(|e| format!("cannot write summary.json: {e}"))
         })
+        .and_then(|_| {
+            let rows = crate::study::auto::lumped_rows(scene, bed)?;
+            let record = Record::compact(f_hz, driver::output_interval(scene), rows);
+            crate::io::record::write(partial, &record, &scene.hash())
+        })
         .and_then(|_| write_analysis(partial, &response));
     if let Err(e) = written {
         return Outcome::Failed(e);
@@ -426,6 +433,13 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
 pub fn read_record(dir: &Path, scene: &Scene) -> Result<Record, String> {
     if crate::io::record::exists(dir) {
         return crate::io::record::read(dir);
+    }
+    if !dir.join("series.csv").exists() {
+        return Err(format!(
+            "{}: neither a compact record nor a series.csv (a frequency the lumped model ran \
+             before pdamp kept its record: remove the directory and rerun `pdamp sweep` for it)",
+            dir.display()
+        ));
     }
     compact_series(dir, scene)
 }
