@@ -10,7 +10,7 @@
 //! two processes interleaving rows in one series.csv.
 
 use pdamp::analysis::poincare::SectionVerdict;
-use pdamp::study::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan};
+use pdamp::study::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan, Start};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
@@ -187,6 +187,10 @@ fn another_scene_in_the_same_directory_is_refused() {
     assert!(e.contains("another scene"), "{e}");
     let e = open(&out, &Plan::new(&scene, vec![10.0], 0.03, None).unwrap()).unwrap_err();
     assert!(e.contains("--transient"), "{e}");
+    let mut at_rest = Plan::new(&scene, vec![10.0], 0.02, None).unwrap();
+    at_rest.start = Start::Rest;
+    let e = open(&out, &at_rest).unwrap_err();
+    assert!(e.contains("--start"), "{e}");
     // Same scene, more frequencies: the plan grows.
     let p = open(&out, &Plan::new(&scene, vec![12.0], 0.02, None).unwrap()).unwrap();
     assert_eq!(p.frequencies_hz, vec![10.0, 12.0]);
@@ -493,5 +497,54 @@ fn the_record_of_the_lumped_motion_analyses_as_the_lumped_model_says() {
         r.grain_mass_im_kg.abs() < 1e-6 * grains,
         "{}",
         r.grain_mass_im_kg
+    );
+}
+
+#[test]
+fn a_sweep_started_at_rest_starts_with_the_box_at_rest() {
+    // `--start rest` (issue 16, item 5): the box at rest on its spring with the settled bed,
+    // against the default start on the lumped steady state, which moves. Catches the option
+    // lost between the plan and the run.
+    let scene = small_scene();
+    let first_row = |start: Start, name: &str| {
+        let mut plan = Plan::new(&scene, vec![21.0], 0.02, None).unwrap();
+        plan.start = start;
+        let out = temp(name);
+        let plan = open(&out, &plan).unwrap();
+        let never = AtomicBool::new(false);
+        let r = run_local(
+            &plan,
+            &plan.frequencies_hz,
+            &bed(&scene),
+            &out,
+            1,
+            &never,
+            |_| {},
+        );
+        assert!(matches!(r[0].1, Outcome::Done(_)), "{r:?}");
+        let text = std::fs::read_to_string(out.join("f-021.000Hz/series.csv")).unwrap();
+        let mut rows = text.lines().filter(|l| !l.starts_with('#'));
+        let names: Vec<String> = rows.next().unwrap().split(',').map(String::from).collect();
+        let row: Vec<f64> = rows
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|c| c.parse().unwrap())
+            .collect();
+        let col = |n: &str| row[names.iter().position(|c| c == n).unwrap()];
+        (col("z_dot"), col("v_com"))
+    };
+    // The settled bed's own residual motion is the same in both; the lumped start adds the
+    // box's velocity to every grain.
+    let (rest_box, rest_bed) = first_row(Start::Rest, "start-rest");
+    let (v_box, v_bed) = first_row(Start::Lumped, "start-lumped");
+    assert_eq!(rest_box, 0.0);
+    assert!(
+        v_box.abs() > 0.01,
+        "the lumped start moves the box: {v_box} m/s"
+    );
+    assert!(
+        (v_bed - v_box - rest_bed).abs() < 1e-12,
+        "{v_box} {v_bed} {rest_bed}"
     );
 }

@@ -138,10 +138,18 @@ pub fn main(a: Args) -> Result<i32, String> {
     for &n in &sizes {
         let scene_n = sized(&base, n);
         eprintln!("pdamp bench: N = {n}: settling (cached after the first time)");
+        let mut bar = crate::io::progress::Progress::new(&format!("settling N = {n}"));
+        let max = scene_n.prepare.settle_max_s;
+        let target = scene_n.prepare.settle_kinetic_energy_j;
         let (settled, report, _) =
-            crate::study::bed::settled(&scene_n, &cache::default_dir(), |_, _| {
+            crate::study::bed::settled(&scene_n, &cache::default_dir(), |t, ke| {
+                bar.update(
+                    t / max,
+                    &format!("t = {t:.3} s KE = {ke:.2e} J (settled below {target:.1e} J)"),
+                );
                 !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
             })?;
+        bar.finish();
         beds.push(serde_json::json!({"particles": n, "box_m": scene_n.enclosure.lx_m, "settled_bed_height_m": report.bed_height_m}));
         for (name, scene) in scenes(&scene_n) {
             for &t in threads.iter().filter(|&&t| t == 1 || n >= THREADED_FROM) {

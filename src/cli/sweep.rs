@@ -68,6 +68,11 @@ pub struct Args {
     /// compact record the analysis and the figures read: a few MB per 196.83-s run).
     #[arg(long, value_enum, default_value_t = super::run::RecordMode::Full)]
     pub record: super::run::RecordMode,
+    /// Where each run starts: lumped (the box and the resting bed on the lumped steady state,
+    /// a short transient) or rest (the box at rest on its spring with the settled bed, as the
+    /// paper presumably started).
+    #[arg(long, value_enum, default_value_t = crate::study::sweep::Start::Lumped)]
+    pub start: crate::study::sweep::Start,
 }
 
 /// The sweep's time step: twice the paper's 8.75e-8 s, chosen from the speed–accuracy chart
@@ -152,6 +157,7 @@ pub fn main(a: Args) -> Result<i32, String> {
     let mut plan =
         Plan::new(&scene, freqs.clone(), transient, a.checkpoint_every)?.with_model(a.model)?;
     plan.record_only = a.record == super::run::RecordMode::Analysis;
+    plan.start = a.start;
 
     if let Some(emit) = &a.emit {
         if emit[0] != "slurm" {

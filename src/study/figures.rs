@@ -333,7 +333,10 @@ mod tests {
         // Round-off (1e-12) is not magnified into a curve; real spread keeps its own range.
         let tiny = [24.9159, 24.9159 + 1e-12];
         let (lo, hi) = at_least(tiny.into_iter(), 0.2).unwrap();
-        assert!((lo - 24.7159).abs() < 1e-9 && (hi - 25.1159).abs() < 1e-9, "{lo} {hi}");
+        assert!(
+            (lo - 24.7159).abs() < 1e-9 && (hi - 25.1159).abs() < 1e-9,
+            "{lo} {hi}"
+        );
         assert_eq!(at_least([1.0, 2.0].into_iter(), 0.5), None);
         assert_eq!(at_least(std::iter::empty(), 0.5), None);
     }

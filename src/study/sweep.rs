@@ -3,7 +3,8 @@
 //! renamed to `f-XXX.XXXHz/` once complete and analysed, so a finished directory is always
 //! whole. `plan.json` pins the scene and the parameters: rerunning skips what is done, redoes
 //! (or, with checkpoints, resumes) the rest, and refuses to mix in runs of another plan.
-//! Every run starts on the lumped steady state ([`prepare::lumped_start`]).
+//! Every run starts on the lumped steady state ([`prepare::lumped_start`]), or, with
+//! [`Start::Rest`], at rest on the settled bed (the paper's start, presumably: issue 16, item 5).
 //! The same plan runs on a cluster as a Slurm job array ([`slurm_script`]), one task per
 //! frequency; [`collect`] merges whatever has finished.
 
@@ -45,6 +46,44 @@ pub struct Plan {
     /// part of what decides the results: the analysis reads the record either way.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub record_only: bool,
+    /// Where each run starts (left out of the file at its default, so the plans written before
+    /// it keep their bytes).
+    #[serde(default, skip_serializing_if = "Start::is_lumped")]
+    pub start: Start,
+}
+
+/// The start of a sweep's runs (`--start`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Start {
+    /// On the lumped steady state: the box and the resting bed moving as one mass
+    /// (`prepare::lumped_start`), so the primary system's transient is short.
+    #[default]
+    Lumped,
+    /// The box at rest at its static position with the settled bed, the base starting at t = 0
+    /// (`prepare::start_state`).
+    Rest,
+}
+
+impl Start {
+    fn is_lumped(&self) -> bool {
+        *self == Start::Lumped
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Start::Lumped => "lumped",
+            Start::Rest => "rest",
+        }
+    }
+
+    /// The state a run of `scene` starts from, with the settled bed `bed`.
+    pub fn state(&self, scene: &Scene, bed: &State) -> State {
+        match self {
+            Start::Lumped => prepare::lumped_start(scene, bed),
+            Start::Rest => prepare::start_state(scene, bed),
+        }
+    }
 }
 
 impl Plan {
@@ -76,6 +115,7 @@ impl Plan {
             checkpoint_every_s,
             model: Model::Dem,
             record_only: false,
+            start: Start::Lumped,
         })
     }
 
@@ -121,6 +161,13 @@ impl Plan {
                 "another --model ({} here, {} there)",
                 self.model.name(),
                 other.model.name()
+            ));
+        }
+        if self.start != other.start {
+            return Some(format!(
+                "another --start ({} here, {} there)",
+                self.start.name(),
+                other.start.name()
             ));
         }
         if self.engine_revision != other.engine_revision
@@ -320,7 +367,7 @@ pub fn run_frequency(
         driver::resume(&partial, &opts, interrupt)
     } else {
         let _ = std::fs::remove_dir_all(&partial);
-        let start = prepare::lumped_start(&scene, &bed.state);
+        let start = plan.start.state(&scene, &bed.state);
         driver::run(
             &scene,
             start,
