@@ -143,9 +143,14 @@ fn same_plan_same_bytes_with_any_number_of_jobs_and_reruns_skip() {
 
 /// The small scene swept with `--model auto` at `freqs` in a fresh directory, every run done.
 fn auto_sweep(freqs: &[f64], name: &str) -> PathBuf {
-    let scene = small_scene();
-    let mut plan = Plan::new(&scene, freqs.to_vec(), 0.02, None).unwrap();
+    let mut plan = Plan::new(&small_scene(), freqs.to_vec(), 0.02, None).unwrap();
     plan.model = pdamp::models::Model::Auto;
+    swept(plan, name)
+}
+
+/// `plan` of the small scene run to its end in a fresh directory `name`.
+fn swept(plan: Plan, name: &str) -> PathBuf {
+    let scene = small_scene();
     let out = temp(name);
     let plan = open(&out, &plan).unwrap();
     let never = AtomicBool::new(false);
@@ -509,19 +514,7 @@ fn a_sweep_started_at_rest_starts_with_the_box_at_rest() {
     let first_row = |start: Start, name: &str| {
         let mut plan = Plan::new(&scene, vec![21.0], 0.02, None).unwrap();
         plan.start = start;
-        let out = temp(name);
-        let plan = open(&out, &plan).unwrap();
-        let never = AtomicBool::new(false);
-        let r = run_local(
-            &plan,
-            &plan.frequencies_hz,
-            &bed(&scene),
-            &out,
-            1,
-            &never,
-            |_| {},
-        );
-        assert!(matches!(r[0].1, Outcome::Done(_)), "{r:?}");
+        let out = swept(plan, name);
         let text = std::fs::read_to_string(out.join("f-021.000Hz/series.csv")).unwrap();
         let mut rows = text.lines().filter(|l| !l.starts_with('#'));
         let names: Vec<String> = rows.next().unwrap().split(',').map(String::from).collect();
