@@ -161,10 +161,10 @@ struct Run {
     section: Vec<(f64, f64)>,
     section_phase: f64,
     section_every: u64,
-    /// The smallest spans (z_com in m, v_com in m/s) the section's axes show: the analysis's
-    /// periodicity tolerance ([`SECTION_TOLERANCE`]) of the trajectory's range, so that a
-    /// section the analysis calls one point is drawn as one, not as its round-off magnified
-    /// into a curve (the lumped model's section at 5.5 Hz spans 1e-12 m).
+    /// The analysis's periodicity tolerance ([`SECTION_TOLERANCE`]) of the trajectory's range
+    /// (z_com in m, v_com in m/s): a section narrower is drawn on axes c ± this ([`at_least`]),
+    /// so that a section the analysis calls one point is drawn as one, not as its round-off
+    /// magnified into a curve (the lumped model's section at 5.5 Hz spans 1e-12 m).
     section_min_span: (f64, f64),
     /// MI delay in samples of `y`.
     tau: usize,

@@ -187,8 +187,8 @@ fn output_every(scene: &Scene) -> u64 {
     ((scene.run.output_interval_s / scene.run.dt_s).round() as u64).max(1)
 }
 
-/// The steps at which a run of `scene` takes its output samples: every [`output_every`]-th
-/// from 0, and the last.
+/// The steps at which a run of `scene` takes its output samples, as `drive` takes them: every
+/// [`output_every`]-th from 0, and the last.
 pub fn sample_steps(scene: &Scene) -> impl Iterator<Item = u64> {
     let (every, total) = (output_every(scene), total_steps(scene));
     (0..=total / every)
