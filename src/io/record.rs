@@ -240,11 +240,17 @@ fn rows(path: &Path, columns: &[String]) -> Result<Vec<Vec<f64>>, String> {
     Ok(out)
 }
 
+/// `record.json` of `dir`, as it stands (any format).
+fn read_header(dir: &Path) -> Result<Header, String> {
+    let hp = dir.join(HEADER_FILE);
+    let text = std::fs::read_to_string(&hp).map_err(|e| format!("{}: {e}", hp.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", hp.display()))
+}
+
 /// The record in `dir` (written by a finished run).
 pub fn read(dir: &Path) -> Result<Record, String> {
     let hp = dir.join(HEADER_FILE);
-    let text = std::fs::read_to_string(&hp).map_err(|e| format!("{}: {e}", hp.display()))?;
-    let h: Header = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", hp.display()))?;
+    let h = read_header(dir)?;
     if h.format == FORMAT_2 {
         return Err(format!(
             "{}: format {FORMAT_2:?}, written by an older pdamp; `pdamp upgrade {}` converts it \
@@ -298,9 +304,27 @@ pub fn read(dir: &Path) -> Result<Record, String> {
     })
 }
 
-/// The column line of a resampled file's text: its first line that is not a comment.
-fn column_line(text: &str) -> Option<&str> {
-    text.lines().find(|l| !l.starts_with('#'))
+/// The formats of `record-resampled.csv` this pdamp knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ResampledFormat {
+    /// Format 3, what this pdamp writes: z_com alone.
+    Current,
+    /// Format 2: z and z_com, converted by [`upgrade`].
+    Two,
+}
+
+/// The format of a resampled file's text, told by its column line (its first line that is not
+/// a comment); an error naming `path` if it is neither.
+fn resampled_format(text: &str, path: &Path) -> Result<ResampledFormat, String> {
+    match text.lines().find(|l| !l.starts_with('#')) {
+        Some(RESAMPLED_COLUMN) => Ok(ResampledFormat::Current),
+        Some(RESAMPLED_COLUMNS_2) => Ok(ResampledFormat::Two),
+        _ => Err(format!(
+            "{}: its column line is neither {RESAMPLED_COLUMN:?} (record format 3) nor \
+             {RESAMPLED_COLUMNS_2:?} (format 2); not a pdamp record",
+            path.display()
+        )),
+    }
 }
 
 /// Refuse to continue a run whose `record-resampled.csv` is in format 2: the rows this pdamp
@@ -308,17 +332,13 @@ fn column_line(text: &str) -> Option<&str> {
 pub fn check_resumable(dir: &Path) -> Result<(), String> {
     let path = dir.join(RESAMPLED_FILE);
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    match column_line(&text) {
-        Some(RESAMPLED_COLUMN) => Ok(()),
-        Some(RESAMPLED_COLUMNS_2) => Err(format!(
+    match resampled_format(&text, &path)? {
+        ResampledFormat::Current => Ok(()),
+        ResampledFormat::Two => Err(format!(
             "{}: record format 2 (columns z,z_com), written by an older pdamp; `pdamp upgrade {}` \
              converts it, and the run then resumes",
             path.display(),
             dir.display()
-        )),
-        _ => Err(format!(
-            "{}: no column line {RESAMPLED_COLUMN:?}; not a pdamp record",
-            path.display()
         )),
     }
 }
@@ -345,27 +365,18 @@ pub enum Upgraded {
 pub fn upgrade(dir: &Path) -> Result<Upgraded, String> {
     let path = dir.join(RESAMPLED_FILE);
     let old = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let (text, converted) = match column_line(&old) {
-        Some(RESAMPLED_COLUMN) => (old, false),
-        Some(RESAMPLED_COLUMNS_2) => {
+    let (text, converted) = match resampled_format(&old, &path)? {
+        ResampledFormat::Current => (old, false),
+        ResampledFormat::Two => {
             let new = drop_z(&old, &path)?;
             crate::io::write_atomic(&path, new.as_bytes())
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             (new, true)
         }
-        _ => {
-            return Err(format!(
-                "{}: neither record format 2 nor 3 (its column line)",
-                path.display()
-            ))
-        }
     };
     let header_path = dir.join(HEADER_FILE);
     if header_path.exists() {
-        let json = std::fs::read_to_string(&header_path)
-            .map_err(|e| format!("{}: {e}", header_path.display()))?;
-        let mut h: Header =
-            serde_json::from_str(&json).map_err(|e| format!("{}: {e}", header_path.display()))?;
+        let mut h = read_header(dir)?;
         if h.format == FORMAT && !converted {
             return Ok(Upgraded::Current);
         }

@@ -187,10 +187,19 @@ fn output_every(scene: &Scene) -> u64 {
     ((scene.run.output_interval_s / scene.run.dt_s).round() as u64).max(1)
 }
 
-/// The steps at which a run of `scene` takes its output samples, as `drive` takes them: every
-/// [`output_every`]-th from 0, and the last.
+/// Whether a run of `total` steps, sampling every `every`-th, takes an output sample after step
+/// `k`: the rule `drive` applies.
+fn is_sample_step(k: u64, every: u64, total: u64) -> bool {
+    k % every == 0 || k == total
+}
+
+/// The steps at which a run of `scene` takes its output samples: those [`is_sample_step`]
+/// admits (every [`output_every`]-th from 0, and the last), enumerated without visiting each step.
 pub fn sample_steps(scene: &Scene) -> impl Iterator<Item = u64> {
-    let (every, total) = (output_every(scene), total_steps(scene));
+    steps_sampled(output_every(scene), total_steps(scene))
+}
+
+fn steps_sampled(every: u64, total: u64) -> impl Iterator<Item = u64> {
     (0..=total / every)
         .map(move |k| k * every)
         .chain((total % every != 0).then_some(total))
@@ -436,7 +445,7 @@ fn drive(
         driver
             .stats
             .observe(k, engine.box_motion().0, engine.flows(), engine.time());
-        if k % every == 0 || k == total_steps {
+        if is_sample_step(k, every, total_steps) {
             let row = engine.sample(&driver.start);
             if let Err(e) = out.write(&mut driver, &row) {
                 stop = Some(e);
@@ -711,5 +720,25 @@ pub fn write_summary(dir: &Path, summary: &RunSummary) {
             "pdamp: cannot write {}: {e}",
             dir.join("summary.json").display()
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The enumeration of the sample steps and the step loop's rule are one rule: for every
+    /// interval and length, the steps enumerated are exactly the steps the rule admits.
+    #[test]
+    fn the_sample_steps_enumerated_are_those_the_step_loop_samples() {
+        for every in 1..=7 {
+            for total in 0..=40 {
+                let enumerated: Vec<u64> = steps_sampled(every, total).collect();
+                let admitted: Vec<u64> = (0..=total)
+                    .filter(|&k| is_sample_step(k, every, total))
+                    .collect();
+                assert_eq!(enumerated, admitted, "every {every}, total {total}");
+            }
+        }
     }
 }
