@@ -5,6 +5,9 @@
 //! - a sphere launched sliding on the floor decelerates at μ_d g while it slides and ends
 //!   rolling without slipping at exactly 5/7 of its initial speed.
 //!
+//! - the law written out for an axis-aligned wall (`ContactLaw::evaluate_on_axis`, the fast
+//!   engine's walls) gives the general law's values for each of the six walls (property test).
+//!
 //! Catches: a missing min() cap, a cap on the raw instead of the clamped F_n, torque with the
 //! wrong sign or lever arm, a tangential velocity that forgets the spin.
 
@@ -36,6 +39,30 @@ proptest! {
         prop_assert!(f.friction_dissipation >= 0.0);
         // The tangential force is perpendicular to n.
         prop_assert!(f.tangential.dot(&k.normal).abs() <= 1e-9 * (1.0 + f.tangential.norm()));
+    }
+
+    #[test]
+    fn the_axis_aligned_wall_law_gives_the_general_laws_values(
+        overlap in 1e-12f64..1e-4, v in vec3(), w in vec3(), lever in 0.0f64..0.004,
+        axis in 0usize..3, positive in any::<bool>(), clamp in any::<bool>(),
+        friction in any::<bool>(), mu in 0.0f64..1.0, slow in any::<bool>(),
+    ) {
+        let law = ContactLaw { k_n: 1.137e10, gamma_n: 5175.0, gamma_s: 15530.0, mu, clamp: if clamp { Clamp::On } else { Clamp::Off } };
+        let sign = if positive { 1.0 } else { -1.0 };
+        let mut normal = Vec3::zeros();
+        normal[axis] = sign;
+        // Slow contacts take the viscous branch of the friction, fast ones the Coulomb cap.
+        let v = if slow { v * 1e-4 } else { v };
+        let k = ContactKinematics { overlap, normal, relative_velocity: v, spin_i: w * 1e3, spin_j: Vec3::zeros(), lever_i: lever, lever_j: 0.0 };
+        let want = if friction { law.evaluate(&k) } else { law.evaluate_normal(&k) };
+        let (v3, w3) = (v.into(), (w * 1e3).into());
+        let got = match axis {
+            0 => law.evaluate_on_axis::<0>(sign, overlap, v3, w3, lever, friction),
+            1 => law.evaluate_on_axis::<1>(sign, overlap, v3, w3, lever, friction),
+            _ => law.evaluate_on_axis::<2>(sign, overlap, v3, w3, lever, friction),
+        };
+        // `==` on f64: every value equal, a zero of either sign equal to a zero.
+        prop_assert_eq!(got, want);
     }
 
     #[test]

@@ -137,6 +137,71 @@ impl ContactLaw {
         }
     }
 
+    /// [`ContactLaw::evaluate`] (or [`ContactLaw::evaluate_normal`] without `friction`) for
+    /// a flat wall at rest in the frame of `relative_velocity`, whose normal is `sign` (±1)
+    /// times the unit vector of coordinate `axis`: the box's walls. It takes the same
+    /// operations in the same order with the terms that the normal's zero components make
+    /// zero left out, so it gives the same values (up to the sign of a zero;
+    /// `tests/contact_friction.rs`), at a fraction of the cost. `spin` and `lever` are ω_i and
+    /// ℓ_i; the wall has neither. The axis is a constant so that the components stay in
+    /// registers (indexed at run time, they went through memory: a fifth of the walls' time).
+    #[inline(always)]
+    pub fn evaluate_on_axis<const AXIS: usize>(
+        &self,
+        sign: f64,
+        overlap: f64,
+        relative_velocity: [f64; 3],
+        spin: [f64; 3],
+        lever: f64,
+        friction: bool,
+    ) -> ContactForce {
+        let (a, b, c) = (AXIS, (AXIS + 1) % 3, (AXIS + 2) % 3);
+        let v = relative_velocity;
+        let sqrt_a = overlap.sqrt();
+        let overlap_rate = -(v[a] * sign);
+        let elastic = self.k_n * overlap * sqrt_a;
+        let raw = elastic + self.gamma_n * overlap_rate * sqrt_a;
+        let f_n = match self.clamp {
+            Clamp::On => raw.max(0.0),
+            Clamp::Off => raw,
+        };
+        let mut force = [0.0; 3];
+        force[a] = sign * f_n;
+        let mut out = ContactForce {
+            normal: f_n,
+            elastic_energy: 0.4 * elastic * overlap,
+            normal_dissipation: (f_n - elastic) * overlap_rate,
+            ..Default::default()
+        };
+        if friction {
+            // (ℓω) × n has components s u_c along b and −s u_b along c; the tangential
+            // velocity is v_c without its a component.
+            let u = spin.map(|w| w * lever);
+            let (vb, vc) = (v[b] - u[c] * sign, v[c] - -(u[b] * sign));
+            let slip2 = vb * vb + vc * vc;
+            let viscous = self.gamma_s * sqrt_a;
+            let coulomb = self.mu * f_n.abs();
+            let (k, friction_power) = if viscous * viscous * slip2 <= coulomb * coulomb {
+                (-viscous, viscous * slip2)
+            } else {
+                let slip = slip2.sqrt();
+                (-coulomb / slip, coulomb * slip)
+            };
+            let (fb, fc) = (vb * k, vc * k);
+            let mut tangential = [0.0; 3];
+            (tangential[b], tangential[c]) = (fb, fc);
+            (force[b], force[c]) = (fb, fc);
+            // (−n) × F_t has components s F_c along b and −s F_b along c.
+            let mut torque = [0.0; 3];
+            (torque[b], torque[c]) = (sign * fc * lever, -(sign * fb) * lever);
+            out.tangential = Vec3::from(tangential);
+            out.friction_dissipation = friction_power;
+            out.torque_on_i = Vec3::from(torque);
+        }
+        out.force_on_i = Vec3::from(force);
+        out
+    }
+
     /// Paper eq. 1 along n: `F_n = k_n α^{3/2} + γ_n α̇ √α`, clamped at zero if [`Clamp::On`].
     #[inline(always)]
     fn normal_part(&self, c: &ContactKinematics) -> Normal {

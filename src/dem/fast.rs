@@ -28,7 +28,7 @@
 //! steps; the carry holds the slot order. So a resumed run repeats a run never stopped bit for
 //! bit (`tests/checkpoint.rs`, `tests/fast_engine.rs`).
 
-use crate::dem::contact::{Clamp, ContactKinematics, ContactLaw};
+use crate::dem::contact::{Clamp, ContactLaw};
 use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
 use crate::dem::ledger::{Energies, Flows};
 use crate::dem::pool::Pool;
@@ -485,8 +485,11 @@ pub struct FastEngine {
     threads: usize,
     /// The helper threads of the pair pass, started by `set_threads` (none for one thread).
     pool: Option<Pool>,
-    /// `x` packed per grain for the compaction ([`P4`]).
+    /// `x` packed per grain for the compaction and the AVX2 kernel ([`P4`]).
     packed: Vec<P4>,
+    /// `ve` and `we` packed per grain for the AVX2 kernel.
+    packed_v: Vec<P4>,
+    packed_w: Vec<P4>,
     scratch: Vec<f64>,
     order_scratch: Vec<u32>,
     /// (cell, scene index, slot) of each grain at a renumbering.
@@ -636,6 +639,8 @@ impl FastEngine {
             order_scratch: Vec::with_capacity(n),
             keyed: Vec::with_capacity(n),
             packed: vec![P4::default(); n],
+            packed_v: vec![P4::default(); n],
+            packed_w: vec![P4::default(); n],
         }
     }
 
@@ -820,13 +825,18 @@ impl FastEngine {
         let mut sums = Sums::default();
         let mut worst: Option<(usize, Other, f64)> = None;
         let r = p.radius;
-        let wall_velocity = Vec3::new(0.0, 0.0, box_v_eval);
-        // Walls: few contacts (a floor and four sides against ≈ 3 pairs per grain), evaluated
-        // with the reference's law in the reference's form.
+        // Walls: few contacts (a floor and four sides against ≈ 3 pairs per grain), with the
+        // reference's law written out for an axis-aligned normal (the same values).
         for (m, wall) in WALLS.into_iter().enumerate() {
+            let (axis, sign, plane) = p.walls.plane(wall, self.box_z);
+            let coord = [&self.x.x, &self.x.y, &self.x.z][axis];
             for &k in &self.list.walls[m] {
                 let k = k as usize;
-                let (distance, normal) = p.walls.distance(wall, &self.x.get(k), self.box_z);
+                let distance = if sign > 0.0 {
+                    coord[k] - plane
+                } else {
+                    plane - coord[k]
+                };
                 let overlap = r - distance;
                 if overlap <= 0.0 {
                     continue;
@@ -834,23 +844,23 @@ impl FastEngine {
                 if overlap > p.max_overlap && worst.is_none() {
                     worst = Some((k, Other::Wall(wall), overlap));
                 }
-                let kin = ContactKinematics {
-                    overlap,
-                    normal,
-                    relative_velocity: self.ve.get(k) - wall_velocity,
-                    spin_i: if p.rotation {
-                        self.we.get(k)
-                    } else {
-                        Vec3::zeros()
-                    },
-                    spin_j: Vec3::zeros(),
-                    lever_i: p.lever(overlap),
-                    lever_j: 0.0,
-                };
-                let out = if p.friction {
-                    p.pw.evaluate(&kin)
+                let relative_velocity = [self.ve.x[k], self.ve.y[k], self.ve.z[k] - box_v_eval];
+                let spin = if p.rotation {
+                    [self.we.x[k], self.we.y[k], self.we.z[k]]
                 } else {
-                    p.pw.evaluate_normal(&kin)
+                    [0.0; 3]
+                };
+                let (v, lever, friction) = (relative_velocity, p.lever(overlap), p.friction);
+                let out = match axis {
+                    0 => {
+                        p.pw.evaluate_on_axis::<0>(sign, overlap, v, spin, lever, friction)
+                    }
+                    1 => {
+                        p.pw.evaluate_on_axis::<1>(sign, overlap, v, spin, lever, friction)
+                    }
+                    _ => {
+                        p.pw.evaluate_on_axis::<2>(sign, overlap, v, spin, lever, friction)
+                    }
                 };
                 self.f.add(k, out.force_on_i);
                 if p.rotation {
@@ -899,10 +909,27 @@ impl FastEngine {
             let lo = (n * q / np) as u32;
             *b = pi.partition_point(|&i| i < lo);
         }
-        for (k, p) in self.packed.iter_mut().enumerate().take(n) {
-            *p = P4([self.x.x[k], self.x.y[k], self.x.z[k], 0.0]);
+        let pack = |to: &mut [P4], from: &Soa3| {
+            for (k, p) in to.iter_mut().enumerate().take(n) {
+                *p = P4([from.x[k], from.y[k], from.z[k], 0.0]);
+            }
+        };
+        pack(&mut self.packed, &self.x);
+        if simd {
+            pack(&mut self.packed_v, &self.ve);
+            if friction && rotation {
+                pack(&mut self.packed_w, &self.we);
+            }
         }
-        let (x, ve, we, packed) = (&self.x, &self.ve, &self.we, &self.packed[..n]);
+        let (x, packed) = (&self.x, &self.packed[..n]);
+        let g = Grains {
+            x,
+            v: &self.ve,
+            w: &self.we,
+            px: packed,
+            pv: &self.packed_v[..n],
+            pw: &self.packed_w[..n],
+        };
         // Partition q's pairs (i, j) have slots i ≥ n q / P and j > i, so its buffers are
         // zeroed, and summed below, from there on only.
         let from = |q: usize| n * q / np;
@@ -930,7 +957,7 @@ impl FastEngine {
                     t.fill_from(from(q), 0.0);
                 }
             }
-            pair_range(&pl, tc, 0, m, x, ve, we, f, t, friction, rotation, simd)
+            pair_range(&pl, tc, 0, m, &g, f, t, friction, rotation, simd)
         };
         // Threads only where the last step's touching pairs pay for them (the choice never
         // changes the bits).
@@ -1094,27 +1121,24 @@ fn pair_range(
     tc: &Touching,
     a: usize,
     b: usize,
-    x: &Soa3,
-    ve: &Soa3,
-    we: &Soa3,
+    g: &Grains,
     f: &mut Soa3,
     t: &mut Soa3,
     friction: bool,
     rotation: bool,
     simd: bool,
 ) -> Sums {
-    let g = Grains { x, v: ve, w: we };
     macro_rules! go {
         ($fr:literal, $ro:literal) => {{
             #[cfg(target_arch = "x86_64")]
             if simd {
                 // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
                 return unsafe {
-                    avx2::pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], &g, f, t)
+                    avx2::pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], g, f, t)
                 };
             }
             let _ = simd;
-            portable_pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], &g, f, t)
+            portable_pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], g, f, t)
         }};
     }
     match (friction, rotation) {
@@ -1124,11 +1148,16 @@ fn pair_range(
     }
 }
 
-/// What the pair kernel reads per grain: positions and evaluation velocities and spins.
+/// What the pair kernel reads per grain: positions and evaluation velocities and spins, and
+/// the same packed per grain for the AVX2 kernel (`pv`, `pw` are filled only when it runs,
+/// `pw` only with friction and rotation).
 struct Grains<'a> {
     x: &'a Soa3,
     v: &'a Soa3,
     w: &'a Soa3,
+    px: &'a [P4],
+    pv: &'a [P4],
+    pw: &'a [P4],
 }
 
 /// The results of one contact.
@@ -1300,16 +1329,45 @@ mod avx2 {
     use super::*;
     use std::arch::x86_64::*;
 
-    /// Four lanes of one component of `s`, at slots `k`.
+    /// p[i_l] − p[j_l] (or p[i_l] + p[j_l] if not `SUB`) for the four lanes l, as its x, y and z components in three
+    /// registers: eight aligned loads, four operations and seven shuffles, where gathering
+    /// the components took 24 loads and 18 inserts. Each component gets the operation the
+    /// gathers gave it, so the bits are the same. SAFETY (of the caller): every slot < p.len().
     #[inline(always)]
-    unsafe fn gather(s: &[f64], k: [usize; 4]) -> __m256d {
-        // SAFETY (of the caller): every slot is < s.len(), as the list holds only grains.
-        _mm256_set_pd(
-            *s.get_unchecked(k[3]),
-            *s.get_unchecked(k[2]),
-            *s.get_unchecked(k[1]),
-            *s.get_unchecked(k[0]),
+    unsafe fn rows<const SUB: bool>(
+        p: &[P4],
+        i: [usize; 4],
+        j: [usize; 4],
+    ) -> (__m256d, __m256d, __m256d) {
+        let base = p.as_ptr() as *const f64;
+        let row = |l: usize| {
+            let (a, b) = (
+                _mm256_load_pd(base.add(4 * i[l])),
+                _mm256_load_pd(base.add(4 * j[l])),
+            );
+            if SUB {
+                _mm256_sub_pd(a, b)
+            } else {
+                _mm256_add_pd(a, b)
+            }
+        };
+        let (r0, r1, r2, r3) = (row(0), row(1), row(2), row(3));
+        // r_l = (x_l, y_l, z_l, 0).
+        let lo01 = _mm256_unpacklo_pd(r0, r1); // x0 x1 z0 z1
+        let hi01 = _mm256_unpackhi_pd(r0, r1); // y0 y1 .. ..
+        let lo23 = _mm256_unpacklo_pd(r2, r3); // x2 x3 z2 z3
+        let hi23 = _mm256_unpackhi_pd(r2, r3); // y2 y3 .. ..
+        (
+            _mm256_permute2f128_pd::<0x20>(lo01, lo23),
+            _mm256_permute2f128_pd::<0x20>(hi01, hi23),
+            _mm256_permute2f128_pd::<0x31>(lo01, lo23),
         )
+    }
+
+    /// s[k] += v, unchecked. SAFETY (of the caller): k < s.len().
+    #[inline(always)]
+    unsafe fn bump(s: &mut [f64], k: usize, v: f64) {
+        *s.get_unchecked_mut(k) += v;
     }
 
     #[inline(always)]
@@ -1407,9 +1465,14 @@ mod avx2 {
         t: &mut Soa3,
     ) -> Sums {
         let law = &pl.law;
-        let (x, v, w) = (g.x, g.v, g.w);
-        let n_grains = x.x.len();
+        let n_grains = g.x.x.len();
         debug_assert!(ii.iter().chain(jj).all(|&k| (k as usize) < n_grains));
+        // What makes the unchecked loads and scatter below sound, with the list's slots
+        // < n_grains (it holds only grains).
+        assert!(g.px.len() >= n_grains && g.pv.len() >= n_grains);
+        assert!(!(FRICTION && ROTATION) || g.pw.len() >= n_grains);
+        assert!([&f.x, &f.y, &f.z].iter().all(|s| s.len() >= n_grains));
+        assert!(!ROTATION || [&t.x, &t.y, &t.z].iter().all(|s| s.len() >= n_grains));
         let set = _mm256_set1_pd;
         let (zero, sign) = (_mm256_setzero_pd(), set(-0.0));
         let (kn, gn, gs, mu) = (
@@ -1438,9 +1501,7 @@ mod avx2 {
                 jj[k + 2] as usize,
                 jj[k + 3] as usize,
             ];
-            let dx = _mm256_sub_pd(gather(&x.x, i), gather(&x.x, j));
-            let dy = _mm256_sub_pd(gather(&x.y, i), gather(&x.y, j));
-            let dz = _mm256_sub_pd(gather(&x.z, i), gather(&x.z, j));
+            let (dx, dy, dz) = rows::<true>(g.px, i, j);
             let d2 = _mm256_add_pd(
                 _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                 _mm256_mul_pd(dz, dz),
@@ -1454,9 +1515,7 @@ mod avx2 {
             );
             let overlap = _mm256_sub_pd(dc, dist);
             let lever = _mm256_sub_pd(rad, _mm256_mul_pd(lpo, overlap));
-            let vx = _mm256_sub_pd(gather(&v.x, i), gather(&v.x, j));
-            let vy = _mm256_sub_pd(gather(&v.y, i), gather(&v.y, j));
-            let vz = _mm256_sub_pd(gather(&v.z, i), gather(&v.z, j));
+            let (vx, vy, vz) = rows::<true>(g.pv, i, j);
             let sqrt_a = _mm256_sqrt_pd(overlap);
             let dot = |ax, ay, az, bx, by, bz| {
                 _mm256_add_pd(
@@ -1479,9 +1538,10 @@ mod avx2 {
             acc_n = _mm256_add_pd(acc_n, _mm256_mul_pd(_mm256_sub_pd(f_n, elastic), rate));
             if FRICTION {
                 let (cx, cy, cz) = if ROTATION {
-                    let sx = _mm256_mul_pd(_mm256_add_pd(gather(&w.x, i), gather(&w.x, j)), lever);
-                    let sy = _mm256_mul_pd(_mm256_add_pd(gather(&w.y, i), gather(&w.y, j)), lever);
-                    let sz = _mm256_mul_pd(_mm256_add_pd(gather(&w.z, i), gather(&w.z, j)), lever);
+                    let (wx, wy, wz) = rows::<false>(g.pw, i, j);
+                    let sx = _mm256_mul_pd(wx, lever);
+                    let sy = _mm256_mul_pd(wy, lever);
+                    let sz = _mm256_mul_pd(wz, lever);
                     (
                         _mm256_sub_pd(
                             vx,
@@ -1564,13 +1624,23 @@ mod avx2 {
             }
             let (fx, fy, fz) = (lanes(fx), lanes(fy), lanes(fz));
             let (tx, ty, tz) = (lanes(tx), lanes(ty), lanes(tz));
+            // Newton's third law as `scatter_one`, the same adds in the same order, without
+            // the bounds checks (they were an eighth of the kernel's samples).
             for l in 0..LANES {
-                let o = PairOut {
-                    f: [fx[l], fy[l], fz[l]],
-                    torque: [tx[l], ty[l], tz[l]],
-                    ..PairOut::default()
-                };
-                scatter_one::<ROTATION>(&o, i[l], j[l], f, t);
+                let (i, j) = (i[l], j[l]);
+                bump(&mut f.x, i, fx[l]);
+                bump(&mut f.y, i, fy[l]);
+                bump(&mut f.z, i, fz[l]);
+                bump(&mut f.x, j, -fx[l]);
+                bump(&mut f.y, j, -fy[l]);
+                bump(&mut f.z, j, -fz[l]);
+                if ROTATION {
+                    for k in [i, j] {
+                        bump(&mut t.x, k, tx[l]);
+                        bump(&mut t.y, k, ty[l]);
+                        bump(&mut t.z, k, tz[l]);
+                    }
+                }
             }
             k += LANES;
         }

@@ -50,6 +50,21 @@ impl BoxWalls {
         }
     }
 
+    /// One wall as a coordinate axis, the sign of its normal along it (into the box) and its
+    /// plane's position on it, for a box whose floor is at `floor_z`: [`BoxWalls::distance`]
+    /// is x_axis − plane for a normal of sign +1 and plane − x_axis for −1, the same values.
+    #[inline(always)]
+    pub fn plane(&self, wall: Wall, floor_z: f64) -> (usize, f64, f64) {
+        match wall {
+            Wall::Floor => (2, 1.0, floor_z),
+            Wall::Ceiling => (2, -1.0, floor_z + self.lz),
+            Wall::XLow => (0, 1.0, 0.0),
+            Wall::XHigh => (0, -1.0, self.lx),
+            Wall::YLow => (1, 1.0, 0.0),
+            Wall::YHigh => (1, -1.0, self.ly),
+        }
+    }
+
     /// Distance from the centre `x` to each wall plane and the unit normal pointing into the
     /// box, for a box whose floor is at height `floor_z`.
     #[inline(always)]
