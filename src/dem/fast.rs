@@ -1570,17 +1570,29 @@ mod avx2 {
                     _mm256_mul_pd(_mm256_mul_pd(viscous, viscous), slip2),
                     _mm256_mul_pd(coulomb, coulomb),
                 );
-                let slip = _mm256_sqrt_pd(slip2);
-                let scale = _mm256_blendv_pd(
-                    _mm256_xor_pd(_mm256_div_pd(coulomb, slip), sign),
-                    _mm256_xor_pd(viscous, sign),
-                    is_viscous,
-                );
-                let power = _mm256_blendv_pd(
-                    _mm256_mul_pd(coulomb, slip),
-                    _mm256_mul_pd(viscous, slip2),
-                    is_viscous,
-                );
+                // The Coulomb lanes' √ and division only where a lane slides: in a resting
+                // bed most chunks of four are viscous throughout, and the branch is taken
+                // the same way for long runs of chunks. The blend gives the same bits.
+                let (scale, power) = if _mm256_movemask_pd(is_viscous) == 0b1111 {
+                    (
+                        _mm256_xor_pd(viscous, sign),
+                        _mm256_mul_pd(viscous, slip2),
+                    )
+                } else {
+                    let slip = _mm256_sqrt_pd(slip2);
+                    (
+                        _mm256_blendv_pd(
+                            _mm256_xor_pd(_mm256_div_pd(coulomb, slip), sign),
+                            _mm256_xor_pd(viscous, sign),
+                            is_viscous,
+                        ),
+                        _mm256_blendv_pd(
+                            _mm256_mul_pd(coulomb, slip),
+                            _mm256_mul_pd(viscous, slip2),
+                            is_viscous,
+                        ),
+                    )
+                };
                 acc_f = _mm256_add_pd(acc_f, power);
                 let (ftx, fty, ftz) = (
                     _mm256_mul_pd(tvx, scale),
