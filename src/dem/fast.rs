@@ -254,6 +254,7 @@ impl List {
 
     /// Whether some grain moved more than skin/2 since the last build, in the lab frame or
     /// relative to the box; `Err(slot)` for a non-finite position.
+    #[inline(always)]
     fn stale(&self, x: &Soa3, floor_z: f64) -> Result<bool, usize> {
         if self.builds == 0 {
             return Ok(true);
@@ -682,7 +683,9 @@ impl FastEngine {
         }
     }
 
-    /// One velocity Verlet step, as the reference's (SPEC §3).
+    /// One velocity Verlet step, as the reference's (SPEC §3). Inlined, with the force
+    /// evaluation, into `avx2::verlet_step`.
+    #[inline(always)]
     fn verlet_step(&mut self) -> Result<(), StepError> {
         let p = &self.params;
         let dt = p.dt;
@@ -770,6 +773,7 @@ impl FastEngine {
 
     /// Forces and torques at the current positions with the evaluation velocities, the box
     /// acceleration and the ledger's flows, as the reference's `evaluate`.
+    #[inline(always)]
     fn evaluate(&mut self, box_v_eval: f64, reorder: bool) -> Result<(), StepError> {
         let t = self.time();
         let stale = match self.list.stale(&self.x, self.box_z) {
@@ -811,6 +815,7 @@ impl FastEngine {
         Ok(())
     }
 
+    #[inline(always)]
     fn contact_forces(&mut self, box_v_eval: f64) -> Result<Sums, StepError> {
         let p = &self.params;
         let n = self.id.len();
@@ -1364,6 +1369,15 @@ mod avx2 {
         )
     }
 
+    /// The whole step compiled for AVX2: the per-grain passes (kicks, drift, displacement
+    /// check, packing) then take four lanes a vector instruction, not the two of the SSE2
+    /// that the crate is compiled for (they were 40 % of a shaken step at N = 1000). The
+    /// same operations, and Rust never fuses a multiply and an add, so the same bits.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn verlet_step(e: &mut FastEngine) -> Result<(), StepError> {
+        e.verlet_step()
+    }
+
     /// s[k] += v, unchecked. SAFETY (of the caller): k < s.len().
     #[inline(always)]
     unsafe fn bump(s: &mut [f64], k: usize, v: f64) {
@@ -1574,10 +1588,7 @@ mod avx2 {
                 // bed most chunks of four are viscous throughout, and the branch is taken
                 // the same way for long runs of chunks. The blend gives the same bits.
                 let (scale, power) = if _mm256_movemask_pd(is_viscous) == 0b1111 {
-                    (
-                        _mm256_xor_pd(viscous, sign),
-                        _mm256_mul_pd(viscous, slip2),
-                    )
+                    (_mm256_xor_pd(viscous, sign), _mm256_mul_pd(viscous, slip2))
                 } else {
                     let slip = _mm256_sqrt_pd(slip2);
                     (
@@ -1685,6 +1696,11 @@ impl DemEngine for FastEngine {
     }
 
     fn step(&mut self) -> Result<(), StepError> {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd {
+            // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
+            return unsafe { avx2::verlet_step(self) };
+        }
         self.verlet_step()
     }
 
