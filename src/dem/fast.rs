@@ -14,9 +14,14 @@
 //!   pairs that touch into a compact buffer, without a branch (the positions packed four
 //!   doubles a grain, so a pair's separation is two loads, `P4`). The force pass then
 //!   runs over touching pairs only, [`LANES`] at a time, with the viscous/Coulomb choice of
-//!   eq. 2 and the clamp of eq. 1 made by selection, not branches. Compiled for AVX2 when the
-//!   CPU has it (four lanes in one register), else SSE2; both give the same bits, because no
-//!   fused multiply–add is used and every lane does the IEEE operations of one contact.
+//!   eq. 2 and the clamp of eq. 1 made by selection, not branches (one branch skips the
+//!   Coulomb lanes' √ and division where all four contacts are viscous). The AVX2 kernel reads
+//!   x, v and ω as packed rows, transposed in registers. Compiled for AVX2 when the CPU has it
+//!   (four lanes in one register; the whole step then is, so the per-grain passes are four
+//!   lanes wide too), else SSE2; both give the same bits, because no fused multiply–add is
+//!   used and every lane does the IEEE operations of one contact.
+//! - **Walls** by [`ContactLaw::evaluate_on_axis`]: the reference's law written out for a
+//!   normal along a coordinate axis, the same values without the normal's zero terms.
 //! - **Partitions.** For large N the listed pairs are split by the first grain's slot into
 //!   [`partitions`] parts, each compacted and evaluated on its own, whose forces go to separate
 //!   buffers, summed in a fixed order. The number of parts depends on N only, so the bits do
@@ -1334,10 +1339,11 @@ mod avx2 {
     use super::*;
     use std::arch::x86_64::*;
 
-    /// p[i_l] − p[j_l] (or p[i_l] + p[j_l] if not `SUB`) for the four lanes l, as its x, y and z components in three
-    /// registers: eight aligned loads, four operations and seven shuffles, where gathering
-    /// the components took 24 loads and 18 inserts. Each component gets the operation the
-    /// gathers gave it, so the bits are the same. SAFETY (of the caller): every slot < p.len().
+    /// p[i_l] − p[j_l] (or p[i_l] + p[j_l] if not `SUB`) for the four lanes l, as its x, y
+    /// and z components in three registers: eight aligned loads, four operations and seven
+    /// shuffles, where gathering the components took 24 loads and 18 inserts. Each component
+    /// gets the operation the gathers gave it, so the bits are the same. SAFETY (of the
+    /// caller): every slot < p.len().
     #[inline(always)]
     unsafe fn rows<const SUB: bool>(
         p: &[P4],
@@ -1371,7 +1377,7 @@ mod avx2 {
 
     /// The whole step compiled for AVX2: the per-grain passes (kicks, drift, displacement
     /// check, packing) then take four lanes a vector instruction, not the two of the SSE2
-    /// that the crate is compiled for (they were 40 % of a shaken step at N = 1000). The
+    /// that the crate is compiled for (they were 38 % of a shaken step at N = 1000). The
     /// same operations, and Rust never fuses a multiply and an add, so the same bits.
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn verlet_step(e: &mut FastEngine) -> Result<(), StepError> {

@@ -193,8 +193,8 @@ fn is_sample_step(k: u64, every: u64, total: u64) -> bool {
     k % every == 0 || k == total
 }
 
-/// The steps at which a run of `scene` takes its output samples: those [`is_sample_step`]
-/// admits (every [`output_every`]-th from 0, and the last), enumerated without visiting each step.
+/// The steps at which a run of `scene` takes its output samples: those `is_sample_step`
+/// admits (every `output_every`-th from 0, and the last), enumerated without visiting each step.
 pub fn sample_steps(scene: &Scene) -> impl Iterator<Item = u64> {
     steps_sampled(output_every(scene), total_steps(scene))
 }
