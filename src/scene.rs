@@ -99,7 +99,7 @@ pub enum EngineKind {
     /// `dem::integrator::Engine`: the deliberately simple engine every reference file rests on.
     #[default]
     Reference,
-    /// `dem::fast::FastEngine`: structure of arrays in cell order, a 4-lane pair kernel,
+    /// `dem::fast::FastEngine`: a row per grain in cell order, a 4-lane pair kernel,
     /// threads for large N; velocity Verlet only.
     Fast,
 }

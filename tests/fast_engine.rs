@@ -6,7 +6,8 @@
 //! 2. From the same state the fast engine follows the reference within round-off growth: its
 //!    positions stay within a bound set by how fast a one-ulp difference grows between two
 //!    reference runs (measured here, stated below).
-//! 3. The AVX2 and the portable pair kernels give the same bits.
+//! 3. The AVX2 and the portable builds of the step give the same bits, and name the same grain
+//!    when a position is not finite.
 //! 4. The slot order the fast engine keeps is invisible: the state it reports is in the scene's
 //!    numbering, and a carry round trip (resume) continues bit for bit.
 //!
@@ -170,19 +171,55 @@ fn the_fast_engines_beds_are_cached_apart() {
 fn the_avx2_and_portable_kernels_give_the_same_bits() {
     let (scene, state) = bed();
     let scene = support::with_engine(&scene, EngineKind::Fast);
-    let mut simd = FastEngine::new(&scene, state.clone()).unwrap();
-    let mut portable = FastEngine::new(&scene, state).unwrap();
-    portable.set_simd(false);
-    for _ in 0..20_000 {
-        simd.step().unwrap();
-        portable.step().unwrap();
+    // 60 grains fill the AVX2 per-grain pass's groups of four; 59 leave it a remainder, which
+    // the portable pass does.
+    for n in [60, 59] {
+        let mut state = state.clone();
+        state.positions.truncate(n);
+        state.velocities.truncate(n);
+        state.spins.truncate(n);
+        let mut simd = FastEngine::new(&scene, state.clone()).unwrap();
+        let mut portable = FastEngine::new(&scene, state).unwrap();
+        portable.set_simd(false);
+        for _ in 0..20_000 {
+            simd.step().unwrap();
+            portable.step().unwrap();
+        }
+        assert!(
+            simd.contacts().particle_pairs > 20,
+            "the bed must be in contact"
+        );
+        assert_eq!(simd.state(), portable.state(), "{n} grains");
+        assert_eq!(simd.carry(), portable.carry(), "{n} grains");
     }
-    assert!(
-        simd.contacts().particle_pairs > 20,
-        "the bed must be in contact"
-    );
-    assert_eq!(simd.state(), portable.state());
-    assert_eq!(simd.carry(), portable.carry());
+}
+
+/// A grain sent to infinity stops both builds of the step at its first drift, naming that
+/// grain in the scene's numbering (the per-grain pass's flag and its search agree).
+#[test]
+fn both_builds_name_the_grain_whose_position_is_not_finite() {
+    let (scene, state) = bed();
+    let scene = support::with_engine(&scene, EngineKind::Fast);
+    for bad in [0, 37, 59] {
+        for simd in [true, false] {
+            let mut state = state.clone();
+            // Lifted clear of the bed, so that no contact spreads its infinity to another
+            // grain before the drift.
+            let n = state.positions.len() as f64;
+            let centre = state.positions.iter().sum::<Vec3>() / n;
+            let top = state.positions.iter().map(|p| p.z).fold(f64::MIN, f64::max);
+            state.positions[bad] = Vec3::new(centre.x, centre.y, top + 0.03);
+            state.velocities[bad].z = f64::INFINITY;
+            let mut e = FastEngine::new(&scene, state).unwrap();
+            e.set_simd(simd);
+            match e.step() {
+                Err(pdamp::dem::StepError::NonFinite { particle, .. }) => {
+                    assert_eq!(particle, bad, "simd = {simd}")
+                }
+                other => panic!("grain {bad}, simd = {simd}: {other:?}"),
+            }
+        }
+    }
 }
 
 #[test]

@@ -101,7 +101,7 @@ pub fn table(data: &[f64], p: &FnnParams, ratio: f64) -> Result<Vec<FnnRow>, Ana
 /// point is resolved, every point within ε is in those boxes, so what it finds is the exact
 /// nearest neighbour, and among neighbours at the same distance the first in its box order.
 /// Here the exact nearest neighbours (all of them at the smallest distance) come from a k-d
-/// tree, and a tie is settled by TISEAN's box order at that ε ([`tisean_choice`]); the sums
+/// tree, and a tie is settled by TISEAN's box order at that ε (`tisean_choice`); the sums
 /// run in TISEAN's order (by ε, then by point), so the tables are TISEAN's to the last bit.
 pub fn tables(
     data: &[f64],

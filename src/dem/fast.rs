@@ -5,21 +5,22 @@
 //! `tests/fast_engine.rs`.
 //!
 //! What differs, and why it is faster (each step measured in `reference/BENCHMARKS.md`):
-//! - **Structure of arrays.** x, y, z of every per-grain vector in their own `Vec<f64>`, so the
-//!   Verlet updates and the displacement check are plain vector loops.
+//! - **Rows.** Every per-grain vector (x, v, ω, their evaluation values, F, T) is one aligned
+//!   row (x, y, z, 0) a grain, the only copy of it (`P4`, `Rows`): the pair kernel loads a
+//!   contact's two grains with two loads a quantity, and one pass a step kicks, drifts and
+//!   checks the list's displacement with one 4-lane operation a grain and quantity.
 //! - **Cell order.** Every [`REORDER_EVERY`] steps the grains are renumbered in the order of
 //!   the neighbour grid's cells, so the partners of a contact sit close in memory. The scene's
 //!   numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
 //! - **Contacts first, then forces.** A first pass over the Verlet list writes the slots of the
-//!   pairs that touch into a compact buffer, without a branch (the positions packed four
-//!   doubles a grain, so a pair's separation is two loads, `P4`). The force pass then
+//!   pairs that touch into a compact buffer, without a branch. The force pass then
 //!   runs over touching pairs only, [`LANES`] at a time, with the viscous/Coulomb choice of
 //!   eq. 2 and the clamp of eq. 1 made by selection, not branches (one branch skips the
-//!   Coulomb lanes' √ and division where all four contacts are viscous). The AVX2 kernel reads
-//!   x, v and ω as packed rows, transposed in registers. Compiled for AVX2 when the CPU has it
-//!   (four lanes in one register; the whole step then is, so the per-grain passes are four
-//!   lanes wide too), else SSE2; both give the same bits, because no fused multiply–add is
-//!   used and every lane does the IEEE operations of one contact.
+//!   Coulomb lanes' √ and division where all four contacts are viscous). The AVX2 kernel
+//!   transposes the rows into components in registers and its forces back into rows.
+//!   Compiled for AVX2 when the CPU has it (four lanes in one register; the whole step then
+//!   is), else SSE2; both give the same bits, because no fused multiply–add is used and every
+//!   lane does the IEEE operations of one contact or grain component.
 //! - **Walls** by [`ContactLaw::evaluate_on_axis`]: the reference's law written out for a
 //!   normal along a coordinate axis, the same values without the normal's zero terms.
 //! - **Partitions.** For large N the listed pairs are split by the first grain's slot into
@@ -72,98 +73,92 @@ pub const PAIRS_PER_THREAD: usize = 2000;
 /// forces go to `parts[q]`, partition 0's to the engine's own `f0`, `t0`.
 struct Shards {
     parts: *mut Part,
-    f0: *mut Soa3,
-    t0: *mut Soa3,
+    f0: *mut Rows,
+    t0: *mut Rows,
 }
 
 // SAFETY: the threads reach disjoint partitions through these pointers (see their one use).
 unsafe impl Sync for Shards {}
 
-/// One grain's position (x, y, z, 0) in one aligned 256-bit word: the compaction loads a
-/// pair's separation with two loads instead of six gathers (Zen 3 gathers cost several µops
-/// a lane). A copy of `x`, refreshed before each force evaluation.
-#[derive(Clone, Copy, Debug, Default)]
+/// One grain's vector (x, y, z, 0) in one aligned 256-bit word: the AVX2 kernel and the
+/// compaction load a pair's two rows with two loads instead of six gathers (Zen 3 gathers
+/// cost several µops a lane), and the per-grain passes update a grain with one instruction.
+/// The fourth lane stays 0: it starts 0 and every update adds or scales zeros there.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(32))]
 struct P4([f64; 4]);
 
-/// Three components of a per-grain vector, each in its own array.
-#[derive(Clone, Debug, Default)]
-struct Soa3 {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
+impl P4 {
+    #[inline(always)]
+    fn vec3(self) -> Vec3 {
+        Vec3::new(self.0[0], self.0[1], self.0[2])
+    }
 }
 
-impl Soa3 {
-    fn zeros(n: usize) -> Soa3 {
-        Soa3 {
-            x: vec![0.0; n],
-            y: vec![0.0; n],
-            z: vec![0.0; n],
-        }
+/// A per-grain vector quantity (position, velocity, spin, force, torque), one [`P4`] row a
+/// grain in slot order: the only copy, read by the kernel and written by the passes (two
+/// layouts of the same state cost a packing pass and twice the cache, BENCHMARKS
+/// "2026-12-22").
+#[derive(Clone, Debug, Default)]
+struct Rows(Vec<P4>);
+
+impl Rows {
+    fn zeros(n: usize) -> Rows {
+        Rows(vec![P4::default(); n])
     }
 
-    fn from_rows(rows: impl Iterator<Item = [f64; 3]>) -> Soa3 {
-        let mut s = Soa3::default();
-        for [a, b, c] in rows {
-            s.x.push(a);
-            s.y.push(b);
-            s.z.push(c);
-        }
-        s
+    fn from_vecs(rows: impl Iterator<Item = Vec3>) -> Rows {
+        Rows(rows.map(|p| P4([p.x, p.y, p.z, 0.0])).collect())
+    }
+
+    fn from_arrays(rows: impl Iterator<Item = [f64; 3]>) -> Rows {
+        Rows(rows.map(|[a, b, c]| P4([a, b, c, 0.0])).collect())
     }
 
     #[inline(always)]
     fn get(&self, i: usize) -> Vec3 {
-        Vec3::new(self.x[i], self.y[i], self.z[i])
+        self.0[i].vec3()
     }
 
     #[inline(always)]
     fn add(&mut self, i: usize, v: Vec3) {
-        self.x[i] += v.x;
-        self.y[i] += v.y;
-        self.z[i] += v.z;
+        let r = &mut self.0[i].0;
+        r[0] += v.x;
+        r[1] += v.y;
+        r[2] += v.z;
     }
 
-    /// Copy `other` into the existing buffers (no allocation once they are large enough).
-    fn copy_from(&mut self, other: &Soa3) {
-        for (d, s) in [
-            (&mut self.x, &other.x),
-            (&mut self.y, &other.y),
-            (&mut self.z, &other.z),
-        ] {
-            d.clear();
-            d.extend_from_slice(s);
-        }
+    /// Set the rows of slots `from..` to zero.
+    fn zero_from(&mut self, from: usize) {
+        self.0[from..].fill(P4::default());
     }
 
-    /// Set every component of slots `from..` to `v`.
-    fn fill_from(&mut self, from: usize, v: f64) {
-        for c in [&mut self.x, &mut self.y, &mut self.z] {
-            c[from..].fill(v);
-        }
-    }
-
-    fn fill(&mut self, v: [f64; 3]) {
-        self.x.fill(v[0]);
-        self.y.fill(v[1]);
-        self.z.fill(v[2]);
+    fn fill(&mut self, [a, b, c]: [f64; 3]) {
+        self.0.fill(P4([a, b, c, 0.0]));
     }
 
     /// Rearrange so that new slot k holds old slot `order[k]`.
-    fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
-        for c in [&mut self.x, &mut self.y, &mut self.z] {
-            scratch.clear();
-            scratch.extend(order.iter().map(|&o| c[o as usize]));
-            std::mem::swap(c, scratch);
-        }
+    fn permute(&mut self, order: &[u32], scratch: &mut Vec<P4>) {
+        scratch.clear();
+        scratch.extend(order.iter().map(|&o| self.0[o as usize]));
+        std::mem::swap(&mut self.0, scratch);
     }
 
     /// The rows in the scene's numbering: row `id[k]` is slot k.
     fn rows_by_id(&self, id: &[u32]) -> Vec<[f64; 3]> {
         let mut out = vec![[0.0; 3]; id.len()];
         for (k, &i) in id.iter().enumerate() {
-            out[i as usize] = [self.x[k], self.y[k], self.z[k]];
+            let r = self.0[k].0;
+            out[i as usize] = [r[0], r[1], r[2]];
+        }
+        out
+    }
+
+    /// The same in [`Vec3`].
+    fn vecs_by_id(&self, id: &[u32]) -> Vec<Vec3> {
+        let mut out = vec![Vec3::zeros(); id.len()];
+        for (k, &i) in id.iter().enumerate() {
+            out[i as usize] = self.get(k);
         }
         out
     }
@@ -181,7 +176,8 @@ struct List {
     pj: Vec<u32>,
     /// Candidates per wall, in the order of [`WALLS`], each in slot order.
     walls: [Vec<u32>; 6],
-    reference: Soa3,
+    /// Positions at the last build.
+    reference: Rows,
     reference_floor: f64,
     builds: u64,
     cell_head: Vec<u32>,
@@ -209,13 +205,13 @@ struct Grid {
 }
 
 impl Grid {
-    fn over(x: &Soa3, c: f64) -> Grid {
+    fn over(x: &Rows, c: f64) -> Grid {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        for (k, comp) in [&x.x, &x.y, &x.z].into_iter().enumerate() {
-            for &v in comp.iter() {
-                lo[k] = lo[k].min(v);
-                hi[k] = hi[k].max(v);
+        for r in &x.0 {
+            for k in 0..3 {
+                lo[k] = lo[k].min(r.0[k]);
+                hi[k] = hi[k].max(r.0[k]);
             }
         }
         let dims = [0, 1, 2].map(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
@@ -223,7 +219,8 @@ impl Grid {
     }
 
     #[inline(always)]
-    fn coords(&self, p: [f64; 3]) -> [usize; 3] {
+    fn coords(&self, p: P4) -> [usize; 3] {
+        let p = p.0;
         [0, 1, 2].map(|k| (((p[k] - self.lo[k]) / self.c) as usize).min(self.dims[k] - 1))
     }
 
@@ -247,7 +244,7 @@ impl List {
             pi: Vec::with_capacity(8 * n),
             pj: Vec::with_capacity(8 * n),
             walls: std::array::from_fn(|_| Vec::with_capacity(n)),
-            reference: Soa3::zeros(n),
+            reference: Rows::zeros(n),
             reference_floor: 0.0,
             builds: 0,
             cell_head: Vec::new(),
@@ -257,52 +254,11 @@ impl List {
         }
     }
 
-    /// Whether some grain moved more than skin/2 since the last build, in the lab frame or
-    /// relative to the box; `Err(slot)` for a non-finite position.
-    #[inline(always)]
-    fn stale(&self, x: &Soa3, floor_z: f64) -> Result<bool, usize> {
-        if self.builds == 0 {
-            return Ok(true);
-        }
-        let t2 = self.trigger * self.trigger;
-        let shift = floor_z - self.reference_floor;
-        let r = &self.reference;
-        let n = x.x.len();
-        let (xx, xy, xz) = (&x.x[..n], &x.y[..n], &x.z[..n]);
-        let (rx, ry, rz) = (&r.x[..n], &r.y[..n], &r.z[..n]);
-        let lab = |k: usize| {
-            let (dx, dy, dz) = (xx[k] - rx[k], xy[k] - ry[k], xz[k] - rz[k]);
-            (dx * dx + dy * dy, dz)
-        };
-        // Flags as integers, not sums or maxima, and no call in the loop, so that it
-        // vectorises (a closure here stayed a scalar call per grain: 20 % of a shaken step);
-        // `!(d < ∞)` is a NaN or an ∞.
-        let (mut stale, mut bad) = (0u8, 0u8);
-        for (((x, y), z), ((rx, ry), rz)) in
-            xx.iter().zip(xy).zip(xz).zip(rx.iter().zip(ry).zip(rz))
-        {
-            let (dx, dy, dz) = (x - rx, y - ry, z - rz);
-            let lateral = dx * dx + dy * dy;
-            let moved = lateral + dz * dz;
-            let boxed = lateral + (dz - shift) * (dz - shift);
-            stale |= ((moved > t2) | (boxed > t2)) as u8;
-            bad |= (!(moved < f64::INFINITY)) as u8;
-        }
-        if bad != 0 {
-            let first = (0..n).find(|&k| {
-                let (lateral, dz) = lab(k);
-                !(lateral + dz * dz < f64::INFINITY)
-            });
-            return Err(first.unwrap_or(0));
-        }
-        Ok(stale != 0)
-    }
-
     /// Build the list at positions `x` (slot numbering), sorted by (i, j).
-    fn rebuild(&mut self, x: &Soa3, walls: &crate::dem::walls::BoxWalls, floor_z: f64) {
-        let n = x.x.len();
+    fn rebuild(&mut self, x: &Rows, walls: &crate::dem::walls::BoxWalls, floor_z: f64) {
+        let n = x.0.len();
         self.builds += 1;
-        self.reference.copy_from(x);
+        self.reference.0.clone_from(&x.0);
         self.reference_floor = floor_z;
         let reach = self.radius + 2.0 * self.trigger;
         for w in self.walls.iter_mut() {
@@ -327,7 +283,7 @@ impl List {
         self.cell_next.resize(n, EMPTY);
         self.cell_of.resize(n, 0);
         for k in 0..n {
-            let id = g.id(g.coords([x.x[k], x.y[k], x.z[k]]));
+            let id = g.id(g.coords(x.0[k]));
             self.cell_of[k] = id as u32;
             self.cell_next[k] = self.cell_head[id];
             self.cell_head[id] = k as u32;
@@ -336,7 +292,7 @@ impl List {
         let pairs = &mut self.pairs_scratch;
         pairs.clear();
         for k in 0..n {
-            let [a, b, d] = g.coords([x.x[k], x.y[k], x.z[k]]);
+            let [a, b, d] = g.coords(x.0[k]);
             for dz in d.saturating_sub(1)..=(d + 1).min(g.dims[2] - 1) {
                 for dy in b.saturating_sub(1)..=(b + 1).min(g.dims[1] - 1) {
                     for dx in a.saturating_sub(1)..=(a + 1).min(g.dims[0] - 1) {
@@ -344,8 +300,8 @@ impl List {
                         while j != EMPTY {
                             let ju = j as usize;
                             if ju > k {
-                                let (ex, ey, ez) =
-                                    (x.x[ju] - x.x[k], x.y[ju] - x.y[k], x.z[ju] - x.z[k]);
+                                let (pj, pk) = (x.0[ju].0, x.0[k].0);
+                                let (ex, ey, ez) = (pj[0] - pk[0], pj[1] - pk[1], pj[2] - pk[2]);
                                 if ex * ex + ey * ey + ez * ez < c2 {
                                     pairs.push((k as u32, j));
                                 }
@@ -385,14 +341,11 @@ impl Touching {
 
 /// Writes the listed pairs closer than √c2 to `out_i`, `out_j` (each at least [`LANES`]
 /// longer than the list) in list order, without a branch; returns how many, and whether one is
-/// closer than √guard2. Every slot in `pi`, `pj` must be < the length of `x`, `y` and `z`:
-/// the list is built from those grains ([`List::rebuild`]).
+/// closer than √guard2. Every slot in `pi`, `pj` must be < the length of `x`: the list is
+/// built from those grains ([`List::rebuild`]).
 #[allow(clippy::too_many_arguments)]
 fn touching_pairs(
-    x: &[f64],
-    y: &[f64],
-    z: &[f64],
-    packed: &[P4],
+    x: &[P4],
     pi: &[u32],
     pj: &[u32],
     c2: f64,
@@ -404,13 +357,12 @@ fn touching_pairs(
     assert!(
         out_i.len() >= pi.len() + LANES && out_j.len() >= pi.len() + LANES && pj.len() == pi.len()
     );
-    assert!(x.len() == y.len() && y.len() == z.len() && packed.len() == x.len());
     debug_assert!(pi.iter().chain(pj).all(|&k| (k as usize) < x.len()));
     let (mut m, mut over, mut k) = (0, false, 0);
     #[cfg(target_arch = "x86_64")]
     if simd {
         // SAFETY: the CPU has AVX2 (`simd`); the slots and lengths are as documented above.
-        (m, over, k) = unsafe { avx2::touching_pairs(packed, pi, pj, c2, guard2, out_i, out_j) };
+        (m, over, k) = unsafe { avx2::touching_pairs(x, pi, pj, c2, guard2, out_i, out_j) };
     }
     let _ = simd;
     for k in k..pi.len() {
@@ -418,10 +370,8 @@ fn touching_pairs(
         // m ≤ k < out.len().
         unsafe {
             let (i, j) = (*pi.get_unchecked(k), *pj.get_unchecked(k));
-            let (iu, ju) = (i as usize, j as usize);
-            let dx = x.get_unchecked(iu) - x.get_unchecked(ju);
-            let dy = y.get_unchecked(iu) - y.get_unchecked(ju);
-            let dz = z.get_unchecked(iu) - z.get_unchecked(ju);
+            let (a, b) = (x.get_unchecked(i as usize).0, x.get_unchecked(j as usize).0);
+            let (dx, dy, dz) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
             let d2 = dx * dx + dy * dy + dz * dz;
             *out_i.get_unchecked_mut(m) = i;
             *out_j.get_unchecked_mut(m) = j;
@@ -437,8 +387,8 @@ fn touching_pairs(
 #[derive(Default)]
 struct Part {
     touching: Touching,
-    f: Soa3,
-    t: Soa3,
+    f: Rows,
+    t: Rows,
     sums: Sums,
 }
 
@@ -468,13 +418,15 @@ pub struct FastEngine {
     step: u64,
     box_z: f64,
     box_v: f64,
-    x: Soa3,
-    v: Soa3,
-    w: Soa3,
-    f: Soa3,
-    t: Soa3,
-    ve: Soa3,
-    we: Soa3,
+    /// Positions, velocities, spins, forces, torques, and the velocities and spins the forces
+    /// are evaluated with (SPEC §3's damping velocity), by slot.
+    x: Rows,
+    v: Rows,
+    w: Rows,
+    f: Rows,
+    t: Rows,
+    ve: Rows,
+    we: Rows,
     /// Scene index of the grain in each slot.
     id: Vec<u32>,
     list: List,
@@ -491,12 +443,7 @@ pub struct FastEngine {
     threads: usize,
     /// The helper threads of the pair pass, started by `set_threads` (none for one thread).
     pool: Option<Pool>,
-    /// `x` packed per grain for the compaction and the AVX2 kernel ([`P4`]).
-    packed: Vec<P4>,
-    /// `ve` and `we` packed per grain for the AVX2 kernel.
-    packed_v: Vec<P4>,
-    packed_w: Vec<P4>,
-    scratch: Vec<f64>,
+    scratch: Vec<P4>,
     order_scratch: Vec<u32>,
     /// (cell, scene index, slot) of each grain at a renumbering.
     keyed: Vec<(u32, u32, u32)>,
@@ -506,7 +453,7 @@ impl FastEngine {
     /// Build the engine and evaluate the forces of the initial state, as [`crate::dem::Engine::new`].
     pub fn new(scene: &Scene, state: State) -> Result<FastEngine, StepError> {
         let n = state.positions.len();
-        let rows = |v: &[Vec3]| Soa3::from_rows(v.iter().map(|p| [p.x, p.y, p.z]));
+        let rows = |v: &[Vec3]| Rows::from_vecs(v.iter().copied());
         let mut e = FastEngine::with_parts(
             scene,
             &state,
@@ -521,7 +468,7 @@ impl FastEngine {
         e.ve.clone_from(&e.v);
         e.we.clone_from(&e.w);
         let box_v = e.box_v;
-        e.evaluate(box_v, true)?;
+        e.evaluate(box_v, Ok(true), true)?;
         e.flows = Flows::default();
         Ok(e)
     }
@@ -561,10 +508,8 @@ impl FastEngine {
                 id.len()
             ));
         }
-        let by_slot = |v: &[Vec3]| {
-            Soa3::from_rows(id.iter().map(|&i| v[i as usize]).map(|p| [p.x, p.y, p.z]))
-        };
-        let by_slot_rows = |v: &[[f64; 3]]| Soa3::from_rows(id.iter().map(|&i| v[i as usize]));
+        let by_slot = |v: &[Vec3]| Rows::from_vecs(id.iter().map(|&i| v[i as usize]));
+        let by_slot_rows = |v: &[[f64; 3]]| Rows::from_arrays(id.iter().map(|&i| v[i as usize]));
         let mut e = FastEngine::with_parts(
             scene,
             &state,
@@ -589,9 +534,9 @@ impl FastEngine {
     fn with_parts(
         scene: &Scene,
         state: &State,
-        x: Soa3,
-        v: Soa3,
-        w: Soa3,
+        x: Rows,
+        v: Rows,
+        w: Rows,
         id: Vec<u32>,
     ) -> FastEngine {
         let params = Params::from_scene(scene);
@@ -599,14 +544,14 @@ impl FastEngine {
         let parts = (0..partitions(n))
             .map(|p| Part {
                 f: if p == 0 {
-                    Soa3::default()
+                    Rows::default()
                 } else {
-                    Soa3::zeros(n)
+                    Rows::zeros(n)
                 },
                 t: if p == 0 {
-                    Soa3::default()
+                    Rows::default()
                 } else {
-                    Soa3::zeros(n)
+                    Rows::zeros(n)
                 },
                 sums: Sums::default(),
                 // The list's initial capacity, so that a warm step does not allocate.
@@ -626,10 +571,10 @@ impl FastEngine {
             x,
             v,
             w,
-            f: Soa3::zeros(n),
-            t: Soa3::zeros(n),
-            ve: Soa3::zeros(n),
-            we: Soa3::zeros(n),
+            f: Rows::zeros(n),
+            t: Rows::zeros(n),
+            ve: Rows::zeros(n),
+            we: Rows::zeros(n),
             id,
             parts,
             box_accel: 0.0,
@@ -644,9 +589,6 @@ impl FastEngine {
             scratch: Vec::with_capacity(n),
             order_scratch: Vec::with_capacity(n),
             keyed: Vec::with_capacity(n),
-            packed: vec![P4::default(); n],
-            packed_v: vec![P4::default(); n],
-            packed_w: vec![P4::default(); n],
         }
     }
 
@@ -667,7 +609,7 @@ impl FastEngine {
         let keyed = &mut self.keyed;
         keyed.clear();
         keyed.extend((0..n).map(|k| {
-            let c = g.id(g.coords([self.x.x[k], self.x.y[k], self.x.z[k]])) as u32;
+            let c = g.id(g.coords(self.x.0[k])) as u32;
             (c, self.id[k], k as u32)
         }));
         keyed.sort_unstable();
@@ -698,36 +640,8 @@ impl FastEngine {
         let km = h / p.mass;
         let ki = h / p.inertia;
         let predicted = p.damping_velocity == DampingVelocity::Predicted;
-        let rotation = p.rotation;
-        let n = self.id.len();
-        {
-            let (x, v, f, ve) = (&mut self.x, &mut self.v, &self.f, &mut self.ve);
-            for (xc, vc, fc, ec) in [
-                (&mut x.x, &mut v.x, &f.x, &mut ve.x),
-                (&mut x.y, &mut v.y, &f.y, &mut ve.y),
-                (&mut x.z, &mut v.z, &f.z, &mut ve.z),
-            ] {
-                kick_drift(
-                    &mut xc[..n],
-                    &mut vc[..n],
-                    &fc[..n],
-                    &mut ec[..n],
-                    km,
-                    dt,
-                    predicted,
-                );
-            }
-        }
-        if rotation {
-            let (w, t, we) = (&mut self.w, &self.t, &mut self.we);
-            for (wc, tc, ec) in [
-                (&mut w.x, &t.x, &mut we.x),
-                (&mut w.y, &t.y, &mut we.y),
-                (&mut w.z, &t.z, &mut we.z),
-            ] {
-                kick_only(&mut wc[..n], &tc[..n], &mut ec[..n], ki, predicted);
-            }
-        }
+        // The box first: its drift reads only the box's own state, and the grains' pass below
+        // needs the new floor for the list's displacement check.
         self.step += 1;
         let box_v_eval = match p.motion {
             Motion::Coupled => {
@@ -747,26 +661,58 @@ impl FastEngine {
                 v
             }
         };
+        let kick = Kick {
+            km,
+            ki,
+            dt,
+            predicted,
+            trigger2: self.list.trigger * self.list.trigger,
+            floor_shift: self.box_z - self.list.reference_floor,
+        };
+        let g = Moving {
+            x: &mut self.x.0,
+            v: &mut self.v.0,
+            ve: &mut self.ve.0,
+            f: &self.f.0,
+            w: &mut self.w.0,
+            we: &mut self.we.0,
+            t: &self.t.0,
+            reference: &self.list.reference.0,
+        };
+        let moved = match (p.rotation, self.simd) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
+            (true, true) => unsafe { avx2::kick_drift::<true>(g, &kick) },
+            #[cfg(target_arch = "x86_64")]
+            (false, true) => unsafe { avx2::kick_drift::<false>(g, &kick) },
+            (true, _) => kick_drift::<true>(g, &kick, 0),
+            (false, _) => kick_drift::<false>(g, &kick, 0),
+        };
+        let stale = if moved.bad {
+            // The first grain the pass flagged, by its rule.
+            let reference = &self.list.reference.0;
+            let flagged = self.x.0.iter().zip(reference).position(|(x, r)| {
+                let d = [0, 1, 2].map(|c| x.0[c] - r.0[c]);
+                !(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < f64::INFINITY)
+            });
+            Err(flagged.unwrap_or(0))
+        } else {
+            Ok(moved.stale || self.list.builds == 0)
+        };
         let reorder = self.step % REORDER_EVERY == 0;
-        self.evaluate(box_v_eval, reorder)?;
+        self.evaluate(box_v_eval, stale, reorder)?;
         let p = &self.params;
-        for (vc, fc) in [
-            (&mut self.v.x, &self.f.x),
-            (&mut self.v.y, &self.f.y),
-            (&mut self.v.z, &self.f.z),
-        ] {
-            for (v, f) in vc.iter_mut().zip(fc.iter()) {
-                *v += f * km;
+        let (v, f) = (&mut self.v.0, &self.f.0);
+        for (v, f) in v.iter_mut().zip(f) {
+            for c in 0..4 {
+                v.0[c] += f.0[c] * km;
             }
         }
         if p.rotation {
-            for (wc, tc) in [
-                (&mut self.w.x, &self.t.x),
-                (&mut self.w.y, &self.t.y),
-                (&mut self.w.z, &self.t.z),
-            ] {
-                for (w, t) in wc.iter_mut().zip(tc.iter()) {
-                    *w += t * ki;
+            let (w, t) = (&mut self.w.0, &self.t.0);
+            for (w, t) in w.iter_mut().zip(t) {
+                for c in 0..4 {
+                    w.0[c] += t.0[c] * ki;
                 }
             }
         }
@@ -777,11 +723,17 @@ impl FastEngine {
     }
 
     /// Forces and torques at the current positions with the evaluation velocities, the box
-    /// acceleration and the ledger's flows, as the reference's `evaluate`.
+    /// acceleration and the ledger's flows, as the reference's `evaluate`. `stale` says
+    /// whether the list must be rebuilt, or which slot holds a non-finite position.
     #[inline(always)]
-    fn evaluate(&mut self, box_v_eval: f64, reorder: bool) -> Result<(), StepError> {
+    fn evaluate(
+        &mut self,
+        box_v_eval: f64,
+        stale: Result<bool, usize>,
+        reorder: bool,
+    ) -> Result<(), StepError> {
         let t = self.time();
-        let stale = match self.list.stale(&self.x, self.box_z) {
+        let stale = match stale {
             Ok(s) => s,
             Err(slot) => {
                 return Err(StepError::NonFinite {
@@ -839,13 +791,13 @@ impl FastEngine {
         // reference's law written out for an axis-aligned normal (the same values).
         for (m, wall) in WALLS.into_iter().enumerate() {
             let (axis, sign, plane) = p.walls.plane(wall, self.box_z);
-            let coord = [&self.x.x, &self.x.y, &self.x.z][axis];
             for &k in &self.list.walls[m] {
                 let k = k as usize;
+                let coord = self.x.0[k].0[axis];
                 let distance = if sign > 0.0 {
-                    coord[k] - plane
+                    coord - plane
                 } else {
-                    plane - coord[k]
+                    plane - coord
                 };
                 let overlap = r - distance;
                 if overlap <= 0.0 {
@@ -854,9 +806,11 @@ impl FastEngine {
                 if overlap > p.max_overlap && worst.is_none() {
                     worst = Some((k, Other::Wall(wall), overlap));
                 }
-                let relative_velocity = [self.ve.x[k], self.ve.y[k], self.ve.z[k] - box_v_eval];
+                let ve = self.ve.0[k].0;
+                let relative_velocity = [ve[0], ve[1], ve[2] - box_v_eval];
                 let spin = if p.rotation {
-                    [self.we.x[k], self.we.y[k], self.we.z[k]]
+                    let we = self.we.0[k].0;
+                    [we[0], we[1], we[2]]
                 } else {
                     [0.0; 3]
                 };
@@ -919,38 +873,19 @@ impl FastEngine {
             let lo = (n * q / np) as u32;
             *b = pi.partition_point(|&i| i < lo);
         }
-        let pack = |to: &mut [P4], from: &Soa3| {
-            for (k, p) in to.iter_mut().enumerate().take(n) {
-                *p = P4([from.x[k], from.y[k], from.z[k], 0.0]);
-            }
-        };
-        pack(&mut self.packed, &self.x);
-        if simd {
-            pack(&mut self.packed_v, &self.ve);
-            if friction && rotation {
-                pack(&mut self.packed_w, &self.we);
-            }
-        }
-        let (x, packed) = (&self.x, &self.packed[..n]);
         let g = Grains {
-            x,
-            v: &self.ve,
-            w: &self.we,
-            px: packed,
-            pv: &self.packed_v[..n],
-            pw: &self.packed_w[..n],
+            x: &self.x.0,
+            v: &self.ve.0,
+            w: &self.we.0,
         };
         // Partition q's pairs (i, j) have slots i ≥ n q / P and j > i, so its buffers are
         // zeroed, and summed below, from there on only.
         let from = |q: usize| n * q / np;
-        let work = |q: usize, f: &mut Soa3, t: &mut Soa3, tc: &mut Touching| {
+        let work = |q: usize, f: &mut Rows, t: &mut Rows, tc: &mut Touching| {
             let (a, b) = (bounds[q], bounds[q + 1]);
             tc.reserve(b - a + LANES);
             let (m, over) = touching_pairs(
-                &x.x,
-                &x.y,
-                &x.z,
-                packed,
+                g.x,
                 &pi[a..b],
                 &pj[a..b],
                 c2,
@@ -962,9 +897,9 @@ impl FastEngine {
             tc.len = m;
             tc.over = over;
             if q > 0 {
-                f.fill_from(from(q), 0.0);
+                f.zero_from(from(q));
                 if rotation {
-                    t.fill_from(from(q), 0.0);
+                    t.zero_from(from(q));
                 }
             }
             pair_range(&pl, tc, 0, m, &g, f, t, friction, rotation, simd)
@@ -1013,25 +948,16 @@ impl FastEngine {
         }
         for q in 1..np {
             let (part, lo) = (&self.parts[q], n * q / np);
-            for (dst, src) in [
-                (&mut self.f.x, &part.f.x),
-                (&mut self.f.y, &part.f.y),
-                (&mut self.f.z, &part.f.z),
-            ] {
-                for (d, s) in dst[lo..].iter_mut().zip(&src[lo..]) {
-                    *d += s;
-                }
-            }
-            if rotation {
-                for (dst, src) in [
-                    (&mut self.t.x, &part.t.x),
-                    (&mut self.t.y, &part.t.y),
-                    (&mut self.t.z, &part.t.z),
-                ] {
-                    for (d, s) in dst[lo..].iter_mut().zip(&src[lo..]) {
-                        *d += s;
+            let sum = |dst: &mut Rows, src: &Rows| {
+                for (d, s) in dst.0[lo..].iter_mut().zip(&src.0[lo..]) {
+                    for c in 0..4 {
+                        d.0[c] += s.0[c];
                     }
                 }
+            };
+            sum(&mut self.f, &part.f);
+            if rotation {
+                sum(&mut self.t, &part.t);
             }
         }
         let mut over = false;
@@ -1084,32 +1010,87 @@ fn exceeds_coulomb(ft2: f64, cap: f64) -> bool {
     ft2 > cap * cap * (1.0 + 1e-12)
 }
 
-/// First half-kick and drift of one component: v += f km; x += v δt; the evaluation velocity.
-#[inline(always)]
-fn kick_drift(
-    x: &mut [f64],
-    v: &mut [f64],
-    f: &[f64],
-    ve: &mut [f64],
+/// The constants of the first half of a step: the half-kick factors δt/2m and δt/2I, δt, the
+/// damping velocity's choice, and the list's displacement trigger (skin/2)² and the floor's
+/// shift since the list was built.
+struct Kick {
     km: f64,
+    ki: f64,
     dt: f64,
     predicted: bool,
-) {
-    for k in 0..x.len() {
-        let dv = f[k] * km;
-        v[k] += dv;
-        x[k] += v[k] * dt;
-        ve[k] = if predicted { v[k] + dv } else { v[k] };
-    }
+    trigger2: f64,
+    floor_shift: f64,
 }
 
-/// First half-kick of one spin component and its evaluation value.
+/// The rows the first half of a step updates or reads, by slot.
+struct Moving<'a> {
+    x: &'a mut [P4],
+    v: &'a mut [P4],
+    ve: &'a mut [P4],
+    f: &'a [P4],
+    w: &'a mut [P4],
+    we: &'a mut [P4],
+    t: &'a [P4],
+    reference: &'a [P4],
+}
+
+/// What the first half saw: some grain moved more than skin/2 since the list was built, in
+/// the lab frame or relative to the box (`stale`); some position is not finite (`bad`).
+struct Moved {
+    stale: bool,
+    bad: bool,
+}
+
+/// The first half-kick and drift of every grain (SPEC §3: v += F δt/2m, x += v δt, and the
+/// evaluation velocity), the spins' half-kick, and the list's displacement check (the
+/// reference's rule, [`crate::dem::neighbours`]), in one pass over the rows: each grain's rows
+/// are read once a step. A grain's update is one 4-lane operation a quantity.
+/// Grains `from..` only, the ones before being done by the caller (the AVX2 build,
+/// [`avx2::kick_drift`], four grains at a time).
 #[inline(always)]
-fn kick_only(w: &mut [f64], t: &[f64], we: &mut [f64], ki: f64, predicted: bool) {
-    for k in 0..w.len() {
-        let dw = t[k] * ki;
-        w[k] += dw;
-        we[k] = if predicted { w[k] + dw } else { w[k] };
+fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick, from: usize) -> Moved {
+    let n = g.x.len();
+    let (x, v, ve, f) = (&mut g.x[..n], &mut g.v[..n], &mut g.ve[..n], &g.f[..n]);
+    let reference = &g.reference[..n];
+    let (w, we, t) = if ROTATION {
+        (&mut g.w[..n], &mut g.we[..n], &g.t[..n])
+    } else {
+        (&mut g.w[..0], &mut g.we[..0], &g.t[..0])
+    };
+    // Flags as integers, not early exits, so that the loop vectorises; `!(d < ∞)` is a NaN
+    // or an ∞.
+    let (mut stale, mut bad) = (0u8, 0u8);
+    for s in from..n {
+        let (fs, mut vs, mut xs) = (f[s].0, v[s].0, x[s].0);
+        let mut es = [0.0; 4];
+        for c in 0..4 {
+            let dv = fs[c] * k.km;
+            vs[c] += dv;
+            xs[c] += vs[c] * k.dt;
+            es[c] = if k.predicted { vs[c] + dv } else { vs[c] };
+        }
+        (v[s], x[s], ve[s]) = (P4(vs), P4(xs), P4(es));
+        if ROTATION {
+            let (ts, mut ws) = (t[s].0, w[s].0);
+            let mut es = [0.0; 4];
+            for c in 0..4 {
+                let dw = ts[c] * k.ki;
+                ws[c] += dw;
+                es[c] = if k.predicted { ws[c] + dw } else { ws[c] };
+            }
+            (w[s], we[s]) = (P4(ws), P4(es));
+        }
+        let r = reference[s].0;
+        let (dx, dy, dz) = (xs[0] - r[0], xs[1] - r[1], xs[2] - r[2]);
+        let lateral = dx * dx + dy * dy;
+        let moved = lateral + dz * dz;
+        let boxed = lateral + (dz - k.floor_shift) * (dz - k.floor_shift);
+        stale |= ((moved > k.trigger2) | (boxed > k.trigger2)) as u8;
+        bad |= (!(moved < f64::INFINITY)) as u8;
+    }
+    Moved {
+        stale: stale != 0,
+        bad: bad != 0,
     }
 }
 
@@ -1132,8 +1113,8 @@ fn pair_range(
     a: usize,
     b: usize,
     g: &Grains,
-    f: &mut Soa3,
-    t: &mut Soa3,
+    f: &mut Rows,
+    t: &mut Rows,
     friction: bool,
     rotation: bool,
     simd: bool,
@@ -1158,16 +1139,13 @@ fn pair_range(
     }
 }
 
-/// What the pair kernel reads per grain: positions and evaluation velocities and spins, and
-/// the same packed per grain for the AVX2 kernel (`pv`, `pw` are filled only when it runs,
-/// `pw` only with friction and rotation).
+/// What the pair kernel reads per grain: positions, and the velocities and spins the forces
+/// are evaluated with, by slot.
+#[derive(Clone, Copy)]
 struct Grains<'a> {
-    x: &'a Soa3,
-    v: &'a Soa3,
-    w: &'a Soa3,
-    px: &'a [P4],
-    pv: &'a [P4],
-    pw: &'a [P4],
+    x: &'a [P4],
+    v: &'a [P4],
+    w: &'a [P4],
 }
 
 /// The results of one contact.
@@ -1188,8 +1166,8 @@ fn portable_pair_range<const FRICTION: bool, const ROTATION: bool>(
     ii: &[u32],
     jj: &[u32],
     g: &Grains,
-    f: &mut Soa3,
-    t: &mut Soa3,
+    f: &mut Rows,
+    t: &mut Rows,
 ) -> Sums {
     let mut lanes = [(0.0, 0.0, 0.0, 0u64); LANES];
     let full = ii.len() / LANES * LANES;
@@ -1234,14 +1212,15 @@ fn pair_force<const FRICTION: bool, const ROTATION: bool>(
 ) -> PairOut {
     let law = &pl.law;
     let (x, v, w) = (g.x, g.v, g.w);
-    let d = [x.x[i] - x.x[j], x.y[i] - x.y[j], x.z[i] - x.z[j]];
+    let (xi, xj, vi, vj) = (x[i].0, x[j].0, v[i].0, v[j].0);
+    let d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
     let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     let dist = d2.sqrt();
     let inv = 1.0 / dist;
     let n = [d[0] * inv, d[1] * inv, d[2] * inv];
     let overlap = pl.d_contact - dist;
     let lever = pl.radius - pl.lever_per_overlap * overlap;
-    let vr = [v.x[i] - v.x[j], v.y[i] - v.y[j], v.z[i] - v.z[j]];
+    let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
     let sqrt_a = overlap.sqrt();
     let rate = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
     let elastic = law.k_n * overlap * sqrt_a;
@@ -1266,10 +1245,11 @@ fn pair_force<const FRICTION: bool, const ROTATION: bool>(
     if FRICTION {
         // v_c = v − (ℓ (ω_i + ω_j)) × n: the pair's two levers are equal.
         let vc = if ROTATION {
+            let (wi, wj) = (w[i].0, w[j].0);
             let s = [
-                (w.x[i] + w.x[j]) * lever,
-                (w.y[i] + w.y[j]) * lever,
-                (w.z[i] + w.z[j]) * lever,
+                (wi[0] + wj[0]) * lever,
+                (wi[1] + wj[1]) * lever,
+                (wi[2] + wj[2]) * lever,
             ];
             [
                 vr[0] - (s[1] * n[2] - s[2] * n[1]),
@@ -1315,20 +1295,19 @@ fn pair_force<const FRICTION: bool, const ROTATION: bool>(
 
 /// Newton's third law for one contact: +F on i, −F on j, the torque on both.
 #[inline(always)]
-fn scatter_one<const ROTATION: bool>(o: &PairOut, i: usize, j: usize, f: &mut Soa3, t: &mut Soa3) {
-    f.x[i] += o.f[0];
-    f.y[i] += o.f[1];
-    f.z[i] += o.f[2];
-    f.x[j] -= o.f[0];
-    f.y[j] -= o.f[1];
-    f.z[j] -= o.f[2];
+fn scatter_one<const ROTATION: bool>(o: &PairOut, i: usize, j: usize, f: &mut Rows, t: &mut Rows) {
+    for c in 0..3 {
+        f.0[i].0[c] += o.f[c];
+    }
+    for c in 0..3 {
+        f.0[j].0[c] -= o.f[c];
+    }
     if ROTATION {
-        t.x[i] += o.torque[0];
-        t.y[i] += o.torque[1];
-        t.z[i] += o.torque[2];
-        t.x[j] += o.torque[0];
-        t.y[j] += o.torque[1];
-        t.z[j] += o.torque[2];
+        for k in [i, j] {
+            for c in 0..3 {
+                t.0[k].0[c] += o.torque[c];
+            }
+        }
     }
 }
 
@@ -1384,10 +1363,100 @@ mod avx2 {
         e.verlet_step()
     }
 
-    /// s[k] += v, unchecked. SAFETY (of the caller): k < s.len().
+    /// [`super::kick_drift`] four grains at a time, each grain's rows one register; the
+    /// displacement check on the four grains' components transposed into three registers.
+    /// The same operations per component, so the same bits (and the same flags). Compiled for
+    /// AVX2 itself, so that its closures are too (the step's feature does not reach them).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) unsafe fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick) -> Moved {
+        let n = g.x.len();
+        // What makes the unchecked row accesses below sound.
+        assert!(g.v.len() >= n && g.ve.len() >= n && g.f.len() >= n && g.reference.len() >= n);
+        assert!(!ROTATION || (g.w.len() >= n && g.we.len() >= n && g.t.len() >= n));
+        let set = _mm256_set1_pd;
+        let (km, ki, dt) = (set(k.km), set(k.ki), set(k.dt));
+        let (t2, shift, infinity) = (set(k.trigger2), set(k.floor_shift), set(f64::INFINITY));
+        // All ones where the evaluation velocity is the predicted one: a selection, as the
+        // portable pass's `if`.
+        let predicted = _mm256_castsi256_pd(_mm256_set1_epi64x(-(k.predicted as i64)));
+        let ptr = |r: &[P4]| r.as_ptr() as *const f64;
+        let mptr = |r: &mut [P4]| r.as_mut_ptr() as *mut f64;
+        let (x, v, ve, f) = (mptr(g.x), mptr(g.v), mptr(g.ve), ptr(g.f));
+        let (w, we, t) = (mptr(g.w), mptr(g.we), ptr(g.t));
+        let reference = ptr(g.reference);
+        // Grain s's update; returns its displacement since the list was built.
+        let update = |s: usize| {
+            let o = 4 * s;
+            let dv = _mm256_mul_pd(_mm256_load_pd(f.add(o)), km);
+            let vn = _mm256_add_pd(_mm256_load_pd(v.add(o)), dv);
+            let xn = _mm256_add_pd(_mm256_load_pd(x.add(o)), _mm256_mul_pd(vn, dt));
+            _mm256_store_pd(v.add(o), vn);
+            _mm256_store_pd(x.add(o), xn);
+            _mm256_store_pd(
+                ve.add(o),
+                _mm256_blendv_pd(vn, _mm256_add_pd(vn, dv), predicted),
+            );
+            if ROTATION {
+                let dw = _mm256_mul_pd(_mm256_load_pd(t.add(o)), ki);
+                let wn = _mm256_add_pd(_mm256_load_pd(w.add(o)), dw);
+                _mm256_store_pd(w.add(o), wn);
+                _mm256_store_pd(
+                    we.add(o),
+                    _mm256_blendv_pd(wn, _mm256_add_pd(wn, dw), predicted),
+                );
+            }
+            _mm256_sub_pd(xn, _mm256_load_pd(reference.add(o)))
+        };
+        let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let full = n / LANES * LANES;
+        let mut s = 0;
+        while s < full {
+            let (r0, r1, r2, r3) = (update(s), update(s + 1), update(s + 2), update(s + 3));
+            let lo01 = _mm256_unpacklo_pd(r0, r1);
+            let hi01 = _mm256_unpackhi_pd(r0, r1);
+            let lo23 = _mm256_unpacklo_pd(r2, r3);
+            let hi23 = _mm256_unpackhi_pd(r2, r3);
+            let dx = _mm256_permute2f128_pd::<0x20>(lo01, lo23);
+            let dy = _mm256_permute2f128_pd::<0x20>(hi01, hi23);
+            let dz = _mm256_permute2f128_pd::<0x31>(lo01, lo23);
+            let lateral = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+            let moved = _mm256_add_pd(lateral, _mm256_mul_pd(dz, dz));
+            let dzb = _mm256_sub_pd(dz, shift);
+            let boxed = _mm256_add_pd(lateral, _mm256_mul_pd(dzb, dzb));
+            stale = _mm256_or_pd(
+                stale,
+                _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(moved, t2),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(boxed, t2),
+                ),
+            );
+            // !(moved < ∞): a NaN or an ∞.
+            bad = _mm256_or_pd(bad, _mm256_cmp_pd::<_CMP_NLT_UQ>(moved, infinity));
+            s += LANES;
+        }
+        let rest = super::kick_drift::<ROTATION>(g, k, full);
+        Moved {
+            stale: rest.stale || _mm256_movemask_pd(stale) != 0,
+            bad: rest.bad || _mm256_movemask_pd(bad) != 0,
+        }
+    }
+
+    /// The four lanes' rows (x_l, y_l, z_l, 0) of three component registers: the inverse of
+    /// the transpose in [`rows`].
     #[inline(always)]
-    unsafe fn bump(s: &mut [f64], k: usize, v: f64) {
-        *s.get_unchecked_mut(k) += v;
+    unsafe fn columns_to_rows(x: __m256d, y: __m256d, z: __m256d) -> [__m256d; 4] {
+        let zero = _mm256_setzero_pd();
+        let xy02 = _mm256_unpacklo_pd(x, y); // x0 y0 x2 y2
+        let xy13 = _mm256_unpackhi_pd(x, y); // x1 y1 x3 y3
+        let z02 = _mm256_unpacklo_pd(z, zero); // z0 0 z2 0
+        let z13 = _mm256_unpackhi_pd(z, zero); // z1 0 z3 0
+        [
+            _mm256_permute2f128_pd::<0x20>(xy02, z02),
+            _mm256_permute2f128_pd::<0x20>(xy13, z13),
+            _mm256_permute2f128_pd::<0x31>(xy02, z02),
+            _mm256_permute2f128_pd::<0x31>(xy13, z13),
+        ]
     }
 
     #[inline(always)]
@@ -1425,7 +1494,7 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
     pub(super) unsafe fn touching_pairs(
-        packed: &[P4],
+        x: &[P4],
         pi: &[u32],
         pj: &[u32],
         c2: f64,
@@ -1436,7 +1505,7 @@ mod avx2 {
         let (c2, g2) = (_mm256_set1_pd(c2), _mm256_set1_pd(guard2));
         let full = pi.len() / LANES * LANES;
         let (mut m, mut over, mut k) = (0usize, 0i32, 0usize);
-        let base = packed.as_ptr() as *const f64;
+        let base = x.as_ptr() as *const f64;
         // (dx², dy², dz², 0) of listed pair k + l.
         let squared = |k: usize| {
             let (i, j) = (*pi.get_unchecked(k) as usize, *pj.get_unchecked(k) as usize);
@@ -1481,18 +1550,17 @@ mod avx2 {
         ii: &[u32],
         jj: &[u32],
         g: &Grains,
-        f: &mut Soa3,
-        t: &mut Soa3,
+        f: &mut Rows,
+        t: &mut Rows,
     ) -> Sums {
         let law = &pl.law;
-        let n_grains = g.x.x.len();
+        let n_grains = g.x.len();
         debug_assert!(ii.iter().chain(jj).all(|&k| (k as usize) < n_grains));
         // What makes the unchecked loads and scatter below sound, with the list's slots
         // < n_grains (it holds only grains).
-        assert!(g.px.len() >= n_grains && g.pv.len() >= n_grains);
-        assert!(!(FRICTION && ROTATION) || g.pw.len() >= n_grains);
-        assert!([&f.x, &f.y, &f.z].iter().all(|s| s.len() >= n_grains));
-        assert!(!ROTATION || [&t.x, &t.y, &t.z].iter().all(|s| s.len() >= n_grains));
+        assert!(g.v.len() >= n_grains && f.0.len() >= n_grains);
+        assert!(!(FRICTION && ROTATION) || g.w.len() >= n_grains);
+        assert!(!ROTATION || t.0.len() >= n_grains);
         let set = _mm256_set1_pd;
         let (zero, sign) = (_mm256_setzero_pd(), set(-0.0));
         let (kn, gn, gs, mu) = (
@@ -1521,7 +1589,7 @@ mod avx2 {
                 jj[k + 2] as usize,
                 jj[k + 3] as usize,
             ];
-            let (dx, dy, dz) = rows::<true>(g.px, i, j);
+            let (dx, dy, dz) = rows::<true>(g.x, i, j);
             let d2 = _mm256_add_pd(
                 _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                 _mm256_mul_pd(dz, dz),
@@ -1535,7 +1603,7 @@ mod avx2 {
             );
             let overlap = _mm256_sub_pd(dc, dist);
             let lever = _mm256_sub_pd(rad, _mm256_mul_pd(lpo, overlap));
-            let (vx, vy, vz) = rows::<true>(g.pv, i, j);
+            let (vx, vy, vz) = rows::<true>(g.v, i, j);
             let sqrt_a = _mm256_sqrt_pd(overlap);
             let dot = |ax, ay, az, bx, by, bz| {
                 _mm256_add_pd(
@@ -1558,7 +1626,7 @@ mod avx2 {
             acc_n = _mm256_add_pd(acc_n, _mm256_mul_pd(_mm256_sub_pd(f_n, elastic), rate));
             if FRICTION {
                 let (cx, cy, cz) = if ROTATION {
-                    let (wx, wy, wz) = rows::<false>(g.pw, i, j);
+                    let (wx, wy, wz) = rows::<false>(g.w, i, j);
                     let sx = _mm256_mul_pd(wx, lever);
                     let sy = _mm256_mul_pd(wy, lever);
                     let sz = _mm256_mul_pd(wz, lever);
@@ -1651,23 +1719,22 @@ mod avx2 {
                     *c += ((bits >> l) & 1) as u64;
                 }
             }
-            let (fx, fy, fz) = (lanes(fx), lanes(fy), lanes(fz));
-            let (tx, ty, tz) = (lanes(tx), lanes(ty), lanes(tz));
-            // Newton's third law as `scatter_one`, the same adds in the same order, without
-            // the bounds checks (they were an eighth of the kernel's samples).
+            // Newton's third law as `scatter_one`, the same adds in the same order (lane by
+            // lane, i before j; the fourth component adds zeros), a row at a time and without
+            // bounds checks.
+            let force = columns_to_rows(fx, fy, fz);
+            let fp = f.0.as_mut_ptr() as *mut f64;
             for l in 0..LANES {
-                let (i, j) = (i[l], j[l]);
-                bump(&mut f.x, i, fx[l]);
-                bump(&mut f.y, i, fy[l]);
-                bump(&mut f.z, i, fz[l]);
-                bump(&mut f.x, j, -fx[l]);
-                bump(&mut f.y, j, -fy[l]);
-                bump(&mut f.z, j, -fz[l]);
-                if ROTATION {
-                    for k in [i, j] {
-                        bump(&mut t.x, k, tx[l]);
-                        bump(&mut t.y, k, ty[l]);
-                        bump(&mut t.z, k, tz[l]);
+                let (pi, pj) = (fp.add(4 * i[l]), fp.add(4 * j[l]));
+                _mm256_store_pd(pi, _mm256_add_pd(_mm256_load_pd(pi), force[l]));
+                _mm256_store_pd(pj, _mm256_sub_pd(_mm256_load_pd(pj), force[l]));
+            }
+            if ROTATION {
+                let torque = columns_to_rows(tx, ty, tz);
+                let tp = t.0.as_mut_ptr() as *mut f64;
+                for l in 0..LANES {
+                    for p in [tp.add(4 * i[l]), tp.add(4 * j[l])] {
+                        _mm256_store_pd(p, _mm256_add_pd(_mm256_load_pd(p), torque[l]));
                     }
                 }
             }
@@ -1723,12 +1790,7 @@ impl DemEngine for FastEngine {
     }
 
     fn state(&self) -> State {
-        let vecs = |s: &Soa3| {
-            s.rows_by_id(&self.id)
-                .into_iter()
-                .map(|[a, b, c]| Vec3::new(a, b, c))
-                .collect()
-        };
+        let vecs = |s: &Rows| s.vecs_by_id(&self.id);
         State {
             positions: vecs(&self.x),
             velocities: vecs(&self.v),
@@ -1758,12 +1820,10 @@ impl DemEngine for FastEngine {
         let p = &self.params;
         let mut e = Energies::default();
         for k in 0..self.id.len() {
-            let (v, w) = (&self.v, &self.w);
-            e.kinetic_translational_j +=
-                0.5 * p.mass * (v.x[k] * v.x[k] + v.y[k] * v.y[k] + v.z[k] * v.z[k]);
-            e.kinetic_rotational_j +=
-                0.5 * p.inertia * (w.x[k] * w.x[k] + w.y[k] * w.y[k] + w.z[k] * w.z[k]);
-            e.gravitational_j += p.mass * p.gravity * self.x.z[k];
+            let (v, w) = (self.v.0[k].0, self.w.0[k].0);
+            e.kinetic_translational_j += 0.5 * p.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            e.kinetic_rotational_j += 0.5 * p.inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+            e.gravitational_j += p.mass * p.gravity * self.x.0[k].0[2];
         }
         e.elastic_j = self.elastic;
         p.add_primary_energies(&mut e, self.box_z, self.box_v, self.time());
@@ -1786,11 +1846,12 @@ impl DemEngine for FastEngine {
         let r = self.params.radius;
         let (mut zc, mut vc) = (0.0, 0.0);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for k in 0..self.id.len() {
-            zc += self.x.z[k];
-            vc += self.v.z[k];
-            lo = lo.min(self.x.z[k] - r);
-            hi = hi.max(self.x.z[k] + r);
+        for (x, v) in self.x.0.iter().zip(&self.v.0) {
+            let z = x.0[2];
+            zc += z;
+            vc += v.0[2];
+            lo = lo.min(z - r);
+            hi = hi.max(z + r);
         }
         Bed::from_sums(self.id.len(), zc, vc, lo, hi)
     }
