@@ -38,7 +38,7 @@ use crate::dem::contact::{Clamp, ContactLaw};
 use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
 use crate::dem::ledger::{Energies, Flows};
 use crate::dem::pool::Pool;
-use crate::dem::walls::Wall;
+use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::{State, StepError, Vec3};
 use crate::scene::{DampingVelocity, EngineKind, Integrator, LeverArm, Motion, Scene};
 
@@ -174,7 +174,7 @@ struct List {
     radius: f64,
     pi: Vec<u32>,
     pj: Vec<u32>,
-    /// Candidates per wall, in the order of [`WALLS`], each in slot order.
+    /// Candidates per wall, in the order of [`Wall::ALL`], each in slot order.
     walls: [Vec<u32>; 6],
     /// Positions at the last build.
     reference: Rows,
@@ -185,15 +185,6 @@ struct List {
     cell_of: Vec<u32>,
     pairs_scratch: Vec<(u32, u32)>,
 }
-
-const WALLS: [Wall; 6] = [
-    Wall::Floor,
-    Wall::Ceiling,
-    Wall::XLow,
-    Wall::XHigh,
-    Wall::YLow,
-    Wall::YHigh,
-];
 
 const EMPTY: u32 = u32::MAX;
 
@@ -255,7 +246,7 @@ impl List {
     }
 
     /// Build the list at positions `x` (slot numbering), sorted by (i, j).
-    fn rebuild(&mut self, x: &Rows, walls: &crate::dem::walls::BoxWalls, floor_z: f64) {
+    fn rebuild(&mut self, x: &Rows, walls: &BoxWalls, floor_z: f64) {
         let n = x.0.len();
         self.builds += 1;
         self.reference.0.clone_from(&x.0);
@@ -789,16 +780,11 @@ impl FastEngine {
         let r = p.radius;
         // Walls: few contacts (a floor and four sides against ≈ 3 pairs per grain), with the
         // reference's law written out for an axis-aligned normal (the same values).
-        for (m, wall) in WALLS.into_iter().enumerate() {
+        for (m, wall) in Wall::ALL.into_iter().enumerate() {
             let (axis, sign, plane) = p.walls.plane(wall, self.box_z);
             for &k in &self.list.walls[m] {
                 let k = k as usize;
-                let coord = self.x.0[k].0[axis];
-                let distance = if sign > 0.0 {
-                    coord - plane
-                } else {
-                    plane - coord
-                };
+                let distance = BoxWalls::distance_from_plane(sign, self.x.0[k].0[axis], plane);
                 let overlap = r - distance;
                 if overlap <= 0.0 {
                     continue;

@@ -15,6 +15,16 @@ pub enum Wall {
 }
 
 impl Wall {
+    /// The six walls, in the order every wall loop takes them.
+    pub const ALL: [Wall; 6] = [
+        Wall::Floor,
+        Wall::Ceiling,
+        Wall::XLow,
+        Wall::XHigh,
+        Wall::YLow,
+        Wall::YHigh,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             Wall::Floor => "floor",
@@ -36,23 +46,9 @@ pub struct BoxWalls {
 }
 
 impl BoxWalls {
-    /// Distance from the centre `x` to one wall plane and the unit normal pointing into the
-    /// box, for a box whose floor is at height `floor_z`.
-    #[inline(always)]
-    pub fn distance(&self, wall: Wall, x: &Vec3, floor_z: f64) -> (f64, Vec3) {
-        match wall {
-            Wall::Floor => (x.z - floor_z, Vec3::new(0.0, 0.0, 1.0)),
-            Wall::Ceiling => (floor_z + self.lz - x.z, Vec3::new(0.0, 0.0, -1.0)),
-            Wall::XLow => (x.x, Vec3::new(1.0, 0.0, 0.0)),
-            Wall::XHigh => (self.lx - x.x, Vec3::new(-1.0, 0.0, 0.0)),
-            Wall::YLow => (x.y, Vec3::new(0.0, 1.0, 0.0)),
-            Wall::YHigh => (self.ly - x.y, Vec3::new(0.0, -1.0, 0.0)),
-        }
-    }
-
-    /// One wall as a coordinate axis, the sign of its normal along it (into the box) and its
-    /// plane's position on it, for a box whose floor is at `floor_z`: [`BoxWalls::distance`]
-    /// is x_axis − plane for a normal of sign +1 and plane − x_axis for −1, the same values.
+    /// The box's geometry, its one table: a wall as the coordinate axis its normal lies on,
+    /// the sign of that normal (into the box) and the plane's position on the axis, for a box
+    /// whose floor is at height `floor_z`, m.
     #[inline(always)]
     pub fn plane(&self, wall: Wall, floor_z: f64) -> (usize, f64, f64) {
         match wall {
@@ -65,21 +61,33 @@ impl BoxWalls {
         }
     }
 
-    /// Distance from the centre `x` to each wall plane and the unit normal pointing into the
+    /// Distance from a centre at `coord` on a wall's axis to its plane at `plane`, for the
+    /// normal's `sign` ([`BoxWalls::plane`]): positive inside the box.
+    #[inline(always)]
+    pub fn distance_from_plane(sign: f64, coord: f64, plane: f64) -> f64 {
+        if sign > 0.0 {
+            coord - plane
+        } else {
+            plane - coord
+        }
+    }
+
+    /// Distance from the centre `x` to one wall plane and the unit normal pointing into the
     /// box, for a box whose floor is at height `floor_z`.
     #[inline(always)]
+    pub fn distance(&self, wall: Wall, x: &Vec3, floor_z: f64) -> (f64, Vec3) {
+        let (axis, sign, plane) = self.plane(wall, floor_z);
+        let mut normal = Vec3::zeros();
+        normal[axis] = sign;
+        (Self::distance_from_plane(sign, x[axis], plane), normal)
+    }
+
+    /// [`BoxWalls::distance`] to each wall, in the order of [`Wall::ALL`].
+    #[inline(always)]
     pub fn distances(&self, x: &Vec3, floor_z: f64) -> [(Wall, f64, Vec3); 6] {
-        [
-            (Wall::Floor, x.z - floor_z, Vec3::new(0.0, 0.0, 1.0)),
-            (
-                Wall::Ceiling,
-                floor_z + self.lz - x.z,
-                Vec3::new(0.0, 0.0, -1.0),
-            ),
-            (Wall::XLow, x.x, Vec3::new(1.0, 0.0, 0.0)),
-            (Wall::XHigh, self.lx - x.x, Vec3::new(-1.0, 0.0, 0.0)),
-            (Wall::YLow, x.y, Vec3::new(0.0, 1.0, 0.0)),
-            (Wall::YHigh, self.ly - x.y, Vec3::new(0.0, -1.0, 0.0)),
-        ]
+        Wall::ALL.map(|wall| {
+            let (distance, normal) = self.distance(wall, x, floor_z);
+            (wall, distance, normal)
+        })
     }
 }
