@@ -682,10 +682,8 @@ impl FastEngine {
         let stale = if moved.bad {
             // The first grain the pass flagged, by its rule.
             let reference = &self.list.reference.0;
-            let flagged = self.x.0.iter().zip(reference).position(|(x, r)| {
-                let d = [0, 1, 2].map(|c| x.0[c] - r.0[c]);
-                !(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < f64::INFINITY)
-            });
+            let flagged = (self.x.0.iter().zip(reference))
+                .position(|(x, r)| !(displacement(x.0, r.0, 0.0).0 < f64::INFINITY));
             Err(flagged.unwrap_or(0))
         } else {
             Ok(moved.stale || self.list.builds == 0)
@@ -1027,12 +1025,24 @@ struct Moved {
     bad: bool,
 }
 
+/// A grain's squared displacement from its position `r` at the list's build, in the lab frame
+/// and relative to a floor that has moved by `floor_shift`: the (lateral + dz²) of the
+/// reference's rule, [`crate::dem::neighbours`]. [`avx2::kick_drift`] does the same operations
+/// four grains a register.
+#[inline(always)]
+fn displacement(x: [f64; 4], r: [f64; 4], floor_shift: f64) -> (f64, f64) {
+    let (dx, dy, dz) = (x[0] - r[0], x[1] - r[1], x[2] - r[2]);
+    let lateral = dx * dx + dy * dy;
+    let boxed_dz = dz - floor_shift;
+    (lateral + dz * dz, lateral + boxed_dz * boxed_dz)
+}
+
 /// The first half-kick and drift of every grain (SPEC §3: v += F δt/2m, x += v δt, and the
 /// evaluation velocity), the spins' half-kick, and the list's displacement check (the
-/// reference's rule, [`crate::dem::neighbours`]), in one pass over the rows: each grain's rows
-/// are read once a step. A grain's update is one 4-lane operation a quantity.
-/// Grains `from..` only, the ones before being done by the caller (the AVX2 build,
-/// [`avx2::kick_drift`], four grains at a time).
+/// reference's rule, [`displacement`]), in one pass over the rows: each grain's rows are read
+/// once a step. This portable pass does grains `from..`; the AVX2 build
+/// ([`avx2::kick_drift`]) does the groups of four before, each grain's update one 4-lane
+/// operation a quantity, and hands it the remainder.
 #[inline(always)]
 fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick, from: usize) -> Moved {
     let n = g.x.len();
@@ -1066,11 +1076,7 @@ fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick, from: usize) -> Moved {
             }
             (w[s], we[s]) = (P4(ws), P4(es));
         }
-        let r = reference[s].0;
-        let (dx, dy, dz) = (xs[0] - r[0], xs[1] - r[1], xs[2] - r[2]);
-        let lateral = dx * dx + dy * dy;
-        let moved = lateral + dz * dz;
-        let boxed = lateral + (dz - k.floor_shift) * (dz - k.floor_shift);
+        let (moved, boxed) = displacement(xs, reference[s].0, k.floor_shift);
         stale |= ((moved > k.trigger2) | (boxed > k.trigger2)) as u8;
         bad |= (!(moved < f64::INFINITY)) as u8;
     }
@@ -1327,8 +1333,18 @@ mod avx2 {
                 _mm256_add_pd(a, b)
             }
         };
-        let (r0, r1, r2, r3) = (row(0), row(1), row(2), row(3));
-        // r_l = (x_l, y_l, z_l, 0).
+        rows_to_columns(row(0), row(1), row(2), row(3))
+    }
+
+    /// The x, y and z components of four rows r_l = (x_l, y_l, z_l, 0), each in a register:
+    /// four unpacks and three lane permutes. The inverse is [`columns_to_rows`].
+    #[inline(always)]
+    unsafe fn rows_to_columns(
+        r0: __m256d,
+        r1: __m256d,
+        r2: __m256d,
+        r3: __m256d,
+    ) -> (__m256d, __m256d, __m256d) {
         let lo01 = _mm256_unpacklo_pd(r0, r1); // x0 x1 z0 z1
         let hi01 = _mm256_unpackhi_pd(r0, r1); // y0 y1 .. ..
         let lo23 = _mm256_unpacklo_pd(r2, r3); // x2 x3 z2 z3
@@ -1398,14 +1414,8 @@ mod avx2 {
         let full = n / LANES * LANES;
         let mut s = 0;
         while s < full {
-            let (r0, r1, r2, r3) = (update(s), update(s + 1), update(s + 2), update(s + 3));
-            let lo01 = _mm256_unpacklo_pd(r0, r1);
-            let hi01 = _mm256_unpackhi_pd(r0, r1);
-            let lo23 = _mm256_unpacklo_pd(r2, r3);
-            let hi23 = _mm256_unpackhi_pd(r2, r3);
-            let dx = _mm256_permute2f128_pd::<0x20>(lo01, lo23);
-            let dy = _mm256_permute2f128_pd::<0x20>(hi01, hi23);
-            let dz = _mm256_permute2f128_pd::<0x31>(lo01, lo23);
+            let (dx, dy, dz) =
+                rows_to_columns(update(s), update(s + 1), update(s + 2), update(s + 3));
             let lateral = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
             let moved = _mm256_add_pd(lateral, _mm256_mul_pd(dz, dz));
             let dzb = _mm256_sub_pd(dz, shift);
@@ -1429,7 +1439,7 @@ mod avx2 {
     }
 
     /// The four lanes' rows (x_l, y_l, z_l, 0) of three component registers: the inverse of
-    /// the transpose in [`rows`].
+    /// [`rows_to_columns`].
     #[inline(always)]
     unsafe fn columns_to_rows(x: __m256d, y: __m256d, z: __m256d) -> [__m256d; 4] {
         let zero = _mm256_setzero_pd();
