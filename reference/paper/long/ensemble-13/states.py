@@ -62,8 +62,12 @@ def windows(path):
 def main():
     for name, path in RUNS:
         if not os.path.exists(os.path.join(path, "record-resampled.csv")):
-            print(f"{name}: no finished record at {path}\n")
-            continue
+            # A run still under way: its record so far (`.partial`), whose windows are final.
+            path += ".partial"
+            if not os.path.exists(os.path.join(path, "record-resampled.csv")):
+                print(f"{name}: no record\n")
+                continue
+            name += " (under way: its record so far)"
         ws = windows(path)
         after = [w for w in ws if w[0] >= TRANSIENT_S]
         n_a = sum(w[1] == "A" for w in after)
