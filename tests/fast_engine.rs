@@ -9,7 +9,9 @@
 //! 3. The AVX2 and the portable builds of the step give the same bits, and name the same grain
 //!    when a position is not finite.
 //! 4. The slot order the fast engine keeps is invisible: the state it reports is in the scene's
-//!    numbering, and a carry round trip (resume) continues bit for bit.
+//!    numbering, and a carry round trip (resume) continues bit for bit, also where the forces
+//!    are split into partitions and the step's second half is left to the next step (what
+//!    the engine reports then completes it: `FastEngine::completed`).
 //!
 //! Catches: a refactor that moves a bit of the reference; a fast kernel that drops a term, a
 //! sign or a contact (the difference then grows from the force error, not from round-off);
@@ -313,4 +315,13 @@ fn threads_do_not_change_the_bits_and_partitions_follow_the_reference() {
         d < 1e-15,
         "partitioned fast engine {d:e} m from the reference after 3000 steps"
     );
+    // A carry round trip with the partitions' shares and the second half-kick pending: the
+    // resumed engine starts from what `state` and `carry` report.
+    let mut resumed = FastEngine::resume(&fast_scene, one.state(), one.carry()).unwrap();
+    for _ in 0..300 {
+        one.step().unwrap();
+        resumed.step().unwrap();
+    }
+    assert_eq!(one.state(), resumed.state());
+    assert_eq!(one.carry(), resumed.carry());
 }

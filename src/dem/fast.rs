@@ -9,6 +9,11 @@
 //!   row (x, y, z, 0) a grain, the only copy of it (`P4`, `Rows`): the pair kernel loads a
 //!   contact's two grains with two loads a quantity, and one pass a step kicks, drifts and
 //!   checks the list's displacement with one 4-lane operation a grain and quantity.
+//! - **One pass over the grains a step.** The step's second half-kick, and the sum of the
+//!   force partitions, are left to the next step's first pass (`FastEngine::pending`), which
+//!   then also sets F and T to the weight and zero for the next evaluation: each grain's rows
+//!   are read and written once a step, not four times. What the engine reports (state,
+//!   carry, energies, bed) completes the pending half with the same operations.
 //! - **Cell order.** Every [`REORDER_EVERY`] steps the grains are renumbered in the order of
 //!   the neighbour grid's cells, so the partners of a contact sit close in memory. The scene's
 //!   numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
@@ -111,10 +116,6 @@ impl Rows {
         Rows(rows.map(|p| P4([p.x, p.y, p.z, 0.0])).collect())
     }
 
-    fn from_arrays(rows: impl Iterator<Item = [f64; 3]>) -> Rows {
-        Rows(rows.map(|[a, b, c]| P4([a, b, c, 0.0])).collect())
-    }
-
     #[inline(always)]
     fn get(&self, i: usize) -> Vec3 {
         self.0[i].vec3()
@@ -128,13 +129,8 @@ impl Rows {
         r[2] += v.z;
     }
 
-    /// Set the rows of slots `from..` to zero.
-    fn zero_from(&mut self, from: usize) {
-        self.0[from..].fill(P4::default());
-    }
-
-    fn fill(&mut self, [a, b, c]: [f64; 3]) {
-        self.0.fill(P4([a, b, c, 0.0]));
+    fn fill(&mut self, row: P4) {
+        self.0.fill(row);
     }
 
     /// Rearrange so that new slot k holds old slot `order[k]`.
@@ -142,25 +138,6 @@ impl Rows {
         scratch.clear();
         scratch.extend(order.iter().map(|&o| self.0[o as usize]));
         std::mem::swap(&mut self.0, scratch);
-    }
-
-    /// The rows in the scene's numbering: row `id[k]` is slot k.
-    fn rows_by_id(&self, id: &[u32]) -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]; id.len()];
-        for (k, &i) in id.iter().enumerate() {
-            let r = self.0[k].0;
-            out[i as usize] = [r[0], r[1], r[2]];
-        }
-        out
-    }
-
-    /// The same in [`Vec3`].
-    fn vecs_by_id(&self, id: &[u32]) -> Vec<Vec3> {
-        let mut out = vec![Vec3::zeros(); id.len()];
-        for (k, &i) in id.iter().enumerate() {
-            out[i as usize] = self.get(k);
-        }
-        out
     }
 }
 
@@ -377,6 +354,9 @@ fn touching_pairs(
 /// for partition 0, which writes the engine's own) and its sums.
 #[derive(Default)]
 struct Part {
+    /// The partition's first slot, n q / P: its pairs (i, j) have i ≥ this and j > i, so its
+    /// buffers are nonzero from here on only.
+    from: usize,
     touching: Touching,
     f: Rows,
     t: Rows,
@@ -420,6 +400,12 @@ pub struct FastEngine {
     we: Rows,
     /// Scene index of the grain in each slot.
     id: Vec<u32>,
+    /// The last step's second half is pending: the partitions' forces are not yet added into
+    /// `f`, `t`, and `v`, `w` hold v(n − ½), ω(n − ½), without the half-kick by F(n), T(n). The
+    /// next step's first pass does both before its own half-kick, so that each grain's rows
+    /// are read once a step (BENCHMARKS "2026-12-22 (third session)"); [`FastEngine::completed`]
+    /// does the same operations for what the engine reports. False after `new` and `resume`.
+    pending: bool,
     list: List,
     parts: Vec<Part>,
     box_accel: f64,
@@ -458,8 +444,12 @@ impl FastEngine {
         }
         e.ve.clone_from(&e.v);
         e.we.clone_from(&e.w);
+        // What a step's first pass leaves in F and T before the contacts add to them.
+        e.f.fill(weight(&e.params));
+        e.t.fill(P4::default());
         let box_v = e.box_v;
         e.evaluate(box_v, Ok(true), true)?;
+        e.merge_partitions();
         e.flows = Flows::default();
         Ok(e)
     }
@@ -500,7 +490,8 @@ impl FastEngine {
             ));
         }
         let by_slot = |v: &[Vec3]| Rows::from_vecs(id.iter().map(|&i| v[i as usize]));
-        let by_slot_rows = |v: &[[f64; 3]]| Rows::from_arrays(id.iter().map(|&i| v[i as usize]));
+        let by_slot_rows =
+            |v: &[[f64; 3]]| Rows::from_vecs(id.iter().map(|&i| Vec3::from(v[i as usize])));
         let mut e = FastEngine::with_parts(
             scene,
             &state,
@@ -534,6 +525,7 @@ impl FastEngine {
         let n = id.len();
         let parts = (0..partitions(n))
             .map(|p| Part {
+                from: n * p / partitions(n),
                 f: if p == 0 {
                     Rows::default()
                 } else {
@@ -567,6 +559,7 @@ impl FastEngine {
             ve: Rows::zeros(n),
             we: Rows::zeros(n),
             id,
+            pending: false,
             parts,
             box_accel: 0.0,
             f_part: 0.0,
@@ -628,8 +621,7 @@ impl FastEngine {
         let p = &self.params;
         let dt = p.dt;
         let h = 0.5 * dt;
-        let km = h / p.mass;
-        let ki = h / p.inertia;
+        let (km, ki) = half_kicks(p);
         let predicted = p.damping_velocity == DampingVelocity::Predicted;
         // The box first: its drift reads only the box's own state, and the grains' pass below
         // needs the new floor for the list's displacement check.
@@ -659,26 +651,27 @@ impl FastEngine {
             predicted,
             trigger2: self.list.trigger * self.list.trigger,
             floor_shift: self.box_z - self.list.reference_floor,
+            weight: weight(p),
         };
         let g = Moving {
             x: &mut self.x.0,
             v: &mut self.v.0,
             ve: &mut self.ve.0,
-            f: &self.f.0,
+            f: &mut self.f.0,
             w: &mut self.w.0,
             we: &mut self.we.0,
-            t: &self.t.0,
+            t: &mut self.t.0,
             reference: &self.list.reference.0,
+            parts: &mut self.parts,
         };
-        let moved = match (p.rotation, self.simd) {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
-            (true, true) => unsafe { avx2::kick_drift::<true>(g, &kick) },
-            #[cfg(target_arch = "x86_64")]
-            (false, true) => unsafe { avx2::kick_drift::<false>(g, &kick) },
-            (true, _) => kick_drift::<true>(g, &kick, 0),
-            (false, _) => kick_drift::<false>(g, &kick, 0),
+        let simd = self.simd;
+        let moved = match (p.rotation, self.pending) {
+            (true, true) => first_half::<true, true>(g, &kick, simd),
+            (true, false) => first_half::<true, false>(g, &kick, simd),
+            (false, true) => first_half::<false, true>(g, &kick, simd),
+            (false, false) => first_half::<false, false>(g, &kick, simd),
         };
+        self.pending = false;
         let stale = if moved.bad {
             // The first grain the pass flagged, by its rule.
             let reference = &self.list.reference.0;
@@ -690,22 +683,9 @@ impl FastEngine {
         };
         let reorder = self.step % REORDER_EVERY == 0;
         self.evaluate(box_v_eval, stale, reorder)?;
-        let p = &self.params;
-        let (v, f) = (&mut self.v.0, &self.f.0);
-        for (v, f) in v.iter_mut().zip(f) {
-            for c in 0..4 {
-                v.0[c] += f.0[c] * km;
-            }
-        }
-        if p.rotation {
-            let (w, t) = (&mut self.w.0, &self.t.0);
-            for (w, t) in w.iter_mut().zip(t) {
-                for c in 0..4 {
-                    w.0[c] += t.0[c] * ki;
-                }
-            }
-        }
-        if p.motion == Motion::Coupled {
+        // The grains' second half-kick is left to the next step's first pass (`pending`).
+        self.pending = true;
+        if self.params.motion == Motion::Coupled {
             self.box_v += h * self.box_accel;
         }
         Ok(())
@@ -713,7 +693,9 @@ impl FastEngine {
 
     /// Forces and torques at the current positions with the evaluation velocities, the box
     /// acceleration and the ledger's flows, as the reference's `evaluate`. `stale` says
-    /// whether the list must be rebuilt, or which slot holds a non-finite position.
+    /// whether the list must be rebuilt, or which slot holds a non-finite position. F, T and
+    /// the partitions' buffers must hold the weight and zeros (the step's first pass leaves
+    /// them so); the partitions' forces are left in their buffers (`pending`).
     #[inline(always)]
     fn evaluate(
         &mut self,
@@ -761,14 +743,66 @@ impl FastEngine {
         Ok(())
     }
 
+    /// The partitions' forces and torques added into the engine's, each slot's in partition
+    /// order (as [`FastEngine::completed`]), and their buffers zeroed for the next evaluation:
+    /// `new`'s evaluation, which no step's first pass follows.
+    fn merge_partitions(&mut self) {
+        let rotation = self.params.rotation;
+        for part in &mut self.parts[1..] {
+            let from = part.from;
+            for (dst, src) in [(&mut self.f, &mut part.f), (&mut self.t, &mut part.t)]
+                .into_iter()
+                .take(1 + rotation as usize)
+            {
+                for (d, s) in dst.0[from..].iter_mut().zip(&mut src.0[from..]) {
+                    for c in 0..4 {
+                        d.0[c] += s.0[c];
+                    }
+                    *s = P4::default();
+                }
+            }
+        }
+    }
+
+    /// `row(k)` of every slot k, in the scene's numbering: element `id[k]` is slot k's.
+    fn by_id<T: Clone + Default>(&self, row: impl Fn(usize) -> T) -> Vec<T> {
+        let mut out = vec![T::default(); self.id.len()];
+        for (k, &i) in self.id.iter().enumerate() {
+            out[i as usize] = row(k);
+        }
+        out
+    }
+
+    /// Slot k's force, torque, velocity and spin at the end of the last step, (F, T, v, ω):
+    /// with a `pending` second half, the partitions' shares added in partition order and the
+    /// half-kicks done, the operations the next step's first pass does ([`kick_drift`]).
+    fn completed(&self, k: usize) -> [P4; 4] {
+        let (mut f, mut t, mut v, mut w) = (self.f.0[k], self.t.0[k], self.v.0[k], self.w.0[k]);
+        if self.pending {
+            let rotation = self.params.rotation;
+            let (km, ki) = half_kicks(&self.params);
+            for part in self.parts[1..].iter().take_while(|part| k >= part.from) {
+                for c in 0..4 {
+                    f.0[c] += part.f.0[k].0[c];
+                    if rotation {
+                        t.0[c] += part.t.0[k].0[c];
+                    }
+                }
+            }
+            for c in 0..4 {
+                v.0[c] += f.0[c] * km;
+                if rotation {
+                    w.0[c] += t.0[c] * ki;
+                }
+            }
+        }
+        [f, t, v, w]
+    }
+
     #[inline(always)]
     fn contact_forces(&mut self, box_v_eval: f64) -> Result<Sums, StepError> {
         let p = &self.params;
         let n = self.id.len();
-        self.f.fill([0.0, 0.0, -p.mass * p.gravity]);
-        if p.rotation {
-            self.t.fill([0.0; 3]);
-        }
         let mut contacts = Contacts {
             coulomb_violations: self.contacts.coulomb_violations,
             ..Contacts::default()
@@ -862,9 +896,6 @@ impl FastEngine {
             v: &self.ve.0,
             w: &self.we.0,
         };
-        // Partition q's pairs (i, j) have slots i ≥ n q / P and j > i, so its buffers are
-        // zeroed, and summed below, from there on only.
-        let from = |q: usize| n * q / np;
         let work = |q: usize, f: &mut Rows, t: &mut Rows, tc: &mut Touching| {
             let (a, b) = (bounds[q], bounds[q + 1]);
             tc.reserve(b - a + LANES);
@@ -880,12 +911,6 @@ impl FastEngine {
             );
             tc.len = m;
             tc.over = over;
-            if q > 0 {
-                f.zero_from(from(q));
-                if rotation {
-                    t.zero_from(from(q));
-                }
-            }
             pair_range(&pl, tc, 0, m, &g, f, t, friction, rotation, simd)
         };
         // Threads only where the last step's touching pairs pay for them (the choice never
@@ -929,20 +954,6 @@ impl FastEngine {
                     part.sums = work(q, f, t, &mut part.touching);
                 }
             });
-        }
-        for q in 1..np {
-            let (part, lo) = (&self.parts[q], n * q / np);
-            let sum = |dst: &mut Rows, src: &Rows| {
-                for (d, s) in dst.0[lo..].iter_mut().zip(&src.0[lo..]) {
-                    for c in 0..4 {
-                        d.0[c] += s.0[c];
-                    }
-                }
-            };
-            sum(&mut self.f, &part.f);
-            if rotation {
-                sum(&mut self.t, &part.t);
-            }
         }
         let mut over = false;
         for part in &self.parts {
@@ -988,6 +999,11 @@ impl FastEngine {
     }
 }
 
+/// A grain's weight (0, 0, −m g, 0): the force on it before its contacts are added.
+fn weight(p: &Params) -> P4 {
+    P4([0.0, 0.0, -p.mass * p.gravity, 0.0])
+}
+
 /// |F_t|² > (μ F_n)² beyond round-off (the reference's test, `coulomb_exceeded`).
 #[inline(always)]
 fn exceeds_coulomb(ft2: f64, cap: f64) -> bool {
@@ -1004,6 +1020,8 @@ struct Kick {
     predicted: bool,
     trigger2: f64,
     floor_shift: f64,
+    /// What F is set to once read, [`weight`] (and T to zero): the next evaluation's start.
+    weight: P4,
 }
 
 /// The rows the first half of a step updates or reads, by slot.
@@ -1011,11 +1029,13 @@ struct Moving<'a> {
     x: &'a mut [P4],
     v: &'a mut [P4],
     ve: &'a mut [P4],
-    f: &'a [P4],
+    f: &'a mut [P4],
     w: &'a mut [P4],
     we: &'a mut [P4],
-    t: &'a [P4],
+    t: &'a mut [P4],
     reference: &'a [P4],
+    /// The force partitions, whose shares a pending second half adds (`FastEngine::pending`).
+    parts: &'a mut [Part],
 }
 
 /// What the first half saw: some grain moved more than skin/2 since the list was built, in
@@ -1037,27 +1057,63 @@ fn displacement(x: [f64; 4], r: [f64; 4], floor_shift: f64) -> (f64, f64) {
     (lateral + dz * dz, lateral + boxed_dz * boxed_dz)
 }
 
-/// The first half-kick and drift of every grain (SPEC §3: v += F δt/2m, x += v δt, and the
-/// evaluation velocity), the spins' half-kick, and the list's displacement check (the
-/// reference's rule, [`displacement`]), in one pass over the rows: each grain's rows are read
-/// once a step. This portable pass does grains `from..`; the AVX2 build
-/// ([`avx2::kick_drift`]) does the groups of four before, each grain's update one 4-lane
-/// operation a quantity, and hands it the remainder.
+/// A step's one pass over the grains. With `PENDING`, first the last step's second half
+/// ([`FastEngine::pending`]): the partitions' shares added into F and T, their buffers zeroed,
+/// and the half-kicks v += F δt/2m, ω += T δt/2I. Then this step's first half-kick and drift
+/// (SPEC §3: v += F δt/2m, x += v δt, and the evaluation velocity), the spins' half-kick, and
+/// the list's displacement check (the reference's rule, [`displacement`]). Once read, F and T
+/// are set to the weight and zero, to which the evaluation that follows adds the contacts.
+/// So each grain's rows are read and written once a step. This portable pass does grains
+/// `from..`; the AVX2 build ([`avx2::kick_drift`]) does the groups of four before, each
+/// grain's update one 4-lane operation a quantity, and hands it the remainder.
 #[inline(always)]
-fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick, from: usize) -> Moved {
+fn kick_drift<const ROTATION: bool, const PENDING: bool>(
+    g: Moving,
+    k: &Kick,
+    from: usize,
+) -> Moved {
     let n = g.x.len();
-    let (x, v, ve, f) = (&mut g.x[..n], &mut g.v[..n], &mut g.ve[..n], &g.f[..n]);
+    let (x, v, ve, f) = (&mut g.x[..n], &mut g.v[..n], &mut g.ve[..n], &mut g.f[..n]);
     let reference = &g.reference[..n];
     let (w, we, t) = if ROTATION {
-        (&mut g.w[..n], &mut g.we[..n], &g.t[..n])
+        (&mut g.w[..n], &mut g.we[..n], &mut g.t[..n])
     } else {
-        (&mut g.w[..0], &mut g.we[..0], &g.t[..0])
+        (&mut g.w[..0], &mut g.we[..0], &mut g.t[..0])
     };
+    let parts = &mut g.parts[1..];
     // Flags as integers, not early exits, so that the loop vectorises; `!(d < ∞)` is a NaN
     // or an ∞.
     let (mut stale, mut bad) = (0u8, 0u8);
     for s in from..n {
-        let (fs, mut vs, mut xs) = (f[s].0, v[s].0, x[s].0);
+        let (mut fs, mut vs, mut xs) = (f[s].0, v[s].0, x[s].0);
+        let (mut ts, mut ws) = if ROTATION {
+            (t[s].0, w[s].0)
+        } else {
+            ([0.0; 4], [0.0; 4])
+        };
+        if PENDING {
+            // The last step's second half, as `FastEngine::completed`: the partitions' shares
+            // (their buffers then zeroed for this step's evaluation), then the half-kick.
+            for part in parts.iter_mut().take_while(|part| s >= part.from) {
+                let (pf, pt) = (&mut part.f.0[s], &mut part.t.0[s]);
+                for c in 0..4 {
+                    fs[c] += pf.0[c];
+                }
+                *pf = P4::default();
+                if ROTATION {
+                    for c in 0..4 {
+                        ts[c] += pt.0[c];
+                    }
+                    *pt = P4::default();
+                }
+            }
+            for c in 0..4 {
+                vs[c] += fs[c] * k.km;
+                if ROTATION {
+                    ws[c] += ts[c] * k.ki;
+                }
+            }
+        }
         let mut es = [0.0; 4];
         for c in 0..4 {
             let dv = fs[c] * k.km;
@@ -1065,16 +1121,15 @@ fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick, from: usize) -> Moved {
             xs[c] += vs[c] * k.dt;
             es[c] = if k.predicted { vs[c] + dv } else { vs[c] };
         }
-        (v[s], x[s], ve[s]) = (P4(vs), P4(xs), P4(es));
+        (v[s], x[s], ve[s], f[s]) = (P4(vs), P4(xs), P4(es), k.weight);
         if ROTATION {
-            let (ts, mut ws) = (t[s].0, w[s].0);
             let mut es = [0.0; 4];
             for c in 0..4 {
                 let dw = ts[c] * k.ki;
                 ws[c] += dw;
                 es[c] = if k.predicted { ws[c] + dw } else { ws[c] };
             }
-            (w[s], we[s]) = (P4(ws), P4(es));
+            (w[s], we[s], t[s]) = (P4(ws), P4(es), P4::default());
         }
         let (moved, boxed) = displacement(xs, reference[s].0, k.floor_shift);
         stale |= ((moved > k.trigger2) | (boxed > k.trigger2)) as u8;
@@ -1084,6 +1139,24 @@ fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick, from: usize) -> Moved {
         stale: stale != 0,
         bad: bad != 0,
     }
+}
+
+/// A step's first pass by the build the CPU allows: [`avx2::kick_drift`], else [`kick_drift`].
+#[inline(always)]
+fn first_half<const ROTATION: bool, const PENDING: bool>(g: Moving, k: &Kick, simd: bool) -> Moved {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
+        return unsafe { avx2::kick_drift::<ROTATION, PENDING>(g, k) };
+    }
+    let _ = simd;
+    kick_drift::<ROTATION, PENDING>(g, k, 0)
+}
+
+/// The half-kick factors (δt/2m, δt/2I) of SPEC §3's velocity Verlet.
+fn half_kicks(p: &Params) -> (f64, f64) {
+    let h = 0.5 * p.dt;
+    (h / p.mass, h / p.inertia)
 }
 
 fn simd_available() -> bool {
@@ -1371,7 +1444,10 @@ mod avx2 {
     /// AVX2 itself, so that its closures are too (the step's feature does not reach them).
     #[target_feature(enable = "avx2")]
     #[inline]
-    pub(super) unsafe fn kick_drift<const ROTATION: bool>(g: Moving, k: &Kick) -> Moved {
+    pub(super) unsafe fn kick_drift<const ROTATION: bool, const PENDING: bool>(
+        g: Moving,
+        k: &Kick,
+    ) -> Moved {
         let n = g.x.len();
         // What makes the unchecked row accesses below sound.
         assert!(g.v.len() >= n && g.ve.len() >= n && g.f.len() >= n && g.reference.len() >= n);
@@ -1384,38 +1460,81 @@ mod avx2 {
         let predicted = _mm256_castsi256_pd(_mm256_set1_epi64x(-(k.predicted as i64)));
         let ptr = |r: &[P4]| r.as_ptr() as *const f64;
         let mptr = |r: &mut [P4]| r.as_mut_ptr() as *mut f64;
-        let (x, v, ve, f) = (mptr(g.x), mptr(g.v), mptr(g.ve), ptr(g.f));
-        let (w, we, t) = (mptr(g.w), mptr(g.we), ptr(g.t));
+        let (x, v, ve, f) = (mptr(g.x), mptr(g.v), mptr(g.ve), mptr(g.f));
+        let (w, we, t) = (mptr(g.w), mptr(g.we), mptr(g.t));
+        let (weight, zero) = (_mm256_load_pd(k.weight.0.as_ptr()), _mm256_setzero_pd());
+        // The partitions' buffers and first slots, for a pending second half.
+        let np = g.parts.len();
+        let mut shares =
+            [(std::ptr::null_mut::<f64>(), std::ptr::null_mut::<f64>()); MAX_PARTITIONS];
+        let mut share_from = [usize::MAX; MAX_PARTITIONS];
+        for (q, part) in g.parts.iter_mut().enumerate().skip(1) {
+            assert!(part.f.0.len() >= n && (!ROTATION || part.t.0.len() >= n));
+            shares[q] = (mptr(&mut part.f.0), mptr(&mut part.t.0));
+            share_from[q] = part.from;
+        }
         let reference = ptr(g.reference);
-        // Grain s's update; returns its displacement since the list was built.
-        let update = |s: usize| {
-            let o = 4 * s;
-            let dv = _mm256_mul_pd(_mm256_load_pd(f.add(o)), km);
-            let vn = _mm256_add_pd(_mm256_load_pd(v.add(o)), dv);
-            let xn = _mm256_add_pd(_mm256_load_pd(x.add(o)), _mm256_mul_pd(vn, dt));
-            _mm256_store_pd(v.add(o), vn);
-            _mm256_store_pd(x.add(o), xn);
-            _mm256_store_pd(
-                ve.add(o),
-                _mm256_blendv_pd(vn, _mm256_add_pd(vn, dv), predicted),
-            );
-            if ROTATION {
-                let dw = _mm256_mul_pd(_mm256_load_pd(t.add(o)), ki);
-                let wn = _mm256_add_pd(_mm256_load_pd(w.add(o)), dw);
-                _mm256_store_pd(w.add(o), wn);
-                _mm256_store_pd(
-                    we.add(o),
-                    _mm256_blendv_pd(wn, _mm256_add_pd(wn, dw), predicted),
-                );
-            }
-            _mm256_sub_pd(xn, _mm256_load_pd(reference.add(o)))
-        };
         let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
         let full = n / LANES * LANES;
         let mut s = 0;
         while s < full {
-            let (dx, dy, dz) =
-                rows_to_columns(update(s), update(s + 1), update(s + 2), update(s + 3));
+            // Each grain's update, in the loop's body (a closure here was not inlined: a call
+            // a grain); `d` its displacement since the list was built.
+            let mut d = [zero; LANES];
+            for (l, d) in d.iter_mut().enumerate() {
+                let s = s + l;
+                let o = 4 * s;
+                let mut fs = _mm256_load_pd(f.add(o));
+                let mut ts = if ROTATION {
+                    _mm256_load_pd(t.add(o))
+                } else {
+                    zero
+                };
+                if PENDING {
+                    // The last step's second half, as the portable pass's.
+                    let mut q = 1;
+                    while q < np && s >= share_from[q] {
+                        let (pf, pt) = shares[q];
+                        fs = _mm256_add_pd(fs, _mm256_load_pd(pf.add(o)));
+                        _mm256_store_pd(pf.add(o), zero);
+                        if ROTATION {
+                            ts = _mm256_add_pd(ts, _mm256_load_pd(pt.add(o)));
+                            _mm256_store_pd(pt.add(o), zero);
+                        }
+                        q += 1;
+                    }
+                }
+                _mm256_store_pd(f.add(o), weight);
+                let dv = _mm256_mul_pd(fs, km);
+                let mut vn = _mm256_load_pd(v.add(o));
+                if PENDING {
+                    vn = _mm256_add_pd(vn, dv);
+                }
+                vn = _mm256_add_pd(vn, dv);
+                let xn = _mm256_add_pd(_mm256_load_pd(x.add(o)), _mm256_mul_pd(vn, dt));
+                _mm256_store_pd(v.add(o), vn);
+                _mm256_store_pd(x.add(o), xn);
+                _mm256_store_pd(
+                    ve.add(o),
+                    _mm256_blendv_pd(vn, _mm256_add_pd(vn, dv), predicted),
+                );
+                if ROTATION {
+                    let dw = _mm256_mul_pd(ts, ki);
+                    _mm256_store_pd(t.add(o), zero);
+                    let mut wn = _mm256_load_pd(w.add(o));
+                    if PENDING {
+                        wn = _mm256_add_pd(wn, dw);
+                    }
+                    wn = _mm256_add_pd(wn, dw);
+                    _mm256_store_pd(w.add(o), wn);
+                    _mm256_store_pd(
+                        we.add(o),
+                        _mm256_blendv_pd(wn, _mm256_add_pd(wn, dw), predicted),
+                    );
+                }
+                *d = _mm256_sub_pd(xn, _mm256_load_pd(reference.add(o)));
+            }
+            let (dx, dy, dz) = rows_to_columns(d[0], d[1], d[2], d[3]);
             let lateral = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
             let moved = _mm256_add_pd(lateral, _mm256_mul_pd(dz, dz));
             let dzb = _mm256_sub_pd(dz, shift);
@@ -1431,7 +1550,7 @@ mod avx2 {
             bad = _mm256_or_pd(bad, _mm256_cmp_pd::<_CMP_NLT_UQ>(moved, infinity));
             s += LANES;
         }
-        let rest = super::kick_drift::<ROTATION>(g, k, full);
+        let rest = super::kick_drift::<ROTATION, PENDING>(g, k, full);
         Moved {
             stale: rest.stale || _mm256_movemask_pd(stale) != 0,
             bad: rest.bad || _mm256_movemask_pd(bad) != 0,
@@ -1786,11 +1905,10 @@ impl DemEngine for FastEngine {
     }
 
     fn state(&self) -> State {
-        let vecs = |s: &Rows| s.vecs_by_id(&self.id);
         State {
-            positions: vecs(&self.x),
-            velocities: vecs(&self.v),
-            spins: vecs(&self.w),
+            positions: self.by_id(|k| self.x.get(k)),
+            velocities: self.by_id(|k| self.completed(k)[2].vec3()),
+            spins: self.by_id(|k| self.completed(k)[3].vec3()),
             box_z: self.box_z,
             box_v: self.box_v,
             step: self.step,
@@ -1798,9 +1916,10 @@ impl DemEngine for FastEngine {
     }
 
     fn carry(&self) -> Carry {
+        let array = |r: P4| [r.0[0], r.0[1], r.0[2]];
         Carry {
-            force: self.f.rows_by_id(&self.id),
-            torque: self.t.rows_by_id(&self.id),
+            force: self.by_id(|k| array(self.completed(k)[0])),
+            torque: self.by_id(|k| array(self.completed(k)[1])),
             box_accel: self.box_accel,
             f_part: self.f_part,
             elastic_j: self.elastic,
@@ -1816,7 +1935,7 @@ impl DemEngine for FastEngine {
         let p = &self.params;
         let mut e = Energies::default();
         for k in 0..self.id.len() {
-            let (v, w) = (self.v.0[k].0, self.w.0[k].0);
+            let [_, _, P4(v), P4(w)] = self.completed(k);
             e.kinetic_translational_j += 0.5 * p.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
             e.kinetic_rotational_j += 0.5 * p.inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
             e.gravitational_j += p.mass * p.gravity * self.x.0[k].0[2];
@@ -1842,10 +1961,10 @@ impl DemEngine for FastEngine {
         let r = self.params.radius;
         let (mut zc, mut vc) = (0.0, 0.0);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (x, v) in self.x.0.iter().zip(&self.v.0) {
+        for (k, x) in self.x.0.iter().enumerate() {
             let z = x.0[2];
             zc += z;
-            vc += v.0[2];
+            vc += self.completed(k)[2].0[2];
             lo = lo.min(z - r);
             hi = hi.max(z + r);
         }
