@@ -743,24 +743,19 @@ impl FastEngine {
         Ok(())
     }
 
-    /// The partitions' forces and torques added into the engine's, each slot's in partition
-    /// order (as [`FastEngine::completed`]), and their buffers zeroed for the next evaluation:
-    /// `new`'s evaluation, which no step's first pass follows.
+    /// The partitions' forces and torques added into the engine's, each slot's by the one rule
+    /// of [`FastEngine::completed`] (its F and T, not its kick), and their buffers zeroed for
+    /// the next evaluation: `new`'s evaluation, which no step's first pass follows.
     fn merge_partitions(&mut self) {
-        let rotation = self.params.rotation;
+        let pending = std::mem::replace(&mut self.pending, true);
+        let merged: Vec<[P4; 4]> = (0..self.id.len()).map(|k| self.completed(k)).collect();
+        self.pending = pending;
+        for (k, [f, t, _, _]) in merged.into_iter().enumerate() {
+            (self.f.0[k], self.t.0[k]) = (f, t);
+        }
         for part in &mut self.parts[1..] {
-            let from = part.from;
-            for (dst, src) in [(&mut self.f, &mut part.f), (&mut self.t, &mut part.t)]
-                .into_iter()
-                .take(1 + rotation as usize)
-            {
-                for (d, s) in dst.0[from..].iter_mut().zip(&mut src.0[from..]) {
-                    for c in 0..4 {
-                        d.0[c] += s.0[c];
-                    }
-                    *s = P4::default();
-                }
-            }
+            part.f.fill(P4::default());
+            part.t.fill(P4::default());
         }
     }
 
@@ -802,7 +797,6 @@ impl FastEngine {
     #[inline(always)]
     fn contact_forces(&mut self, box_v_eval: f64) -> Result<Sums, StepError> {
         let p = &self.params;
-        let n = self.id.len();
         let mut contacts = Contacts {
             coulomb_violations: self.contacts.coulomb_violations,
             ..Contacts::default()
@@ -881,14 +875,14 @@ impl FastEngine {
         };
         let (friction, rotation, simd) = (p.friction, p.rotation, self.simd);
         let np = self.parts.len();
-        // Partition q takes the listed pairs whose first slot lies in [n q / P, n (q+1) / P):
+        // Partition q takes the listed pairs whose first slot lies in [from_q, from_{q+1}):
         // a contiguous range of the list, sorted by (i, j). Each partition compacts its range
         // to its touching pairs and runs the kernel over them, so the whole pair pass is
         // parallel and the pairs are summed in the order a single pass would take them.
         let (pi, pj) = (&self.list.pi, &self.list.pj);
         let mut bounds = [pi.len(); MAX_PARTITIONS + 1];
-        for (q, b) in bounds.iter_mut().enumerate().take(np) {
-            let lo = (n * q / np) as u32;
+        for (b, part) in bounds.iter_mut().zip(&self.parts) {
+            let lo = part.from as u32;
             *b = pi.partition_point(|&i| i < lo);
         }
         let g = Grains {

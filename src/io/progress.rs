@@ -1,8 +1,38 @@
 //! Progress on a terminal (stderr) with `indicatif`: one bar for a run, for settling or for
 //! a whole study with its ETA, and one more per running item of a parallel study (a sweep's
-//! frequencies). Nothing is drawn when stderr is not a terminal (logs, CI, Slurm).
+//! frequencies). When stderr is not a terminal (a log under nohup, CI, Slurm) no bar is drawn;
+//! instead a plain line with the same numbers is written at most once a minute, so a log of a
+//! long run still says how far it is.
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+/// How often a log (stderr not a terminal) gets a progress line.
+const LOG_EVERY: Duration = Duration::from_secs(60);
+
+/// Plain progress lines for a log: `due()` is true at most once every [`LOG_EVERY`], and never
+/// on a terminal, where the bars are drawn.
+struct LogLines {
+    last: Option<Instant>,
+}
+
+impl LogLines {
+    fn new() -> LogLines {
+        let last = (!std::io::stderr().is_terminal()).then(Instant::now);
+        LogLines { last }
+    }
+
+    fn due(&mut self) -> bool {
+        match self.last {
+            Some(t) if t.elapsed() >= LOG_EVERY => {
+                self.last = Some(Instant::now());
+                true
+            }
+            _ => false,
+        }
+    }
+}
 
 /// Bars count in thousandths: the callers know fractions, not items.
 const SCALE: u64 = 1000;
@@ -23,6 +53,8 @@ fn bar(label: &str) -> ProgressBar {
 /// One bar (a run, settling).
 pub struct Progress {
     bar: ProgressBar,
+    label: String,
+    log: LogLines,
 }
 
 impl Progress {
@@ -30,7 +62,11 @@ impl Progress {
         let b = bar(label);
         // indicatif draws on stderr only when it is a terminal.
         b.set_draw_target(ProgressDrawTarget::stderr());
-        Progress { bar: b }
+        Progress {
+            bar: b,
+            label: label.to_string(),
+            log: LogLines::new(),
+        }
     }
 
     /// Show `fraction` done (0..1) and a short note.
@@ -38,6 +74,13 @@ impl Progress {
         self.bar
             .set_position((fraction.clamp(0.0, 1.0) * SCALE as f64) as u64);
         self.bar.set_message(note.to_string());
+        if self.log.due() {
+            eprintln!(
+                "{}: {:.1} % {note}",
+                self.label,
+                100.0 * fraction.clamp(0.0, 1.0)
+            );
+        }
     }
 
     pub fn finish(&mut self) {
@@ -50,6 +93,8 @@ pub struct StudyProgress {
     multi: MultiProgress,
     total: ProgressBar,
     items: Vec<ProgressBar>,
+    label: String,
+    log: LogLines,
 }
 
 impl StudyProgress {
@@ -62,6 +107,8 @@ impl StudyProgress {
             multi,
             total,
             items,
+            label: label.to_string(),
+            log: LogLines::new(),
         }
     }
 
@@ -80,6 +127,19 @@ impl StudyProgress {
                     b.set_position(0);
                 }
             }
+        }
+        if self.log.due() {
+            let items: Vec<String> = running
+                .iter()
+                .flatten()
+                .map(|(name, f)| format!("{name} {:.1} %", 100.0 * f.clamp(0.0, 1.0)))
+                .collect();
+            eprintln!(
+                "{}: {:.1} % ({})",
+                self.label,
+                100.0 * fraction.clamp(0.0, 1.0),
+                items.join(", ")
+            );
         }
     }
 
