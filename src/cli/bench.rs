@@ -30,6 +30,10 @@ pub struct Args {
     /// N ≥ 4000 for T > 1 [default: 1].
     #[arg(long, value_delimiter = ',')]
     threads: Vec<usize>,
+    /// Measure the fast engine's portable build (SSE2, what a CPU without AVX2 runs) instead
+    /// of its AVX2 build; the same bits, so only the speed differs.
+    #[arg(long)]
+    portable: bool,
     /// Work directory for the peers' decks and logs.
     #[arg(long, default_value = "pdamp-out/bench")]
     out: PathBuf,
@@ -87,6 +91,7 @@ pub fn measure(
     duration: f64,
     repeats: usize,
     threads: usize,
+    simd: bool,
 ) -> Result<f64, String> {
     let steps = (duration / scene.run.dt_s) as u64;
     let mut best: f64 = 0.0;
@@ -94,6 +99,7 @@ pub fn measure(
         let mut e = crate::dem::select::build(scene, prepare::start_state(scene, start))
             .map_err(|e| e.to_string())?;
         e.set_threads(threads);
+        e.set_simd(simd);
         let t = Instant::now();
         for _ in 0..steps {
             e.step().map_err(|e| e.to_string())?;
@@ -129,9 +135,14 @@ pub fn main(a: Args) -> Result<i32, String> {
     if threads.contains(&0) {
         return Err("--threads: a thread count must be at least 1".into());
     }
+    let kernel = if a.portable || !crate::dem::fast::simd_available() {
+        "portable"
+    } else {
+        "AVX2"
+    };
     eprintln!(
-        "pdamp bench: sizes {sizes:?}, engines {:?}, threads {threads:?}, dt = {:e} s, {} s per measurement, best of {}",
-        engines.iter().map(|e| e.name()).collect::<Vec<_>>(), base.run.dt_s, a.duration, a.repeats
+        "pdamp bench: sizes {sizes:?}, engines {:?}, threads {threads:?}, dt = {:e} s, {} s per measurement, best of {}, fast engine's {} build",
+        engines.iter().map(|e| e.name()).collect::<Vec<_>>(), base.run.dt_s, a.duration, a.repeats, kernel
     );
     let mut rows = Vec::new();
     let mut beds = Vec::new();
@@ -161,7 +172,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                     }
                     let mut s = scene.clone();
                     s.run.engine = engine;
-                    let ours = measure(&s, &settled, a.duration, a.repeats, t)?;
+                    let ours = measure(&s, &settled, a.duration, a.repeats, t, !a.portable)?;
                     row[format!("{}_particle_steps_per_s", engine.name())] = ours.into();
                     best_ours = best_ours.max(ours);
                 }
@@ -201,7 +212,7 @@ pub fn main(a: Args) -> Result<i32, String> {
             }
         }
     }
-    let out = serde_json::json!({"date_utc": crate::io::utc_now(), "dt_s": base.run.dt_s, "duration_s": a.duration, "repeats": a.repeats, "beds": beds, "results": rows});
+    let out = serde_json::json!({"date_utc": crate::io::utc_now(), "dt_s": base.run.dt_s, "duration_s": a.duration, "repeats": a.repeats, "fast_build": kernel, "beds": beds, "results": rows});
     if a.json {
         println!(
             "{}",

@@ -347,6 +347,10 @@ pub trait DemEngine: Send {
     /// Threads the engine may use for a step (the result does not depend on it); engines
     /// without threads ignore it.
     fn set_threads(&mut self, _threads: usize) {}
+    /// Whether the engine may use its AVX2 build where the CPU has it (`true`, the default)
+    /// or must run its portable build (the code a CPU without AVX2 runs); the result does not
+    /// depend on it. Engines with one build ignore it.
+    fn set_simd(&mut self, _on: bool) {}
 
     /// Simulated time t = step · δt, s.
     fn time(&self) -> f64 {

@@ -576,12 +576,6 @@ impl FastEngine {
         }
     }
 
-    /// Use the portable (SSE2) build of the pair kernel instead of the AVX2 one; the results
-    /// are the same bits (checked by `tests/fast_engine.rs`).
-    pub fn set_simd(&mut self, on: bool) {
-        self.simd = on && simd_available();
-    }
-
     /// Renumber the grains in the order of the neighbour grid's cells (z, then y, then x), ties
     /// by scene index, so that the result depends on the positions only.
     fn reorder(&mut self) {
@@ -1153,7 +1147,8 @@ fn half_kicks(p: &Params) -> (f64, f64) {
     (h / p.mass, h / p.inertia)
 }
 
-fn simd_available() -> bool {
+/// Whether this CPU runs the AVX2 builds (x86-64 with AVX2); elsewhere the portable ones.
+pub fn simd_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2")
@@ -1973,5 +1968,11 @@ impl DemEngine for FastEngine {
         // More threads than partitions would only wait.
         self.threads = threads.clamp(1, self.parts.len());
         self.pool = (self.threads > 1).then(|| Pool::new(self.threads));
+    }
+
+    /// `false`: the portable (SSE2) builds of the per-grain pass and the pair kernel instead of
+    /// the AVX2 ones; the same bits (`tests/fast_engine.rs`).
+    fn set_simd(&mut self, on: bool) {
+        self.simd = on && simd_available();
     }
 }
