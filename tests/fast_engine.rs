@@ -15,7 +15,8 @@
 //!
 //! Catches: a refactor that moves a bit of the reference; a fast kernel that drops a term, a
 //! sign or a contact (the difference then grows from the force error, not from round-off);
-//! a SIMD lane that differs from the scalar arithmetic; a permutation applied the wrong way.
+//! a SIMD lane that differs from the scalar arithmetic; a permutation applied the wrong way;
+//! a partition's merge range (`Part::to`) that leaves out a row its pairs wrote.
 
 mod support;
 
@@ -262,12 +263,13 @@ fn the_slot_order_is_invisible() {
     assert_eq!(e.carry(), resumed.carry());
 }
 
-/// 4000 grains, enough for two force partitions (`dem::fast::partitions`), on a cubic lattice
-/// 20 × 20 × 10 pressed 0.1 % closer than touching, so that every neighbour touches (≈ 11 000
-/// pairs: enough for two threads, `dem::fast::PAIRS_PER_THREAD`), with random velocities of up
-/// to 1 cm/s.
+/// 6000 grains, enough for three force partitions (`dem::fast::partitions`), so that the middle
+/// one's rows end before the last slot (`Part::to`: a pending merge reads only its range), on a
+/// cubic lattice 20 × 20 × 15 pressed 0.1 % closer than touching, so that every neighbour
+/// touches (≈ 17 000 pairs: enough for two threads, `dem::fast::PAIRS_PER_THREAD`), with random
+/// velocities of up to 1 cm/s.
 fn partitioned_box() -> (Scene, State) {
-    let mut scene = support::small_scene(4000);
+    let mut scene = support::small_scene(6000);
     let r = scene.particles.radius_m;
     let spacing = 2.0 * r * (1.0 - 1e-3);
     scene.enclosure.lx_m = 20.0 * spacing;
@@ -291,7 +293,7 @@ fn partitioned_box() -> (Scene, State) {
 #[test]
 fn threads_do_not_change_the_bits_and_partitions_follow_the_reference() {
     let (scene, state) = partitioned_box();
-    assert!(pdamp::dem::fast::partitions(state.positions.len()) > 1);
+    assert!(pdamp::dem::fast::partitions(state.positions.len()) > 2);
     let fast_scene = support::with_engine(&scene, EngineKind::Fast);
     let mut one = FastEngine::new(&fast_scene, state.clone()).unwrap();
     let mut two = FastEngine::new(&fast_scene, state.clone()).unwrap();

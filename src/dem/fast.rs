@@ -354,9 +354,17 @@ fn touching_pairs(
 /// for partition 0, which writes the engine's own) and its sums.
 #[derive(Default)]
 struct Part {
-    /// The partition's first slot, n q / P: its pairs (i, j) have i ≥ this and j > i, so its
-    /// buffers are nonzero from here on only.
+    /// The partition's first slot, n q / P: its pairs (i, j) have i ≥ this and j > i.
     from: usize,
+    /// One past the last slot its pairs can write (the largest j + 1, at least the next
+    /// partition's `from`), set at each build of the list ([`FastEngine::split_list`]): its
+    /// buffers are zero outside [from, to), so a pending merge reads and zeroes only those rows.
+    /// In cell order a pair's j is within a few cell layers of i, so this is ≈ n/P plus a few
+    /// layers, not n − from: at N = 16 000 (8 partitions) the merge's rows fall from ≈ 3.5 n
+    /// to ≈ 2 n a step.
+    to: usize,
+    /// Its range of the list: the listed pairs whose first slot lies in [from, next `from`).
+    pairs: (usize, usize),
     touching: Touching,
     f: Rows,
     t: Rows,
@@ -526,6 +534,8 @@ impl FastEngine {
         let parts = (0..partitions(n))
             .map(|p| Part {
                 from: n * p / partitions(n),
+                to: n,
+                pairs: (0, 0),
                 f: if p == 0 {
                     Rows::default()
                 } else {
@@ -712,6 +722,7 @@ impl FastEngine {
         }
         if stale || reorder {
             self.list.rebuild(&self.x, &self.params.walls, self.box_z);
+            self.split_list();
         }
         if !(self.box_z.is_finite() && box_v_eval.is_finite()) {
             return Err(StepError::NonFinite {
@@ -753,6 +764,25 @@ impl FastEngine {
         }
     }
 
+    /// Each partition's range of the list and of the slots it writes, after a build of the
+    /// list (sorted by (i, j)): partition q takes the pairs whose first slot lies in
+    /// [from_q, from_{q+1}), a contiguous range, and writes rows i and j of them.
+    fn split_list(&mut self) {
+        let (pi, pj) = (&self.list.pi, &self.list.pj);
+        let n = self.id.len();
+        let mut next = [n; MAX_PARTITIONS];
+        for (q, part) in self.parts.iter().enumerate().skip(1) {
+            next[q - 1] = part.from;
+        }
+        for (part, &next) in self.parts.iter_mut().zip(&next) {
+            let a = pi.partition_point(|&i| (i as usize) < part.from);
+            let b = pi.partition_point(|&i| (i as usize) < next);
+            let last = pj[a..b].iter().max().map_or(0, |&j| j as usize + 1);
+            part.pairs = (a, b);
+            part.to = next.max(last);
+        }
+    }
+
     /// `row(k)` of every slot k, in the scene's numbering: element `id[k]` is slot k's.
     fn by_id<T: Clone + Default>(&self, row: impl Fn(usize) -> T) -> Vec<T> {
         let mut out = vec![T::default(); self.id.len()];
@@ -770,7 +800,8 @@ impl FastEngine {
         if self.pending {
             let rotation = self.params.rotation;
             let (km, ki) = half_kicks(&self.params);
-            for part in self.parts[1..].iter().take_while(|part| k >= part.from) {
+            let shares = self.parts[1..].iter().take_while(|part| k >= part.from);
+            for part in shares.filter(|part| k < part.to) {
                 for c in 0..4 {
                     f.0[c] += part.f.0[k].0[c];
                     if rotation {
@@ -869,15 +900,13 @@ impl FastEngine {
         };
         let (friction, rotation, simd) = (p.friction, p.rotation, self.simd);
         let np = self.parts.len();
-        // Partition q takes the listed pairs whose first slot lies in [from_q, from_{q+1}):
-        // a contiguous range of the list, sorted by (i, j). Each partition compacts its range
-        // to its touching pairs and runs the kernel over them, so the whole pair pass is
-        // parallel and the pairs are summed in the order a single pass would take them.
+        // Partition q takes its range of the list ([`FastEngine::split_list`]), compacts it to
+        // its touching pairs and runs the kernel over them, so the whole pair pass is parallel
+        // and the pairs are summed in the order a single pass would take them.
         let (pi, pj) = (&self.list.pi, &self.list.pj);
-        let mut bounds = [pi.len(); MAX_PARTITIONS + 1];
-        for (b, part) in bounds.iter_mut().zip(&self.parts) {
-            let lo = part.from as u32;
-            *b = pi.partition_point(|&i| i < lo);
+        let mut ranges = [(0, 0); MAX_PARTITIONS];
+        for (r, part) in ranges.iter_mut().zip(&self.parts) {
+            *r = part.pairs;
         }
         let g = Grains {
             x: &self.x.0,
@@ -885,7 +914,7 @@ impl FastEngine {
             w: &self.we.0,
         };
         let work = |q: usize, f: &mut Rows, t: &mut Rows, tc: &mut Touching| {
-            let (a, b) = (bounds[q], bounds[q + 1]);
+            let (a, b) = ranges[q];
             tc.reserve(b - a + LANES);
             let (m, over) = touching_pairs(
                 g.x,
@@ -1082,7 +1111,8 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
         if PENDING {
             // The last step's second half, as `FastEngine::completed`: the partitions' shares
             // (their buffers then zeroed for this step's evaluation), then the half-kick.
-            for part in parts.iter_mut().take_while(|part| s >= part.from) {
+            let shares = parts.iter_mut().take_while(|part| s >= part.from);
+            for part in shares.filter(|part| s < part.to) {
                 let (pf, pt) = (&mut part.f.0[s], &mut part.t.0[s]);
                 for c in 0..4 {
                     fs[c] += pf.0[c];
@@ -1457,10 +1487,11 @@ mod avx2 {
         let mut shares =
             [(std::ptr::null_mut::<f64>(), std::ptr::null_mut::<f64>()); MAX_PARTITIONS];
         let mut share_from = [usize::MAX; MAX_PARTITIONS];
+        let mut share_to = [0; MAX_PARTITIONS];
         for (q, part) in g.parts.iter_mut().enumerate().skip(1) {
             assert!(part.f.0.len() >= n && (!ROTATION || part.t.0.len() >= n));
             shares[q] = (mptr(&mut part.f.0), mptr(&mut part.t.0));
-            share_from[q] = part.from;
+            (share_from[q], share_to[q]) = (part.from, part.to);
         }
         let reference = ptr(g.reference);
         let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
@@ -1483,6 +1514,10 @@ mod avx2 {
                     // The last step's second half, as the portable pass's.
                     let mut q = 1;
                     while q < np && s >= share_from[q] {
+                        if s >= share_to[q] {
+                            q += 1;
+                            continue;
+                        }
                         let (pf, pt) = shares[q];
                         fs = _mm256_add_pd(fs, _mm256_load_pd(pf.add(o)));
                         _mm256_store_pd(pf.add(o), zero);
