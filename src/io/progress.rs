@@ -134,11 +134,15 @@ impl StudyProgress {
                 .flatten()
                 .map(|(name, f)| format!("{name} {:.1} %", 100.0 * f.clamp(0.0, 1.0)))
                 .collect();
+            let running = if items.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", items.join(", "))
+            };
             eprintln!(
-                "{}: {:.1} % ({})",
+                "{}: {:.1} %{running}",
                 self.label,
-                100.0 * fraction.clamp(0.0, 1.0),
-                items.join(", ")
+                100.0 * fraction.clamp(0.0, 1.0)
             );
         }
     }
