@@ -47,11 +47,20 @@ pub struct Args {
 /// short for a second thread to pay; `dem::fast::partitions`).
 pub const THREADED_FROM: usize = 4000;
 
+/// The kinetic energy per grain a bench bed of another size than the base's is settled to, in
+/// units of the base's (`prepare.settle_kinetic_energy_j / count`). A settled bed creeps (no
+/// static friction, SPEC §4), and its kinetic energy levels off at a floor that grows with
+/// the bed's width: at N = 16 000 it stayed at 5.3–5.4e-9 J a grain from t = 0.26 s to 0.31 s,
+/// above the paper scene's 4e-9 J, which N ≤ 4000 reach (BENCHMARKS, 2026-12-22, fourth
+/// session). Twice the base's is reached by every size at the 0.25-s floor, and the bench
+/// measures the bed's contacts, which are the same at either energy.
+pub const SIZED_SETTLE_PER_GRAIN: f64 = 2.0;
+
 /// The base scene with `n` grains in a box widened to keep the fill height: lx = ly scaled by
-/// √(n / count). A size other than the base's is settled by the fast engine to the same
-/// kinetic energy per grain (the threshold scaled by n / count): the bench's preparation, not a
-/// result, and it keeps settling 16 000 grains to minutes. Every code is then measured from
-/// that one bed.
+/// √(n / count). A size other than the base's is settled by the fast engine to
+/// [`SIZED_SETTLE_PER_GRAIN`] times the base's kinetic energy per grain: the bench's
+/// preparation, not a result, and it keeps settling 16 000 grains to minutes. Every code is
+/// then measured from that one bed.
 pub fn sized(base: &Scene, n: usize) -> Scene {
     let mut s = base.clone();
     if n == base.particles.count {
@@ -61,7 +70,7 @@ pub fn sized(base: &Scene, n: usize) -> Scene {
     s.particles.count = n;
     s.enclosure.lx_m = base.enclosure.lx_m * ratio.sqrt();
     s.enclosure.ly_m = base.enclosure.ly_m * ratio.sqrt();
-    s.prepare.settle_kinetic_energy_j *= ratio;
+    s.prepare.settle_kinetic_energy_j *= ratio * SIZED_SETTLE_PER_GRAIN;
     s.run.engine = EngineKind::Fast;
     s
 }
