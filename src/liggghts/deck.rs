@@ -127,10 +127,15 @@ pub fn box_stl(scene: &Scene, floor_z: f64) -> String {
 /// A benchmark deck: the scene's contact law and box, fixed or prescribed (wiggle), run for
 /// `steps` with no output beyond the timing line.
 pub fn bench_deck(peer: Peer, scene: &Scene, steps: u64) -> String {
-    match peer {
+    let deck = match peer {
         Peer::Liggghts => liggghts_deck(scene, steps),
         Peer::Lammps => lammps_deck(scene, steps),
-    }
+    };
+    // The bed lies on the floor of a box taller than the bed. Left to choose, both codes split
+    // two ranks' domains in z ("1 by 1 by 2 MPI processor grid"), so one rank held every grain
+    // and the other waited (BENCHMARKS, 2026-12-22, fourth session); split in x and y only.
+    let (comment, rest) = deck.split_once('\n').expect("a deck has lines");
+    format!("{comment}\nprocessors * * 1\n{rest}")
 }
 
 /// The wiggle of both codes is z = A sin(ωt); pdamp's prescribed motion with φ = −π/2.
@@ -269,4 +274,28 @@ fix integr all nve/sphere\nthermo 100000\nthermo_modify lost error norm no\nrun 
         wy = wall(&format!("yplane 0.0 {:e}", b.ly_m)),
         wz = wall(&format!("zplane 0.0 {:e}", b.lz_m)),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two ranks must split the box across the bed, not along its height: every bench deck
+    /// fixes the processor grid's z count at 1 before the box is read. Catches a deck that
+    /// lets one rank hold every grain, which made the peers' `mpirun -np 2` no faster than one
+    /// process.
+    #[test]
+    fn bench_decks_do_not_split_the_bed_in_z() {
+        let scene = Scene::paper();
+        for peer in [Peer::Liggghts, Peer::Lammps] {
+            let deck = bench_deck(peer, &scene, 10);
+            let grid = deck.find("\nprocessors * * 1\n").expect("a processor grid");
+            let data = deck.find("\nread_data ").expect("the grains are read");
+            assert!(
+                grid < data,
+                "{}: the grid must come before the box",
+                peer.name()
+            );
+        }
+    }
 }
