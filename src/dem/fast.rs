@@ -359,9 +359,9 @@ struct Part {
     /// One past the last slot its pairs can write (the largest j + 1, at least the next
     /// partition's `from`), set at each build of the list ([`FastEngine::split_list`]): its
     /// buffers are zero outside [from, to), so a pending merge reads and zeroes only those rows.
-    /// In cell order a pair's j is within a few cell layers of i, so this is ≈ n/P plus a few
-    /// layers, not n − from: at N = 16 000 (8 partitions) the merge's rows fall from ≈ 3.5 n
-    /// to ≈ 2 n a step.
+    /// In cell order a pair's j is within a few cell layers of i, so this is n/P plus a few
+    /// layers, not n − from (BENCHMARKS, 2026-12-22, fourth session: at N = 16 000, 8
+    /// partitions, a settle 3.3× faster).
     to: usize,
     /// Its range of the list: the listed pairs whose first slot lies in [from, next `from`).
     pairs: (usize, usize),
