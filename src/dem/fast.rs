@@ -46,6 +46,7 @@ use crate::dem::pool::Pool;
 use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::{State, StepError, Vec3};
 use crate::scene::{DampingVelocity, EngineKind, Integrator, LeverArm, Motion, Scene};
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Contacts evaluated together in the pair kernel: one AVX2 register of f64.
 pub const LANES: usize = 4;
@@ -67,11 +68,13 @@ pub fn partitions(n: usize) -> usize {
 /// The most force partitions (and so the most threads the pair pass can use).
 pub const MAX_PARTITIONS: usize = 8;
 
-/// Touching pairs each thread of the pair pass must have, else fewer threads run it. Handing
-/// the pass to the [`Pool`] costs ≈ 0.5 µs, but the grains' state the other thread reads and
-/// the forces it writes cross between the cores' caches every step, tens of µs for 4000
-/// grains, against ≈ 25 ns a pair (BENCHMARKS). Which thread computes a partition never
-/// changes its bits, so the choice is free.
+/// Touching pairs each thread of a step's passes must have, else fewer threads run them.
+/// Handing a pass to the [`Pool`] costs ≈ 1.5 µs, but on this machine a second thread's share
+/// of the per-grain pass runs ≈ 3× slower per grain than the main thread's (BENCHMARKS,
+/// 2026-12-22 fifth session, profiled, not explained), so a box with few contacts runs slower
+/// on two threads (the shaken box at N = 4000: 50 against 71 Mps with every step threaded),
+/// and the pair kernel, ≈ 25 ns a pair, has to pay for it. Which thread takes a partition
+/// never changes its bits, so the choice is free.
 pub const PAIRS_PER_THREAD: usize = 2000;
 
 /// The pair pass's mutable buffers, lent to the threads of [`Pool::run`]: partition q's
@@ -657,24 +660,42 @@ impl FastEngine {
             floor_shift: self.box_z - self.list.reference_floor,
             weight: weight(p),
         };
-        let g = Moving {
-            x: &mut self.x.0,
-            v: &mut self.v.0,
-            ve: &mut self.ve.0,
-            f: &mut self.f.0,
-            w: &mut self.w.0,
-            we: &mut self.we.0,
-            t: &mut self.t.0,
-            reference: &self.list.reference.0,
-            parts: &mut self.parts,
+        let (rotation, pending, simd) = (p.rotation, self.pending, self.simd);
+        let threads = self.team();
+        let lent = Lent::of(self);
+        let moved = if threads == 1 {
+            // SAFETY: the one range, used before `lent`'s borrow of `self` ends.
+            first_half_of(
+                unsafe { lent.range(0, lent.n) },
+                &kick,
+                rotation,
+                pending,
+                simd,
+            )
+        } else {
+            // Thread h takes the slots of its block of partitions, which its pair pass then
+            // reads (`contact_forces`); a slot's update does not depend on which thread does it.
+            let flags = AtomicU8::new(0);
+            let (lent_ref, kick, flag_ref) = (&lent, &kick, &flags);
+            let pool = self.pool.as_ref().expect("set_threads starts the pool");
+            pool.run(&|h: usize| {
+                if h >= threads {
+                    return;
+                }
+                let (lo, hi) = lent_ref.slots(h, threads);
+                // SAFETY: the blocks' slot ranges are disjoint, and `run` returns before
+                // `lent`'s borrow of `self` ends.
+                let m = unsafe { lent_ref.range(lo, hi) };
+                let m = first_half_of(m, kick, rotation, pending, simd);
+                flag_ref.fetch_or(m.stale as u8 | (m.bad as u8) << 1, Ordering::Relaxed);
+            });
+            let flags = flags.into_inner();
+            Moved {
+                stale: flags & 1 != 0,
+                bad: flags & 2 != 0,
+            }
         };
-        let simd = self.simd;
-        let moved = match (p.rotation, self.pending) {
-            (true, true) => first_half::<true, true>(g, &kick, simd),
-            (true, false) => first_half::<true, false>(g, &kick, simd),
-            (false, true) => first_half::<false, true>(g, &kick, simd),
-            (false, false) => first_half::<false, false>(g, &kick, simd),
-        };
+        drop(lent);
         self.pending = false;
         let stale = if moved.bad {
             // The first grain the pass flagged, by its rule.
@@ -762,6 +783,14 @@ impl FastEngine {
             part.f.fill(P4::default());
             part.t.fill(P4::default());
         }
+    }
+
+    /// The threads of this step's passes: only as many as the last step's touching pairs pay
+    /// for ([`PAIRS_PER_THREAD`]; the choice never changes the bits), at most one a partition.
+    fn team(&self) -> usize {
+        self.threads
+            .min(self.contacts.particle_pairs as usize / PAIRS_PER_THREAD)
+            .clamp(1, self.parts.len())
     }
 
     /// Each partition's range of the list and of the slots it writes, after a build of the
@@ -930,12 +959,7 @@ impl FastEngine {
             tc.over = over;
             pair_range(&pl, tc, 0, m, &g, f, t, friction, rotation, simd)
         };
-        // Threads only where the last step's touching pairs pay for them (the choice never
-        // changes the bits).
-        let threads = self
-            .threads
-            .min(self.contacts.particle_pairs as usize / PAIRS_PER_THREAD)
-            .clamp(1, np);
+        let threads = self.team();
         if threads == 1 {
             let (first, rest) = self
                 .parts
@@ -953,15 +977,15 @@ impl FastEngine {
             };
             let shards = &shards;
             let pool = self.pool.as_ref().expect("set_threads starts the pool");
-            // Thread h < threads takes partitions h, h + threads, …: each partition by one
-            // thread (a larger team's other threads idle this step).
+            // Thread h < threads takes its block of partitions, each partition by one thread
+            // (a larger team's other threads idle this step).
             pool.run(&|h: usize| {
                 if h >= threads {
                     return;
                 }
-                for q in (h..np).step_by(threads) {
-                    // SAFETY: partition q is touched by this thread only (q ≡ h mod threads),
-                    // and `run` returns before the borrows of `self` behind `shards` end.
+                for q in block(h, threads, np) {
+                    // SAFETY: partition q is in this thread's block only, and `run` returns
+                    // before the borrows of `self` behind `shards` end.
                     let part = unsafe { &mut *shards.parts.add(q) };
                     let (f, t) = if q == 0 {
                         unsafe { (&mut *shards.f0, &mut *shards.t0) }
@@ -1041,7 +1065,8 @@ struct Kick {
     weight: P4,
 }
 
-/// The rows the first half of a step updates or reads, by slot.
+/// The rows the first half of a step updates or reads: slots [base, base + x.len()), element
+/// 0 being slot `base`.
 struct Moving<'a> {
     x: &'a mut [P4],
     v: &'a mut [P4],
@@ -1051,8 +1076,144 @@ struct Moving<'a> {
     we: &'a mut [P4],
     t: &'a mut [P4],
     reference: &'a [P4],
-    /// The force partitions, whose shares a pending second half adds (`FastEngine::pending`).
-    parts: &'a mut [Part],
+    base: usize,
+    /// The shares of partitions 1, 2, … (partition 0 writes F and T themselves) that a
+    /// pending second half adds (`FastEngine::pending`), in partition order.
+    shares: [Share<'a>; MAX_PARTITIONS],
+}
+
+/// The rows of one partition's buffers a pass's range holds shares in: slots
+/// [from, from + f.len()), the intersection of the range with the partition's [from, to).
+struct Share<'a> {
+    from: usize,
+    f: &'a mut [P4],
+    t: &'a mut [P4],
+}
+
+/// The per-grain rows and the partitions' buffers, lent to the threads of [`Pool::run`] for
+/// the first half of a step: thread h takes the slots of its [`block`] of partitions.
+struct Lent {
+    x: *mut P4,
+    v: *mut P4,
+    ve: *mut P4,
+    f: *mut P4,
+    w: *mut P4,
+    we: *mut P4,
+    t: *mut P4,
+    reference: *const P4,
+    /// Partition q's buffers (null for partition 0), first slot and `to`.
+    part_f: [*mut P4; MAX_PARTITIONS],
+    part_t: [*mut P4; MAX_PARTITIONS],
+    from: [usize; MAX_PARTITIONS],
+    to: [usize; MAX_PARTITIONS],
+    partitions: usize,
+    n: usize,
+}
+
+// SAFETY: the threads reach disjoint slots through these pointers (`Lent::range`).
+unsafe impl Sync for Lent {}
+
+impl Lent {
+    /// Lend every row of `e` (the borrow ends when the `Lent` is dropped).
+    fn of(e: &mut FastEngine) -> Lent {
+        let n = e.id.len();
+        for r in [
+            &e.x,
+            &e.v,
+            &e.ve,
+            &e.f,
+            &e.w,
+            &e.we,
+            &e.t,
+            &e.list.reference,
+        ] {
+            assert_eq!(r.0.len(), n, "every per-grain row holds n slots");
+        }
+        let mut part_f = [std::ptr::null_mut(); MAX_PARTITIONS];
+        let mut part_t = [std::ptr::null_mut(); MAX_PARTITIONS];
+        let (mut from, mut to) = ([n; MAX_PARTITIONS], [n; MAX_PARTITIONS]);
+        for (q, part) in e.parts.iter_mut().enumerate() {
+            (from[q], to[q]) = (part.from, part.to);
+            if q > 0 {
+                assert!(part.f.0.len() == n && part.t.0.len() == n);
+                (part_f[q], part_t[q]) = (part.f.0.as_mut_ptr(), part.t.0.as_mut_ptr());
+            }
+        }
+        Lent {
+            x: e.x.0.as_mut_ptr(),
+            v: e.v.0.as_mut_ptr(),
+            ve: e.ve.0.as_mut_ptr(),
+            f: e.f.0.as_mut_ptr(),
+            w: e.w.0.as_mut_ptr(),
+            we: e.we.0.as_mut_ptr(),
+            t: e.t.0.as_mut_ptr(),
+            reference: e.list.reference.0.as_ptr(),
+            part_f,
+            part_t,
+            from,
+            to,
+            partitions: e.parts.len(),
+            n,
+        }
+    }
+
+    /// The slots of thread h's block of partitions in a team of `threads`.
+    fn slots(&self, h: usize, threads: usize) -> (usize, usize) {
+        let b = block(h, threads, self.partitions);
+        let from = |q: usize| {
+            if q < self.partitions {
+                self.from[q]
+            } else {
+                self.n
+            }
+        };
+        (from(b.start), from(b.end))
+    }
+
+    /// The rows of slots [lo, hi) and the partitions' shares there.
+    ///
+    /// # Safety
+    /// The ranges of the `Moving`s alive at one time must be disjoint, and none may outlive
+    /// the borrow `Lent::of` took.
+    unsafe fn range<'a>(&self, lo: usize, hi: usize) -> Moving<'a> {
+        assert!(lo <= hi && hi <= self.n);
+        let rows = |p: *mut P4| std::slice::from_raw_parts_mut(p.add(lo), hi - lo);
+        // `from` never decreases along the partitions (an empty share keeps its place), and the
+        // unused entries start past every slot, so a pass may stop at the first share beyond s.
+        let mut shares: [Share<'a>; MAX_PARTITIONS] = std::array::from_fn(|_| Share {
+            from: usize::MAX,
+            f: &mut [],
+            t: &mut [],
+        });
+        for (share, q) in shares.iter_mut().zip(1..self.partitions) {
+            let (a, b) = (self.from[q].max(lo), self.to[q].min(hi));
+            let (first, len) = (a.min(hi), b.saturating_sub(a));
+            *share = Share {
+                from: a,
+                f: std::slice::from_raw_parts_mut(self.part_f[q].add(first), len),
+                t: std::slice::from_raw_parts_mut(self.part_t[q].add(first), len),
+            };
+        }
+        Moving {
+            x: rows(self.x),
+            v: rows(self.v),
+            ve: rows(self.ve),
+            f: rows(self.f),
+            w: rows(self.w),
+            we: rows(self.we),
+            t: rows(self.t),
+            reference: std::slice::from_raw_parts(self.reference.add(lo), hi - lo),
+            base: lo,
+            shares,
+        }
+    }
+}
+
+/// The partitions thread h of a team of `threads` takes, of `np`: a contiguous block, so that
+/// a thread's pair pass reads mostly the grains its own per-grain pass has just written (a
+/// block of cell layers), and only the rows at a block's edge cross between the cores.
+fn block(h: usize, threads: usize, np: usize) -> std::ops::Range<usize> {
+    (h * np).div_ceil(threads)..((h + 1) * np).div_ceil(threads)
 }
 
 /// What the first half saw: some grain moved more than skin/2 since the list was built, in
@@ -1074,15 +1235,16 @@ fn displacement(x: [f64; 4], r: [f64; 4], floor_shift: f64) -> (f64, f64) {
     (lateral + dz * dz, lateral + boxed_dz * boxed_dz)
 }
 
-/// A step's one pass over the grains. With `PENDING`, first the last step's second half
-/// ([`FastEngine::pending`]): the partitions' shares added into F and T, their buffers zeroed,
-/// and the half-kicks v += F δt/2m, ω += T δt/2I. Then this step's first half-kick and drift
-/// (SPEC §3: v += F δt/2m, x += v δt, and the evaluation velocity), the spins' half-kick, and
-/// the list's displacement check (the reference's rule, [`displacement`]). Once read, F and T
-/// are set to the weight and zero, to which the evaluation that follows adds the contacts.
-/// So each grain's rows are read and written once a step. This portable pass does grains
-/// `from..`; the AVX2 build ([`avx2::kick_drift`]) does the groups of four before, each
-/// grain's update one 4-lane operation a quantity, and hands it the remainder.
+/// A step's one pass over the grains of `g`. With `PENDING`, first the last step's second
+/// half ([`FastEngine::pending`]): the partitions' shares added into F and T, their buffers
+/// zeroed, and the half-kicks v += F δt/2m, ω += T δt/2I. Then this step's first half-kick and
+/// drift (SPEC §3: v += F δt/2m, x += v δt, and the evaluation velocity), the spins'
+/// half-kick, and the list's displacement check (the reference's rule, [`displacement`]).
+/// Once read, F and T are set to the weight and zero, to which the evaluation that follows
+/// adds the contacts. So each grain's rows are read and written once a step. This portable
+/// pass does the grains from element `from` of `g` on; the AVX2 build ([`avx2::kick_drift`])
+/// does the groups of four before, each grain's update one 4-lane operation a quantity, and
+/// hands it the remainder.
 #[inline(always)]
 fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     g: Moving,
@@ -1097,23 +1259,24 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     } else {
         (&mut g.w[..0], &mut g.we[..0], &mut g.t[..0])
     };
-    let parts = &mut g.parts[1..];
+    let mut shares = g.shares;
     // Flags as integers, not early exits, so that the loop vectorises; `!(d < ∞)` is a NaN
     // or an ∞.
     let (mut stale, mut bad) = (0u8, 0u8);
-    for s in from..n {
-        let (mut fs, mut vs, mut xs) = (f[s].0, v[s].0, x[s].0);
+    for e in from..n {
+        let (mut fs, mut vs, mut xs) = (f[e].0, v[e].0, x[e].0);
         let (mut ts, mut ws) = if ROTATION {
-            (t[s].0, w[s].0)
+            (t[e].0, w[e].0)
         } else {
             ([0.0; 4], [0.0; 4])
         };
         if PENDING {
             // The last step's second half, as `FastEngine::completed`: the partitions' shares
             // (their buffers then zeroed for this step's evaluation), then the half-kick.
-            let shares = parts.iter_mut().take_while(|part| s >= part.from);
-            for part in shares.filter(|part| s < part.to) {
-                let (pf, pt) = (&mut part.f.0[s], &mut part.t.0[s]);
+            let s = g.base + e;
+            let held = shares.iter_mut().take_while(|share| s >= share.from);
+            for share in held.filter(|share| s - share.from < share.f.len()) {
+                let (pf, pt) = (&mut share.f[s - share.from], &mut share.t[s - share.from]);
                 for c in 0..4 {
                     fs[c] += pf.0[c];
                 }
@@ -1139,7 +1302,7 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
             xs[c] += vs[c] * k.dt;
             es[c] = if k.predicted { vs[c] + dv } else { vs[c] };
         }
-        (v[s], x[s], ve[s], f[s]) = (P4(vs), P4(xs), P4(es), k.weight);
+        (v[e], x[e], ve[e], f[e]) = (P4(vs), P4(xs), P4(es), k.weight);
         if ROTATION {
             let mut es = [0.0; 4];
             for c in 0..4 {
@@ -1147,9 +1310,9 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
                 ws[c] += dw;
                 es[c] = if k.predicted { ws[c] + dw } else { ws[c] };
             }
-            (w[s], we[s], t[s]) = (P4(ws), P4(es), P4::default());
+            (w[e], we[e], t[e]) = (P4(ws), P4(es), P4::default());
         }
-        let (moved, boxed) = displacement(xs, reference[s].0, k.floor_shift);
+        let (moved, boxed) = displacement(xs, reference[e].0, k.floor_shift);
         stale |= ((moved > k.trigger2) | (boxed > k.trigger2)) as u8;
         bad |= (!(moved < f64::INFINITY)) as u8;
     }
@@ -1159,7 +1322,8 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     }
 }
 
-/// A step's first pass by the build the CPU allows: [`avx2::kick_drift`], else [`kick_drift`].
+/// A step's first pass over `g` by the build the CPU allows: [`avx2::kick_drift`], else
+/// [`kick_drift`].
 #[inline(always)]
 fn first_half<const ROTATION: bool, const PENDING: bool>(g: Moving, k: &Kick, simd: bool) -> Moved {
     #[cfg(target_arch = "x86_64")]
@@ -1169,6 +1333,17 @@ fn first_half<const ROTATION: bool, const PENDING: bool>(g: Moving, k: &Kick, si
     }
     let _ = simd;
     kick_drift::<ROTATION, PENDING>(g, k, 0)
+}
+
+/// [`first_half`] by the build and the branches the step needs.
+#[inline(always)]
+fn first_half_of(g: Moving, k: &Kick, rotation: bool, pending: bool, simd: bool) -> Moved {
+    match (rotation, pending) {
+        (true, true) => first_half::<true, true>(g, k, simd),
+        (true, false) => first_half::<true, false>(g, k, simd),
+        (false, true) => first_half::<false, true>(g, k, simd),
+        (false, false) => first_half::<false, false>(g, k, simd),
+    }
 }
 
 /// The half-kick factors (δt/2m, δt/2I) of SPEC §3's velocity Verlet.
@@ -1464,7 +1639,7 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     #[inline]
     pub(super) unsafe fn kick_drift<const ROTATION: bool, const PENDING: bool>(
-        g: Moving,
+        mut g: Moving,
         k: &Kick,
     ) -> Moved {
         let n = g.x.len();
@@ -1482,16 +1657,17 @@ mod avx2 {
         let (x, v, ve, f) = (mptr(g.x), mptr(g.v), mptr(g.ve), mptr(g.f));
         let (w, we, t) = (mptr(g.w), mptr(g.we), mptr(g.t));
         let (weight, zero) = (_mm256_load_pd(k.weight.0.as_ptr()), _mm256_setzero_pd());
-        // The partitions' buffers and first slots, for a pending second half.
-        let np = g.parts.len();
+        // The partitions' shares by element of `g` (element e is slot base + e): rows
+        // [start, end) of a share, its first row at the pointers.
         let mut shares =
             [(std::ptr::null_mut::<f64>(), std::ptr::null_mut::<f64>()); MAX_PARTITIONS];
-        let mut share_from = [usize::MAX; MAX_PARTITIONS];
-        let mut share_to = [0; MAX_PARTITIONS];
-        for (q, part) in g.parts.iter_mut().enumerate().skip(1) {
-            assert!(part.f.0.len() >= n && (!ROTATION || part.t.0.len() >= n));
-            shares[q] = (mptr(&mut part.f.0), mptr(&mut part.t.0));
-            (share_from[q], share_to[q]) = (part.from, part.to);
+        let mut share_start = [usize::MAX; MAX_PARTITIONS];
+        let mut share_end = [0; MAX_PARTITIONS];
+        for (q, share) in g.shares.iter_mut().enumerate() {
+            assert!(share.t.len() == share.f.len());
+            shares[q] = (mptr(share.f), mptr(share.t));
+            share_start[q] = share.from - g.base;
+            share_end[q] = share_start[q].saturating_add(share.f.len());
         }
         let reference = ptr(g.reference);
         let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
@@ -1512,18 +1688,17 @@ mod avx2 {
                 };
                 if PENDING {
                     // The last step's second half, as the portable pass's.
-                    let mut q = 1;
-                    while q < np && s >= share_from[q] {
-                        if s >= share_to[q] {
-                            q += 1;
-                            continue;
-                        }
-                        let (pf, pt) = shares[q];
-                        fs = _mm256_add_pd(fs, _mm256_load_pd(pf.add(o)));
-                        _mm256_store_pd(pf.add(o), zero);
-                        if ROTATION {
-                            ts = _mm256_add_pd(ts, _mm256_load_pd(pt.add(o)));
-                            _mm256_store_pd(pt.add(o), zero);
+                    let mut q = 0;
+                    while q < MAX_PARTITIONS && s >= share_start[q] {
+                        if s < share_end[q] {
+                            let (pf, pt) = shares[q];
+                            let r = 4 * (s - share_start[q]);
+                            fs = _mm256_add_pd(fs, _mm256_load_pd(pf.add(r)));
+                            _mm256_store_pd(pf.add(r), zero);
+                            if ROTATION {
+                                ts = _mm256_add_pd(ts, _mm256_load_pd(pt.add(r)));
+                                _mm256_store_pd(pt.add(r), zero);
+                            }
                         }
                         q += 1;
                     }
