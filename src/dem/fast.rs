@@ -69,11 +69,12 @@ pub fn partitions(n: usize) -> usize {
 pub const MAX_PARTITIONS: usize = 8;
 
 /// Touching pairs each thread of a step's passes must have, else fewer threads run them.
-/// Handing a pass to the [`Pool`] costs ≈ 1.5 µs, but on this machine a second thread's share
-/// of the per-grain pass runs ≈ 3× slower per grain than the main thread's (BENCHMARKS,
-/// 2026-12-22 fifth session, profiled, not explained), so a box with few contacts runs slower
-/// on two threads (the shaken box at N = 4000: 50 against 71 Mps with every step threaded),
-/// and the pair kernel, ≈ 25 ns a pair, has to pay for it. Which thread takes a partition
+/// Handing a pass to the [`Pool`] costs ≈ 1.5 µs, but on this machine, with two threads, the
+/// upper block's share of the per-grain pass runs ≈ 3× slower per grain than the lower
+/// block's, whichever thread takes it (BENCHMARKS, 2026-12-22 fifth session: profiled, not
+/// explained). So a box with few contacts runs slower on two threads (the shaken box at
+/// N = 4000: 50 against 71 Mps with every step threaded), and the pair kernel, ≈ 25 ns a
+/// pair, has to pay for the second thread. Which thread takes a partition
 /// never changes its bits, so the choice is free.
 pub const PAIRS_PER_THREAD: usize = 2000;
 
