@@ -664,31 +664,31 @@ impl FastEngine {
         let (rotation, pending, simd) = (p.rotation, self.pending, self.simd);
         let threads = self.team();
         let lent = Lent::of(self);
-        let moved = if threads == 1 {
-            // SAFETY: the one range, used before `lent`'s borrow of `self` ends.
+        // Thread h takes the slots of its block of partitions, which its pair pass then reads
+        // (`contact_forces`); one thread's block is every slot. A slot's update does not depend
+        // on which thread does it.
+        let pass = |h: usize| {
+            let (lo, hi) = lent.slots(h, threads);
+            // SAFETY: the blocks' slot ranges are disjoint, and every pass ends before `lent`'s
+            // borrow of `self` does (`run` returns only when its threads are done).
             first_half_of(
-                unsafe { lent.range(0, lent.n) },
+                unsafe { lent.range(lo, hi) },
                 &kick,
                 rotation,
                 pending,
                 simd,
             )
+        };
+        let moved = if threads == 1 {
+            pass(0)
         } else {
-            // Thread h takes the slots of its block of partitions, which its pair pass then
-            // reads (`contact_forces`); a slot's update does not depend on which thread does it.
             let flags = AtomicU8::new(0);
-            let (lent_ref, kick, flag_ref) = (&lent, &kick, &flags);
             let pool = self.pool.as_ref().expect("set_threads starts the pool");
             pool.run(&|h: usize| {
-                if h >= threads {
-                    return;
+                if h < threads {
+                    let m = pass(h);
+                    flags.fetch_or(m.stale as u8 | (m.bad as u8) << 1, Ordering::Relaxed);
                 }
-                let (lo, hi) = lent_ref.slots(h, threads);
-                // SAFETY: the blocks' slot ranges are disjoint, and `run` returns before
-                // `lent`'s borrow of `self` ends.
-                let m = unsafe { lent_ref.range(lo, hi) };
-                let m = first_half_of(m, kick, rotation, pending, simd);
-                flag_ref.fetch_or(m.stale as u8 | (m.bad as u8) << 1, Ordering::Relaxed);
             });
             let flags = flags.into_inner();
             Moved {

@@ -14,24 +14,15 @@ impacts per period, averaged over the periods that begin in the window. So wheth
 are in the same state, and whether that state is steady, can be read off the rows.
 """
 import csv
-import math
 import os
 import re
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "ensemble-13"))
+from states import amplitude  # noqa: E402  (the one Hann-windowed amplitude of both scripts)
+
 WINDOW_S = 10.0
 TRANSIENT_S = 10.0
-
-
-def amplitude(seg, freq, dt):
-    n = len(seg)
-    c = s = 0.0
-    w = 2 * math.pi * freq * dt
-    for k, x in enumerate(seg):
-        h = 0.5 - 0.5 * math.cos(2 * math.pi * k / (n - 1))
-        c += x * h * math.cos(w * k)
-        s += x * h * math.sin(w * k)
-    return 4 * math.hypot(c, s) / n
 
 
 def peaks(seg, lo, hi, dt, step=0.02):
