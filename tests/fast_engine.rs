@@ -266,8 +266,9 @@ fn the_slot_order_is_invisible() {
 /// 6000 grains, enough for three force partitions (`dem::fast::partitions`), so that the middle
 /// one's rows end before the last slot (`Part::to`: a pending merge reads only its range), on a
 /// cubic lattice 20 × 20 × 15 pressed 0.1 % closer than touching, so that every neighbour
-/// touches (≈ 17 000 pairs: enough for two threads, `dem::fast::PAIRS_PER_THREAD`), with random
-/// velocities of up to 1 cm/s.
+/// touches (≈ 17 000 pairs), the outer ones also the floor and the sides (in every partition:
+/// each partition's grains' wall contacts go to its own buffers), with random velocities of up
+/// to 1 cm/s.
 fn partitioned_box() -> (Scene, State) {
     let mut scene = support::small_scene(6000);
     let r = scene.particles.radius_m;
@@ -299,17 +300,16 @@ fn threads_do_not_change_the_bits_and_partitions_follow_the_reference() {
     let mut two = FastEngine::new(&fast_scene, state.clone()).unwrap();
     two.set_threads(2);
     let mut reference = support::engine(&scene, EngineKind::Reference, state);
-    let threaded = 2 * pdamp::dem::fast::PAIRS_PER_THREAD as u32;
-    for step in 0..3_000 {
+    for _ in 0..3_000 {
         one.step().unwrap();
         two.step().unwrap();
         reference.step().unwrap();
-        let pairs = one.contacts().particle_pairs;
-        assert!(
-            pairs >= threaded,
-            "step {step}: {pairs} touching pairs, too few for two threads ({threaded})"
-        );
     }
+    let c = one.contacts();
+    assert!(
+        c.particle_pairs > 10_000 && c.floor > 0 && c.side > 0,
+        "{c:?}"
+    );
     assert_eq!(one.state(), two.state());
     assert_eq!(one.carry(), two.carry());
     let d = distance(&one.state(), &reference.state());

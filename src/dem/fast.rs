@@ -15,7 +15,8 @@
 //!   are read and written once a step, not four times. What the engine reports (state,
 //!   carry, energies, bed) completes the pending half with the same operations.
 //! - **Cell order.** Every [`REORDER_EVERY`] steps the grains are renumbered in the order of
-//!   the neighbour grid's cells, so the partners of a contact sit close in memory. The scene's
+//!   the neighbour grid's cells, so the partners of a contact sit close in memory: z-major for
+//!   one partition, x-major for several, so that each partition is a slab ([`Grid::rank`]). The scene's
 //!   numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
 //! - **Contacts first, then forces.** A first pass over the Verlet list writes the slots of the
 //!   pairs that touch into a compact buffer, without a branch. The force pass then
@@ -27,7 +28,8 @@
 //!   is), else SSE2; both give the same bits, because no fused multiply–add is used and every
 //!   lane does the IEEE operations of one contact or grain component.
 //! - **Walls** by [`ContactLaw::evaluate_on_axis`]: the reference's law written out for a
-//!   normal along a coordinate axis, the same values without the normal's zero terms.
+//!   normal along a coordinate axis, the same values without the normal's zero terms. Each
+//!   partition does its own grains' wall contacts, before its pairs and into its buffers.
 //! - **Partitions.** For large N the listed pairs are split by the first grain's slot into
 //!   [`partitions`] parts, each compacted and evaluated on its own, whose forces go to separate
 //!   buffers, summed in a fixed order. The number of parts depends on N only, so the bits do
@@ -67,16 +69,6 @@ pub fn partitions(n: usize) -> usize {
 
 /// The most force partitions (and so the most threads the pair pass can use).
 pub const MAX_PARTITIONS: usize = 8;
-
-/// Touching pairs each thread of a step's passes must have, else fewer threads run them.
-/// Handing a pass to the [`Pool`] costs ≈ 1.5 µs, but on this machine, with two threads, the
-/// upper block's share of the per-grain pass runs ≈ 3× slower per grain than the lower
-/// block's, whichever thread takes it (BENCHMARKS, 2026-12-22 fifth session: profiled, not
-/// explained). So a box with few contacts runs slower on two threads (the shaken box at
-/// N = 4000: 50 against 71 Mps with every step threaded), and the pair kernel, ≈ 25 ns a
-/// pair, has to pay for the second thread. Which thread takes a partition
-/// never changes its bits, so the choice is free.
-pub const PAIRS_PER_THREAD: usize = 2000;
 
 /// The pair pass's mutable buffers, lent to the threads of [`Pool::run`]: partition q's
 /// forces go to `parts[q]`, partition 0's to the engine's own `f0`, `t0`.
@@ -199,6 +191,21 @@ impl Grid {
     #[inline(always)]
     fn id(&self, [a, b, d]: [usize; 3]) -> usize {
         (d * self.dims[1] + b) * self.dims[0] + a
+    }
+
+    /// The cell's rank in the grains' order: z, then y, then x (x fastest) for one partition;
+    /// for several, x, then y, then z, so that a partition is a slab across x and a block of
+    /// partitions shares with the next only the pairs across one cell layer of a y–z plane.
+    /// Within z-major order a partition's pairs reached ≈ 1.7 partitions past it (≈ 3400 of
+    /// 16 000 slots), which the next thread then read and wrote after this one
+    /// (BENCHMARKS, 2026-12-22, sixth session).
+    #[inline(always)]
+    fn rank(&self, [a, b, d]: [usize; 3], slabs: bool) -> usize {
+        if slabs {
+            (a * self.dims[1] + b) * self.dims[2] + d
+        } else {
+            self.id([a, b, d])
+        }
     }
 
     fn cells(&self) -> usize {
@@ -369,10 +376,25 @@ struct Part {
     to: usize,
     /// Its range of the list: the listed pairs whose first slot lies in [from, next `from`).
     pairs: (usize, usize),
+    /// Its ranges of the list's wall candidates ([`List::walls`]): the candidates in
+    /// [from, next `from`), its own grains.
+    walls: [(usize, usize); 6],
     touching: Touching,
     f: Rows,
     t: Rows,
     sums: Sums,
+    wall_sums: WallSums,
+}
+
+/// A partition's wall contacts: their sums, their numbers by kind, and the first (wall index,
+/// slot, overlap) beyond the overlap guard.
+#[derive(Clone, Copy, Default)]
+struct WallSums {
+    sums: Sums,
+    floor: u32,
+    ceiling: u32,
+    side: u32,
+    first_over: Option<(usize, usize, f64)>,
 }
 
 #[derive(Clone, Copy, Default)]
@@ -540,6 +562,8 @@ impl FastEngine {
                 from: n * p / partitions(n),
                 to: n,
                 pairs: (0, 0),
+                walls: [(0, 0); 6],
+                wall_sums: WallSums::default(),
                 f: if p == 0 {
                     Rows::default()
                 } else {
@@ -590,7 +614,7 @@ impl FastEngine {
         }
     }
 
-    /// Renumber the grains in the order of the neighbour grid's cells (z, then y, then x), ties
+    /// Renumber the grains in the order of the neighbour grid's cells ([`Grid::rank`]), ties
     /// by scene index, so that the result depends on the positions only.
     fn reorder(&mut self) {
         let n = self.id.len();
@@ -598,10 +622,11 @@ impl FastEngine {
             return;
         }
         let g = Grid::over(&self.x, self.list.cutoff);
+        let slabs = self.parts.len() > 1;
         let keyed = &mut self.keyed;
         keyed.clear();
         keyed.extend((0..n).map(|k| {
-            let c = g.id(g.coords(self.x.0[k])) as u32;
+            let c = g.rank(g.coords(self.x.0[k]), slabs) as u32;
             (c, self.id[k], k as u32)
         }));
         keyed.sort_unstable();
@@ -786,12 +811,14 @@ impl FastEngine {
         }
     }
 
-    /// The threads of this step's passes: only as many as the last step's touching pairs pay
-    /// for ([`PAIRS_PER_THREAD`]; the choice never changes the bits), at most one a partition.
+    /// The threads of a step's passes: the engine's, at most one a partition. Every step is
+    /// threaded, also with few contacts: each thread's passes touch only its own block's rows
+    /// (its grains' walls and pairs, and one cell layer of the next block's), so a second
+    /// thread halves the per-grain pass, which bounds a box with few contacts (BENCHMARKS,
+    /// 2026-12-22, sixth session: the shaken box at N = 16 000, 101 against 69 Mps with a
+    /// gate on 2000 touching pairs a thread).
     fn team(&self) -> usize {
-        self.threads
-            .min(self.contacts.particle_pairs as usize / PAIRS_PER_THREAD)
-            .clamp(1, self.parts.len())
+        self.threads.clamp(1, self.parts.len())
     }
 
     /// Each partition's range of the list and of the slots it writes, after a build of the
@@ -808,6 +835,10 @@ impl FastEngine {
             let a = pi.partition_point(|&i| (i as usize) < part.from);
             let b = pi.partition_point(|&i| (i as usize) < next);
             let last = pj[a..b].iter().max().map_or(0, |&j| j as usize + 1);
+            for (range, list) in part.walls.iter_mut().zip(&self.list.walls) {
+                let at = |slot: usize| list.partition_point(|&k| (k as usize) < slot);
+                *range = (at(part.from), at(next));
+            }
             part.pairs = (a, b);
             part.to = next.max(last);
         }
@@ -859,60 +890,8 @@ impl FastEngine {
         let mut sums = Sums::default();
         let mut worst: Option<(usize, Other, f64)> = None;
         let r = p.radius;
-        // Walls: few contacts (a floor and four sides against ≈ 3 pairs per grain), with the
-        // reference's law written out for an axis-aligned normal (the same values).
-        for (m, wall) in Wall::ALL.into_iter().enumerate() {
-            let (axis, sign, plane) = p.walls.plane(wall, self.box_z);
-            for &k in &self.list.walls[m] {
-                let k = k as usize;
-                let distance = BoxWalls::distance_from_plane(sign, self.x.0[k].0[axis], plane);
-                let overlap = r - distance;
-                if overlap <= 0.0 {
-                    continue;
-                }
-                if overlap > p.max_overlap && worst.is_none() {
-                    worst = Some((k, Other::Wall(wall), overlap));
-                }
-                let ve = self.ve.0[k].0;
-                let relative_velocity = [ve[0], ve[1], ve[2] - box_v_eval];
-                let spin = if p.rotation {
-                    let we = self.we.0[k].0;
-                    [we[0], we[1], we[2]]
-                } else {
-                    [0.0; 3]
-                };
-                let (v, lever, friction) = (relative_velocity, p.lever(overlap), p.friction);
-                let out = match axis {
-                    0 => {
-                        p.pw.evaluate_on_axis::<0>(sign, overlap, v, spin, lever, friction)
-                    }
-                    1 => {
-                        p.pw.evaluate_on_axis::<1>(sign, overlap, v, spin, lever, friction)
-                    }
-                    _ => {
-                        p.pw.evaluate_on_axis::<2>(sign, overlap, v, spin, lever, friction)
-                    }
-                };
-                self.f.add(k, out.force_on_i);
-                if p.rotation {
-                    self.t.add(k, out.torque_on_i);
-                }
-                if p.friction
-                    && exceeds_coulomb(out.tangential.norm_squared(), p.pw.mu * out.normal)
-                {
-                    contacts.coulomb_violations += 1;
-                }
-                sums.f_part -= out.force_on_i.z;
-                sums.elastic += out.elastic_energy;
-                sums.normal_power += out.normal_dissipation;
-                sums.friction_power += out.friction_dissipation;
-                match wall {
-                    Wall::Floor => contacts.floor += 1,
-                    Wall::Ceiling => contacts.ceiling += 1,
-                    _ => contacts.side += 1,
-                }
-            }
-        }
+        let planes = Wall::ALL.map(|wall| p.walls.plane(wall, self.box_z));
+        let wall_lists = &self.list.walls;
 
         // Pairs: the touching ones, compacted without a branch.
         let d_contact = 2.0 * r;
@@ -943,7 +922,24 @@ impl FastEngine {
             v: &self.ve.0,
             w: &self.we.0,
         };
-        let work = |q: usize, f: &mut Rows, t: &mut Rows, tc: &mut Touching| {
+        let mut wall_ranges = [[(0, 0); 6]; MAX_PARTITIONS];
+        for (r, part) in wall_ranges.iter_mut().zip(&self.parts) {
+            *r = part.walls;
+        }
+        // Partition q's grains' wall contacts, then its pairs, into its buffers: a partition
+        // reads and writes only the rows of its own thread's block, so no wall contact crosses
+        // between the cores (BENCHMARKS, 2026-12-22, sixth session).
+        let work = |q: usize, f: &mut Rows, t: &mut Rows, tc: &mut Touching, ws: &mut WallSums| {
+            *ws = wall_contacts(
+                p,
+                &planes,
+                wall_lists,
+                &wall_ranges[q],
+                box_v_eval,
+                &g,
+                f,
+                t,
+            );
             let (a, b) = ranges[q];
             tc.reserve(b - a + LANES);
             let (m, over) = touching_pairs(
@@ -966,9 +962,11 @@ impl FastEngine {
                 .parts
                 .split_first_mut()
                 .expect("at least one partition");
-            first.sums = work(0, &mut self.f, &mut self.t, &mut first.touching);
+            let (f, t) = (&mut self.f, &mut self.t);
+            first.sums = work(0, f, t, &mut first.touching, &mut first.wall_sums);
             for (k, part) in rest.iter_mut().enumerate() {
-                part.sums = work(k + 1, &mut part.f, &mut part.t, &mut part.touching);
+                let (f, t) = (&mut part.f, &mut part.t);
+                part.sums = work(k + 1, f, t, &mut part.touching, &mut part.wall_sums);
             }
         } else {
             let shards = Shards {
@@ -993,9 +991,32 @@ impl FastEngine {
                     } else {
                         (&mut part.f, &mut part.t)
                     };
-                    part.sums = work(q, f, t, &mut part.touching);
+                    part.sums = work(q, f, t, &mut part.touching, &mut part.wall_sums);
                 }
             });
+        }
+        // The walls' sums and first overlap beyond the guard in partition order, then the
+        // pairs': with one partition, the order of a single pass over the walls, then the pairs.
+        let mut first_over: Option<(usize, usize, f64)> = None;
+        for part in &self.parts {
+            let ws = &part.wall_sums;
+            sums.f_part += ws.sums.f_part;
+            sums.elastic += ws.sums.elastic;
+            sums.normal_power += ws.sums.normal_power;
+            sums.friction_power += ws.sums.friction_power;
+            contacts.coulomb_violations += ws.sums.violations;
+            contacts.floor += ws.floor;
+            contacts.ceiling += ws.ceiling;
+            contacts.side += ws.side;
+            // The first in the order (wall, slot) of one pass over the walls.
+            if let Some(o) = ws.first_over {
+                if first_over.is_none_or(|f| (o.0, o.1) < (f.0, f.1)) {
+                    first_over = Some(o);
+                }
+            }
+        }
+        if let Some((m, slot, overlap)) = first_over {
+            worst = Some((slot, Other::Wall(Wall::ALL[m]), overlap));
         }
         let mut over = false;
         for part in &self.parts {
@@ -1039,6 +1060,78 @@ impl FastEngine {
         }
         Ok(sums)
     }
+}
+
+/// The wall contacts of the candidates `ranges` of `lists` (one range a wall, in the order of
+/// [`Wall::ALL`]), added into F and T: few contacts (a floor and four sides against ≈ 3
+/// pairs a grain), by the reference's law written out for an axis-aligned normal (the same
+/// values). `planes` are [`BoxWalls::plane`]'s at this evaluation.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn wall_contacts(
+    p: &Params,
+    planes: &[(usize, f64, f64); 6],
+    lists: &[Vec<u32>; 6],
+    ranges: &[(usize, usize); 6],
+    box_v_eval: f64,
+    g: &Grains,
+    f: &mut Rows,
+    t: &mut Rows,
+) -> WallSums {
+    let mut out = WallSums::default();
+    let r = p.radius;
+    for (m, wall) in Wall::ALL.into_iter().enumerate() {
+        let (axis, sign, plane) = planes[m];
+        let (a, b) = ranges[m];
+        for &k in &lists[m][a..b] {
+            let k = k as usize;
+            let distance = BoxWalls::distance_from_plane(sign, g.x[k].0[axis], plane);
+            let overlap = r - distance;
+            if overlap <= 0.0 {
+                continue;
+            }
+            if overlap > p.max_overlap && out.first_over.is_none() {
+                out.first_over = Some((m, k, overlap));
+            }
+            let ve = g.v[k].0;
+            let relative_velocity = [ve[0], ve[1], ve[2] - box_v_eval];
+            let spin = if p.rotation {
+                let we = g.w[k].0;
+                [we[0], we[1], we[2]]
+            } else {
+                [0.0; 3]
+            };
+            let (v, lever, friction) = (relative_velocity, p.lever(overlap), p.friction);
+            let c = match axis {
+                0 => {
+                    p.pw.evaluate_on_axis::<0>(sign, overlap, v, spin, lever, friction)
+                }
+                1 => {
+                    p.pw.evaluate_on_axis::<1>(sign, overlap, v, spin, lever, friction)
+                }
+                _ => {
+                    p.pw.evaluate_on_axis::<2>(sign, overlap, v, spin, lever, friction)
+                }
+            };
+            f.add(k, c.force_on_i);
+            if p.rotation {
+                t.add(k, c.torque_on_i);
+            }
+            if p.friction && exceeds_coulomb(c.tangential.norm_squared(), p.pw.mu * c.normal) {
+                out.sums.violations += 1;
+            }
+            out.sums.f_part -= c.force_on_i.z;
+            out.sums.elastic += c.elastic_energy;
+            out.sums.normal_power += c.normal_dissipation;
+            out.sums.friction_power += c.friction_dissipation;
+            match wall {
+                Wall::Floor => out.floor += 1,
+                Wall::Ceiling => out.ceiling += 1,
+                _ => out.side += 1,
+            }
+        }
+    }
+    out
 }
 
 /// A grain's weight (0, 0, −m g, 0): the force on it before its contacts are added.
