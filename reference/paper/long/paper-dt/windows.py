@@ -8,8 +8,9 @@ Reads the committed compact records (no pdamp build needed, standard library onl
 For each frequency, the run at the paper's δt = 8.75e-8 s (this directory, fast engine) and the
 run at the sweep's δt = 1.75e-7 s (`../f-XXX.XXXHz`, reference engine) are cut into 10-s windows
 from t = 10 s (the sweep's transient). In each window: the two largest Hann-windowed amplitudes
-of z_com between 0.3 f and 0.7 f (one-sided, as `pdamp analyze spectrum`; a 10-s window
-resolves 0.1 Hz), with their frequencies; the box's half peak-to-peak amplitude and the floor
+of z_com between 0.3 f and 0.7 f, where 10.5 and 11 Hz put their peaks around f/2, or between
+0.1 f and 0.95 f at 8 Hz, whose torus puts them at f2 and f - f2 with f2 = 1.07 Hz (one-sided,
+as `pdamp analyze spectrum`; a 10-s window resolves 0.1 Hz), with their frequencies; the box's half peak-to-peak amplitude and the floor
 impacts per period, averaged over the periods that begin in the window. So whether the two runs
 are in the same state, and whether that state is steady, can be read off the rows.
 """
@@ -23,6 +24,9 @@ from states import amplitude  # noqa: E402  (the one Hann-windowed amplitude of 
 
 WINDOW_S = 10.0
 TRANSIENT_S = 10.0
+# Where each frequency's motion puts its two largest peaks below f, as fractions of f.
+BANDS = {8.0: (0.1, 0.95)}
+BAND = (0.3, 0.7)
 
 
 def peaks(seg, lo, hi, dt, step=0.02):
@@ -53,7 +57,8 @@ def run(path, f):
         seg = z[k : k + w]
         m = sum(seg) / w
         seg = [x - m for x in seg]
-        p = peaks(seg, 0.3 * f, 0.7 * f, dt)
+        lo, hi = BANDS.get(f, BAND)
+        p = peaks(seg, lo * f, hi * f, dt)
         inside = [r for r in periods if t0 <= float(r["t_first"]) < t0 + WINDOW_S]
         half = sum((float(r["z_max"]) - float(r["z_min"])) / 2 for r in inside) / max(len(inside), 1)
         floor = sum(float(r["floor_impacts"]) for r in inside) / max(len(inside), 1)
@@ -70,7 +75,8 @@ def main():
             if rows is None:
                 print(f"{f} Hz, {label}: no record ({where})")
                 continue
-            print(f"{f} Hz, {label} ({where}): window start s, the two largest z_com peaks in 0.3-0.7 f (Hz: mm), box half p-p mm, floor impacts a period")
+            lo, hi = BANDS.get(f, BAND)
+            print(f"{f} Hz, {label} ({where}): window start s, the two largest z_com peaks in {lo}-{hi} f (Hz: mm), box half p-p mm, floor impacts a period")
             for t0, p, half, floor in rows:
                 ps = "  ".join(f"{fr:6.2f}: {1e3 * a:5.2f}" for a, fr in p)
                 print(f"  {t0:6.1f}  {ps:28s}  {1e3 * half:6.3f}  {floor:4.2f}")
