@@ -16,10 +16,14 @@
 //!   carry, energies, bed) completes the pending half with the same operations.
 //! - **Cell order.** Every [`REORDER_EVERY`] steps the grains are renumbered in the order of
 //!   the neighbour grid's cells, so the partners of a contact sit close in memory: z-major for
-//!   one partition, x-major for several, so that each partition is a slab ([`Grid::rank`]). The scene's
-//!   numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
-//! - **Contacts first, then forces.** A first pass over the Verlet list writes the slots of the
-//!   pairs that touch into a compact buffer, without a branch. The force pass then
+//!   one partition, x-major for several, so that each partition is a slab ([`Grid::rank`]).
+//!   The scene's numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
+//! - **Contacts first, then forces.** A first pass over the near pairs writes the slots of the
+//!   pairs that touch into a compact buffer, without a branch. The near pairs are the listed
+//!   pairs closer than 2R + a twentieth of the skin when last filtered ([`NEAR_FRACTION`]),
+//!   filtered again when a bound on how much closer any two grains have come since reaches
+//!   that margin ([`Moved::approach`]): a bed in flight lists many pairs that do not touch.
+//!   The touching pairs, and so the bits, are the ones the whole list gives. The force pass then
 //!   runs over touching pairs only, [`LANES`] at a time, with the viscous/Coulomb choice of
 //!   eq. 2 and the clamp of eq. 1 made by selection, not branches (one branch skips the
 //!   Coulomb lanes' √ and division where all four contacts are viscous). The AVX2 kernel
@@ -48,7 +52,7 @@ use crate::dem::pool::Pool;
 use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::{State, StepError, Vec3};
 use crate::scene::{DampingVelocity, EngineKind, Integrator, LeverArm, Motion, Scene};
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 /// Contacts evaluated together in the pair kernel: one AVX2 register of f64.
 pub const LANES: usize = 4;
@@ -60,6 +64,15 @@ pub const REORDER_EVERY: u64 = 1000;
 
 /// Skin of the Verlet list as a fraction of R, as the reference's (measured there).
 const SKIN_FRACTION: f64 = crate::dem::neighbours::SKIN_FRACTION;
+
+/// Margin of the near lists as a fraction of the skin. Each partition keeps the listed pairs
+/// closer than 2R + margin ([`Part::near`]) and looks for touching pairs among those only,
+/// until the bound on how much closer two grains have come since ([`FastEngine::near_drift`])
+/// reaches the margin. In a bed in flight most listed pairs do not touch: in the bench's box
+/// of 16 000 grains shaken at 15 Hz, late in its first 0.01 s, 17 200 listed pairs a step
+/// against 74 touching and 1040 nearer than a twentieth of the skin. Margins of 0.02–0.05
+/// skin ran that box equally fast, 0.1 and 0.2 slower (BENCHMARKS, 2026-12-23).
+const NEAR_FRACTION: f64 = 0.05;
 
 /// Number of force partitions for `n` grains: one below 2000 grains (the reduction would cost
 /// more than a second thread saves), then one per 2000 grains up to [`MAX_PARTITIONS`].
@@ -144,6 +157,8 @@ struct List {
     cutoff: f64,
     /// skin/2, m.
     trigger: f64,
+    /// The near lists' margin, [`NEAR_FRACTION`] of the skin, m.
+    margin: f64,
     radius: f64,
     pi: Vec<u32>,
     pj: Vec<u32>,
@@ -219,6 +234,7 @@ impl List {
         List {
             cutoff: 2.0 * radius + skin,
             trigger: 0.5 * skin,
+            margin: NEAR_FRACTION * skin,
             radius,
             pi: Vec::with_capacity(8 * n),
             pj: Vec::with_capacity(8 * n),
@@ -309,6 +325,12 @@ struct Touching {
 }
 
 impl Touching {
+    fn with_room(n: usize) -> Touching {
+        let mut t = Touching::default();
+        t.reserve(n);
+        t
+    }
+
     fn reserve(&mut self, n: usize) {
         for v in [&mut self.i, &mut self.j] {
             if v.len() < n {
@@ -374,16 +396,27 @@ struct Part {
     /// layers, not n − from (BENCHMARKS, 2026-12-22, fourth session: at N = 16 000, 8
     /// partitions, a settle 3.3× faster).
     to: usize,
-    /// Its range of the list: the listed pairs whose first slot lies in [from, next `from`).
-    pairs: (usize, usize),
-    /// Its ranges of the list's wall candidates ([`List::walls`]): the candidates in
-    /// [from, next `from`), its own grains.
-    walls: [(usize, usize); 6],
+    /// Its ranges of the list, set at each build.
+    ranges: Ranges,
+    /// Its listed pairs closer than 2R + margin when last filtered ([`NEAR_FRACTION`]), in
+    /// list order: a superset of its touching pairs while [`FastEngine::near_drift`] is below
+    /// the margin, so `touching` is the same found from these as from the whole range.
+    near: Touching,
     touching: Touching,
     f: Rows,
     t: Rows,
     sums: Sums,
     wall_sums: WallSums,
+}
+
+/// A partition's ranges of the Verlet list ([`FastEngine::split_list`]).
+#[derive(Clone, Copy, Default)]
+struct Ranges {
+    /// The listed pairs whose first slot lies in [from, next `from`).
+    pairs: (usize, usize),
+    /// The wall candidates ([`List::walls`]) in [from, next `from`), its own grains, a range a
+    /// wall.
+    walls: [(usize, usize); 6],
 }
 
 /// A partition's wall contacts: their sums, their numbers by kind, and the first (wall index,
@@ -404,6 +437,17 @@ struct Sums {
     normal_power: f64,
     friction_power: f64,
     violations: u64,
+}
+
+impl Sums {
+    /// Add `o`'s into these: the one fold of a partition's walls' and pairs' sums.
+    fn add(&mut self, o: &Sums) {
+        self.f_part += o.f_part;
+        self.elastic += o.elastic;
+        self.normal_power += o.normal_power;
+        self.friction_power += o.friction_power;
+        self.violations += o.violations;
+    }
 }
 
 /// Constants of the pair kernel.
@@ -441,6 +485,11 @@ pub struct FastEngine {
     /// does the same operations for what the engine reports. False after `new` and `resume`.
     pending: bool,
     list: List,
+    /// A bound, m, on how much closer any two grains have come since the near lists were
+    /// filtered ([`Part::near`]): the sum of the steps' [`Moved::approach`]. ∞ until the first
+    /// filter. A pair filtered out was at least 2R + margin apart, so it cannot touch before
+    /// this reaches the margin, when the lists are filtered again.
+    near_drift: f64,
     parts: Vec<Part>,
     box_accel: f64,
     f_part: f64,
@@ -461,7 +510,8 @@ pub struct FastEngine {
 }
 
 impl FastEngine {
-    /// Build the engine and evaluate the forces of the initial state, as [`crate::dem::Engine::new`].
+    /// Build the engine and evaluate the forces of the initial state, as
+    /// [`crate::dem::Engine::new`].
     pub fn new(scene: &Scene, state: State) -> Result<FastEngine, StepError> {
         let n = state.positions.len();
         let rows = |v: &[Vec3]| Rows::from_vecs(v.iter().copied());
@@ -561,8 +611,7 @@ impl FastEngine {
             .map(|p| Part {
                 from: n * p / partitions(n),
                 to: n,
-                pairs: (0, 0),
-                walls: [(0, 0); 6],
+                ranges: Ranges::default(),
                 wall_sums: WallSums::default(),
                 f: if p == 0 {
                     Rows::default()
@@ -576,11 +625,8 @@ impl FastEngine {
                 },
                 sums: Sums::default(),
                 // The list's initial capacity, so that a warm step does not allocate.
-                touching: {
-                    let mut t = Touching::default();
-                    t.reserve(8 * n + LANES);
-                    t
-                },
+                near: Touching::with_room(8 * n + LANES),
+                touching: Touching::with_room(8 * n + LANES),
             })
             .collect();
         FastEngine {
@@ -598,6 +644,7 @@ impl FastEngine {
             we: Rows::zeros(n),
             id,
             pending: false,
+            near_drift: f64::INFINITY,
             parts,
             box_accel: 0.0,
             f_part: 0.0,
@@ -707,22 +754,20 @@ impl FastEngine {
         let moved = if threads == 1 {
             pass(0)
         } else {
-            let flags = AtomicU8::new(0);
+            let seen = Mutex::new(Moved::none());
             let pool = self.pool.as_ref().expect("set_threads starts the pool");
             pool.run(&|h: usize| {
                 if h < threads {
                     let m = pass(h);
-                    flags.fetch_or(m.stale as u8 | (m.bad as u8) << 1, Ordering::Relaxed);
+                    let mut seen = seen.lock().unwrap_or_else(PoisonError::into_inner);
+                    *seen = seen.merge(m);
                 }
             });
-            let flags = flags.into_inner();
-            Moved {
-                stale: flags & 1 != 0,
-                bad: flags & 2 != 0,
-            }
+            seen.into_inner().unwrap_or_else(PoisonError::into_inner)
         };
         drop(lent);
         self.pending = false;
+        self.near_drift += moved.approach(dt);
         let stale = if moved.bad {
             // The first grain the pass flagged, by its rule.
             let reference = &self.list.reference.0;
@@ -771,13 +816,18 @@ impl FastEngine {
             self.list.rebuild(&self.x, &self.params.walls, self.box_z);
             self.split_list();
         }
+        // `!(<)`: a NaN bound filters too.
+        let refilter = stale || reorder || !(self.near_drift < self.list.margin);
+        if refilter {
+            self.near_drift = 0.0;
+        }
         if !(self.box_z.is_finite() && box_v_eval.is_finite()) {
             return Err(StepError::NonFinite {
                 time_s: t,
                 particle: usize::MAX,
             });
         }
-        let sums = self.contact_forces(box_v_eval)?;
+        let sums = self.contact_forces(box_v_eval, refilter)?;
         self.f_part = sums.f_part;
         self.elastic = sums.elastic;
         let p = &self.params;
@@ -835,11 +885,11 @@ impl FastEngine {
             let a = pi.partition_point(|&i| (i as usize) < part.from);
             let b = pi.partition_point(|&i| (i as usize) < next);
             let last = pj[a..b].iter().max().map_or(0, |&j| j as usize + 1);
-            for (range, list) in part.walls.iter_mut().zip(&self.list.walls) {
+            for (range, list) in part.ranges.walls.iter_mut().zip(&self.list.walls) {
                 let at = |slot: usize| list.partition_point(|&k| (k as usize) < slot);
                 *range = (at(part.from), at(next));
             }
-            part.pairs = (a, b);
+            part.ranges.pairs = (a, b);
             part.to = next.max(last);
         }
     }
@@ -881,7 +931,7 @@ impl FastEngine {
     }
 
     #[inline(always)]
-    fn contact_forces(&mut self, box_v_eval: f64) -> Result<Sums, StepError> {
+    fn contact_forces(&mut self, box_v_eval: f64, refilter: bool) -> Result<Sums, StepError> {
         let p = &self.params;
         let mut contacts = Contacts {
             coulomb_violations: self.contacts.coulomb_violations,
@@ -898,6 +948,8 @@ impl FastEngine {
         let c2 = d_contact * d_contact;
         let guard = d_contact - p.max_overlap;
         let guard2 = guard * guard;
+        let near = d_contact + self.list.margin;
+        let near2 = near * near;
         let pl = PairLaw {
             law: p.pp,
             d_contact,
@@ -913,45 +965,46 @@ impl FastEngine {
         // its touching pairs and runs the kernel over them, so the whole pair pass is parallel
         // and the pairs are summed in the order a single pass would take them.
         let (pi, pj) = (&self.list.pi, &self.list.pj);
-        let mut ranges = [(0, 0); MAX_PARTITIONS];
-        for (r, part) in ranges.iter_mut().zip(&self.parts) {
-            *r = part.pairs;
-        }
+        // A copy, so that `work` reads them while the partitions are lent to it mutably.
+        let ranges: [Ranges; MAX_PARTITIONS] =
+            std::array::from_fn(|q| self.parts.get(q).map_or_else(Ranges::default, |p| p.ranges));
         let g = Grains {
             x: &self.x.0,
             v: &self.ve.0,
             w: &self.we.0,
         };
-        let mut wall_ranges = [[(0, 0); 6]; MAX_PARTITIONS];
-        for (r, part) in wall_ranges.iter_mut().zip(&self.parts) {
-            *r = part.walls;
-        }
         // Partition q's grains' wall contacts, then its pairs, into its buffers: a partition
         // reads and writes only the rows of its own thread's block, so no wall contact crosses
-        // between the cores (BENCHMARKS, 2026-12-22, sixth session).
-        let work = |q: usize, f: &mut Rows, t: &mut Rows, tc: &mut Touching, ws: &mut WallSums| {
+        // between the cores (BENCHMARKS, 2026-12-22, sixth session). Its touching pairs are
+        // found among its near pairs, which are its listed pairs filtered by the same branchless
+        // compaction when `refilter` says so.
+        let work = |q: usize,
+                    f: &mut Rows,
+                    t: &mut Rows,
+                    near: &mut Touching,
+                    tc: &mut Touching,
+                    ws: &mut WallSums| {
             *ws = wall_contacts(
                 p,
                 &planes,
                 wall_lists,
-                &wall_ranges[q],
+                &ranges[q].walls,
                 box_v_eval,
                 &g,
                 f,
                 t,
             );
-            let (a, b) = ranges[q];
-            tc.reserve(b - a + LANES);
-            let (m, over) = touching_pairs(
-                g.x,
-                &pi[a..b],
-                &pj[a..b],
-                c2,
-                guard2,
-                &mut tc.i,
-                &mut tc.j,
-                simd,
-            );
+            if refilter {
+                let (a, b) = ranges[q].pairs;
+                near.reserve(b - a + LANES);
+                let (i, j) = (&mut near.i, &mut near.j);
+                let never = f64::NEG_INFINITY;
+                (near.len, _) = touching_pairs(g.x, &pi[a..b], &pj[a..b], near2, never, i, j, simd);
+            }
+            let k = near.len;
+            tc.reserve(k + LANES);
+            let (i, j) = (&near.i[..k], &near.j[..k]);
+            let (m, over) = touching_pairs(g.x, i, j, c2, guard2, &mut tc.i, &mut tc.j, simd);
             tc.len = m;
             tc.over = over;
             pair_range(&pl, tc, 0, m, &g, f, t, friction, rotation, simd)
@@ -963,10 +1016,12 @@ impl FastEngine {
                 .split_first_mut()
                 .expect("at least one partition");
             let (f, t) = (&mut self.f, &mut self.t);
-            first.sums = work(0, f, t, &mut first.touching, &mut first.wall_sums);
+            let (near, tc, ws) = (&mut first.near, &mut first.touching, &mut first.wall_sums);
+            first.sums = work(0, f, t, near, tc, ws);
             for (k, part) in rest.iter_mut().enumerate() {
                 let (f, t) = (&mut part.f, &mut part.t);
-                part.sums = work(k + 1, f, t, &mut part.touching, &mut part.wall_sums);
+                let (near, tc, ws) = (&mut part.near, &mut part.touching, &mut part.wall_sums);
+                part.sums = work(k + 1, f, t, near, tc, ws);
             }
         } else {
             let shards = Shards {
@@ -991,7 +1046,8 @@ impl FastEngine {
                     } else {
                         (&mut part.f, &mut part.t)
                     };
-                    part.sums = work(q, f, t, &mut part.touching, &mut part.wall_sums);
+                    let (near, tc, ws) = (&mut part.near, &mut part.touching, &mut part.wall_sums);
+                    part.sums = work(q, f, t, near, tc, ws);
                 }
             });
         }
@@ -1000,11 +1056,7 @@ impl FastEngine {
         let mut first_over: Option<(usize, usize, f64)> = None;
         for part in &self.parts {
             let ws = &part.wall_sums;
-            sums.f_part += ws.sums.f_part;
-            sums.elastic += ws.sums.elastic;
-            sums.normal_power += ws.sums.normal_power;
-            sums.friction_power += ws.sums.friction_power;
-            contacts.coulomb_violations += ws.sums.violations;
+            sums.add(&ws.sums);
             contacts.floor += ws.floor;
             contacts.ceiling += ws.ceiling;
             contacts.side += ws.side;
@@ -1020,13 +1072,12 @@ impl FastEngine {
         }
         let mut over = false;
         for part in &self.parts {
-            sums.elastic += part.sums.elastic;
-            sums.normal_power += part.sums.normal_power;
-            sums.friction_power += part.sums.friction_power;
-            contacts.coulomb_violations += part.sums.violations;
+            // The pairs' f_part is 0: they push on no wall.
+            sums.add(&part.sums);
             contacts.particle_pairs += part.touching.len as u32;
             over |= part.touching.over;
         }
+        contacts.coulomb_violations += sums.violations;
         if worst.is_none() && over {
             // The first pair beyond the guard, in the order the reference reports (pairs
             // sorted): the partitions' touching pairs in partition order.
@@ -1311,10 +1362,58 @@ fn block(h: usize, threads: usize, np: usize) -> std::ops::Range<usize> {
 }
 
 /// What the first half saw: some grain moved more than skin/2 since the list was built, in
-/// the lab frame or relative to the box (`stale`); some position is not finite (`bad`).
+/// the lab frame or relative to the box (`stale`); some position is not finite (`bad`); and
+/// the least and largest drift velocity v(n + ½) and largest |x| by component, which bound how
+/// far any two grains came closer in this step ([`Moved::approach`]).
+#[derive(Clone, Copy)]
 struct Moved {
     stale: bool,
     bad: bool,
+    v_lo: [f64; 4],
+    v_hi: [f64; 4],
+    x_abs: [f64; 4],
+}
+
+impl Moved {
+    /// Nothing seen yet: the identity of [`Moved::merge`].
+    fn none() -> Moved {
+        Moved {
+            stale: false,
+            bad: false,
+            v_lo: [f64::INFINITY; 4],
+            v_hi: [f64::NEG_INFINITY; 4],
+            x_abs: [0.0; 4],
+        }
+    }
+
+    /// What two passes over disjoint grains saw together.
+    fn merge(self, o: Moved) -> Moved {
+        let each = |a: [f64; 4], b: [f64; 4], f: fn(f64, f64) -> f64| {
+            std::array::from_fn(|c| f(a[c], b[c]))
+        };
+        Moved {
+            stale: self.stale || o.stale,
+            bad: self.bad || o.bad,
+            v_lo: each(self.v_lo, o.v_lo, f64::min),
+            v_hi: each(self.v_hi, o.v_hi, f64::max),
+            x_abs: each(self.x_abs, o.x_abs, f64::max),
+        }
+    }
+
+    /// A bound, m, on how much closer any two grains came in this step's drift x += v δt: the
+    /// difference of two grains' velocities is at most (v_hi − v_lo) in each component, and
+    /// the drift's rounding at most a few ulps of the largest coordinate (a grain that does
+    /// not drift has v_lo = v_hi, and adds nothing). Infinite if a velocity is not finite.
+    fn approach(&self, dt: f64) -> f64 {
+        let spread2: f64 = (0..3).map(|c| (self.v_hi[c] - self.v_lo[c]).powi(2)).sum();
+        let x_max = self.x_abs[..3].iter().fold(0.0_f64, |a, &b| a.max(b));
+        let bound = spread2.sqrt() * dt * (1.0 + 8.0 * f64::EPSILON) + 16.0 * f64::EPSILON * x_max;
+        if bound.is_nan() {
+            f64::INFINITY
+        } else {
+            bound
+        }
+    }
 }
 
 /// A grain's squared displacement from its position `r` at the list's build, in the lab frame
@@ -1357,6 +1456,8 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     // Flags as integers, not early exits, so that the loop vectorises; `!(d < ∞)` is a NaN
     // or an ∞.
     let (mut stale, mut bad) = (0u8, 0u8);
+    let (mut v_lo, mut v_hi, mut x_abs) =
+        ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4], [0.0_f64; 4]);
     for e in from..n {
         let (mut fs, mut vs, mut xs) = (f[e].0, v[e].0, x[e].0);
         let (mut ts, mut ws) = if ROTATION {
@@ -1395,6 +1496,9 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
             vs[c] += dv;
             xs[c] += vs[c] * k.dt;
             es[c] = if k.predicted { vs[c] + dv } else { vs[c] };
+            v_lo[c] = v_lo[c].min(vs[c]);
+            v_hi[c] = v_hi[c].max(vs[c]);
+            x_abs[c] = x_abs[c].max(xs[c].abs());
         }
         (v[e], x[e], ve[e], f[e]) = (P4(vs), P4(xs), P4(es), k.weight);
         if ROTATION {
@@ -1413,6 +1517,9 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     Moved {
         stale: stale != 0,
         bad: bad != 0,
+        v_lo,
+        v_hi,
+        x_abs,
     }
 }
 
@@ -1765,6 +1872,8 @@ mod avx2 {
         }
         let reference = ptr(g.reference);
         let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let (mut v_lo, mut v_hi) = (set(f64::INFINITY), set(f64::NEG_INFINITY));
+        let (mut x_abs, sign) = (zero, set(-0.0));
         let full = n / LANES * LANES;
         let mut s = 0;
         while s < full {
@@ -1807,6 +1916,12 @@ mod avx2 {
                 let xn = _mm256_add_pd(_mm256_load_pd(x.add(o)), _mm256_mul_pd(vn, dt));
                 _mm256_store_pd(v.add(o), vn);
                 _mm256_store_pd(x.add(o), xn);
+                // The new value as the first operand: where it is a NaN the instruction
+                // returns the second, so a NaN is skipped, as by `f64::min` (and is caught as
+                // a non-finite position).
+                v_lo = _mm256_min_pd(vn, v_lo);
+                v_hi = _mm256_max_pd(vn, v_hi);
+                x_abs = _mm256_max_pd(_mm256_andnot_pd(sign, xn), x_abs);
                 _mm256_store_pd(
                     ve.add(o),
                     _mm256_blendv_pd(vn, _mm256_add_pd(vn, dv), predicted),
@@ -1844,10 +1959,13 @@ mod avx2 {
             s += LANES;
         }
         let rest = super::kick_drift::<ROTATION, PENDING>(g, k, full);
-        Moved {
-            stale: rest.stale || _mm256_movemask_pd(stale) != 0,
-            bad: rest.bad || _mm256_movemask_pd(bad) != 0,
-        }
+        rest.merge(Moved {
+            stale: _mm256_movemask_pd(stale) != 0,
+            bad: _mm256_movemask_pd(bad) != 0,
+            v_lo: lanes(v_lo),
+            v_hi: lanes(v_hi),
+            x_abs: lanes(x_abs),
+        })
     }
 
     /// The four lanes' rows (x_l, y_l, z_l, 0) of three component registers: the inverse of
@@ -2278,5 +2396,95 @@ impl DemEngine for FastEngine {
     /// the AVX2 ones; the same bits (`tests/fast_engine.rs`).
     fn set_simd(&mut self, on: bool) {
         self.simd = on && simd_available();
+    }
+}
+
+/// The near lists ([`Part::near`], [`FastEngine::near_drift`]): at every step every listed pair
+/// that could touch is in its partition's near list, and filtering the lists only when the
+/// approach bound reaches the margin gives the bits of filtering them every step. Catches an
+/// approach bound that is too small (a touching pair left out: a force dropped), a merge of
+/// the threads' bounds that loses one, and lists that are never filtered again. Here, not in
+/// `tests/`, because the lists are the engine's private state.
+#[cfg(test)]
+mod near_lists {
+    use super::*;
+    use crate::dem::rng::SplitMix64;
+
+    /// 4000 grains (two partitions) on a cubic lattice 20 × 20 × 10, 0.2 % of 2R apart (more
+    /// than the margin, so no pair is near at the start), with random velocities of up to
+    /// 1 m/s a component in a fixed box: pairs close in from every direction within ≈ 70 steps.
+    fn gas() -> (Scene, State) {
+        let mut scene = Scene::paper();
+        scene.particles.count = 4000;
+        scene.primary.motion = Motion::Fixed;
+        let r = scene.particles.radius_m;
+        let pitch = 2.0 * r * (1.0 + 2e-3);
+        scene.enclosure.lx_m = 20.0 * pitch;
+        scene.enclosure.ly_m = 20.0 * pitch;
+        let mut state = crate::dem::prepare::fill(&scene);
+        let mut rng = SplitMix64::new(7);
+        for (k, (x, v)) in state
+            .positions
+            .iter_mut()
+            .zip(&mut state.velocities)
+            .enumerate()
+        {
+            let at = |i: usize| (i as f64 + 0.5) * pitch;
+            *x = Vec3::new(at(k % 20), at((k / 20) % 20), at(k / 400));
+            *v = Vec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric());
+        }
+        (scene, state)
+    }
+
+    #[test]
+    fn every_pair_that_can_touch_is_near_and_lazy_filters_keep_the_bits() {
+        let (mut scene, state) = gas();
+        scene.run.engine = EngineKind::Fast;
+        assert_eq!(partitions(state.positions.len()), 2);
+        let mut lazy = FastEngine::new(&scene, state.clone()).unwrap();
+        lazy.set_threads(2);
+        // A zero margin: the lists are filtered at every step, as before the near lists.
+        let mut eager = FastEngine::new(&scene, state).unwrap();
+        eager.list.margin = 0.0;
+        let (steps, mut filters, mut touching) = (3000, 0, 0);
+        for _ in 0..steps {
+            lazy.step().unwrap();
+            eager.step().unwrap();
+            filters += (lazy.near_drift == 0.0) as usize;
+            touching += lazy.contacts.particle_pairs as usize;
+            let reach = 2.0 * lazy.params.radius + lazy.list.margin - lazy.near_drift;
+            assert!(
+                reach > 2.0 * lazy.params.radius,
+                "drift {:e} m",
+                lazy.near_drift
+            );
+            for part in &lazy.parts {
+                let near = &part.near;
+                let near: Vec<(u32, u32)> = near.i[..near.len]
+                    .iter()
+                    .copied()
+                    .zip(near.j[..near.len].iter().copied())
+                    .collect();
+                for k in part.ranges.pairs.0..part.ranges.pairs.1 {
+                    let (i, j) = (lazy.list.pi[k], lazy.list.pj[k]);
+                    let d = (lazy.x.get(i as usize) - lazy.x.get(j as usize)).norm();
+                    assert!(
+                        d >= reach || near.binary_search(&(i, j)).is_ok(),
+                        "slots {i}, {j} at {d:e} m are not near (reach {reach:e} m) at step {}",
+                        lazy.step
+                    );
+                }
+            }
+        }
+        assert!(
+            touching > 10 * steps,
+            "{touching} touching pair-steps: the grains must meet"
+        );
+        assert!(
+            (5..steps / 5).contains(&filters),
+            "{filters} filters in {steps} steps: lazily, but more than once"
+        );
+        assert_eq!(lazy.state(), eager.state());
+        assert_eq!(lazy.carry(), eager.carry());
     }
 }
