@@ -777,7 +777,7 @@ impl FastEngine {
         } else {
             Ok(moved.stale || self.list.builds == 0)
         };
-        let reorder = self.step % REORDER_EVERY == 0;
+        let reorder = self.step.is_multiple_of(REORDER_EVERY);
         self.evaluate(box_v_eval, stale, reorder)?;
         // The grains' second half-kick is left to the next step's first pass (`pending`).
         self.pending = true;
@@ -1472,13 +1472,13 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
             let held = shares.iter_mut().take_while(|share| s >= share.from);
             for share in held.filter(|share| s - share.from < share.f.len()) {
                 let (pf, pt) = (&mut share.f[s - share.from], &mut share.t[s - share.from]);
-                for c in 0..4 {
-                    fs[c] += pf.0[c];
+                for (a, b) in fs.iter_mut().zip(pf.0) {
+                    *a += b;
                 }
                 *pf = P4::default();
                 if ROTATION {
-                    for c in 0..4 {
-                        ts[c] += pt.0[c];
+                    for (a, b) in ts.iter_mut().zip(pt.0) {
+                        *a += b;
                     }
                     *pt = P4::default();
                 }
@@ -2436,55 +2436,70 @@ mod near_lists {
         (scene, state)
     }
 
+    /// Asserts that every listed pair of `e` closer than 2R + margin − near_drift is in its
+    /// partition's near list (so every touching pair is); returns whether the lists were
+    /// filtered in the last step.
+    fn check_near(e: &FastEngine, label: &str) -> bool {
+        let reach = 2.0 * e.params.radius + e.list.margin - e.near_drift;
+        assert!(
+            reach > 2.0 * e.params.radius,
+            "{label}: drift {:e} m",
+            e.near_drift
+        );
+        for part in &e.parts {
+            let near = &part.near;
+            let near: Vec<(u32, u32)> = (near.i[..near.len].iter().copied())
+                .zip(near.j[..near.len].iter().copied())
+                .collect();
+            for k in part.ranges.pairs.0..part.ranges.pairs.1 {
+                let (i, j) = (e.list.pi[k], e.list.pj[k]);
+                let d = (e.x.get(i as usize) - e.x.get(j as usize)).norm();
+                assert!(
+                    d >= reach || near.binary_search(&(i, j)).is_ok(),
+                    "{label}: slots {i}, {j} at {d:e} m are not near (reach {reach:e} m) at step {}",
+                    e.step
+                );
+            }
+        }
+        e.near_drift == 0.0
+    }
+
     #[test]
     fn every_pair_that_can_touch_is_near_and_lazy_filters_keep_the_bits() {
         let (mut scene, state) = gas();
         scene.run.engine = EngineKind::Fast;
         assert_eq!(partitions(state.positions.len()), 2);
+        // The AVX2 pass on two threads (where the CPU has it), and the portable pass on one:
+        // each keeps its own velocity spread.
         let mut lazy = FastEngine::new(&scene, state.clone()).unwrap();
         lazy.set_threads(2);
+        let mut portable = FastEngine::new(&scene, state.clone()).unwrap();
+        portable.set_simd(false);
         // A zero margin: the lists are filtered at every step, as before the near lists.
         let mut eager = FastEngine::new(&scene, state).unwrap();
         eager.list.margin = 0.0;
-        let (steps, mut filters, mut touching) = (3000, 0, 0);
+        let (steps, mut filters, mut touching) = (3000, [0; 2], 0);
         for _ in 0..steps {
-            lazy.step().unwrap();
-            eager.step().unwrap();
-            filters += (lazy.near_drift == 0.0) as usize;
-            touching += lazy.contacts.particle_pairs as usize;
-            let reach = 2.0 * lazy.params.radius + lazy.list.margin - lazy.near_drift;
-            assert!(
-                reach > 2.0 * lazy.params.radius,
-                "drift {:e} m",
-                lazy.near_drift
-            );
-            for part in &lazy.parts {
-                let near = &part.near;
-                let near: Vec<(u32, u32)> = near.i[..near.len]
-                    .iter()
-                    .copied()
-                    .zip(near.j[..near.len].iter().copied())
-                    .collect();
-                for k in part.ranges.pairs.0..part.ranges.pairs.1 {
-                    let (i, j) = (lazy.list.pi[k], lazy.list.pj[k]);
-                    let d = (lazy.x.get(i as usize) - lazy.x.get(j as usize)).norm();
-                    assert!(
-                        d >= reach || near.binary_search(&(i, j)).is_ok(),
-                        "slots {i}, {j} at {d:e} m are not near (reach {reach:e} m) at step {}",
-                        lazy.step
-                    );
-                }
+            for e in [&mut lazy, &mut portable, &mut eager] {
+                e.step().unwrap();
             }
+            filters[0] += check_near(&lazy, "AVX2, two threads") as usize;
+            filters[1] += check_near(&portable, "portable") as usize;
+            touching += lazy.contacts.particle_pairs as usize;
         }
         assert!(
             touching > 10 * steps,
             "{touching} touching pair-steps: the grains must meet"
         );
-        assert!(
-            (5..steps / 5).contains(&filters),
-            "{filters} filters in {steps} steps: lazily, but more than once"
-        );
-        assert_eq!(lazy.state(), eager.state());
-        assert_eq!(lazy.carry(), eager.carry());
+        for f in filters {
+            assert!(
+                (5..steps / 5).contains(&f),
+                "{f} filters in {steps} steps: lazily, but more than once"
+            );
+        }
+        for e in [&lazy, &portable] {
+            assert_eq!(e.state(), eager.state());
+            assert_eq!(e.carry(), eager.carry());
+        }
     }
 }
