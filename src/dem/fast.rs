@@ -735,37 +735,40 @@ impl FastEngine {
         };
         let (rotation, pending, simd) = (p.rotation, self.pending, self.simd);
         let threads = self.team();
-        let lent = Lent::of(self);
-        // Thread h takes the slots of its block of partitions, which its pair pass then reads
-        // (`contact_forces`); one thread's block is every slot. A slot's update does not depend
-        // on which thread does it.
-        let pass = |h: usize| {
-            let (lo, hi) = lent.slots(h, threads);
-            // SAFETY: the blocks' slot ranges are disjoint, and every pass ends before `lent`'s
-            // borrow of `self` does (`run` returns only when its threads are done).
-            first_half_of(
-                unsafe { lent.range(lo, hi) },
-                &kick,
-                rotation,
-                pending,
-                simd,
-            )
+        // The rows are lent to the passes for this block only (`Lent` holds raw pointers).
+        let moved = {
+            let lent = Lent::of(self);
+            // Thread h takes the slots of its block of partitions, which its pair pass then
+            // reads (`contact_forces`); one thread's block is every slot. A slot's update does
+            // not depend on which thread does it.
+            let pass = |h: usize| {
+                let (lo, hi) = lent.slots(h, threads);
+                // SAFETY: the blocks' slot ranges are disjoint, and every pass ends before this
+                // block, and so `lent`'s loan of `self`'s rows, does (`run` returns only when its
+                // threads are done).
+                first_half_of(
+                    unsafe { lent.range(lo, hi) },
+                    &kick,
+                    rotation,
+                    pending,
+                    simd,
+                )
+            };
+            if threads == 1 {
+                pass(0)
+            } else {
+                let seen = Mutex::new(Moved::none());
+                let pool = self.pool.as_ref().expect("set_threads starts the pool");
+                pool.run(&|h: usize| {
+                    if h < threads {
+                        let m = pass(h);
+                        let mut seen = seen.lock().unwrap_or_else(PoisonError::into_inner);
+                        *seen = seen.merge(m);
+                    }
+                });
+                seen.into_inner().unwrap_or_else(PoisonError::into_inner)
+            }
         };
-        let moved = if threads == 1 {
-            pass(0)
-        } else {
-            let seen = Mutex::new(Moved::none());
-            let pool = self.pool.as_ref().expect("set_threads starts the pool");
-            pool.run(&|h: usize| {
-                if h < threads {
-                    let m = pass(h);
-                    let mut seen = seen.lock().unwrap_or_else(PoisonError::into_inner);
-                    *seen = seen.merge(m);
-                }
-            });
-            seen.into_inner().unwrap_or_else(PoisonError::into_inner)
-        };
-        drop(lent);
         self.pending = false;
         self.near_drift += moved.approach(dt);
         let stale = if moved.bad {
@@ -2456,7 +2459,7 @@ mod near_lists {
                 let d = (e.x.get(i as usize) - e.x.get(j as usize)).norm();
                 assert!(
                     d >= reach || near.binary_search(&(i, j)).is_ok(),
-                    "{label}: slots {i}, {j} at {d:e} m are not near (reach {reach:e} m) at step {}",
+                    "{label}, step {}: slots {i}, {j} at {d:e} m not near (reach {reach:e} m)",
                     e.step
                 );
             }
