@@ -10,8 +10,9 @@ run at the sweep's δt = 1.75e-7 s (`../f-XXX.XXXHz`, reference engine) are cut 
 from t = 10 s (the sweep's transient). In each window: the two largest Hann-windowed amplitudes
 of z_com between 0.3 f and 0.7 f, where 10.5 and 11 Hz put their peaks around f/2, or between
 0.1 f and 0.95 f at 8 Hz, whose torus puts them at f2 and f - f2 with f2 = 1.07 Hz (one-sided,
-as `pdamp analyze spectrum`; a 10-s window resolves 0.1 Hz), with their frequencies; the box's half peak-to-peak amplitude and the floor
-impacts per period, averaged over the periods that begin in the window. So whether the two runs
+as `pdamp analyze spectrum`; a 10-s window resolves 0.1 Hz), with their frequencies; the box's
+half peak-to-peak amplitude and the floor impacts per period, averaged over the periods that
+begin in the window. So whether the two runs
 are in the same state, and whether that state is steady, can be read off the rows.
 """
 import csv
