@@ -400,7 +400,8 @@ struct Part {
     ranges: Ranges,
     /// Its listed pairs closer than 2R + margin when last filtered ([`NEAR_FRACTION`]), in
     /// list order: a superset of its touching pairs while [`FastEngine::near_drift`] is below
-    /// the margin, so `touching` is the same found from these as from the whole range.
+    /// the margin, so `touching` is the same found from these as from the whole range (its
+    /// `over` is not used: the guard is checked on `touching`).
     near: Touching,
     touching: Touching,
     f: Rows,
@@ -1459,8 +1460,8 @@ fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     // Flags as integers, not early exits, so that the loop vectorises; `!(d < ∞)` is a NaN
     // or an ∞.
     let (mut stale, mut bad) = (0u8, 0u8);
-    let (mut v_lo, mut v_hi, mut x_abs) =
-        ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4], [0.0_f64; 4]);
+    let none = Moved::none();
+    let (mut v_lo, mut v_hi, mut x_abs) = (none.v_lo, none.v_hi, none.x_abs);
     for e in from..n {
         let (mut fs, mut vs, mut xs) = (f[e].0, v[e].0, x[e].0);
         let (mut ts, mut ws) = if ROTATION {
