@@ -3,8 +3,11 @@
 //! munged started here under a temporary directory), and merged with `pdamp sweep collect`,
 //! writes the same sweep.csv bytes as `pdamp sweep` on this machine; resubmitting the
 //! finished array redoes nothing.
+//! The plan's directory is named with blanks, quotes, `$( )`, `%` and `#` (issue 40): Slurm
+//! must read its #SBATCH --output whole, with one log a task, and the shell run none of it.
 //! Catches: a task index that maps to the wrong frequency, tasks that settle different beds,
-//! a collect that depends on where the runs happened, a script that cannot run unattended.
+//! a collect that depends on where the runs happened, a script that cannot run unattended,
+//! a path Slurm or the shell reads other than as it was written.
 //!
 //! Needs the Debian packages slurm-wlm and munge (`.ci/run` installs them and sets
 //! PDAMP_REQUIRE_SLURM=1, which turns their absence into a failure instead of a skip).
@@ -240,7 +243,13 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
     );
 
     let cluster = Cluster::start(&d.join("slurm"));
-    let remote = d.join("remote");
+    // A directory name hostile to a naive script (issue 40): blanks, both quotes, a command
+    // substitution that would leave a file in $HOME, a `%` Slurm would expand, a `#` that
+    // would start a comment on the #SBATCH line.
+    let pwned =
+        std::path::Path::new(&std::env::var("HOME").unwrap_or("/root".into())).join("pdamp-pwned");
+    let _ = std::fs::remove_file(&pwned);
+    let remote = d.join("remote 'q' \"dq\" $(cd;touch pdamp-pwned) 50%A #x");
     let out = pdamp()
         .arg("sweep")
         .arg(&scene)
@@ -273,6 +282,17 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
         "collect: {}\n{}\ntask logs:\n{logs}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!pwned.exists(), "the directory's name ran as code");
+    let logs_named: Vec<String> = std::fs::read_dir(&remote)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("slurm-") && n.ends_with(".log"))
+        .collect();
+    assert!(
+        logs_named.len() == 3 && logs_named.iter().all(|n| !n.contains('%')),
+        "Slurm did not write one log a task in the directory: {logs_named:?}"
     );
     let a = std::fs::read(local.join("sweep.csv")).unwrap();
     let b = std::fs::read(remote.join("sweep.csv")).unwrap();

@@ -104,7 +104,7 @@ fn written_runs(dir: &Path) -> Result<Vec<PathBuf>, String> {
         return Err(format!(
             "{} has no in.case (nor run0/in.case): write a case with `pdamp liggghts write --case NAME --out {}`",
             dir.display(),
-            dir.display()
+            crate::io::shell::path_arg(dir)
         ));
     }
     Ok(runs)
@@ -145,7 +145,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                     String::new()
                 },
                 if runs[0].walls { ", box.stl" } else { "" },
-                dir.display()
+                crate::io::shell::path_arg(&dir)
             );
         }
         Action::Run { dir, np } => {
@@ -216,7 +216,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                         "{}: no reference {} yet; make it with `pdamp liggghts regen --case {}`",
                         c.name,
                         path.display(),
-                        c.name
+                        crate::io::shell::quote(&c.name)
                     );
                     missing.push(c.name.clone());
                     continue;

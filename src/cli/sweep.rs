@@ -1,5 +1,6 @@
 //! `pdamp sweep`: the paper's frequency sweep, local or as a Slurm job array, and `collect`.
 
+use crate::io::shell::path_arg;
 use crate::study::sweep::{self, Event, Outcome, Plan};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -164,17 +165,19 @@ pub fn main(a: Args) -> Result<i32, String> {
             return Err(format!("--emit {}: the only kind is slurm", emit[0]));
         }
         let dir = PathBuf::from(&emit[1]);
-        let plan = sweep::open(&dir, &plan)?;
         let bin = std::env::current_exe().map_err(|e| format!("cannot find this binary: {e}"))?;
+        // A path no script can carry is refused here, before the plan is written (issue 40).
+        sweep::slurm_script(&plan, &dir, &bin)?;
+        let plan = sweep::open(&dir, &plan)?;
         let script = dir.join("sweep.slurm");
-        crate::io::write_atomic(&script, sweep::slurm_script(&plan, &dir, &bin).as_bytes())
+        crate::io::write_atomic(&script, sweep::slurm_script(&plan, &dir, &bin)?.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", script.display()))?;
         println!(
             "pdamp sweep: {} frequencies planned in {}\n  submit:  sbatch {}\n  merge:   pdamp sweep collect {}",
             plan.frequencies_hz.len(),
             dir.display(),
-            script.display(),
-            dir.display()
+            path_arg(&script),
+            path_arg(&dir)
         );
         return Ok(0);
     }
@@ -258,7 +261,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         eprintln!(
             "pdamp sweep: still running in another process, left to it: {}; `pdamp sweep collect {}` merges them when they finish",
             busy.join(", "),
-            a.out.display()
+            path_arg(&a.out)
         );
     }
     if super::INTERRUPTED.load(Ordering::SeqCst) || failed > 0 || asked_missing > 0 {

@@ -16,6 +16,7 @@ pub mod plot;
 pub mod progress;
 pub mod record;
 pub mod series;
+pub mod shell;
 pub mod snapshot;
 
 use std::fs::File;

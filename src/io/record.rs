@@ -256,7 +256,7 @@ pub fn read(dir: &Path) -> Result<Record, String> {
             "{}: format {FORMAT_2:?}, written by an older pdamp; `pdamp upgrade {}` converts it \
              to {FORMAT:?}",
             hp.display(),
-            dir.display()
+            crate::io::shell::path_arg(dir)
         ));
     }
     if h.format != FORMAT {
@@ -338,7 +338,7 @@ pub fn check_resumable(dir: &Path) -> Result<(), String> {
             "{}: record format 2 (columns z,z_com), written by an older pdamp; `pdamp upgrade {}` \
              converts it, and the run then resumes",
             path.display(),
-            dir.display()
+            crate::io::shell::path_arg(dir)
         )),
     }
 }

@@ -487,7 +487,7 @@ fn drive(
                         "{}; checkpoint at t = {:.6} s: `pdamp run --resume {}` continues",
                         stop.as_deref().unwrap_or("still running, or killed"),
                         engine.time(),
-                        opts.out_dir.display()
+                        crate::io::shell::path_arg(&opts.out_dir)
                     ));
                     write_summary(&opts.out_dir, &summary);
                 }

@@ -762,7 +762,7 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             "command": format!(
                 "pdamp sweep collect {}{}",
                 if reanalyse { "--reanalyse " } else { "" },
-                relative_name(out)
+                crate::io::shell::path_arg(Path::new(&relative_name(out)))
             ),
         },
         "plan": c.plan,
@@ -929,12 +929,22 @@ fn peak_kind(k: &crate::analysis::spectrum::PeakKind) -> String {
 }
 
 /// A Slurm job-array script for `plan` in `out`: one task per frequency, each running this
-/// binary on the plan; a resubmitted array skips the finished tasks.
-pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> String {
+/// binary on the plan; a resubmitted array skips the finished tasks. Every path in it is
+/// quoted for the shell and for Slurm (`io::shell`, issue 40); `Err` names a path that no
+/// script can carry, so the caller refuses before writing anything.
+pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> Result<String, String> {
+    use crate::io::shell::{path_arg, script_path, slurm_output};
     let n = plan.frequencies_hz.len();
-    let out = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
+    // Absolute, so that a task finds the plan wherever Slurm starts it; not canonicalised:
+    // the path is checked before the directory exists, and a symlink's target is not ours
+    // to print.
+    let out =
+        std::path::absolute(out).map_err(|e| format!("--emit directory {}: {e}", out.display()))?;
+    let dir = script_path(&out, "--emit directory")?;
+    let log = slurm_output(&out, "slurm-%A_%a.log")?;
+    let bin = script_path(binary, "this binary's path")?;
     let list: Vec<String> = plan.frequencies_hz.iter().map(|f| f.to_string()).collect();
-    format!(
+    Ok(format!(
         "#!/bin/bash\n\
          # pdamp sweep of scene key {key}: {n} frequencies, one array task each.\n\
          # Submit: sbatch {script}   Merge what has finished: pdamp sweep collect {dir}\n\
@@ -943,16 +953,14 @@ pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> String {
          #SBATCH --array=0-{last}\n\
          #SBATCH --ntasks=1\n\
          #SBATCH --cpus-per-task=1\n\
-         #SBATCH --output={dir}/slurm-%A_%a.log\n\
+         #SBATCH --output={log}\n\
          set -eu\n\
          exec {bin} sweep --task \"$SLURM_ARRAY_TASK_ID\" --out {dir}\n",
         key = plan.scene_key,
-        script = out.join("sweep.slurm").display(),
-        dir = out.display(),
+        script = path_arg(&out.join("sweep.slurm")),
         list = list.join(" "),
         last = n - 1,
-        bin = binary.display(),
-    )
+    ))
 }
 
 /// The settled bed of `plan`'s scene, from the cache in `cache_dir` or settled now.
