@@ -154,3 +154,188 @@ pub fn duffing(n: usize, dt: f64, k: f64, b: f64) -> (Vec<f64>, Vec<f64>) {
     }
     (xs, vs)
 }
+
+/// A flow for twin runs (issue 35): dy/dt = f(y), y = (y₀, y₁, y₂), of which the first
+/// `observed` components are the collective variables (a forced system carries its time as
+/// y₂, neither observed nor kicked).
+#[derive(Clone, Copy, Debug)]
+pub struct Flow {
+    pub name: &'static str,
+    pub f: fn(&[f64; 3]) -> [f64; 3],
+    pub observed: usize,
+    pub start: [f64; 3],
+    /// The time between kicks of the noise and the unit the horizon is counted in: the
+    /// forcing period, or about one turn of an autonomous attractor.
+    pub period: f64,
+}
+
+fn lorenz_f(v: &[f64; 3]) -> [f64; 3] {
+    [
+        10.0 * (v[1] - v[0]),
+        v[0] * (28.0 - v[2]) - v[1],
+        v[0] * v[1] - 8.0 / 3.0 * v[2],
+    ]
+}
+
+fn rossler_f(v: &[f64; 3]) -> [f64; 3] {
+    [-v[1] - v[2], v[0] + 0.2 * v[1], 0.2 + v[2] * (v[0] - 5.7)]
+}
+
+fn ueda_f(v: &[f64; 3]) -> [f64; 3] {
+    [v[1], -0.05 * v[1] - v[0].powi(3) + 7.5 * v[2].cos(), 1.0]
+}
+
+/// A forced, damped oscillator with a cubic spring, on its period-1 orbit: a forced limit
+/// cycle (every direction contracts; no phase is free).
+fn forced_cycle_f(v: &[f64; 3]) -> [f64; 3] {
+    [
+        v[1],
+        -0.2 * v[1] - v[0] - 0.1 * v[0].powi(3) + 0.5 * v[2].cos(),
+        1.0,
+    ]
+}
+
+/// Van der Pol's oscillator (μ = 0.2) forced weakly at a frequency the golden mean away
+/// from its own: outside every locking tongue, so the motion is a torus whose free phase is
+/// neutral.
+fn vdp_torus_f(v: &[f64; 3]) -> [f64; 3] {
+    let w = (1.0 + 5f64.sqrt()) / 2.0;
+    [
+        v[1],
+        0.2 * (1.0 - v[0] * v[0]) * v[1] - v[0] + 0.05 * (w * v[2]).cos(),
+        1.0,
+    ]
+}
+
+/// The known systems of the twin tests, with their expected growth law (tests).
+pub const LORENZ: Flow = Flow {
+    name: "Lorenz",
+    f: lorenz_f,
+    observed: 3,
+    start: [1.0, 1.0, 20.0],
+    period: 1.0,
+};
+pub const ROSSLER: Flow = Flow {
+    name: "Rössler",
+    f: rossler_f,
+    observed: 3,
+    start: [1.0, 1.0, 0.0],
+    period: 6.0,
+};
+pub const UEDA: Flow = Flow {
+    name: "Ueda",
+    f: ueda_f,
+    observed: 2,
+    start: [1.0, 0.0, 0.0],
+    period: 2.0 * std::f64::consts::PI,
+};
+pub const FORCED_CYCLE: Flow = Flow {
+    name: "forced limit cycle",
+    f: forced_cycle_f,
+    observed: 2,
+    start: [1.0, 0.0, 0.0],
+    period: 2.0 * std::f64::consts::PI,
+};
+pub const VDP_TORUS: Flow = Flow {
+    name: "van der Pol torus",
+    f: vdp_torus_f,
+    observed: 2,
+    start: [2.0, 0.0, 0.0],
+    period: 2.0 * std::f64::consts::PI,
+};
+
+/// How the twins of a [`Flow`] are run.
+#[derive(Clone, Copy, Debug)]
+pub struct TwinPlan {
+    /// Pairs, each started from the reference trajectory `spacing` periods after the last.
+    pub pairs: usize,
+    pub spacing: f64,
+    /// Periods each pair is followed for.
+    pub horizon: f64,
+    /// Samples of the separation per period.
+    pub per_period: usize,
+    /// The second member's first component moved by this (normalised units).
+    pub delta0: f64,
+    /// Dynamical noise: each member of each pair, independently, gets a Gaussian kick of this
+    /// fraction of each observed variable's spread once a period (the grains' microscopic
+    /// randomness, felt by the collective motion about once a forcing period).
+    pub noise: f64,
+    pub seed: u64,
+}
+
+/// The separations of [`TwinPlan::pairs`] twin pairs of `flow`, each normalised per observed
+/// variable by its spread along the reference trajectory and combined as an RMS; with the
+/// sample interval (time units). Deterministic in `plan.seed`.
+pub fn twin_separations(flow: &Flow, plan: &TwinPlan) -> (Vec<Vec<f64>>, f64) {
+    let dt = flow.period / plan.per_period as f64;
+    let sub = 20;
+    let h = dt / sub as f64;
+    let rk4 = |y: &mut [f64; 3]| {
+        let add = |a: &[f64; 3], b: &[f64; 3], s: f64| {
+            [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
+        };
+        for _ in 0..sub {
+            let k1 = (flow.f)(y);
+            let k2 = (flow.f)(&add(y, &k1, h / 2.0));
+            let k3 = (flow.f)(&add(y, &k2, h / 2.0));
+            let k4 = (flow.f)(&add(y, &k3, h));
+            for i in 0..3 {
+                y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+    };
+    // Transient, then the reference trajectory: the spreads and the pairs' starts.
+    let mut y = flow.start;
+    for _ in 0..(200 * plan.per_period) {
+        rk4(&mut y);
+    }
+    let starts_every = (plan.spacing * plan.per_period as f64).round().max(1.0) as usize;
+    let mut starts = Vec::with_capacity(plan.pairs);
+    let (mut s1, mut s2, mut count) = ([0.0; 3], [0.0; 3], 0.0);
+    let total = starts_every * plan.pairs + (plan.horizon * plan.per_period as f64) as usize;
+    for k in 0..total {
+        if k % starts_every == 0 && starts.len() < plan.pairs {
+            starts.push(y);
+        }
+        for i in 0..3 {
+            s1[i] += y[i];
+            s2[i] += y[i] * y[i];
+        }
+        count += 1.0;
+        rk4(&mut y);
+    }
+    let sigma: Vec<f64> = (0..flow.observed)
+        .map(|i| (s2[i] / count - (s1[i] / count).powi(2)).max(1e-300).sqrt())
+        .collect();
+    let steps = (plan.horizon * plan.per_period as f64).round() as usize;
+    let mut rng = crate::dem::rng::SplitMix64::new(plan.seed);
+    let mut gauss = move || {
+        let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    };
+    let curves = starts
+        .iter()
+        .map(|&y0| {
+            let mut a = y0;
+            let mut b = y0;
+            b[0] += plan.delta0 * sigma[0];
+            let mut d = Vec::with_capacity(steps);
+            for k in 1..=steps {
+                rk4(&mut a);
+                rk4(&mut b);
+                if plan.noise > 0.0 && k % plan.per_period == 0 {
+                    for i in 0..flow.observed {
+                        a[i] += plan.noise * sigma[i] * gauss();
+                        b[i] += plan.noise * sigma[i] * gauss();
+                    }
+                }
+                let ss: f64 = (0..flow.observed)
+                    .map(|i| ((a[i] - b[i]) / sigma[i]).powi(2))
+                    .sum();
+                d.push((ss / flow.observed as f64).sqrt());
+            }
+            d
+        })
+        .collect();
+    (curves, dt)
+}

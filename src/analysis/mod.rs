@@ -16,6 +16,7 @@ pub mod boxgrid;
 pub mod embed;
 pub mod fnn;
 pub mod frf;
+pub mod fsle;
 pub mod lyapunov;
 pub mod mutual;
 pub mod poincare;

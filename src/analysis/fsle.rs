@@ -1,0 +1,384 @@
+//! The finite-size Lyapunov exponent λ(δ) of an ensemble of twin runs (issue 35; Aurell,
+//! Boffetta, Crisanti, Paladin & Vulpiani, J. Phys. A 30, 1 (1997), "Predictability in the
+//! large"), and the growth law it shows at the scales above the noise.
+//!
+//! Input: for each pair of twins, the separation d(t) of its two members on one time grid
+//! (t_k = k·dt from the pair's start), in units in which the attractor's spread is 1 (the
+//! caller normalises each collective variable by its standard deviation along the run, and d
+//! is the RMS of the normalised differences; two independent points of the attractor are then
+//! ≈ √2 apart). Thresholds δ_n = δ_first·rⁿ; τ_r(δ_n) is the time a pair takes from its first
+//! crossing of δ_n to its first crossing of δ_{n+1} (crossings interpolated in ln d between
+//! samples), and λ(δ_n) = ln r / ⟨τ_r(δ_n)⟩ over the pairs that cross both within the horizon.
+//!
+//! The growth law ([`growth_law`]), read only between the noise floor and the saturation:
+//! - **saturating**: the pairs stay below [`SATURATED_BELOW`] of the attractor's scale √2
+//!   at the end of the horizon and have stopped separating ([`late_growth`]): a regular
+//!   orbit, its deviations held at the noise level;
+//! - **exponential**: λ(δ) flat over the range (slope of ln λ against ln δ above
+//!   [`PLATEAU_SLOPE`]): chaos, with the plateau as the collective exponent;
+//! - **diffusive**: λ(δ) falling as δ⁻² (slope below [`DIFFUSIVE_SLOPE`]): the phase of a torus
+//!   or a free oscillation wandering under the noise, with no exponential growth;
+//! - **undecided**: too few thresholds between the floor and saturation, or a slope between.
+//!
+//! Failure modes, measured on the known systems (`tests/twins_known_systems.rs`):
+//! - a chaotic system whose exponent is small against the noise's diffusion over the same
+//!   scales reads diffusive or undecided: the noise, not the chaos, then moves the pairs apart;
+//! - the thresholds near saturation bend λ(δ) down whatever the dynamics (the attractor is
+//!   bounded); the range stops at [`TOP_OF_RANGE`] of the pairs' final separation for that
+//!   reason, and a system that saturates barely above the floor leaves no range (undecided);
+//! - pairs that do not reach a threshold within the horizon are left out of its mean, which
+//!   biases λ up at the largest δ: the count of pairs per threshold is reported, and a threshold
+//!   reached by fewer than half of the pairs is not used.
+
+use super::AnalysisError;
+
+/// The pairs' final separation below this fraction of the attractor's scale: saturating.
+pub const SATURATED_BELOW: f64 = 0.15;
+/// A late-to-mid separation ratio ([`late_growth`]) above this: the pairs are still
+/// separating, so a low final separation is not saturation.
+pub const STILL_GROWING: f64 = 1.25;
+/// The range's top, as a fraction of the pairs' final separation (median over pairs).
+pub const TOP_OF_RANGE: f64 = 0.5;
+/// The range's bottom, as a multiple of the noise floor.
+pub const ABOVE_FLOOR: f64 = 2.0;
+/// Standard errors a fitted coefficient must exceed to count as non-zero.
+pub const SIGNIFICANT: f64 = 2.0;
+/// Thresholds needed in the range to read a slope.
+pub const MIN_THRESHOLDS: usize = 4;
+
+/// λ(δ) of an ensemble.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fsle {
+    /// Ratio between consecutive thresholds.
+    pub r: f64,
+    /// The thresholds δ_n (normalised units).
+    pub delta: Vec<f64>,
+    /// λ(δ_n), 1/time unit of `dt` (NaN where fewer than 2 pairs crossed δ_n and δ_{n+1}).
+    pub lambda: Vec<f64>,
+    /// Standard error of λ(δ_n) from the spread of τ over the pairs (delta method).
+    pub stderr: Vec<f64>,
+    /// Pairs that crossed δ_n and then δ_{n+1} within the horizon.
+    pub pairs: Vec<usize>,
+    /// Pairs in the ensemble.
+    pub ensemble: usize,
+}
+
+/// The time at which `d` first reaches `level`, interpolated in ln d between the two samples
+/// around the crossing; `None` if it never does.
+fn first_crossing(d: &[f64], dt: f64, level: f64) -> Option<f64> {
+    let k = d.iter().position(|&v| v >= level)?;
+    if k == 0 {
+        return Some(0.0);
+    }
+    let (a, b) = (d[k - 1].max(f64::MIN_POSITIVE), d[k]);
+    let frac = if b > a {
+        ((level.ln() - a.ln()) / (b.ln() - a.ln())).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    Some((k as f64 - 1.0 + frac) * dt)
+}
+
+/// λ(δ) of the ensemble `separations` (one curve a pair, sampled every `dt`), at thresholds
+/// `delta_first`·rⁿ up to `delta_last`.
+pub fn fsle(
+    separations: &[Vec<f64>],
+    dt: f64,
+    delta_first: f64,
+    delta_last: f64,
+    r: f64,
+) -> Result<Fsle, AnalysisError> {
+    if separations.len() < 2 {
+        return Err(AnalysisError::TooShort {
+            needed: 2,
+            got: separations.len(),
+            what: "pairs of twins".into(),
+        });
+    }
+    if !(dt > 0.0 && r > 1.0 && delta_first > 0.0 && delta_last > delta_first) {
+        return Err(AnalysisError::Input(format!(
+            "fsle: needs dt > 0, r > 1 and 0 < delta_first < delta_last (got dt = {dt}, r = \
+             {r}, {delta_first}..{delta_last})"
+        )));
+    }
+    if let Some(v) = separations
+        .iter()
+        .flatten()
+        .find(|v| !v.is_finite() || **v < 0.0)
+    {
+        return Err(AnalysisError::Input(format!(
+            "fsle: a separation is {v}; separations are finite and non-negative"
+        )));
+    }
+    let n = ((delta_last / delta_first).ln() / r.ln()).floor() as usize;
+    let delta: Vec<f64> = (0..=n).map(|k| delta_first * r.powi(k as i32)).collect();
+    let (mut lambda, mut stderr, mut pairs) = (vec![], vec![], vec![]);
+    for &level in &delta {
+        let taus: Vec<f64> = separations
+            .iter()
+            .filter_map(|d| {
+                let t0 = first_crossing(d, dt, level)?;
+                let t1 = first_crossing(d, dt, level * r)?;
+                Some((t1 - t0).max(0.0))
+            })
+            .collect();
+        let m = taus.len();
+        pairs.push(m);
+        if m < 2 {
+            lambda.push(f64::NAN);
+            stderr.push(f64::NAN);
+            continue;
+        }
+        let mean = taus.iter().sum::<f64>() / m as f64;
+        let var = taus.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
+        let l = r.ln() / mean;
+        lambda.push(l);
+        stderr.push(l * (var / m as f64).sqrt() / mean);
+    }
+    Ok(Fsle {
+        r,
+        delta,
+        lambda,
+        stderr,
+        pairs,
+        ensemble: separations.len(),
+    })
+}
+
+/// The noise floor of an ensemble: the median over pairs of the largest separation within the
+/// first `window` samples (the scale the microscopic noise alone sets before any collective
+/// growth; for the DEM, the first forcing period).
+pub fn noise_floor(separations: &[Vec<f64>], window: usize) -> f64 {
+    median(
+        separations
+            .iter()
+            .map(|d| d.iter().take(window.max(1)).cloned().fold(0.0, f64::max))
+            .collect(),
+    )
+}
+
+/// The pairs' final separation: the median over pairs of their mean over the last quarter of
+/// the horizon.
+pub fn final_separation(separations: &[Vec<f64>]) -> f64 {
+    median(
+        separations
+            .iter()
+            .map(|d| {
+                let tail = &d[d.len() - (d.len() / 4).max(1)..];
+                tail.iter().sum::<f64>() / tail.len() as f64
+            })
+            .collect(),
+    )
+}
+
+/// How much the pairs were still separating at the end: the median over pairs of the ratio
+/// of their mean separation over the last quarter of the horizon to that over the second
+/// (a random walk, d ∝ √t, gives ≈ 1.5; a saturated ensemble ≈ 1).
+pub fn late_growth(separations: &[Vec<f64>]) -> f64 {
+    median(
+        separations
+            .iter()
+            .filter(|d| d.len() >= 4)
+            .map(|d| {
+                let q = d.len() / 4;
+                let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+                mean(&d[3 * q..]) / mean(&d[q..2 * q]).max(f64::MIN_POSITIVE)
+            })
+            .collect(),
+    )
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// How the twins separate at macroscopic scales.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GrowthLaw {
+    /// Held below the attractor's scale: a regular orbit with noise. `level` is the final
+    /// separation (normalised).
+    Saturating { level: f64 },
+    /// A plateau of λ(δ): chaos; `lambda` ± `stderr` is the plateau (1/time unit).
+    Exponential {
+        lambda: f64,
+        stderr: f64,
+        slope: f64,
+    },
+    /// λ(δ) ∝ δ^slope with slope near −2: phase diffusion.
+    Diffusive { slope: f64 },
+    /// The evidence does not decide; the reason names the conflict.
+    Undecided { reason: String },
+}
+
+impl GrowthLaw {
+    /// A short name for tables: saturating, exponential, diffusive, undecided.
+    pub fn name(&self) -> &'static str {
+        match self {
+            GrowthLaw::Saturating { .. } => "saturating",
+            GrowthLaw::Exponential { .. } => "exponential",
+            GrowthLaw::Diffusive { .. } => "diffusive",
+            GrowthLaw::Undecided { .. } => "undecided",
+        }
+    }
+}
+
+/// What the growth law was read from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reading {
+    pub law: GrowthLaw,
+    pub noise_floor: f64,
+    pub final_separation: f64,
+    /// The scales used, [low, high] (normalised); empty when saturating.
+    pub range: (f64, f64),
+    /// Indices into the [`Fsle`]'s thresholds that the fit was made over.
+    pub used: Vec<usize>,
+    /// The fit λ(δ) = λ_c + D/δ² over them (None when saturating or too few thresholds).
+    pub fit: Option<Fit>,
+}
+
+/// λ(δ) = λ_c + D/δ² fitted over the range: the exponent of the collective motion and the
+/// noise's diffusion, with their standard errors, and the log-log slope for reference
+/// (0 for a plateau, −2 for pure diffusion).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    pub lambda_c: f64,
+    pub lambda_c_stderr: f64,
+    pub diffusion: f64,
+    pub diffusion_stderr: f64,
+    pub slope: f64,
+}
+
+/// The growth law of `f` (made from `separations`) between the noise floor (the first
+/// `floor_window` samples) and saturation; see the module's doc for the rule and its limits.
+pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Reading {
+    let floor = noise_floor(separations, floor_window);
+    let last = final_separation(separations);
+    let scale = std::f64::consts::SQRT_2;
+    let mut reading = Reading {
+        law: GrowthLaw::Saturating { level: last },
+        noise_floor: floor,
+        final_separation: last,
+        range: (ABOVE_FLOOR * floor, TOP_OF_RANGE * last),
+        used: vec![],
+        fit: None,
+    };
+    let growing = late_growth(separations) > STILL_GROWING;
+    if last < SATURATED_BELOW * scale && !growing {
+        reading.range = (f64::NAN, f64::NAN);
+        return reading;
+    }
+    let (lo, hi) = reading.range;
+    let used: Vec<usize> = (0..f.delta.len())
+        .filter(|&k| {
+            f.delta[k] >= lo
+                && f.delta[k] * f.r <= hi
+                && f.lambda[k].is_finite()
+                && f.lambda[k] > 0.0
+                && 2 * f.pairs[k] >= f.ensemble
+        })
+        .collect();
+    reading.used = used.clone();
+    if used.len() < MIN_THRESHOLDS {
+        reading.law = GrowthLaw::Undecided {
+            reason: format!(
+                "{} thresholds between 2× the noise floor ({floor:.3}) and {TOP_OF_RANGE} of \
+                 the final separation ({last:.3}); {MIN_THRESHOLDS} needed",
+                used.len()
+            ),
+        };
+        return reading;
+    }
+    // λ(δ) = λ_c + D/δ²: the exponential growth at rate λ_c plus the noise's kicks, which
+    // add a fixed amount to d² per unit time (dd²/dt = 2λ_c d² + 2D) and so a rate D/δ² at
+    // scale δ. Fitted by least squares over the range, unweighted (weights from each point's
+    // error, which is proportional to λ, would favour the small λ at the top of the range).
+    let m = used.len() as f64;
+    let xs: Vec<f64> = used.iter().map(|&k| f.delta[k].powi(-2)).collect();
+    let ys: Vec<f64> = used.iter().map(|&k| f.lambda[k]).collect();
+    let (mx, my) = (xs.iter().sum::<f64>() / m, ys.iter().sum::<f64>() / m);
+    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+    let b = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
+        / sxx;
+    let a = my - b * mx;
+    let rss: f64 = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (y - a - b * x).powi(2))
+        .sum();
+    // The residual scatter, and no less than the thresholds' own errors (a fit through
+    // few points can pass closer than the data deserve).
+    let own = used.iter().map(|&k| f.stderr[k].powi(2)).sum::<f64>() / m;
+    let s2 = (rss / (m - 2.0)).max(own);
+    let se_a = (s2 * (1.0 / m + mx * mx / sxx)).sqrt();
+    let se_b = (s2 / sxx).sqrt();
+    let slope = {
+        let lx: Vec<f64> = used.iter().map(|&k| f.delta[k].ln()).collect();
+        let ly: Vec<f64> = used.iter().map(|&k| f.lambda[k].ln()).collect();
+        let (mlx, mly) = (lx.iter().sum::<f64>() / m, ly.iter().sum::<f64>() / m);
+        lx.iter()
+            .zip(&ly)
+            .map(|(x, y)| (x - mlx) * (y - mly))
+            .sum::<f64>()
+            / lx.iter().map(|x| (x - mlx).powi(2)).sum::<f64>()
+    };
+    reading.fit = Some(Fit {
+        lambda_c: a,
+        lambda_c_stderr: se_a,
+        diffusion: b,
+        diffusion_stderr: se_b,
+        slope,
+    });
+    reading.law = if a > SIGNIFICANT * se_a {
+        GrowthLaw::Exponential {
+            lambda: a,
+            stderr: se_a,
+            slope,
+        }
+    } else if a.abs() <= SIGNIFICANT * se_a && b > SIGNIFICANT * se_b {
+        GrowthLaw::Diffusive { slope }
+    } else {
+        GrowthLaw::Undecided {
+            reason: format!(
+                "λ(δ) = λ_c + D/δ² with λ_c = {a:.3e} ± {se_a:.1e} and D = {b:.3e} ±                  {se_b:.1e}: neither a positive exponent nor diffusion alone"
+            ),
+        }
+    };
+    reading
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Pure exponential growth at rate 0.5 from 1e-6: λ(δ) = 0.5 at every threshold.
+    #[test]
+    fn an_exponential_curve_gives_its_rate_at_every_scale() {
+        let dt = 0.01;
+        let curves: Vec<Vec<f64>> = (0..4)
+            .map(|p| {
+                (0..4000)
+                    .map(|k| {
+                        (1e-6 * (0.5 * k as f64 * dt).exp() * (1.0 + 0.01 * p as f64)).min(1.0)
+                    })
+                    .collect()
+            })
+            .collect();
+        let f = fsle(&curves, dt, 1e-5, 0.5, 2f64.sqrt()).unwrap();
+        for (l, d) in f.lambda.iter().zip(&f.delta) {
+            assert!((l - 0.5).abs() < 1e-3, "λ({d}) = {l}");
+        }
+    }
+}

@@ -1,0 +1,185 @@
+//! Invariant: the finite-size Lyapunov exponent of twin runs, and the growth law read from it
+//! above the noise (analysis::fsle, issue 35 item 2), classify systems whose answer is known:
+//! Lorenz, Rössler and Ueda's Duffing attractor grow exponentially at their known exponents
+//! (noise-free: within 15–25 %); with dynamical noise of 1–2 % of the attractor a kick a
+//! period (the grains' level) they still read exponential; a forced limit cycle saturates at
+//! the noise level; a torus, whose free phase the noise makes wander, reads diffusive
+//! (λ(δ) ∝ δ⁻²); independent noise with no dynamics saturates and a bare random walk
+//! diffuses: neither is called chaos.
+//! Catches: a λ(δ) off by a factor (thresholds, crossing times, ln r), a rule that calls
+//! noise-driven separation chaos or a torus's phase diffusion exponential, a rule that calls
+//! a regular orbit anything but saturating.
+//!
+//! Known values: Lorenz (σ = 10, ρ = 28, β = 8/3) λ = 0.906 (Sprott, "Chaos and Time-Series
+//! Analysis", 2003, table A.1); Rössler (a = b = 0.2, c = 5.7) λ = 0.0714 (ibid.); Ueda
+//! (k = 0.05, B = 7.5) λ ≈ 0.1 per time unit (systems.rs, Ueda 1979).
+
+use pdamp::analysis::fsle::{fsle, growth_law, GrowthLaw, Reading};
+use pdamp::systems::{
+    twin_separations, Flow, TwinPlan, FORCED_CYCLE, LORENZ, ROSSLER, UEDA, VDP_TORUS,
+};
+
+/// The growth law of 64 twin pairs of `flow`, followed for `horizon` periods.
+fn read(flow: &Flow, horizon: f64, noise: f64) -> Reading {
+    let plan = TwinPlan {
+        pairs: 64,
+        spacing: 3.0,
+        horizon,
+        per_period: 20,
+        delta0: 1e-9,
+        noise,
+        seed: 7,
+    };
+    let (curves, dt) = twin_separations(flow, &plan);
+    read_curves(&curves, dt, plan.per_period)
+}
+
+fn read_curves(curves: &[Vec<f64>], dt: f64, per_period: usize) -> Reading {
+    let f = fsle(curves, dt, 1e-9, 1.4, 2f64.sqrt()).unwrap();
+    growth_law(&f, curves, per_period)
+}
+
+fn exponent(name: &str, r: &Reading) -> f64 {
+    match r.law {
+        GrowthLaw::Exponential { lambda, .. } => lambda,
+        _ => panic!("{name}: {:?}, expected exponential ({r:?})", r.law),
+    }
+}
+
+#[test]
+fn noise_free_chaos_grows_at_the_known_exponents() {
+    for (flow, horizon, known, tol) in [
+        (LORENZ, 40.0, 0.906, 0.15),
+        (ROSSLER, 80.0, 0.0714, 0.2),
+        (UEDA, 60.0, 0.1, 0.25),
+    ] {
+        let l = exponent(flow.name, &read(&flow, horizon, 0.0));
+        assert!(
+            (l - known).abs() < tol * known,
+            "{}: λ = {l:.4}, known {known} (±{:.0} %)",
+            flow.name,
+            tol * 100.0
+        );
+    }
+}
+
+#[test]
+fn regular_orbits_without_noise_stay_at_their_start() {
+    for flow in [FORCED_CYCLE, VDP_TORUS] {
+        let r = read(&flow, 100.0, 0.0);
+        assert!(
+            matches!(r.law, GrowthLaw::Saturating { level } if level < 1e-6),
+            "{}: {:?}",
+            flow.name,
+            r.law
+        );
+    }
+}
+
+#[test]
+fn chaos_with_the_grains_noise_still_reads_exponential() {
+    // With noise the exponent reads high (the kicks add growth the fit's D/δ² does not take
+    // out wholly): measured 1.3–1.4 for Lorenz, 0.17 for Rössler, 0.11–0.12 for Ueda. Its
+    // order of magnitude is what is checked; the classification is the result.
+    for (flow, horizon, known, noises) in [
+        (LORENZ, 40.0, 0.906, &[0.01, 0.02][..]),
+        (ROSSLER, 80.0, 0.0714, &[0.01][..]),
+        (UEDA, 60.0, 0.1, &[0.01, 0.02][..]),
+    ] {
+        for &noise in noises {
+            let name = format!("{} at {} % noise", flow.name, noise * 100.0);
+            let l = exponent(&name, &read(&flow, horizon, noise));
+            assert!(
+                l > 0.5 * known && l < 3.0 * known,
+                "{name}: λ = {l:.4}, known {known}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_noisy_limit_cycle_saturates_at_the_noise_level() {
+    for noise in [0.01, 0.02, 0.05] {
+        let r = read(&FORCED_CYCLE, 40.0, noise);
+        match r.law {
+            GrowthLaw::Saturating { level } => assert!(
+                level < 3.0 * noise,
+                "noise {noise}: saturates at {level}, above the noise"
+            ),
+            ref other => panic!("noise {noise}: {other:?}, expected saturating"),
+        }
+    }
+}
+
+#[test]
+fn a_noisy_torus_diffuses() {
+    for noise in [0.01, 0.02] {
+        let r = read(&VDP_TORUS, 2000.0, noise);
+        assert!(
+            matches!(r.law, GrowthLaw::Diffusive { .. }),
+            "torus at {} % noise: {:?} ({r:?})",
+            noise * 100.0,
+            r.law
+        );
+    }
+}
+
+/// Deterministic Gaussian numbers for the dynamics-free ensembles.
+fn gauss(seed: u64, n: usize) -> Vec<f64> {
+    pdamp::systems::noise(n, seed)
+}
+
+#[test]
+fn noise_without_dynamics_is_never_called_chaos() {
+    let (pairs, steps, per_period) = (64, 2000, 20);
+    // Independent noise: each sample's separation is |ξ_a − ξ_b| ε, no memory.
+    let eps = 0.02;
+    let white: Vec<Vec<f64>> = (0..pairs)
+        .map(|p| {
+            gauss(p as u64 + 1, steps)
+                .iter()
+                .map(|x| (eps * x).abs())
+                .collect()
+        })
+        .collect();
+    let r = read_curves(&white, 0.05, per_period);
+    assert!(
+        matches!(r.law, GrowthLaw::Saturating { .. }),
+        "white noise: {:?}",
+        r.law
+    );
+    // A random walk of the separation (kicks that accumulate, nothing that restores or
+    // stretches): d² grows linearly in time. Diffusive when it has room (a period of five
+    // samples, so that the floor is the first five kicks); a slow one still growing at the
+    // end of the horizon is not saturated.
+    let walk = |step: f64, steps: usize| -> Vec<Vec<f64>> {
+        (0..pairs)
+            .map(|p| {
+                let kicks = gauss(1000 + p as u64, 2 * steps);
+                let (mut x, mut y) = (0.0f64, 0.0f64);
+                (0..steps)
+                    .map(|k| {
+                        x += step * kicks[2 * k];
+                        y += step * kicks[2 * k + 1];
+                        x.hypot(y)
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let r = read_curves(&walk(0.005, 8000), 0.05, 5);
+    assert!(
+        matches!(r.law, GrowthLaw::Diffusive { .. }),
+        "random walk: {:?} ({r:?})",
+        r.law
+    );
+    let r = read_curves(&walk(0.004, 2000), 0.05, 5);
+    assert!(
+        !matches!(
+            r.law,
+            GrowthLaw::Saturating { .. } | GrowthLaw::Exponential { .. }
+        ),
+        "a slow random walk: {:?} ({r:?})",
+        r.law
+    );
+}
