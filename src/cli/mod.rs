@@ -24,6 +24,7 @@ mod liggghts;
 mod models;
 mod run;
 mod sweep;
+mod twins;
 mod upgrade;
 mod verify;
 
@@ -65,6 +66,8 @@ enum Command {
     Figures(figures::Args),
     /// The damper at one frequency for a range of box heights: X, power, effective mass.
     GapScan(gapscan::Args),
+    /// Twin runs at one frequency: does the collective motion forget its start? λ(δ).
+    Twins(twins::Args),
     /// The cheaper damper models (lumped, impact) against a DEM sweep, with their cost.
     Models(models::Args),
     /// Speed against accuracy: every integrator over a ladder of δt until it fails (issue 7).
@@ -104,6 +107,7 @@ where
         Some(Command::Sweep(a)) => sweep::main(a),
         Some(Command::Figures(a)) => figures::main(a),
         Some(Command::GapScan(a)) => gapscan::main(a),
+        Some(Command::Twins(a)) => twins::main(a),
         Some(Command::Models(a)) => models::main(a),
         Some(Command::Chart(a)) => chart::main(a),
         Some(Command::Verify(a)) => verify::main(a),

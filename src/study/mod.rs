@@ -23,4 +23,5 @@ pub mod gapscan;
 pub mod model_runs;
 pub mod run;
 pub mod sweep;
+pub mod twins;
 pub mod verify;

@@ -1,0 +1,129 @@
+//! `pdamp twins`: twin runs of the DEM at one frequency and the collective motion's
+//! finite-size Lyapunov exponent (study::twins, issue 35).
+
+use crate::study::twins::{self, TwinPlan};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene file (TOML). Default: the bundled paper scene.
+    pub scene: Option<PathBuf>,
+    /// Excitation frequency, Hz.
+    #[arg(long)]
+    pub freq: f64,
+    /// Simulated time before the first pair starts, s (the bed reaches its attractor).
+    #[arg(long, default_value_t = 10.0)]
+    pub transient: f64,
+    /// Pairs of twins, each started `--spacing` periods after the last.
+    #[arg(long, default_value_t = 16)]
+    pub pairs: usize,
+    /// Forcing periods between two pairs' starts.
+    #[arg(long, default_value_t = 4.0)]
+    pub spacing: f64,
+    /// Forcing periods each pair is followed for.
+    #[arg(long, default_value_t = 30.0)]
+    pub horizon: f64,
+    /// Displacement of grain 0 in the second member, m.
+    #[arg(long, default_value_t = 1e-9)]
+    pub delta0: f64,
+    /// Samples of the collective variables per forcing period.
+    #[arg(long, default_value_t = 16)]
+    pub per_period: usize,
+    /// Time step, s [default: the sweep's, 1.75e-7].
+    #[arg(long, default_value_t = super::sweep::SWEEP_DT_S)]
+    pub dt: f64,
+    /// The DEM engine [default: fast; its bits are checked against the reference by the
+    /// conformance suite].
+    #[arg(long, value_enum, default_value = "fast")]
+    pub engine: crate::scene::EngineKind,
+    /// Pairs run at once [default: all cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Output directory [default: pdamp-out/twins-FHz]; a rerun continues what is there.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Allow a time step above the stability bound.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn main(a: Args) -> Result<i32, String> {
+    let mut scene = super::load_scene(a.scene.as_deref())?;
+    scene.excitation.frequency_hz = a.freq;
+    scene.run.dt_s = a.dt;
+    scene.run.engine = a.engine;
+    scene
+        .validate()
+        .map_err(|e| format!("{e} (after command-line overrides)"))?;
+    if !a.force {
+        crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
+    }
+    let plan = TwinPlan {
+        transient_s: a.transient,
+        pairs: a.pairs,
+        spacing_periods: a.spacing,
+        horizon_periods: a.horizon,
+        delta0_m: a.delta0,
+        per_period: a.per_period,
+    };
+    plan.check()?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("pdamp-out/twins-{}Hz", a.freq)));
+    let cache = a
+        .cache
+        .clone()
+        .unwrap_or_else(crate::io::cache::default_dir);
+    let (bed, _, _) = crate::study::bed::settled(&scene, &cache, |_, _| {
+        !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+    })?;
+    let periods =
+        a.transient * a.freq + a.spacing * (a.pairs - 1) as f64 + a.horizon * (1 + a.pairs) as f64;
+    eprintln!(
+        "pdamp twins: {} Hz, {} pairs every {} periods followed for {} periods, δ₀ = {:e} m; \
+         {:.0} periods to simulate ({:.2e} particle-steps), into {}",
+        a.freq,
+        a.pairs,
+        a.spacing,
+        a.horizon,
+        a.delta0,
+        periods,
+        periods / a.freq / a.dt * bed.positions.len() as f64,
+        out.display()
+    );
+    let t = twins::run(
+        &scene,
+        &bed,
+        &plan,
+        &out,
+        super::jobs_or_all_cores(a.jobs),
+        &super::INTERRUPTED,
+        |line| eprintln!("{line}"),
+    )?;
+    println!(
+        "{:>12} {:>12} {:>10} {:>6}",
+        "delta", "lambda (1/s)", "stderr", "pairs"
+    );
+    for k in 0..t.fsle.delta.len() {
+        if t.fsle.pairs[k] > 0 {
+            println!(
+                "{:>12.4e} {:>12.4} {:>10.4} {:>6}",
+                t.fsle.delta[k], t.fsle.lambda[k], t.fsle.stderr[k], t.fsle.pairs[k]
+            );
+        }
+    }
+    println!(
+        "pdamp twins at {} Hz: {}",
+        a.freq,
+        twins::describe(&t.reading)
+    );
+    println!(
+        "results in {}/ (fsle.csv, separations.csv, twins.json)",
+        out.display()
+    );
+    Ok(0)
+}

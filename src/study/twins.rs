@@ -1,0 +1,513 @@
+//! Twin runs of the DEM (issue 35, item 1): does the *collective* motion forget its start?
+//!
+//! One run (the reference member) goes from the settled bed, on the lumped steady state, at
+//! the scene's frequency through a transient; then, every `spacing` forcing periods, its
+//! state and carry are kept as a pair's start, and it samples the collective variables —
+//! box z, the bed's z_com and v_com — `per_period` times a forcing period. Each pair's
+//! second member continues from its start with grain 0 moved by δ₀ along x, for `horizon`
+//! periods, sampled at the same steps. The separation at each sample is the RMS over the
+//! three variables of their difference, each divided by its standard deviation along the
+//! reference run (two independent points of the attractor are then ≈ √2 apart). The
+//! ensemble's λ(δ) and growth law are [`crate::analysis::fsle`]'s.
+//!
+//! The reference member is one run, so it is shared by all pairs (continuing a state with its
+//! carry is bit-identical, `dem::select::resume`); only the second members run in parallel,
+//! on the one parallel map, and their curves come back in pair order, so the files do not
+//! depend on `--jobs`. A rerun skips what is on disk: the reference (its samples and the
+//! pairs' starts) and every finished pair.
+//!
+//! What this cannot tell (module `fsle`'s doc): a chaotic collective exponent small against
+//! the grains' diffusion reads diffusive or undecided; a horizon too short for a slow
+//! diffusion reads undecided ("still growing").
+
+use crate::analysis::fsle::{self, Fsle, Reading};
+use crate::dem::engine::{Carry, DemEngine};
+use crate::dem::State;
+use crate::io::cache::{particle_rows, state_from_rows};
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How the twins are run. Periods are forcing periods 1/f.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TwinPlan {
+    /// Simulated time before the first pair's start, s.
+    pub transient_s: f64,
+    /// Pairs of twins (at least 2; the issue asks for ≥ 16).
+    pub pairs: usize,
+    /// Periods between two pairs' starts.
+    pub spacing_periods: f64,
+    /// Periods each pair is followed for.
+    pub horizon_periods: f64,
+    /// The displacement of grain 0 (along x) in the second member, m; 0 makes null twins,
+    /// which must stay bit-identical to the reference member (tests/twins.rs).
+    pub delta0_m: f64,
+    /// Samples of the collective variables per period.
+    pub per_period: usize,
+}
+
+impl TwinPlan {
+    /// Samples between two pairs' starts.
+    fn spacing_samples(&self) -> usize {
+        (self.spacing_periods * self.per_period as f64)
+            .round()
+            .max(1.0) as usize
+    }
+
+    /// Samples a pair is followed for.
+    fn horizon_samples(&self) -> usize {
+        (self.horizon_periods * self.per_period as f64).round() as usize
+    }
+
+    /// The steps at which the reference member samples, from its first start on: pair k
+    /// starts at sample k·spacing − 1 (pair 0 at the end of the transient) and its second
+    /// member samples at the next `horizon` of these steps, the same as the reference's.
+    fn sample_steps(&self, f_hz: f64, dt: f64) -> Vec<u64> {
+        let first = (self.transient_s / dt).round() as u64;
+        let total = self.spacing_samples() * (self.pairs - 1) + self.horizon_samples();
+        sample_steps(first, total, self.per_period, f_hz, dt)
+    }
+
+    /// Refuse a plan whose numbers cannot make an ensemble, naming the option.
+    pub fn check(&self) -> Result<(), String> {
+        let bad = |what: &str, v: f64, why: &str| Err(format!("{what} = {v}: {why}"));
+        if self.pairs < 2 {
+            return bad("--pairs", self.pairs as f64, "an ensemble needs at least 2");
+        }
+        if !(self.spacing_periods > 0.0 && self.spacing_periods.is_finite()) {
+            return bad(
+                "--spacing",
+                self.spacing_periods,
+                "must be a positive number of periods",
+            );
+        }
+        if !(self.horizon_periods >= 2.0 && self.horizon_periods.is_finite()) {
+            return bad(
+                "--horizon",
+                self.horizon_periods,
+                "must be at least 2 periods",
+            );
+        }
+        // 0 is allowed: null twins, bit-identical to the reference member (a check).
+        if !(self.delta0_m >= 0.0 && self.delta0_m < 1e-4) {
+            return bad("--delta0", self.delta0_m, "must be in [0, 1e-4) m");
+        }
+        if !(self.transient_s >= 0.0 && self.transient_s.is_finite()) {
+            return bad("--transient", self.transient_s, "must be ≥ 0 s");
+        }
+        if !(4..=1000).contains(&self.per_period) {
+            return bad("--per-period", self.per_period as f64, "must be 4 to 1000");
+        }
+        Ok(())
+    }
+}
+
+/// A pair's start: the reference member's state and carry at that step.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct Start {
+    step: u64,
+    box_z: f64,
+    box_v: f64,
+    particles: Vec<[f64; 9]>,
+    carry: Carry,
+}
+
+impl Start {
+    fn of(engine: &dyn DemEngine) -> Start {
+        let s = engine.state();
+        Start {
+            step: s.step,
+            box_z: s.box_z,
+            box_v: s.box_v,
+            particles: particle_rows(&s),
+            carry: engine.carry(),
+        }
+    }
+
+    fn state(&self) -> State {
+        let mut s = state_from_rows(&self.particles);
+        s.box_z = self.box_z;
+        s.box_v = self.box_v;
+        s.step = self.step;
+        s
+    }
+}
+
+/// The collective variables at one sample: box z (m), z_com (m), v_com (m/s).
+type Collective = [f64; 3];
+
+fn collective(e: &dyn DemEngine) -> Collective {
+    let bed = e.bed();
+    [e.box_motion().0, bed.z_com, bed.v_com]
+}
+
+/// What a finished twin study found.
+#[derive(Clone, Debug)]
+pub struct Twins {
+    pub fsle: Fsle,
+    pub reading: Reading,
+    /// Spread of box z, z_com and v_com along the reference member (m, m, m/s).
+    pub sigma: Collective,
+    /// Sample interval, s.
+    pub dt_s: f64,
+    pub separations: Vec<Vec<f64>>,
+}
+
+/// The steps of the samples of a run that starts at `start` (a step), for `samples` samples
+/// of `per_period` a period at forcing frequency `f_hz` and time step `dt`.
+fn sample_steps(start: u64, samples: usize, per_period: usize, f_hz: f64, dt: f64) -> Vec<u64> {
+    let t0 = start as f64 * dt;
+    (1..=samples)
+        .map(|k| ((t0 + k as f64 / (f_hz * per_period as f64)) / dt).round() as u64)
+        .collect()
+}
+
+/// Step `engine` to each of `steps` in turn, recording its collective variables there;
+/// stops early (returning what it has) when `interrupt` is set.
+fn follow(
+    engine: &mut dyn DemEngine,
+    steps: &[u64],
+    interrupt: &AtomicBool,
+) -> Result<Vec<Collective>, String> {
+    let mut out = Vec::with_capacity(steps.len());
+    for &s in steps {
+        while engine.steps() < s {
+            engine.step().map_err(|e| e.to_string())?;
+        }
+        if interrupt.load(Ordering::SeqCst) {
+            return Err("interrupted".into());
+        }
+        out.push(collective(engine));
+    }
+    Ok(out)
+}
+
+fn starts_dir(out: &Path) -> PathBuf {
+    out.join("starts")
+}
+
+fn pair_file(out: &Path, k: usize) -> PathBuf {
+    out.join("pairs").join(format!("pair-{k:03}.csv"))
+}
+
+fn write_samples(path: &Path, header: &str, rows: &[Collective]) -> Result<(), String> {
+    let mut text = String::from(header);
+    for r in rows {
+        text.push_str(&format!("{:e},{:e},{:e}\n", r[0], r[1], r[2]));
+    }
+    crate::io::write_atomic(path, text.as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn read_samples(path: &Path) -> Result<Vec<Collective>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("box_z"))
+        .enumerate()
+        .map(|(i, l)| {
+            let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+            if v.len() == 3 {
+                Ok([v[0], v[1], v[2]])
+            } else {
+                Err(format!(
+                    "{} line {}: not three numbers",
+                    path.display(),
+                    i + 1
+                ))
+            }
+        })
+        .collect()
+}
+
+/// The reference member: its samples from the first start on, and the pairs' starts. Read
+/// from `out` when a previous run wrote them whole.
+fn reference(
+    scene: &Scene,
+    bed: &State,
+    plan: &TwinPlan,
+    steps: &[u64],
+    out: &Path,
+    interrupt: &AtomicBool,
+    say: &mut impl FnMut(&str),
+) -> Result<(Vec<Collective>, Vec<Start>), String> {
+    let samples_path = out.join("reference.csv");
+    let start_path = |k: usize| starts_dir(out).join(format!("start-{k:03}.json"));
+    if samples_path.exists() && (0..plan.pairs).all(|k| start_path(k).exists()) {
+        let samples = read_samples(&samples_path)?;
+        let starts = (0..plan.pairs)
+            .map(|k| crate::io::read_checked::<Start>(&start_path(k), "twin start"))
+            .collect::<Result<Vec<_>, _>>()?;
+        say("pdamp twins: the reference member and its starts read from the last run");
+        return Ok((samples, starts));
+    }
+    std::fs::create_dir_all(starts_dir(out)).map_err(|e| format!("{}: {e}", out.display()))?;
+    let dt = scene.run.dt_s;
+    let state = crate::dem::prepare::lumped_start(scene, bed);
+    let mut engine = crate::dem::select::build(scene, state).map_err(|e| e.to_string())?;
+    let first = (plan.transient_s / dt).round() as u64;
+    say(&format!(
+        "pdamp twins: reference member, transient {} s ({first} steps)",
+        plan.transient_s
+    ));
+    while engine.steps() < first {
+        if engine.steps() % 100_000 == 0 && interrupt.load(Ordering::SeqCst) {
+            return Err("interrupted during the transient".into());
+        }
+        engine.step().map_err(|e| e.to_string())?;
+    }
+    let per = plan.per_period;
+    let spacing = plan.spacing_samples();
+    let total = steps.len();
+    let mut starts = vec![Start::of(&*engine)];
+    let mut samples = Vec::with_capacity(total);
+    for (k, &s) in steps.iter().enumerate() {
+        while engine.steps() < s {
+            engine.step().map_err(|e| e.to_string())?;
+        }
+        if interrupt.load(Ordering::SeqCst) {
+            return Err("interrupted in the reference member".into());
+        }
+        samples.push(collective(&*engine));
+        if (k + 1) % spacing == 0 && starts.len() < plan.pairs {
+            starts.push(Start::of(&*engine));
+        }
+        if (k + 1) % (per * 10) == 0 {
+            say(&format!(
+                "pdamp twins: reference member at t = {:.3} s ({} of {total} samples)",
+                engine.time(),
+                k + 1
+            ));
+        }
+    }
+    for (k, s) in starts.iter().enumerate() {
+        crate::io::write_atomic(&start_path(k), crate::io::checked_json(s).as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", start_path(k).display()))?;
+    }
+    write_samples(
+        &samples_path,
+        "# pdamp twins: the reference member's collective variables, SI units\nbox_z,z_com,v_com\n",
+        &samples,
+    )?;
+    Ok((samples, starts))
+}
+
+/// Run the twins of `scene` (at its frequency and time step, with its engine) into `out`,
+/// on `jobs` threads; `say` hears progress lines.
+pub fn run(
+    scene: &Scene,
+    bed: &State,
+    plan: &TwinPlan,
+    out: &Path,
+    jobs: usize,
+    interrupt: &AtomicBool,
+    mut say: impl FnMut(&str),
+) -> Result<Twins, String> {
+    plan.check()?;
+    std::fs::create_dir_all(out.join("pairs")).map_err(|e| format!("{}: {e}", out.display()))?;
+    let plan_path = out.join("twins-plan.json");
+    let key = serde_json::json!({ "plan": plan, "scene_hash": scene.hash() });
+    if plan_path.exists() {
+        let old: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&plan_path)
+                .map_err(|e| format!("{}: {e}", plan_path.display()))?,
+        )
+        .map_err(|e| format!("{}: {e}", plan_path.display()))?;
+        if old != key {
+            return Err(format!(
+                "{} holds twins of another plan or scene; choose another --out",
+                out.display()
+            ));
+        }
+    } else {
+        crate::io::write_atomic(&plan_path, key.to_string().as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", plan_path.display()))?;
+    }
+    let f = scene.excitation.frequency_hz;
+    let steps = plan.sample_steps(f, scene.run.dt_s);
+    let (reference, starts) = reference(scene, bed, plan, &steps, out, interrupt, &mut say)?;
+    if reference.len() != steps.len() {
+        return Err(format!(
+            "{}: {} samples, the plan makes {}",
+            out.join("reference.csv").display(),
+            reference.len(),
+            steps.len()
+        ));
+    }
+    let per = plan.per_period;
+    let spacing = plan.spacing_samples();
+    let horizon = plan.horizon_samples();
+    let sigma = spread(&reference);
+
+    let pairs: Vec<usize> = (0..plan.pairs).collect();
+    let results = crate::parallel::map(
+        &pairs,
+        jobs,
+        interrupt,
+        |task| -> Result<Vec<Collective>, String> {
+            let k = *task.item;
+            let path = pair_file(out, k);
+            if path.exists() {
+                return read_samples(&path);
+            }
+            let start = &starts[k];
+            let mut state = start.state();
+            state.positions[0].x += plan.delta0_m;
+            let mut engine = crate::dem::select::resume(scene, state, start.carry.clone())?;
+            let samples = follow(
+                &mut *engine,
+                &steps[k * spacing..k * spacing + horizon],
+                interrupt,
+            )?;
+            write_samples(
+                &path,
+                &format!("# pdamp twins: pair {k}'s second member\nbox_z,z_com,v_com\n"),
+                &samples,
+            )?;
+            Ok(samples)
+        },
+        |_| {},
+    );
+    let mut separations = Vec::with_capacity(plan.pairs);
+    for (k, r) in results.into_iter().enumerate() {
+        let samples = match r {
+            Some(Ok(Ok(s))) => s,
+            Some(Ok(Err(e))) => return Err(format!("pair {k}: {e}")),
+            Some(Err(p)) => return Err(format!("pair {k}: {p}")),
+            None => return Err(format!("interrupted before pair {k}; rerun to continue")),
+        };
+        let base = &reference[k * spacing..k * spacing + horizon];
+        separations.push(
+            base.iter()
+                .zip(&samples)
+                .map(|(a, b)| {
+                    let ss: f64 = (0..3).map(|i| ((a[i] - b[i]) / sigma[i]).powi(2)).sum();
+                    (ss / 3.0).sqrt()
+                })
+                .collect::<Vec<f64>>(),
+        );
+    }
+    say("pdamp twins: all pairs done");
+    let dt_s = 1.0 / (f * per as f64);
+    let delta_first = separations
+        .iter()
+        .filter_map(|d| d.first().copied())
+        .filter(|v| *v > 0.0)
+        .fold(f64::INFINITY, f64::min)
+        .min(1e-6);
+    let fsle = fsle::fsle(
+        &separations,
+        dt_s,
+        delta_first,
+        1.4,
+        std::f64::consts::SQRT_2,
+    )
+    .map_err(|e| e.to_string())?;
+    let reading = fsle::growth_law(&fsle, &separations, per);
+    let twins = Twins {
+        fsle,
+        reading,
+        sigma,
+        dt_s,
+        separations,
+    };
+    write_results(out, scene, plan, &twins)?;
+    Ok(twins)
+}
+
+/// Standard deviation of each collective variable over the samples.
+fn spread(samples: &[Collective]) -> Collective {
+    let n = samples.len() as f64;
+    let mut out = [0.0; 3];
+    for (i, o) in out.iter_mut().enumerate() {
+        let mean = samples.iter().map(|s| s[i]).sum::<f64>() / n;
+        let var = samples.iter().map(|s| (s[i] - mean).powi(2)).sum::<f64>() / n;
+        *o = var.sqrt().max(f64::MIN_POSITIVE);
+    }
+    out
+}
+
+/// `fsle.csv` (λ(δ)), `separations.csv` (every pair's curve, for plots) and `twins.json`.
+fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Result<(), String> {
+    let f = scene.excitation.frequency_hz;
+    let mut text = format!(
+        "# pdamp twins at {f} Hz: finite-size Lyapunov exponent of the collective motion \
+         (box z, z_com, v_com normalised by their spreads), r = sqrt 2; 1/s\n\
+         delta,lambda_per_s,stderr_per_s,pairs\n"
+    );
+    for k in 0..t.fsle.delta.len() {
+        text.push_str(&format!(
+            "{:e},{:e},{:e},{}\n",
+            t.fsle.delta[k], t.fsle.lambda[k], t.fsle.stderr[k], t.fsle.pairs[k]
+        ));
+    }
+    let w = |name: &str, text: &str| {
+        let p = out.join(name);
+        crate::io::write_atomic(&p, text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", p.display()))
+    };
+    w("fsle.csv", &text)?;
+    let mut sep = String::from("# pdamp twins: each pair's separation (normalised), SI time\nt_s");
+    for k in 0..t.separations.len() {
+        sep.push_str(&format!(",pair_{k}"));
+    }
+    sep.push('\n');
+    let n = t.separations.iter().map(Vec::len).min().unwrap_or(0);
+    let mut wr = Vec::new();
+    for i in 0..n {
+        write!(wr, "{:e}", (i + 1) as f64 * t.dt_s).ok();
+        for d in &t.separations {
+            write!(wr, ",{:e}", d[i]).ok();
+        }
+        writeln!(wr).ok();
+    }
+    sep.push_str(&String::from_utf8_lossy(&wr));
+    w("separations.csv", &sep)?;
+    let r = &t.reading;
+    let json = serde_json::json!({
+        "frequency_hz": f,
+        "plan": plan,
+        "sigma": { "box_z_m": t.sigma[0], "z_com_m": t.sigma[1], "v_com_m_s": t.sigma[2] },
+        "growth_law": r.law.name(),
+        "verdict": describe(r),
+        "noise_floor": r.noise_floor,
+        "final_separation": r.final_separation,
+        "range": [r.range.0, r.range.1],
+        "fit": r.fit.as_ref().map(|f| serde_json::json!({
+            "lambda_c_per_s": f.lambda_c,
+            "lambda_c_stderr_per_s": f.lambda_c_stderr,
+            "diffusion_per_s": f.diffusion,
+            "diffusion_stderr_per_s": f.diffusion_stderr,
+            "loglog_slope": f.slope,
+        })),
+        "pdamp_version": env!("CARGO_PKG_VERSION"),
+        "engine_revision": crate::dem::ENGINE_REVISION,
+    });
+    w(
+        "twins.json",
+        &serde_json::to_string_pretty(&json).expect("serialises"),
+    )
+}
+
+/// One line for people: the growth law and its numbers.
+pub fn describe(r: &Reading) -> String {
+    use crate::analysis::fsle::GrowthLaw::*;
+    match &r.law {
+        Saturating { level } => format!(
+            "saturating at {level:.3} of the spread (noise floor {:.3}): a regular orbit with noise",
+            r.noise_floor
+        ),
+        Exponential { lambda, stderr, .. } => format!(
+            "exponential: collective exponent {lambda:.3} ± {stderr:.3} 1/s above the noise floor \
+             {:.3} (chaos)",
+            r.noise_floor
+        ),
+        Diffusive { slope } => format!(
+            "diffusive: λ(δ) ∝ δ^{slope:.2} above the noise floor {:.3} (a phase wandering \
+             under the grains' noise: torus or cycle)",
+            r.noise_floor
+        ),
+        Undecided { reason } => format!("undecided: {reason}"),
+    }
+}

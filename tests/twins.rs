@@ -1,0 +1,162 @@
+//! Invariant: twin runs of the DEM (study::twins, issue 35 item 1) compare like with like and
+//! depend only on their plan: null twins (δ₀ = 0) stay bit-identical to the reference member
+//! at every sample (the second member resumes the reference's state and carry, and samples
+//! at the same steps); the files are the same bytes with one job or two; a rerun reads what
+//! is on disk and redoes nothing; a moved grain does separate the pair; a plan that cannot
+//! make an ensemble, or a directory holding another plan, is refused naming the option.
+//! Catches: a second member sampled a step off the reference (a false separation floor), a
+//! resume that is not bit-identical, results that depend on thread scheduling, a rerun that
+//! mixes two plans.
+
+use pdamp::study::twins::{run, TwinPlan};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pdamp-twins-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// 40 grains of the paper scene, at 13 Hz, with the fast engine.
+fn scene() -> pdamp::scene::Scene {
+    let text = pdamp::scene::PAPER_SCENE
+        .replace("count = 250", "count = 40")
+        .replace("dt_s = 8.75e-8 ", "dt_s = 3.5e-7 ")
+        .replace("settle_min_s = 0.25", "settle_min_s = 0.1");
+    let mut s = pdamp::scene::Scene::from_toml(&text).unwrap();
+    s.excitation.frequency_hz = 13.0;
+    s.run.engine = pdamp::scene::EngineKind::Fast;
+    s
+}
+
+fn plan(delta0_m: f64) -> TwinPlan {
+    TwinPlan {
+        transient_s: 0.1,
+        pairs: 3,
+        spacing_periods: 1.0,
+        horizon_periods: 3.0,
+        delta0_m,
+        per_period: 8,
+    }
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = ["fsle.csv", "separations.csv", "reference.csv"]
+        .iter()
+        .map(|n| (n.to_string(), std::fs::read(dir.join(n)).unwrap()))
+        .collect();
+    for k in 0..3 {
+        let n = format!("pairs/pair-{k:03}.csv");
+        v.push((n.clone(), std::fs::read(dir.join(&n)).unwrap()));
+    }
+    v
+}
+
+#[test]
+fn null_twins_stay_identical_and_moved_grains_separate() {
+    let s = scene();
+    let (bed, _) = pdamp::dem::prepare::settle(&s, |_, _| true).unwrap();
+    let stop = AtomicBool::new(false);
+
+    let null = temp("null");
+    let t = run(&s, &bed, &plan(0.0), &null, 2, &stop, |_| {}).unwrap();
+    for (k, d) in t.separations.iter().enumerate() {
+        assert!(
+            d.iter().all(|v| *v == 0.0),
+            "null pair {k} left the reference member: {d:?}"
+        );
+    }
+
+    let one = temp("one");
+    let two = temp("two");
+    let a = run(&s, &bed, &plan(1e-9), &one, 1, &stop, |_| {}).unwrap();
+    run(&s, &bed, &plan(1e-9), &two, 2, &stop, |_| {}).unwrap();
+    assert!(files(&one) == files(&two), "the files depend on --jobs");
+    assert!(
+        a.separations.iter().any(|d| d.last().unwrap() > &1e-6),
+        "a grain moved by 1 nm changed nothing in three periods: {:?}",
+        a.separations
+    );
+
+    // A rerun reads the reference and every pair from disk.
+    let before = std::fs::metadata(one.join("pairs/pair-001.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let mut heard = Vec::new();
+    run(&s, &bed, &plan(1e-9), &one, 2, &stop, |l| {
+        heard.push(l.to_string())
+    })
+    .unwrap();
+    let after = std::fs::metadata(one.join("pairs/pair-001.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(before, after, "a rerun redid a finished pair");
+    assert!(
+        heard.iter().any(|l| l.contains("read from the last run")),
+        "a rerun ran the reference member again: {heard:?}"
+    );
+    assert!(files(&one) == files(&two), "a rerun changed the results");
+
+    // Another plan in the same directory is refused.
+    let err = run(&s, &bed, &plan(2e-9), &one, 1, &stop, |_| {}).unwrap_err();
+    assert!(err.contains("another plan"), "{err}");
+    for d in [null, one, two] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn plans_that_cannot_make_an_ensemble_are_refused_by_option() {
+    let base = plan(1e-9);
+    for (p, option) in [
+        (TwinPlan { pairs: 1, ..base }, "--pairs"),
+        (
+            TwinPlan {
+                horizon_periods: 1.0,
+                ..base
+            },
+            "--horizon",
+        ),
+        (
+            TwinPlan {
+                spacing_periods: 0.0,
+                ..base
+            },
+            "--spacing",
+        ),
+        (
+            TwinPlan {
+                delta0_m: -1e-9,
+                ..base
+            },
+            "--delta0",
+        ),
+        (
+            TwinPlan {
+                delta0_m: f64::NAN,
+                ..base
+            },
+            "--delta0",
+        ),
+        (
+            TwinPlan {
+                transient_s: f64::INFINITY,
+                ..base
+            },
+            "--transient",
+        ),
+        (
+            TwinPlan {
+                per_period: 2,
+                ..base
+            },
+            "--per-period",
+        ),
+    ] {
+        let err = p.check().unwrap_err();
+        assert!(err.starts_with(option), "{option}: {err}");
+    }
+}
