@@ -25,6 +25,8 @@ pub mod regime;
 pub mod response;
 pub mod series;
 pub mod spectrum;
+pub mod surrogate;
+pub mod zero_one;
 use std::fmt;
 
 /// Why an analysis could not give an answer. Each names what was wrong.

@@ -1,0 +1,89 @@
+//! The 0-1 test for chaos (Gottwald & Melbourne, SIAM J. Appl. Dyn. Syst. 8, 129 (2009), "On
+//! the implementation of the 0-1 test for chaos"), correlation form, median over c (issue 35,
+//! item 3).
+//!
+//! For a frequency c, the translation variables p_c(n) = Σ_{j≤n} φ_j cos jc and
+//! q_c(n) = Σ_{j≤n} φ_j sin jc; their mean square displacement M_c(n), less its oscillating
+//! part V_osc = (Eφ)² (1 − cos nc)/(1 − cos c), is D_c(n); K_c is the correlation of D_c(n)
+//! with n over n ≤ N/10. K = median of K_c over `cs` values of c drawn uniformly from
+//! (π/5, 4π/5) (avoiding resonances at the ends). K ≈ 1: chaos (p, q diffuse); K ≈ 0: regular
+//! (p, q bounded).
+//!
+//! Failure modes, measured (`tests/witnesses_known_systems.rs`):
+//! - noise alone makes p, q diffuse: white noise gives K ≈ 1, and a periodic orbit with noise
+//!   drifts towards 1 as the noise grows — K near 1 says "not regular", not "chaos";
+//! - an oversampled continuous signal looks regular at every c (φ_j ≈ φ_{j+1}): sample it
+//!   once a forcing period (a stroboscopic section) or at about its decorrelation time;
+//! - c resonant with a frequency of the signal inflates single K_c; the median over c damps it.
+
+use super::AnalysisError;
+
+/// K of the 0-1 test: the median of K_c over `cs` values of c from a generator seeded with
+/// `seed` (deterministic).
+pub fn zero_one_k(phi: &[f64], cs: usize, seed: u64) -> Result<f64, AnalysisError> {
+    let n = phi.len();
+    if n < 100 {
+        return Err(AnalysisError::TooShort {
+            needed: 100,
+            got: n,
+            what: "the 0-1 test".into(),
+        });
+    }
+    if let Some(v) = phi.iter().find(|v| !v.is_finite()) {
+        return Err(AnalysisError::Input(format!("a value is {v}")));
+    }
+    if cs == 0 {
+        return Err(AnalysisError::Input("the 0-1 test: at least one c".into()));
+    }
+    let mean = phi.iter().sum::<f64>() / n as f64;
+    let spread = phi.iter().map(|v| (v - mean).abs()).fold(0.0, f64::max);
+    if spread <= 1e-9 * mean.abs().max(f64::MIN_POSITIVE) {
+        // A stroboscopic sample of a period-1 orbit: constant to round-off, whose digits
+        // the test would read as noise.
+        return Err(AnalysisError::Degenerate(
+            "the 0-1 test: the series is constant to 1e-9 (a period-1 orbit sampled once a              period is regular; no test needed)"
+                .into(),
+        ));
+    }
+    let ncut = n / 10;
+    let mut rng = crate::dem::rng::SplitMix64::new(seed);
+    let mut ks = Vec::with_capacity(cs);
+    let (mut p, mut q) = (vec![0.0; n], vec![0.0; n]);
+    for _ in 0..cs {
+        let c = std::f64::consts::PI * (0.2 + 0.6 * rng.uniform());
+        let (mut sp, mut sq) = (0.0, 0.0);
+        for j in 0..n {
+            let a = (j + 1) as f64 * c;
+            sp += phi[j] * a.cos();
+            sq += phi[j] * a.sin();
+            p[j] = sp;
+            q[j] = sq;
+        }
+        // D_c(n) for n = 1..ncut, each M_c averaged over the N − ncut starts.
+        let d: Vec<f64> = (1..=ncut)
+            .map(|lag| {
+                let m = (0..n - ncut)
+                    .map(|j| (p[j + lag] - p[j]).powi(2) + (q[j + lag] - q[j]).powi(2))
+                    .sum::<f64>()
+                    / (n - ncut) as f64;
+                m - mean * mean * (1.0 - (lag as f64 * c).cos()) / (1.0 - c.cos())
+            })
+            .collect();
+        let xs: Vec<f64> = (1..=ncut).map(|v| v as f64).collect();
+        ks.push(correlation(&xs, &d));
+    }
+    ks.sort_by(f64::total_cmp);
+    Ok(ks[ks.len() / 2])
+}
+
+fn correlation(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let syy: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+    if sxx <= 0.0 || syy <= 0.0 {
+        return 0.0;
+    }
+    sxy / (sxx * syy).sqrt()
+}

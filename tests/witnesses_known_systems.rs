@@ -1,0 +1,144 @@
+//! Invariant: the time-series witnesses that need no simulator (issue 35, item 3) answer right
+//! on systems whose answer is known, with the noise the DEM's records carry:
+//! - the 0-1 test (analysis::zero_one) gives K > 0.9 for chaos (logistic, Hénon with 0–5 %
+//!   noise, Lorenz sampled at 0.1, Ueda's attractor once a forcing period with 2 % noise) and
+//!   K < 0.2 for regular motion (a periodic orbit and a torus, with up to 5 % and 2 % noise);
+//!   its failure mode is pinned: noise alone (white, AR(1)) gives K ≈ 1, and K of a periodic
+//!   orbit rises with the noise;
+//! - the surrogate test (analysis::surrogate) shows determinism for every deterministic
+//!   series above, noisy ones included, and does not for linear noise, for a monotone (cubic)
+//!   transform of it (the case IAAFT gets wrong; at most 3 rejections in 10 seeds at 5 %), or
+//!   for white noise.
+//!
+//! Catches: a 0-1 test that lost its V_osc correction or its median (regular motion then
+//! reads chaotic), surrogates that do not keep the spectrum or the marginal (linear noise
+//! then reads deterministic), a predictor that looks at the future it predicts.
+
+use pdamp::analysis::surrogate::{surrogate_test, SurrogateTest};
+use pdamp::analysis::zero_one::zero_one_k;
+use pdamp::systems;
+
+const N: usize = 2000;
+
+/// AR(1) noise x_{k+1} = 0.8 x_k + e_k.
+fn ar1(n: usize, seed: u64) -> Vec<f64> {
+    let e = systems::noise(n + 100, seed);
+    let mut x = 0.0;
+    let mut out = Vec::with_capacity(n);
+    for (k, v) in e.iter().enumerate() {
+        x = 0.8 * x + v;
+        if k >= 100 {
+            out.push(x);
+        }
+    }
+    out
+}
+
+/// `x` plus Gaussian noise of `level` × its standard deviation.
+fn noisy(x: &[f64], level: f64, seed: u64) -> Vec<f64> {
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let sd = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
+    let e = systems::noise(x.len(), seed);
+    x.iter().zip(e).map(|(a, b)| a + level * sd * b).collect()
+}
+
+fn chaotic() -> Vec<(&'static str, Vec<f64>)> {
+    let (ueda, _) = systems::duffing(N, 2.0 * std::f64::consts::PI, 0.05, 7.5);
+    vec![
+        ("logistic", systems::logistic(N)),
+        ("Hénon", systems::henon(N)),
+        ("Hénon + 5 %", noisy(&systems::henon(N), 0.05, 9)),
+        ("Lorenz x every 0.1", systems::lorenz_x(N, 0.1)),
+        ("Ueda once a period + 2 %", noisy(&ueda, 0.02, 4)),
+    ]
+}
+
+fn regular() -> Vec<(&'static str, Vec<f64>)> {
+    // The forced Duffing oscillator's period-1 orbit, sampled every 2.3 (not a multiple of
+    // its period 2π), and a torus of two incommensurate sines.
+    let (p1, _) = systems::duffing(N, 2.3, 0.05, 0.5);
+    let (torus, _) = systems::quasi_periodic(N, 0.37, 1.0);
+    vec![
+        ("period-1", p1.clone()),
+        ("period-1 + 5 %", noisy(&p1, 0.05, 5)),
+        ("torus", torus.clone()),
+        ("torus + 2 %", noisy(&torus, 0.02, 6)),
+    ]
+}
+
+#[test]
+fn the_zero_one_test_tells_chaos_from_regular_motion() {
+    for (name, x) in chaotic() {
+        let k = zero_one_k(&x, 100, 1).unwrap();
+        assert!(k > 0.9, "{name}: K = {k:.3}, chaos expected");
+    }
+    for (name, x) in regular() {
+        let k = zero_one_k(&x, 100, 1).unwrap();
+        assert!(k < 0.2, "{name}: K = {k:.3}, regular expected");
+    }
+}
+
+#[test]
+fn the_zero_one_test_reads_noise_as_not_regular() {
+    // The failure mode the module's doc states: K near 1 is "not regular", not "chaos".
+    for (name, x) in [("white", systems::noise(N, 8)), ("AR(1)", ar1(N, 2))] {
+        let k = zero_one_k(&x, 100, 1).unwrap();
+        assert!(k > 0.9, "{name}: K = {k:.3}");
+    }
+    let (p1, _) = systems::duffing(N, 2.3, 0.05, 0.5);
+    let ks: Vec<f64> = [0.0, 0.05, 0.2, 0.5]
+        .iter()
+        .map(|&l| zero_one_k(&noisy(&p1, l, 5), 100, 1).unwrap())
+        .collect();
+    assert!(
+        ks.windows(2).all(|w| w[1] > w[0]) && ks[3] > 0.5,
+        "K of a noisy periodic orbit against the noise (0, 5, 20, 50 %): {ks:?}"
+    );
+}
+
+#[test]
+fn surrogates_show_determinism_in_every_deterministic_series() {
+    for (name, x) in chaotic().into_iter().chain(regular()) {
+        let r = surrogate_test(&x, &SurrogateTest::default()).unwrap();
+        assert!(
+            r.deterministic,
+            "{name}: prediction error {:.3}, surrogates from {:.3}",
+            r.data_error,
+            r.surrogate_errors
+                .iter()
+                .cloned()
+                .fold(f64::INFINITY, f64::min)
+        );
+    }
+}
+
+#[test]
+fn surrogates_do_not_call_linear_noise_or_its_monotone_transforms_deterministic() {
+    for (name, x) in [
+        ("white", systems::noise(N, 8)),
+        ("AR(1)", ar1(N, 2)),
+        ("AR(1) cubed", ar1(N, 2).iter().map(|v| v.powi(3)).collect()),
+        (
+            "exp of AR(1)",
+            ar1(N, 3).iter().map(|v| (0.5 * v).exp()).collect(),
+        ),
+    ] {
+        let r = surrogate_test(&x, &SurrogateTest::default()).unwrap();
+        assert!(!r.deterministic, "{name}: {r:?}");
+    }
+    // The test's size: a 5 % test rejects a true null about once in 20.
+    let rejected = (0..10u64)
+        .filter(|&s| {
+            let x: Vec<f64> = ar1(N, 100 + s).iter().map(|v| v.powi(3)).collect();
+            let t = SurrogateTest {
+                seed: 1 + s,
+                ..SurrogateTest::default()
+            };
+            surrogate_test(&x, &t).unwrap().deterministic
+        })
+        .count();
+    assert!(
+        rejected <= 3,
+        "cubed AR(1): rejected in {rejected} of 10 seeds"
+    );
+}
