@@ -5,7 +5,9 @@
 //! For a frequency c, the translation variables p_c(n) = Σ_{j≤n} φ_j cos jc and
 //! q_c(n) = Σ_{j≤n} φ_j sin jc; their mean square displacement M_c(n), less its oscillating
 //! part V_osc = (Eφ)² (1 − cos nc)/(1 − cos c), is D_c(n); K_c is the correlation of D_c(n)
-//! with n over n ≤ N/10. K = median of K_c over `cs` values of c drawn uniformly from
+//! with n over n ≤ N/10. Here φ's mean is taken out before p and q are summed, which makes
+//! Eφ = 0 and V_osc = 0: the same D_c in expectation, without the cancellation of two large
+//! terms when the mean is large against the fluctuations. K = median of K_c over `cs` values of c drawn uniformly from
 //! (π/5, 4π/5) (avoiding resonances at the ends). K ≈ 1: chaos (p, q diffuse); K ≈ 0: regular
 //! (p, q bounded).
 //!
@@ -54,8 +56,12 @@ pub fn zero_one_k(phi: &[f64], cs: usize, seed: u64) -> Result<f64, AnalysisErro
         let (mut sp, mut sq) = (0.0, 0.0);
         for j in 0..n {
             let a = (j + 1) as f64 * c;
-            sp += phi[j] * a.cos();
-            sq += phi[j] * a.sin();
+            // The mean taken out first: its bounded oscillation in p and q is what V_osc
+            // removes on average, and a large mean against small fluctuations (a section
+            // point of a periodic orbit with the grains' noise) would leave the difference
+            // to round-off.
+            sp += (phi[j] - mean) * a.cos();
+            sq += (phi[j] - mean) * a.sin();
             p[j] = sp;
             q[j] = sq;
         }
@@ -66,7 +72,7 @@ pub fn zero_one_k(phi: &[f64], cs: usize, seed: u64) -> Result<f64, AnalysisErro
                     .map(|j| (p[j + lag] - p[j]).powi(2) + (q[j + lag] - q[j]).powi(2))
                     .sum::<f64>()
                     / (n - ncut) as f64;
-                m - mean * mean * (1.0 - (lag as f64 * c).cos()) / (1.0 - c.cos())
+                m
             })
             .collect();
         let xs: Vec<f64> = (1..=ncut).map(|v| v as f64).collect();

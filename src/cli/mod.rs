@@ -27,6 +27,7 @@ mod sweep;
 mod twins;
 mod upgrade;
 mod verify;
+mod witnesses;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -68,6 +69,8 @@ enum Command {
     GapScan(gapscan::Args),
     /// Twin runs at one frequency: does the collective motion forget its start? λ(δ).
     Twins(twins::Args),
+    /// The 0-1 test and a surrogate test of determinism on run records' sections.
+    Witnesses(witnesses::Args),
     /// The cheaper damper models (lumped, impact) against a DEM sweep, with their cost.
     Models(models::Args),
     /// Speed against accuracy: every integrator over a ladder of δt until it fails (issue 7).
@@ -108,6 +111,7 @@ where
         Some(Command::Figures(a)) => figures::main(a),
         Some(Command::GapScan(a)) => gapscan::main(a),
         Some(Command::Twins(a)) => twins::main(a),
+        Some(Command::Witnesses(a)) => witnesses::main(a),
         Some(Command::Models(a)) => models::main(a),
         Some(Command::Chart(a)) => chart::main(a),
         Some(Command::Verify(a)) => verify::main(a),

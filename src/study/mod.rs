@@ -25,3 +25,4 @@ pub mod run;
 pub mod sweep;
 pub mod twins;
 pub mod verify;
+pub mod witnesses;

@@ -1,0 +1,65 @@
+//! The time-series witnesses of a run's record (issue 35, item 3): the 0-1 test and the
+//! surrogate test of determinism on the stroboscopic z_com (the record's section at phase 0,
+//! one point a forcing period, so not oversampled), after the transient. The methods and
+//! their failure modes are in [`crate::analysis::zero_one`] and
+//! [`crate::analysis::surrogate`]; this reads the record and calls them.
+
+use crate::analysis::surrogate::{surrogate_test, SurrogateResult, SurrogateTest};
+use crate::analysis::zero_one::zero_one_k;
+use std::path::Path;
+
+/// Values of c the 0-1 test takes the median over.
+pub const ZERO_ONE_CS: usize = 100;
+
+/// The witnesses of one record.
+#[derive(Clone, Debug)]
+pub struct Witnesses {
+    pub frequency_hz: f64,
+    /// Section points used (periods after the transient).
+    pub points: usize,
+    /// The section's spread against the whole motion's: the standard deviation of the
+    /// stroboscopic z_com over that of z_com at every resampled instant, both after the
+    /// transient. ≪ 1: a fixed point (period 1) blurred by the grains' noise, whatever the
+    /// tests say of the blur; ~ 1: the section fills the motion's range.
+    pub section_spread: f64,
+    /// K of the 0-1 test (Err: why it could not be computed, e.g. a constant section).
+    pub k: Result<f64, String>,
+    pub surrogates: Result<SurrogateResult, String>,
+}
+
+/// The stroboscopic z_com of the record in `dir`, from `transient_s` on.
+pub fn section_series(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>), String> {
+    let rec = crate::io::record::read(dir)?;
+    let (z, _) = crate::analysis::record::section_points(&rec.periods, 0, 1);
+    let first = (transient_s * rec.frequency_hz).ceil() as usize;
+    if z.len() <= first {
+        return Err(format!(
+            "{}: {} section points, none after the transient {transient_s} s",
+            dir.display(),
+            z.len()
+        ));
+    }
+    Ok((rec.frequency_hz, z[first..].to_vec()))
+}
+
+/// Both witnesses on the record in `dir`.
+pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, String> {
+    let (f, z) = section_series(dir, transient_s)?;
+    let rec = crate::io::record::read(dir)?;
+    let dt = rec.output_interval_s * rec.stride as f64;
+    let first = (transient_s / dt).ceil() as usize;
+    let whole = rec.z_com_resampled.get(first..).unwrap_or(&[]);
+    Ok(Witnesses {
+        frequency_hz: f,
+        points: z.len(),
+        section_spread: std_dev(&z) / std_dev(whole),
+        k: zero_one_k(&z, ZERO_ONE_CS, 1).map_err(|e| e.to_string()),
+        surrogates: surrogate_test(&z, &SurrogateTest::default()).map_err(|e| e.to_string()),
+    })
+}
+
+fn std_dev(x: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt()
+}

@@ -1,0 +1,38 @@
+//! Invariant: `pdamp witnesses` on the nine committed 196.83-s records prints, digit for digit,
+//! the table committed in reference/paper/long/witnesses.txt, which reference/paper/README.md
+//! quotes (issue 35 item 5: the time-series witnesses of every detail frequency).
+//! Catches: a change to the 0-1 test, the surrogates, the section or the record reader that
+//! moves a committed number without the table and the README being redone.
+
+use std::process::Command;
+
+#[test]
+fn the_committed_witness_table_is_what_the_command_prints() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/paper/long");
+    let committed = std::fs::read_to_string(dir.join("witnesses.txt")).unwrap();
+    let mut lines = committed.lines();
+    let command = lines.next().unwrap();
+    let runs: Vec<&str> = command
+        .trim_start_matches("# pdamp witnesses ")
+        .split("   (")
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(runs.len(), 9, "{command}");
+    let out = Command::new(env!("CARGO_BIN_EXE_pdamp"))
+        .arg("witnesses")
+        .args(&runs)
+        .args(["--transient", "10"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed = String::from_utf8(out.stdout).unwrap();
+    let table: Vec<&str> = lines.collect();
+    assert_eq!(printed.lines().collect::<Vec<_>>(), table);
+}
