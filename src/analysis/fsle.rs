@@ -37,7 +37,8 @@ pub const SATURATED_BELOW: f64 = 0.15;
 /// A late-to-mid separation ratio ([`late_growth`]) above this: the pairs are still
 /// separating, so a low final separation is not saturation.
 pub const STILL_GROWING: f64 = 1.25;
-/// The range's top, as a fraction of the pairs' final separation (median over pairs).
+/// The range's top, as a fraction of the pairs' final separation (median over pairs), or of
+/// the attractor's scale √2 when the pairs are still separating at the end.
 pub const TOP_OF_RANGE: f64 = 0.5;
 /// The range's bottom, as a multiple of the noise floor.
 pub const ABOVE_FLOOR: f64 = 2.0;
@@ -275,6 +276,12 @@ pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Re
     if last < SATURATED_BELOW * scale && !growing {
         reading.range = (f64::NAN, f64::NAN);
         return reading;
+    }
+    if growing {
+        // Not saturated within the horizon: the final separation is no bound on the scales
+        // below saturation, which lie below the attractor's; the thresholds that fewer than
+        // half of the pairs reach are left out below.
+        reading.range.1 = TOP_OF_RANGE * scale;
     }
     let (lo, hi) = reading.range;
     let used: Vec<usize> = (0..f.delta.len())
