@@ -26,6 +26,7 @@ pub mod response;
 pub mod series;
 pub mod spectrum;
 pub mod surrogate;
+pub mod verdict;
 pub mod zero_one;
 use std::fmt;
 

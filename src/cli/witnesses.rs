@@ -10,12 +10,17 @@ pub struct Args {
     /// Start of the window, s (the long runs' is 10).
     #[arg(long, default_value_t = 10.0)]
     pub transient: f64,
+    /// A directory of `pdamp twins` results, one `f-FREQ` (e.g. f-13, f-14.5) a frequency:
+    /// adds the twins' growth law and the regime decided on both (analysis::verdict).
+    #[arg(long, value_name = "DIR")]
+    pub twins: Option<PathBuf>,
 }
 
 /// One row a record: its section's spread against the whole motion's, the 0-1 test's K, the
 /// local-constant prediction error of the rank-Gaussianised section against the least of 19
 /// phase-randomised surrogates', and whether it beat them all (determinism at 5 %).
 pub fn main(a: Args) -> Result<i32, String> {
+    let mut decisions = Vec::new();
     println!(
         "{:>8} {:>7} {:>10} {:>8} {:>10} {:>10} {:>14}",
         "f (Hz)", "points", "spread", "0-1 K", "pred err", "surr min", "deterministic"
@@ -44,6 +49,48 @@ pub fn main(a: Args) -> Result<i32, String> {
             "{:>8} {:>7} {:>10.2e} {:>8} {:>10} {:>10} {:>14}",
             w.frequency_hz, w.points, w.section_spread, k, e, s, d
         );
+        decisions.push((w.frequency_hz, decision(&a, &w)?));
+    }
+    if a.twins.is_some() {
+        println!();
+        println!(
+            "{:>8}  {:<14}  {:<14}  why",
+            "f (Hz)", "regime", "paper's eye"
+        );
+        for (f, (d, law)) in decisions {
+            use crate::analysis::verdict::{paper_reading, Regime};
+            let eye = match d.regime {
+                Regime::GrainNoise => paper_reading(law),
+                _ => "",
+            };
+            println!("{f:>8}  {:<14}  {eye:<14}  {}", d.regime.name(), d.reason);
+        }
     }
     Ok(0)
+}
+
+/// The regime of one record from its witnesses and, with `--twins`, its twins (with the
+/// section spread, for the paper's reading).
+fn decision(
+    a: &Args,
+    w: &crate::study::witnesses::Witnesses,
+) -> Result<(crate::analysis::verdict::Decision, f64), String> {
+    use crate::analysis::verdict::{decide, WitnessEvidence};
+    let evidence = WitnessEvidence {
+        deterministic: w.surrogates.as_ref().ok().map(|r| r.deterministic),
+        k: w.k.as_ref().ok().copied(),
+        section_spread: w.section_spread,
+    };
+    let law = match &a.twins {
+        Some(root) => {
+            let dir = root.join(format!("f-{}", w.frequency_hz));
+            if dir.join("twins.json").exists() {
+                Some(crate::study::twins::read_growth_law(&dir)?)
+            } else {
+                None
+            }
+        }
+        None => None,
+    };
+    Ok((decide(law.as_ref(), &evidence), w.section_spread))
 }

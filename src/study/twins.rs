@@ -511,3 +511,38 @@ pub fn describe(r: &Reading) -> String {
         Undecided { reason } => format!("undecided: {reason}"),
     }
 }
+
+/// The growth law written in `dir/twins.json` by [`run`].
+pub fn read_growth_law(dir: &Path) -> Result<crate::analysis::fsle::GrowthLaw, String> {
+    use crate::analysis::fsle::GrowthLaw;
+    let path = dir.join("twins.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let j: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let num = |v: &serde_json::Value, what: &str| {
+        v.as_f64()
+            .ok_or_else(|| format!("{}: {what} is not a number", path.display()))
+    };
+    let fit = &j["fit"];
+    Ok(match j["growth_law"].as_str() {
+        Some("saturating") => GrowthLaw::Saturating {
+            level: num(&j["final_separation"], "final_separation")?,
+        },
+        Some("exponential") => GrowthLaw::Exponential {
+            lambda: num(&fit["lambda_c_per_s"], "fit.lambda_c_per_s")?,
+            stderr: num(&fit["lambda_c_stderr_per_s"], "fit.lambda_c_stderr_per_s")?,
+            slope: num(&fit["loglog_slope"], "fit.loglog_slope")?,
+        },
+        Some("diffusive") => GrowthLaw::Diffusive {
+            slope: num(&fit["loglog_slope"], "fit.loglog_slope")?,
+        },
+        Some("undecided") => GrowthLaw::Undecided {
+            reason: j["verdict"]
+                .as_str()
+                .unwrap_or("undecided")
+                .trim_start_matches("undecided: ")
+                .to_string(),
+        },
+        other => return Err(format!("{}: growth_law {other:?}", path.display())),
+    })
+}
