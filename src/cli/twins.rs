@@ -9,8 +9,8 @@ pub struct Args {
     /// Scene file (TOML). Default: the bundled paper scene.
     pub scene: Option<PathBuf>,
     /// Excitation frequency, Hz.
-    #[arg(long)]
-    pub freq: f64,
+    #[arg(long, required_unless_present = "figures")]
+    pub freq: Option<f64>,
     /// Simulated time before the first pair starts, s (the bed reaches its attractor).
     #[arg(long, default_value_t = 10.0)]
     pub transient: f64,
@@ -48,11 +48,22 @@ pub struct Args {
     /// Allow a time step above the stability bound.
     #[arg(long)]
     pub force: bool,
+    /// Draw the figures of every `f-FREQ` twin directory under this one (λ(δ) of all, the
+    /// median separation against time) instead of running.
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<PathBuf>,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
+    if let Some(root) = &a.figures {
+        for p in twins::figures(root)? {
+            println!("wrote {}", p.display());
+        }
+        return Ok(0);
+    }
+    let freq = a.freq.ok_or("--freq is required")?;
     let mut scene = super::load_scene(a.scene.as_deref())?;
-    scene.excitation.frequency_hz = a.freq;
+    scene.excitation.frequency_hz = freq;
     scene.run.dt_s = a.dt;
     scene.run.engine = a.engine;
     scene
@@ -73,7 +84,7 @@ pub fn main(a: Args) -> Result<i32, String> {
     let out = a
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("pdamp-out/twins-{}Hz", a.freq)));
+        .unwrap_or_else(|| PathBuf::from(format!("pdamp-out/twins-{}Hz", freq)));
     let cache = a
         .cache
         .clone()
@@ -82,17 +93,17 @@ pub fn main(a: Args) -> Result<i32, String> {
         !super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
     })?;
     let periods =
-        a.transient * a.freq + a.spacing * (a.pairs - 1) as f64 + a.horizon * (1 + a.pairs) as f64;
+        a.transient * freq + a.spacing * (a.pairs - 1) as f64 + a.horizon * (1 + a.pairs) as f64;
     eprintln!(
         "pdamp twins: {} Hz, {} pairs every {} periods followed for {} periods, δ₀ = {:e} m; \
          {:.0} periods to simulate ({:.2e} particle-steps), into {}",
-        a.freq,
+        freq,
         a.pairs,
         a.spacing,
         a.horizon,
         a.delta0,
         periods,
-        periods / a.freq / a.dt * bed.positions.len() as f64,
+        periods / freq / a.dt * bed.positions.len() as f64,
         out.display()
     );
     let t = twins::run(
@@ -118,7 +129,7 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
     println!(
         "pdamp twins at {} Hz: {}",
-        a.freq,
+        freq,
         twins::describe(&t.reading)
     );
     println!(

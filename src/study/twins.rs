@@ -546,3 +546,88 @@ pub fn read_growth_law(dir: &Path) -> Result<crate::analysis::fsle::GrowthLaw, S
         other => return Err(format!("{}: growth_law {other:?}", path.display())),
     })
 }
+
+/// The twin results under `root` (one `f-FREQ` directory a frequency with `fsle.csv` and
+/// `separations.csv`), sorted by frequency.
+fn results_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
+    let mut v: Vec<(f64, PathBuf)> = std::fs::read_dir(root)
+        .map_err(|e| format!("{}: {e}", root.display()))?
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let f: f64 = name.strip_prefix("f-")?.parse().ok()?;
+            e.path().join("fsle.csv").exists().then(|| (f, e.path()))
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if v.is_empty() {
+        return Err(format!("{}: no f-FREQ/fsle.csv under it", root.display()));
+    }
+    Ok(v)
+}
+
+/// Rows of numbers of a CSV written here (comment and header lines skipped).
+fn numbers(path: &Path) -> Result<Vec<Vec<f64>>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(text
+        .lines()
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit() || c == '-'))
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect())
+}
+
+/// Issue 35's figures of the twins under `root`, into `root` as SVG and PNG:
+/// `fsle-all`: λ(δ) of every frequency (the thresholds above 1e-12 that at least half of the
+/// pairs crossed);
+/// `separation-all`: the median separation over the pairs against time.
+pub fn figures(root: &Path) -> Result<Vec<PathBuf>, String> {
+    use crate::io::plot::Figure;
+    let runs = results_under(root)?;
+    let mut lam = Figure::new(
+        "Twins: finite-size Lyapunov exponent of the collective motion",
+        "δ (separation / spread)",
+        "λ(δ) (1/s)",
+    )
+    .log_log();
+    let mut sep = Figure::new(
+        "Twins: median separation of the collective motion",
+        "t since the pair's start (s)",
+        "separation / spread",
+    )
+    .log_log();
+    for (f, dir) in &runs {
+        let rows = numbers(&dir.join("fsle.csv"))?;
+        let pairs_max = rows.iter().map(|r| r[3]).fold(0.0, f64::max);
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            // Below 1e-12 of the spread the first samples' jumps from δ₀ dominate.
+            .filter(|r| r[0] >= 1e-12 && r[1].is_finite() && r[1] > 0.0 && 2.0 * r[3] >= pairs_max)
+            .map(|r| (r[0], r[1]))
+            .collect();
+        lam = lam.line(&format!("{f} Hz"), pts);
+        let rows = numbers(&dir.join("separations.csv"))?;
+        let med: Vec<(f64, f64)> = rows
+            .iter()
+            .filter_map(|r| {
+                let mut d: Vec<f64> = r[1..].to_vec();
+                d.sort_by(f64::total_cmp);
+                let m = d[d.len() / 2];
+                (m > 0.0).then_some((r[0], m))
+            })
+            .collect();
+        sep = sep.line(&format!("{f} Hz"), med);
+    }
+    let mut written = vec![];
+    for (fig, name) in [(lam, "fsle-all"), (sep, "separation-all")] {
+        for ext in ["svg", "png"] {
+            let p = root.join(format!("{name}.{ext}"));
+            fig.save(&p)?;
+            written.push(p);
+        }
+    }
+    Ok(written)
+}
