@@ -48,6 +48,11 @@ pub struct Args {
     /// Allow a time step above the stability bound.
     #[arg(long)]
     pub force: bool,
+    /// Cost the twins instead of running them: the particle-steps and the core-hours from a
+    /// one-period probe of the engine at this frequency (as `pdamp sweep --estimate`), and the
+    /// wall time on --jobs cores (the reference member alone, then the pairs in parallel).
+    #[arg(long)]
+    pub estimate: bool,
     /// Draw the figures of every `f-FREQ` twin directory under this one (λ(δ) of all, the
     /// median separation against time) instead of running.
     #[arg(long, value_name = "DIR")]
@@ -106,6 +111,30 @@ pub fn main(a: Args) -> Result<i32, String> {
         periods / freq / a.dt * bed.positions.len() as f64,
         out.display()
     );
+    if a.estimate {
+        let jobs = super::jobs_or_all_cores(a.jobs);
+        let mut probe = scene.clone();
+        probe.run.duration_s = periods / freq;
+        let e = crate::study::estimate::estimate(
+            &probe,
+            &bed,
+            &[freq],
+            jobs,
+            &super::INTERRUPTED,
+            |_, _| {},
+        )?;
+        let hours = e.dem_core_hours;
+        // The reference member runs alone; the pairs' second members share the cores.
+        let reference =
+            (a.transient * freq + a.spacing * (a.pairs - 1) as f64 + a.horizon) / periods;
+        let wall = hours * (reference + (1.0 - reference) / jobs as f64);
+        println!(
+            "pdamp twins --estimate: {freq} Hz, {:.2e} particle-steps at {:.3e} a core-second: \
+             {hours:.2} core-hours, {wall:.2} h on {jobs} cores",
+            e.frequencies[0].particle_steps, e.frequencies[0].particle_steps_per_s
+        );
+        return Ok(0);
+    }
     let t = twins::run(
         &scene,
         &bed,
