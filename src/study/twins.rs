@@ -251,11 +251,19 @@ fn reference(
         "pdamp twins: reference member, transient {} s ({first} steps)",
         plan.transient_s
     ));
+    let each_second = (1.0 / dt).round().max(1.0) as u64;
     while engine.steps() < first {
         if engine.steps() % 100_000 == 0 && interrupt.load(Ordering::SeqCst) {
             return Err("interrupted during the transient".into());
         }
         engine.step().map_err(|e| e.to_string())?;
+        if engine.steps() % each_second == 0 {
+            say(&format!(
+                "pdamp twins: transient at t = {:.0} of {} s",
+                engine.time(),
+                plan.transient_s
+            ));
+        }
     }
     let per = plan.per_period;
     let spacing = plan.spacing_samples();
