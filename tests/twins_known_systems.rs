@@ -5,7 +5,8 @@
 //! period (the grains' level) they still read exponential; a forced limit cycle saturates at
 //! the noise level; a torus, whose free phase the noise makes wander, reads diffusive
 //! (λ(δ) ∝ δ⁻²); independent noise with no dynamics saturates and a bare random walk
-//! diffuses: neither is called chaos.
+//! diffuses: neither is called chaos. Any pure exponential, at any rate and start, gives its
+//! rate at every threshold (proptest).
 //! Catches: a λ(δ) off by a factor (thresholds, crossing times, ln r), a rule that calls
 //! noise-driven separation chaos or a torus's phase diffusion exponential, a rule that calls
 //! a regular orbit anything but saturating.
@@ -182,4 +183,34 @@ fn noise_without_dynamics_is_never_called_chaos() {
         "a slow random walk: {:?} ({r:?})",
         r.law
     );
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// Any pure exponential growth, at any rate and start, sampled finely: λ(δ) is its rate
+    /// at every threshold it crosses (the crossings are interpolated in ln d, so exactly).
+    #[test]
+    fn pure_exponential_growth_gives_its_rate_everywhere(
+        rate in 0.1f64..10.0,
+        d0 in 1e-12f64..1e-6,
+        spread in 0.0f64..0.5,
+    ) {
+        let dt = 0.02 / rate;
+        let curves: Vec<Vec<f64>> = (0..8)
+            .map(|p| {
+                let start = d0 * (1.0 + spread * p as f64 / 8.0);
+                (0..4000).map(|k| (start * (rate * k as f64 * dt).exp()).min(1.0)).collect()
+            })
+            .collect();
+        let f = fsle(&curves, dt, 2.0 * d0, 0.5, 2f64.sqrt()).unwrap();
+        for k in 0..f.delta.len() {
+            if f.pairs[k] == curves.len() {
+                proptest::prop_assert!(
+                    (f.lambda[k] - rate).abs() < 1e-6 * rate,
+                    "λ({}) = {} for rate {rate}", f.delta[k], f.lambda[k]
+                );
+            }
+        }
+    }
 }
