@@ -7,8 +7,8 @@
 //! - twins exponential: **chaotic** if the section is deterministic (or untested); if the
 //!   surrogates find no determinism, **undecided**, the conflict named;
 //! - twins saturating (the collective motion returns to its orbit, held at the noise level):
-//!   **periodic** if the section is deterministic or a fixed point to round-off; if no
-//!   determinism is found, **grain noise**;
+//!   **periodic**, whatever the section's blur is made of (no determinism in it only says the
+//!   blur is noise);
 //! - twins diffusive (a phase wandering, no exponential growth): **quasi-periodic** if the
 //!   section is deterministic and regular by the 0-1 test (K < 0.5), **grain noise** if not
 //!   deterministic, else undecided;
@@ -17,11 +17,12 @@
 //!   non-regular section without a twin exponent stays undecided (its exponent needs twins or a
 //!   return-map exponent, which pdamp does not compute yet).
 //!
-//! **Grain noise** is the new class: the collective motion is an orbit the grains' own
-//! randomness blurs, with no deterministic structure left in the section at the scale of the
-//! blur. The paper, reading a Poincaré section by eye, would have called it periodic when the
-//! blur is small against the motion (a tight cloud: 7.5 and 14.5 Hz) and chaotic when it is
-//! not (a broad cloud and a broadband spectrum: 21 Hz).
+//! **Grain noise** is the new class: motion whose section shows no deterministic structure
+//! (the surrogates are not rejected) and whose twins, where there are any, show no stable orbit
+//! (no saturation) either: the grains' own randomness is all the record can be shown to hold.
+//! The paper, reading a Poincaré section by eye, would have called it periodic when the cloud
+//! is small against the motion and chaotic when it is not (a broad cloud and a broadband
+//! spectrum, as at 21 Hz).
 
 use crate::analysis::fsle::GrowthLaw;
 
@@ -107,27 +108,22 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
                 format!("collective exponent {lambda:.2} ± {stderr:.2} 1/s; section deterministic"),
             ),
         },
-        Some(GrowthLaw::Saturating { level }) => match w.deterministic {
-            Some(false) => decided(
-                Regime::GrainNoise,
-                format!(
-                    "twins saturate at {level:.3}; the section (spread {:.1e} of the motion) \
-                     shows no determinism",
-                    w.section_spread
-                ),
+        // The collective orbit returns to itself, held at the noise level: periodic, whatever
+        // the blur of its section is made of (the surrogates then only say it is noise).
+        Some(GrowthLaw::Saturating { level }) => decided(
+            Regime::Periodic,
+            format!(
+                "twins saturate at {level:.3} of the spread; section {}",
+                match (constant, w.deterministic) {
+                    (true, _) => "a fixed point".to_string(),
+                    (_, Some(false)) => format!(
+                        "blurred by noise (spread {:.1e} of the motion, no determinism)",
+                        w.section_spread
+                    ),
+                    _ => "deterministic".to_string(),
+                }
             ),
-            _ => decided(
-                Regime::Periodic,
-                format!(
-                    "twins saturate at {level:.3}; section {}",
-                    if constant {
-                        "a fixed point"
-                    } else {
-                        "deterministic"
-                    }
-                ),
-            ),
-        },
+        ),
         Some(GrowthLaw::Diffusive { slope }) => match (w.deterministic, w.k) {
             (Some(false), _) => decided(
                 Regime::GrainNoise,
@@ -215,7 +211,7 @@ mod tests {
             (Some(&exp), chaotic_w, Regime::Chaotic),
             (Some(&exp), NOISE, Regime::Undecided),
             (Some(&sat), DET, Regime::Periodic),
-            (Some(&sat), NOISE, Regime::GrainNoise),
+            (Some(&sat), NOISE, Regime::Periodic),
             (Some(&dif), DET, Regime::QuasiPeriodic),
             (Some(&dif), NOISE, Regime::GrainNoise),
             (Some(&dif), chaotic_w, Regime::Undecided),
