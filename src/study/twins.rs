@@ -466,14 +466,29 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
     for i in 0..n {
         write!(wr, "{:e}", (i + 1) as f64 * t.dt_s).ok();
         for d in &t.separations {
-            write!(wr, ",{:e}", d[i]).ok();
+            // Five significant digits: the figures' and a reader's resolution, a third of
+            // the full digits' bytes (λ(δ) is computed from the full values).
+            write!(wr, ",{:.4e}", d[i]).ok();
         }
         writeln!(wr).ok();
     }
     sep.push_str(&String::from_utf8_lossy(&wr));
     w("separations.csv", &sep)?;
     let r = &t.reading;
+    let command = format!(
+        "pdamp twins --freq {f} --transient {} --pairs {} --spacing {} --horizon {} --delta0 {:e} \
+         --per-period {} --dt {:e} --engine {}",
+        plan.transient_s,
+        plan.pairs,
+        plan.spacing_periods,
+        plan.horizon_periods,
+        plan.delta0_m,
+        plan.per_period,
+        scene.run.dt_s,
+        scene.run.engine.name()
+    );
     let json = serde_json::json!({
+        "command": command,
         "frequency_hz": f,
         "plan": plan,
         "sigma": { "box_z_m": t.sigma[0], "z_com_m": t.sigma[1], "v_com_m_s": t.sigma[2] },
