@@ -160,3 +160,66 @@ fn plans_that_cannot_make_an_ensemble_are_refused_by_option() {
         assert!(err.starts_with(option), "{option}: {err}");
     }
 }
+
+/// `pdamp twins --freqs` (issue 35, item 7): each frequency's twins in OUT/f-FREQ, then
+/// OUT/exponent.csv with a row a frequency, in order, whose growth law is the one its
+/// twins.json states; a rerun redoes nothing and writes the same table; `--figures` draws the
+/// exponent against frequency, with a sweep's response beside it, and refuses a file that is
+/// not a sweep.csv by naming the option.
+#[test]
+fn several_frequencies_make_an_exponent_table_and_its_figure() {
+    let root = temp("freqs");
+    std::fs::create_dir_all(&root).unwrap();
+    let scene_path = root.join("scene.toml");
+    let text = pdamp::scene::PAPER_SCENE
+        .replace("count = 250", "count = 40")
+        .replace("settle_min_s = 0.25", "settle_min_s = 0.1");
+    std::fs::write(&scene_path, text).unwrap();
+    let out = root.join("out");
+    let twins = |extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_pdamp"))
+            .arg("twins")
+            .arg(&scene_path)
+            .args([
+                "--freqs", "14.5,13", "--transient", "0.1", "--pairs", "2", "--spacing", "1",
+                "--horizon", "2", "--per-period", "4", "--dt", "3.5e-7", "--jobs", "2",
+            ])
+            .arg("--out")
+            .arg(&out)
+            .arg("--cache")
+            .arg(root.join("cache"))
+            .args(extra)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (code, err) = twins(&[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("reference member, transient"), "{err}");
+    let table = std::fs::read_to_string(out.join("exponent.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with(char::is_numeric)).collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    for (row, f) in rows.iter().zip(["13", "14.5"]) {
+        let law = pdamp::study::twins::read_growth_law(&out.join(format!("f-{f}"))).unwrap();
+        let name = format!("{law:?}").to_lowercase();
+        let cols: Vec<&str> = row.split(',').collect();
+        assert_eq!(cols[0], f, "{table}");
+        assert!(name.starts_with(cols[1]), "{f} Hz: table says {}, twins.json {name}", cols[1]);
+        assert_eq!(cols[2].is_empty(), cols[1] != "exponential", "{row}");
+    }
+    let (code, err) = twins(&[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        !err.contains("reference member, transient")
+            && err.matches("read from the last run").count() == 2,
+        "the rerun ran again: {err}"
+    );
+    assert_eq!(std::fs::read_to_string(out.join("exponent.csv")).unwrap(), table);
+
+    let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/reference/paper/sweep-12s.csv");
+    let drawn = pdamp::study::twins::figures(&out, Some(Path::new(sweep))).unwrap();
+    assert!(drawn.iter().any(|p| p.ends_with("exponent-vs-f.svg")), "{drawn:?}");
+    let err = pdamp::study::twins::figures(&out, Some(&scene_path)).unwrap_err();
+    assert!(err.starts_with("--frf") && err.contains("x_half_pp_m"), "{err}");
+    let _ = std::fs::remove_dir_all(root);
+}

@@ -9,8 +9,13 @@ pub struct Args {
     /// Scene file (TOML). Default: the bundled paper scene.
     pub scene: Option<PathBuf>,
     /// Excitation frequency, Hz.
-    #[arg(long, required_unless_present = "figures")]
+    #[arg(long, required_unless_present_any = ["figures", "freqs"], conflicts_with = "freqs")]
     pub freq: Option<f64>,
+    /// Several frequencies, as `pdamp sweep --freqs` ("5:30:0.5", a list, or both): each one's
+    /// twins into OUT/f-FREQ, one frequency after another (its pairs in parallel), resumable;
+    /// then OUT/exponent.csv, the collective exponent against frequency (issue 35, item 7).
+    #[arg(long)]
+    pub freqs: Option<String>,
     /// Simulated time before the first pair starts, s (the bed reaches its attractor).
     #[arg(long, default_value_t = 10.0)]
     pub transient: f64,
@@ -39,7 +44,8 @@ pub struct Args {
     /// Pairs run at once [default: all cores].
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Output directory [default: pdamp-out/twins-FHz]; a rerun continues what is there.
+    /// Output directory [default: pdamp-out/twins-FHz, with --freqs pdamp-out/twins]; a rerun
+    /// continues what is there.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Settled-bed cache directory [default: $PDAMP_CACHE or .pdamp-cache].
@@ -57,16 +63,61 @@ pub struct Args {
     /// median separation against time) instead of running.
     #[arg(long, value_name = "DIR")]
     pub figures: Option<PathBuf>,
+    /// With --figures: a sweep's `sweep.csv` whose response amplitude is drawn beside the
+    /// collective exponent (`exponent-vs-f`).
+    #[arg(long, value_name = "SWEEP_CSV", requires = "figures")]
+    pub frf: Option<PathBuf>,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
     if let Some(root) = &a.figures {
-        for p in twins::figures(root)? {
+        for p in twins::figures(root, a.frf.as_deref())? {
             println!("wrote {}", p.display());
         }
         return Ok(0);
     }
+    if let Some(spec) = &a.freqs {
+        let freqs = crate::study::sweep::parse_frequencies(spec)?;
+        let root = a.out.clone().unwrap_or_else(|| PathBuf::from("pdamp-out/twins"));
+        let mut core_hours = 0.0;
+        for (i, &f) in freqs.iter().enumerate() {
+            if super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+                return Err(format!(
+                    "interrupted before {f} Hz; {} of {} frequencies done in {} (a rerun \
+                     continues)",
+                    i,
+                    freqs.len(),
+                    root.display()
+                ));
+            }
+            eprintln!("pdamp twins: frequency {} of {}: {f} Hz", i + 1, freqs.len());
+            core_hours += one(&a, f, &root.join(twins::frequency_dir(f)))?;
+        }
+        if a.estimate {
+            let jobs = super::jobs_or_all_cores(a.jobs);
+            println!(
+                "pdamp twins --estimate: {} frequencies, {core_hours:.1} core-hours in all \
+                 (each frequency's reference member runs alone: see the lines above for the \
+                 wall time on {jobs} cores)",
+                freqs.len()
+            );
+            return Ok(0);
+        }
+        let table = twins::exponent_table(&root)?;
+        println!("the collective exponent against frequency: {}", table.display());
+        return Ok(0);
+    }
     let freq = a.freq.ok_or("--freq is required")?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("pdamp-out/twins-{}Hz", freq)));
+    one(&a, freq, &out).map(|_| 0)
+}
+
+/// The twins at one frequency into `out` (or, with --estimate, their cost): the core-hours
+/// estimated, or 0 when run.
+fn one(a: &Args, freq: f64, out: &std::path::Path) -> Result<f64, String> {
     let mut scene = super::load_scene(a.scene.as_deref())?;
     scene.excitation.frequency_hz = freq;
     scene.run.dt_s = a.dt;
@@ -86,10 +137,6 @@ pub fn main(a: Args) -> Result<i32, String> {
         per_period: a.per_period,
     };
     plan.check()?;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("pdamp-out/twins-{}Hz", freq)));
     let cache = a
         .cache
         .clone()
@@ -133,13 +180,13 @@ pub fn main(a: Args) -> Result<i32, String> {
              {hours:.2} core-hours, {wall:.2} h on {jobs} cores",
             e.frequencies[0].particle_steps, e.frequencies[0].particle_steps_per_s
         );
-        return Ok(0);
+        return Ok(hours);
     }
     let t = twins::run(
         &scene,
         &bed,
         &plan,
-        &out,
+        out,
         super::jobs_or_all_cores(a.jobs),
         &super::INTERRUPTED,
         |line| eprintln!("{line}"),
@@ -165,5 +212,5 @@ pub fn main(a: Args) -> Result<i32, String> {
         "results in {}/ (fsle.csv, separations.csv, twins.json)",
         out.display()
     );
-    Ok(0)
+    Ok(0.0)
 }

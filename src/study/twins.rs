@@ -570,6 +570,63 @@ pub fn read_growth_law(dir: &Path) -> Result<crate::analysis::fsle::GrowthLaw, S
     })
 }
 
+/// The directory of one frequency's twins under a root of several (`pdamp twins --freqs`,
+/// `--figures`): `f-13`, `f-14.5`.
+pub fn frequency_dir(f_hz: f64) -> String {
+    format!("f-{f_hz}")
+}
+
+/// One frequency's collective exponent, as [`exponent_table`] writes it: the growth law and,
+/// when exponential, λ_c with its standard error (1/s); the noise floor and the final
+/// separation (of the spread).
+fn exponent_row(f_hz: f64, dir: &Path) -> Result<String, String> {
+    use crate::analysis::fsle::GrowthLaw::*;
+    let law = read_growth_law(dir)?;
+    let path = dir.join("twins.json");
+    let j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    let (name, lambda, stderr) = match &law {
+        Exponential { lambda, stderr, .. } => ("exponential", format!("{lambda:e}"), format!("{stderr:e}")),
+        // Not chaotic at the collective scale: no exponent, which is not an exponent of 0.
+        Saturating { .. } => ("saturating", String::new(), String::new()),
+        Diffusive { .. } => ("diffusive", String::new(), String::new()),
+        Undecided { .. } => ("undecided", String::new(), String::new()),
+    };
+    let num = |k: &str| j[k].as_f64().map(|v| format!("{v:e}")).unwrap_or_default();
+    Ok(format!(
+        "{f_hz},{name},{lambda},{stderr},{},{}",
+        num("noise_floor"),
+        num("final_separation")
+    ))
+}
+
+/// Write `root/exponent.csv`: a row per `f-FREQ/twins.json` under `root`, sorted by
+/// frequency (issue 35, item 7: the paper's Fig. 2, its MLE against f, decided).
+pub fn exponent_table(root: &Path) -> Result<PathBuf, String> {
+    let mut text = String::from(
+        "# pdamp twins: the collective exponent against frequency (growth law of the twins' \
+         separation above the noise floor); rows from `pdamp twins --freqs ... --out DIR`\n\
+         frequency_hz,growth_law,lambda_c_per_s,lambda_c_stderr_per_s,noise_floor,final_separation\n",
+    );
+    let mut rows = 0;
+    for (f, dir) in results_under(root)? {
+        if dir.join("twins.json").exists() {
+            text.push_str(&exponent_row(f, &dir)?);
+            text.push('\n');
+            rows += 1;
+        }
+    }
+    if rows == 0 {
+        return Err(format!("{}: no f-FREQ/twins.json under it", root.display()));
+    }
+    let path = root.join("exponent.csv");
+    crate::io::write_atomic(&path, text.as_bytes())
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}
+
 /// The twin results under `root` (one `f-FREQ` directory a frequency with `fsle.csv` and
 /// `separations.csv`), sorted by frequency.
 fn results_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
@@ -607,9 +664,75 @@ fn numbers(path: &Path) -> Result<Vec<Vec<f64>>, String> {
 /// `fsle-all`: λ(δ) of every frequency (the thresholds above 1e-12 that at least half of the
 /// pairs crossed);
 /// `separation-all`: the median separation over the pairs against time.
-pub fn figures(root: &Path) -> Result<Vec<PathBuf>, String> {
+/// `exponent-vs-f` (when two or more frequencies have results): the collective exponent of
+/// each exponential frequency with its standard error, the others at 0 by their law, and, when
+/// `frf` names a sweep's `sweep.csv`, its response amplitude on the right-hand axis.
+pub fn figures(root: &Path, frf: Option<&Path>) -> Result<Vec<PathBuf>, String> {
     use crate::io::plot::Figure;
     let runs = results_under(root)?;
+    let mut written = vec![];
+    if runs.len() >= 2 {
+        let table = exponent_table(root)?;
+        let rows = std::fs::read_to_string(&table).map_err(|e| format!("{}: {e}", table.display()))?;
+        let mut by_law: Vec<(&str, Vec<(f64, f64)>)> =
+            ["exponential", "saturating", "diffusive", "undecided"].map(|l| (l, vec![])).into();
+        let (mut lo, mut hi) = (vec![], vec![]);
+        for r in rows.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())) {
+            let c: Vec<&str> = r.split(',').collect();
+            let f: f64 = c[0].parse().unwrap_or(f64::NAN);
+            let lam: f64 = c[2].parse().unwrap_or(0.0);
+            let err: f64 = c[3].parse().unwrap_or(0.0);
+            if let Some((_, v)) = by_law.iter_mut().find(|(l, _)| *l == c[1]) {
+                v.push((f, lam));
+            }
+            if c[1] == "exponential" {
+                lo.push((f, lam - err));
+                hi.push((f, lam + err));
+            }
+        }
+        let mut fig = Figure::new(
+            "Twins: the collective exponent against frequency",
+            "excitation frequency (Hz)",
+            "λ_c (1/s); 0 where the growth is not exponential",
+        );
+        for (law, pts) in by_law {
+            if !pts.is_empty() {
+                let label = match law {
+                    "exponential" => "exponential (chaotic): λ_c ± stderr",
+                    "saturating" => "saturating (periodic)",
+                    "diffusive" => "diffusive (torus or noisy cycle)",
+                    _ => "undecided",
+                };
+                fig = fig.scatter(label, pts);
+            }
+        }
+        // Error bars: one unlabelled segment each, so the legend names the points once.
+        for (l, h) in lo.iter().zip(&hi) {
+            fig = fig.line("", vec![*l, *h]);
+        }
+        let (f_lo, f_hi) = (runs[0].0, runs[runs.len() - 1].0);
+        if let Some(sweep) = frf {
+            let text = std::fs::read_to_string(sweep).map_err(|e| format!("--frf {}: {e}", sweep.display()))?;
+            let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+            let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+            let col = header.iter().position(|h| *h == "x_half_pp_m").ok_or_else(|| {
+                format!("--frf {}: no x_half_pp_m column (a sweep.csv of `pdamp sweep`)", sweep.display())
+            })?;
+            let pts: Vec<(f64, f64)> = lines
+                .filter_map(|l| {
+                    let c: Vec<&str> = l.split(',').collect();
+                    Some((c.first()?.parse().ok()?, c.get(col)?.parse::<f64>().ok()? * 1e3))
+                })
+                .filter(|(f, _)| (f_lo..=f_hi).contains(f))
+                .collect();
+            fig = fig.right_diamonds("the sweep's response (half peak-to-peak)", "x (mm)", pts);
+        }
+        for ext in ["svg", "png"] {
+            let p = root.join(format!("exponent-vs-f.{ext}"));
+            fig.save(&p)?;
+            written.push(p);
+        }
+    }
     let mut lam = Figure::new(
         "Twins: finite-size Lyapunov exponent of the collective motion",
         "δ (separation / spread)",
@@ -644,7 +767,6 @@ pub fn figures(root: &Path) -> Result<Vec<PathBuf>, String> {
             .collect();
         sep = sep.line(&format!("{f} Hz"), med);
     }
-    let mut written = vec![];
     for (fig, name) in [(lam, "fsle-all"), (sep, "separation-all")] {
         for ext in ["svg", "png"] {
             let p = root.join(format!("{name}.{ext}"));
