@@ -181,8 +181,22 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
             .arg("twins")
             .arg(&scene_path)
             .args([
-                "--freqs", "14.5,13", "--transient", "0.1", "--pairs", "2", "--spacing", "1",
-                "--horizon", "2", "--per-period", "4", "--dt", "3.5e-7", "--jobs", "2",
+                "--freqs",
+                "14.5,13",
+                "--transient",
+                "0.1",
+                "--pairs",
+                "2",
+                "--spacing",
+                "1",
+                "--horizon",
+                "2",
+                "--per-period",
+                "4",
+                "--dt",
+                "3.5e-7",
+                "--jobs",
+                "2",
             ])
             .arg("--out")
             .arg(&out)
@@ -191,20 +205,30 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
             .args(extra)
             .output()
             .unwrap();
-        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
     };
     let (code, err) = twins(&[]);
     assert_eq!(code, Some(0), "{err}");
     assert!(err.contains("reference member, transient"), "{err}");
     let table = std::fs::read_to_string(out.join("exponent.csv")).unwrap();
-    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with(char::is_numeric)).collect();
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.starts_with(char::is_numeric))
+        .collect();
     assert_eq!(rows.len(), 2, "{table}");
     for (row, f) in rows.iter().zip(["13", "14.5"]) {
         let law = pdamp::study::twins::read_growth_law(&out.join(format!("f-{f}"))).unwrap();
         let name = format!("{law:?}").to_lowercase();
         let cols: Vec<&str> = row.split(',').collect();
         assert_eq!(cols[0], f, "{table}");
-        assert!(name.starts_with(cols[1]), "{f} Hz: table says {}, twins.json {name}", cols[1]);
+        assert!(
+            name.starts_with(cols[1]),
+            "{f} Hz: table says {}, twins.json {name}",
+            cols[1]
+        );
         assert_eq!(cols[2].is_empty(), cols[1] != "exponential", "{row}");
     }
     let (code, err) = twins(&[]);
@@ -214,12 +238,21 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
             && err.matches("read from the last run").count() == 2,
         "the rerun ran again: {err}"
     );
-    assert_eq!(std::fs::read_to_string(out.join("exponent.csv")).unwrap(), table);
+    assert_eq!(
+        std::fs::read_to_string(out.join("exponent.csv")).unwrap(),
+        table
+    );
 
     let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/reference/paper/sweep-12s.csv");
     let drawn = pdamp::study::twins::figures(&out, Some(Path::new(sweep))).unwrap();
-    assert!(drawn.iter().any(|p| p.ends_with("exponent-vs-f.svg")), "{drawn:?}");
+    assert!(
+        drawn.iter().any(|p| p.ends_with("exponent-vs-f.svg")),
+        "{drawn:?}"
+    );
     let err = pdamp::study::twins::figures(&out, Some(&scene_path)).unwrap_err();
-    assert!(err.starts_with("--frf") && err.contains("x_half_pp_m"), "{err}");
+    assert!(
+        err.starts_with("--frf") && err.contains("x_half_pp_m"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(root);
 }

@@ -13,6 +13,7 @@
 
 pub mod amplitude;
 pub mod boxgrid;
+pub mod correlation;
 pub mod embed;
 pub mod fnn;
 pub mod frf;
@@ -20,6 +21,7 @@ pub mod fsle;
 pub mod lyapunov;
 pub mod mutual;
 pub mod poincare;
+pub mod predictability;
 pub mod record;
 pub mod regime;
 pub mod response;

@@ -13,9 +13,18 @@
 //!   section is deterministic and regular by the 0-1 test (K < 0.5), **grain noise** if not
 //!   deterministic, else undecided;
 //! - no twins, or undecided twins: the witnesses alone can say periodic (a constant
-//!   section), grain noise (no determinism) or regular (deterministic, K < 0.2); a deterministic,
-//!   non-regular section without a twin exponent stays undecided (its exponent needs twins or a
-//!   return-map exponent, which pdamp does not compute yet).
+//!   section), grain noise (no determinism), or, for a deterministic section, regular (K < 0.2)
+//!   — made **periodic** when the section's correlation dimension is a set of points
+//!   (D2 < [`POINTS_BELOW`]) and **quasi-periodic** when it is a closed curve above the noise
+//!   scale (|D2 − 1| < [`CURVE_WITHIN`], a flat plateau) — or **chaotic** when it is not
+//!   regular and the prediction error grows with the horizon (more than [`GROWING`] a period,
+//!   from e(1) < 0.5: the record forgets at an exponential rate; this stands for the issue's
+//!   return-map exponent, which pdamp does not compute); a deterministic, non-regular section
+//!   whose prediction error does not grow stays undecided, the conflict named.
+//!
+//! The thresholds were set on the known systems of `tests/witnesses_scales.rs` (chaos grows
+//! at 0.38–0.5 a sample, a torus with up to 5 % noise at |g| < 0.01; Hénon reads 1.17, a curve
+//! with 1 % noise 1.02, noise in m = 3 about 2.9), not on the paper's data.
 //!
 //! **Grain noise** is the new class: motion whose section shows no deterministic structure
 //! (the surrogates are not rejected) and whose twins, where there are any, show no stable orbit
@@ -28,6 +37,15 @@ use crate::analysis::fsle::GrowthLaw;
 
 /// The section's spread against the whole motion's below this: the blur of a fixed point.
 pub const TIGHT_SECTION: f64 = 0.05;
+/// A section whose correlation dimension is below this is a set of points (period k).
+pub const POINTS_BELOW: f64 = 0.25;
+/// A section whose correlation dimension is within this of 1, on a plateau flatter than
+/// [`FLAT_PLATEAU`], is a closed curve (a torus' section).
+pub const CURVE_WITHIN: f64 = 0.25;
+pub const FLAT_PLATEAU: f64 = 0.3;
+/// A prediction error growing faster than this a period (ln e per horizon) forgets its
+/// start: chaos in a deterministic record.
+pub const GROWING: f64 = 0.1;
 
 /// What the paper, reading the section by eye, would have called a [`Regime::GrainNoise`]
 /// motion whose section spreads over `section_spread` of the motion: a tight cloud periodic,
@@ -50,6 +68,12 @@ pub struct WitnessEvidence {
     pub k: Option<f64>,
     /// Section spread over motion spread.
     pub section_spread: f64,
+    /// The section's correlation dimension and its plateau's spread (max − min), `None` when
+    /// there is no plateau or it could not be computed.
+    pub dimension: Option<(f64, f64)>,
+    /// The prediction error's e(1) and its growth a period, `None` when not computed; the
+    /// growth is `None` when fewer than two horizons are below saturation.
+    pub prediction: Option<(f64, Option<f64>)>,
 }
 
 /// The decided regime.
@@ -165,16 +189,47 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
                 w.section_spread
             ),
         ),
-        (Some(true), Some(k)) if k < 0.2 => decided(
-            Regime::Regular,
-            format!("section deterministic, K = {k:.2}"),
-        ),
-        (Some(true), Some(k)) => decided(
-            Regime::Undecided,
-            format!(
-                "section deterministic and not regular (K = {k:.2}); no exponent without twins"
+        (Some(true), Some(k)) if k < 0.2 => match w.dimension {
+            Some((d2, _)) if d2 < POINTS_BELOW => decided(
+                Regime::Periodic,
+                format!("section deterministic, K = {k:.2}, a set of points (D2 = {d2:.2})"),
             ),
-        ),
+            Some((d2, spread)) if (d2 - 1.0).abs() < CURVE_WITHIN && spread < FLAT_PLATEAU => {
+                decided(
+                    Regime::QuasiPeriodic,
+                    format!("section deterministic, K = {k:.2}, a closed curve (D2 = {d2:.2})"),
+                )
+            }
+            _ => decided(
+                Regime::Regular,
+                format!(
+                    "section deterministic, K = {k:.2}; D2 {} neither points nor a curve",
+                    w.dimension
+                        .map_or("without a plateau".into(), |(d, _)| format!("{d:.2}"))
+                ),
+            ),
+        },
+        (Some(true), Some(k)) => match w.prediction {
+            Some((e1, Some(g))) if g > GROWING && e1 < 0.5 => decided(
+                Regime::Chaotic,
+                format!(
+                    "section deterministic, K = {k:.2}, its prediction error grows {g:.2} a \
+                     period from e(1) = {e1:.2} (no twins)"
+                ),
+            ),
+            _ => decided(
+                Regime::Undecided,
+                format!(
+                    "section deterministic and not regular (K = {k:.2}) but its prediction \
+                     error does not grow ({}): neither chaos nor a torus shown",
+                    w.prediction
+                        .map_or("not computed".into(), |(e1, g)| format!(
+                            "e(1) = {e1:.2}, growth {}",
+                            g.map_or("—".into(), |g| format!("{g:+.2}"))
+                        ))
+                ),
+            ),
+        },
         _ => decided(Regime::Undecided, "the witnesses could not be computed"),
     }
 }
@@ -187,11 +242,15 @@ mod tests {
         deterministic: Some(true),
         k: Some(0.05),
         section_spread: 0.2,
+        dimension: Some((1.6, 0.5)),
+        prediction: Some((0.05, Some(0.0))),
     };
     const NOISE: WitnessEvidence = WitnessEvidence {
         deterministic: Some(false),
         k: Some(0.99),
         section_spread: 0.01,
+        dimension: Some((2.9, 0.1)),
+        prediction: Some((1.05, None)),
     };
 
     #[test]
@@ -207,6 +266,22 @@ mod tests {
             k: Some(0.99),
             ..DET
         };
+        let forgetting = WitnessEvidence {
+            prediction: Some((0.2, Some(0.3))),
+            ..chaotic_w
+        };
+        let curve = WitnessEvidence {
+            dimension: Some((1.05, 0.1)),
+            ..DET
+        };
+        let thick_curve = WitnessEvidence {
+            dimension: Some((1.05, 0.4)),
+            ..DET
+        };
+        let points = WitnessEvidence {
+            dimension: Some((0.05, 0.1)),
+            ..DET
+        };
         for (law, w, want) in [
             (Some(&exp), chaotic_w, Regime::Chaotic),
             (Some(&exp), NOISE, Regime::Undecided),
@@ -218,6 +293,26 @@ mod tests {
             (None, DET, Regime::Regular),
             (None, NOISE, Regime::GrainNoise),
             (None, chaotic_w, Regime::Undecided),
+            (None, forgetting, Regime::Chaotic),
+            (None, curve, Regime::QuasiPeriodic),
+            (None, thick_curve, Regime::Regular),
+            (None, points, Regime::Periodic),
+            // A growing prediction error in a regular (K < 0.2) section does not make chaos.
+            (
+                None,
+                WitnessEvidence {
+                    prediction: Some((0.2, Some(0.3))),
+                    ..DET
+                },
+                Regime::Regular,
+            ),
+            (
+                Some(&GrowthLaw::Undecided {
+                    reason: "few thresholds".into(),
+                }),
+                forgetting,
+                Regime::Chaotic,
+            ),
         ] {
             assert_eq!(decide(law, &w).regime, want, "{law:?} with {w:?}");
         }
@@ -225,6 +320,8 @@ mod tests {
             deterministic: None,
             k: None,
             section_spread: 1e-12,
+            dimension: None,
+            prediction: None,
         };
         assert_eq!(decide(None, &fixed).regime, Regime::Periodic);
         assert_eq!(decide(Some(&sat), &fixed).regime, Regime::Periodic);

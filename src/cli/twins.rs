@@ -78,7 +78,10 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
     if let Some(spec) = &a.freqs {
         let freqs = crate::study::sweep::parse_frequencies(spec)?;
-        let root = a.out.clone().unwrap_or_else(|| PathBuf::from("pdamp-out/twins"));
+        let root = a
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("pdamp-out/twins"));
         let mut core_hours = 0.0;
         for (i, &f) in freqs.iter().enumerate() {
             if super::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
@@ -90,7 +93,11 @@ pub fn main(a: Args) -> Result<i32, String> {
                     root.display()
                 ));
             }
-            eprintln!("pdamp twins: frequency {} of {}: {f} Hz", i + 1, freqs.len());
+            eprintln!(
+                "pdamp twins: frequency {} of {}: {f} Hz",
+                i + 1,
+                freqs.len()
+            );
             core_hours += one(&a, f, &root.join(twins::frequency_dir(f)))?;
         }
         if a.estimate {
@@ -104,7 +111,10 @@ pub fn main(a: Args) -> Result<i32, String> {
             return Ok(0);
         }
         let table = twins::exponent_table(&root)?;
-        println!("the collective exponent against frequency: {}", table.display());
+        println!(
+            "the collective exponent against frequency: {}",
+            table.display()
+        );
         return Ok(0);
     }
     let freq = a.freq.ok_or("--freq is required")?;

@@ -22,8 +22,16 @@ pub struct Args {
 pub fn main(a: Args) -> Result<i32, String> {
     let mut decisions = Vec::new();
     println!(
-        "{:>8} {:>7} {:>10} {:>8} {:>10} {:>10} {:>14}",
-        "f (Hz)", "points", "spread", "0-1 K", "pred err", "surr min", "deterministic"
+        "{:>8} {:>7} {:>10} {:>8} {:>10} {:>10} {:>14}  {:>17}  {:>20}",
+        "f (Hz)",
+        "points",
+        "spread",
+        "0-1 K",
+        "pred err",
+        "surr min",
+        "deterministic",
+        "D2 (±, scales)",
+        "e(1) e(8) growth"
     );
     for dir in &a.runs {
         let w = crate::study::witnesses::of_record(dir, a.transient)?;
@@ -45,8 +53,29 @@ pub fn main(a: Args) -> Result<i32, String> {
             ),
             Err(why) => ("—".into(), "—".into(), why.clone()),
         };
+        let dim = match &w.dimension {
+            Ok(Some(p)) => format!(
+                "{:.2} ±{:.2} {:.2}-{:.2}",
+                p.dimension,
+                p.spread / 2.0,
+                p.scales.0,
+                p.scales.1
+            ),
+            Ok(None) => "no plateau".into(),
+            Err(_) => "—".into(),
+        };
+        let pred = match &w.prediction {
+            Ok(e) => format!(
+                "{:.3} {:.3} {}",
+                e[0],
+                e[e.len() - 1],
+                crate::analysis::predictability::growth(e)
+                    .map_or("—".into(), |g| format!("{g:+.3}"))
+            ),
+            Err(_) => "—".into(),
+        };
         println!(
-            "{:>8} {:>7} {:>10.2e} {:>8} {:>10} {:>10} {:>14}",
+            "{:>8} {:>7} {:>10.2e} {:>8} {:>10} {:>10} {:>14}  {dim:>17}  {pred:>20}",
             w.frequency_hz, w.points, w.section_spread, k, e, s, d
         );
         decisions.push((w.frequency_hz, decision(&a, &w)?));
@@ -80,6 +109,16 @@ fn decision(
         deterministic: w.surrogates.as_ref().ok().map(|r| r.deterministic),
         k: w.k.as_ref().ok().copied(),
         section_spread: w.section_spread,
+        dimension: w
+            .dimension
+            .as_ref()
+            .ok()
+            .and_then(|p| p.as_ref().map(|p| (p.dimension, p.spread))),
+        prediction: w
+            .prediction
+            .as_ref()
+            .ok()
+            .map(|e| (e[0], crate::analysis::predictability::growth(e))),
     };
     let law = match &a.twins {
         Some(root) => {

@@ -349,6 +349,7 @@ pub fn run(
     let sigma = spread(&reference);
 
     let pairs: Vec<usize> = (0..plan.pairs).collect();
+    let mut done = 0;
     let results = crate::parallel::map(
         &pairs,
         jobs,
@@ -375,7 +376,15 @@ pub fn run(
             )?;
             Ok(samples)
         },
-        |_| {},
+        |event| {
+            if let crate::parallel::Event::Finished { index, .. } = event {
+                done += 1;
+                say(&format!(
+                    "pdamp twins: pair {index} done ({done} of {} pairs)",
+                    plan.pairs
+                ));
+            }
+        },
     );
     let mut separations = Vec::with_capacity(plan.pairs);
     for (k, r) in results.into_iter().enumerate() {
@@ -588,7 +597,9 @@ fn exponent_row(f_hz: f64, dir: &Path) -> Result<String, String> {
     )
     .map_err(|e| format!("{}: {e}", path.display()))?;
     let (name, lambda, stderr) = match &law {
-        Exponential { lambda, stderr, .. } => ("exponential", format!("{lambda:e}"), format!("{stderr:e}")),
+        Exponential { lambda, stderr, .. } => {
+            ("exponential", format!("{lambda:e}"), format!("{stderr:e}"))
+        }
         // Not chaotic at the collective scale: no exponent, which is not an exponent of 0.
         Saturating { .. } => ("saturating", String::new(), String::new()),
         Diffusive { .. } => ("diffusive", String::new(), String::new()),
@@ -673,11 +684,17 @@ pub fn figures(root: &Path, frf: Option<&Path>) -> Result<Vec<PathBuf>, String> 
     let mut written = vec![];
     if runs.len() >= 2 {
         let table = exponent_table(root)?;
-        let rows = std::fs::read_to_string(&table).map_err(|e| format!("{}: {e}", table.display()))?;
+        let rows =
+            std::fs::read_to_string(&table).map_err(|e| format!("{}: {e}", table.display()))?;
         let mut by_law: Vec<(&str, Vec<(f64, f64)>)> =
-            ["exponential", "saturating", "diffusive", "undecided"].map(|l| (l, vec![])).into();
+            ["exponential", "saturating", "diffusive", "undecided"]
+                .map(|l| (l, vec![]))
+                .into();
         let (mut lo, mut hi) = (vec![], vec![]);
-        for r in rows.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())) {
+        for r in rows
+            .lines()
+            .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        {
             let c: Vec<&str> = r.split(',').collect();
             let f: f64 = c[0].parse().unwrap_or(f64::NAN);
             let lam: f64 = c[2].parse().unwrap_or(0.0);
@@ -712,16 +729,26 @@ pub fn figures(root: &Path, frf: Option<&Path>) -> Result<Vec<PathBuf>, String> 
         }
         let (f_lo, f_hi) = (runs[0].0, runs[runs.len() - 1].0);
         if let Some(sweep) = frf {
-            let text = std::fs::read_to_string(sweep).map_err(|e| format!("--frf {}: {e}", sweep.display()))?;
+            let text = std::fs::read_to_string(sweep)
+                .map_err(|e| format!("--frf {}: {e}", sweep.display()))?;
             let mut lines = text.lines().filter(|l| !l.starts_with('#'));
             let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-            let col = header.iter().position(|h| *h == "x_half_pp_m").ok_or_else(|| {
-                format!("--frf {}: no x_half_pp_m column (a sweep.csv of `pdamp sweep`)", sweep.display())
-            })?;
+            let col = header
+                .iter()
+                .position(|h| *h == "x_half_pp_m")
+                .ok_or_else(|| {
+                    format!(
+                        "--frf {}: no x_half_pp_m column (a sweep.csv of `pdamp sweep`)",
+                        sweep.display()
+                    )
+                })?;
             let pts: Vec<(f64, f64)> = lines
                 .filter_map(|l| {
                     let c: Vec<&str> = l.split(',').collect();
-                    Some((c.first()?.parse().ok()?, c.get(col)?.parse::<f64>().ok()? * 1e3))
+                    Some((
+                        c.first()?.parse().ok()?,
+                        c.get(col)?.parse::<f64>().ok()? * 1e3,
+                    ))
                 })
                 .filter(|(f, _)| (f_lo..=f_hi).contains(f))
                 .collect();

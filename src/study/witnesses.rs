@@ -1,15 +1,24 @@
-//! The time-series witnesses of a run's record (issue 35, item 3): the 0-1 test and the
-//! surrogate test of determinism on the stroboscopic z_com (the record's section at phase 0,
+//! The time-series witnesses of a run's record (issue 35, item 3): the 0-1 test, the
+//! surrogate test of determinism, the correlation dimension's plateau over scales and the
+//! prediction error's growth with the horizon, on the stroboscopic z_com (the record's section at phase 0,
 //! one point a forcing period, so not oversampled), after the transient. The methods and
-//! their failure modes are in [`crate::analysis::zero_one`] and
-//! [`crate::analysis::surrogate`]; this reads the record and calls them.
+//! their failure modes are in [`crate::analysis::zero_one`], [`crate::analysis::surrogate`],
+//! [`crate::analysis::correlation`] and [`crate::analysis::predictability`]; this reads the
+//! record and calls them.
 
+use crate::analysis::correlation::{local_slopes, plateau, Plateau};
+use crate::analysis::predictability::error_curve;
 use crate::analysis::surrogate::{surrogate_test, SurrogateResult, SurrogateTest};
 use crate::analysis::zero_one::zero_one_k;
 use std::path::Path;
 
 /// Values of c the 0-1 test takes the median over.
 pub const ZERO_ONE_CS: usize = 100;
+/// Delay embedding of the section for the correlation sum and the prediction error (one
+/// point a period, so delay 1; m = 3 unfolds a section curve and shows noise as 3).
+pub const SECTION_M: usize = 3;
+/// Horizons (periods) of the prediction error curve.
+pub const HORIZONS: usize = 8;
 
 /// The witnesses of one record.
 #[derive(Clone, Debug)]
@@ -25,6 +34,10 @@ pub struct Witnesses {
     /// K of the 0-1 test (Err: why it could not be computed, e.g. a constant section).
     pub k: Result<f64, String>,
     pub surrogates: Result<SurrogateResult, String>,
+    /// The correlation dimension's plateau on the section (None: no flat window).
+    pub dimension: Result<Option<Plateau>, String>,
+    /// The prediction error e(h) of the section at h = 1..=[`HORIZONS`] periods.
+    pub prediction: Result<Vec<f64>, String>,
 }
 
 /// The stroboscopic z_com of the record in `dir`, from `transient_s` on.
@@ -55,6 +68,10 @@ pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, String> {
         section_spread: std_dev(&z) / std_dev(whole),
         k: zero_one_k(&z, ZERO_ONE_CS, 1).map_err(|e| e.to_string()),
         surrogates: surrogate_test(&z, &SurrogateTest::default()).map_err(|e| e.to_string()),
+        dimension: local_slopes(&z, SECTION_M, 1, 0, 10)
+            .map(|s| plateau(&s))
+            .map_err(|e| e.to_string()),
+        prediction: error_curve(&z, SECTION_M, 1, 5, HORIZONS).map_err(|e| e.to_string()),
     })
 }
 

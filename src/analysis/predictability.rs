@@ -1,0 +1,66 @@
+//! The nonlinear prediction error against the horizon (issue 35, item 3; Sugihara & May,
+//! Nature 344, 734 (1990); TISEAN's `zeroth` at several steps ahead): a witness of
+//! deterministic chaos that does not need a scaling region.
+//!
+//! The error e(h) of the local-constant predictor ([`super::surrogate::prediction_error`],
+//! normalised by the series' spread) at horizons h = 1, 2, …: chaos is predictable at short
+//! horizons and forgets at an exponential rate, so e(h) starts small and grows roughly as
+//! e^{λh} until it saturates near 1; a regular orbit (periodic, or quasi-periodic on a torus)
+//! is as predictable far ahead as near, so e(h) stays flat and small; noise is unpredictable at
+//! every horizon, so e(h) is flat near 1 or above. [`growth`] reads the rate: the slope of
+//! ln e(h) against h over the horizons where e is still below [`BEFORE_SATURATION`].
+//!
+//! Failure modes, measured (`tests/witnesses_known_systems.rs`):
+//! - a regular orbit with noise has a floor e(h) ≈ the noise's share, flat: a growth near 0
+//!   with a large e(1) is noise on a regular orbit, not chaos;
+//! - the rate is per sample, and for chaos it reads below the Lyapunov exponent when the
+//!   neighbours are far apart (few points: the error's start is not small) and saturates
+//!   within a few horizons when λ is large; it is a witness of *growth*, not an estimator of λ;
+//! - a deterministic map with λ < 0 (a fixed point) gives e(h) at round-off and a rate of
+//!   noise: a constant section is refused first (surrogate module).
+
+use super::surrogate::prediction_error;
+use super::AnalysisError;
+
+/// e(h) above this is treated as saturated and left out of the rate.
+pub const BEFORE_SATURATION: f64 = 0.5;
+
+/// e(h) for h in `1..=max_horizon` (embedding m, delay d, k neighbours).
+pub fn error_curve(
+    x: &[f64],
+    m: usize,
+    d: usize,
+    k: usize,
+    max_horizon: usize,
+) -> Result<Vec<f64>, AnalysisError> {
+    if max_horizon == 0 {
+        return Err(AnalysisError::Input(
+            "prediction: max_horizon must be at least 1".into(),
+        ));
+    }
+    let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    if hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
+        return Err(AnalysisError::Degenerate(
+            "prediction: the series is constant to 1e-9".into(),
+        ));
+    }
+    (1..=max_horizon)
+        .map(|h| prediction_error(x, m, d, h, k))
+        .collect()
+}
+
+/// The growth of e(h): the least-squares slope of ln e(h) against h (per sample) over the
+/// first horizons while e(h) < [`BEFORE_SATURATION`], None when fewer than two qualify.
+pub fn growth(curve: &[f64]) -> Option<f64> {
+    let n = curve
+        .iter()
+        .take_while(|&&e| e > 0.0 && e < BEFORE_SATURATION)
+        .count();
+    if n < 2 {
+        return None;
+    }
+    let h: Vec<f64> = (1..=n).map(|h| h as f64).collect();
+    let ln: Vec<f64> = curve[..n].iter().map(|e| e.ln()).collect();
+    Some(super::slope(&h, &ln).0)
+}
