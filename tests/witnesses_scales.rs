@@ -7,9 +7,14 @@
 //! - the prediction error against the horizon (analysis::predictability) grows for chaos
 //!   (logistic, Hénon, with and without noise) and stays flat for a torus and for noise, the
 //!   torus low and the noise near 1.
+//! - the return map along a thin arc (analysis::return_map) gives the logistic map's ln 2 on a
+//!   curved arc, along the data and iterated alone, still clearly positive with 1 % noise,
+//!   and ln ½ for a contracting map spread along its arc by dynamical noise; a closed curve
+//!   and a cloud are refused as not thin arcs.
 //! Catches: a slope taken against the wrong scale (log base or bin edge: Hénon then reads
 //! off by a factor), a plateau sought below the noise (a noisy curve then reads 3), a
-//! predictor whose error does not depend on the horizon.
+//! predictor whose error does not depend on the horizon, an arc coordinate that is not monotone
+//! along the arc (the map's slope then reads wrong), an iterate stuck at an arc's end.
 
 use pdamp::analysis::correlation::{local_slopes, plateau};
 use pdamp::analysis::predictability::{error_curve, growth};
@@ -103,4 +108,70 @@ fn the_prediction_error_grows_for_chaos_and_stays_flat_otherwise() {
         growth(&e).is_none() && e.iter().all(|&v| v > 0.8),
         "noise: e = {e:?}"
     );
+}
+
+/// The logistic map's points laid on a curved arc (x, ½ sin πx), with observation noise of
+/// `level` of the range on both coordinates.
+fn logistic_arc(n: usize, level: f64, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let x = systems::logistic(n);
+    let (e1, e2) = (systems::noise(n, seed), systems::noise(n, seed + 1));
+    let z = x.iter().zip(&e1).map(|(x, e)| x + level * e).collect();
+    let v = x
+        .iter()
+        .zip(&e2)
+        .map(|(x, e)| 0.5 * (std::f64::consts::PI * x).sin() + level * e)
+        .collect();
+    (z, v)
+}
+
+#[test]
+fn the_return_map_along_an_arc_has_the_maps_exponent() {
+    use pdamp::analysis::return_map::return_map;
+    let ln2 = 2f64.ln();
+    let (z, v) = logistic_arc(N, 0.0, 1);
+    let r = return_map(&z, &v).unwrap();
+    assert!(
+        (r.exponent_data - ln2).abs() < 0.1,
+        "logistic on an arc: {r:?}"
+    );
+    assert!(
+        r.exponent_iterated > 0.4 && r.iterated_steps > 1000,
+        "{r:?}"
+    );
+    let (z, v) = logistic_arc(N, 0.01, 3);
+    let r = return_map(&z, &v).unwrap();
+    assert!(
+        r.exponent_data > 0.3 && r.exponent_data < ln2 + 0.1,
+        "with 1 % noise: {r:?}"
+    );
+
+    // A contracting map kicked by dynamical noise: its points spread along the arc by the
+    // noise alone, and its exponent is ln ½ along the data and iterated.
+    let e = systems::noise(N, 5);
+    let mut x = vec![0.5];
+    for k in 1..N {
+        x.push(0.5 * x[k - 1] + 0.25 + 0.02 * e[k]);
+    }
+    let v: Vec<f64> = x
+        .iter()
+        .map(|x| 0.5 * (std::f64::consts::PI * x).sin())
+        .collect();
+    let r = return_map(&x, &v).unwrap();
+    assert!((r.exponent_data + ln2).abs() < 0.2, "contracting: {r:?}");
+    assert!(r.exponent_iterated < -0.3, "contracting, iterated: {r:?}");
+}
+
+#[test]
+fn a_cloud_or_a_closed_curve_is_not_a_thin_arc() {
+    use pdamp::analysis::return_map::return_map;
+    let c = circle(N);
+    let s: Vec<f64> = (0..N)
+        .map(|k| (2.0 * std::f64::consts::PI * (5f64.sqrt() - 1.0) / 2.0 * k as f64).sin())
+        .collect();
+    let err = return_map(&c, &s).unwrap_err().to_string();
+    assert!(err.contains("not a thin arc"), "{err}");
+    let err = return_map(&systems::noise(N, 1), &systems::noise(N, 2))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not a thin arc"), "{err}");
 }

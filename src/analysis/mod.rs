@@ -25,6 +25,7 @@ pub mod predictability;
 pub mod record;
 pub mod regime;
 pub mod response;
+pub mod return_map;
 pub mod series;
 pub mod spectrum;
 pub mod surrogate;

@@ -18,9 +18,10 @@
 //!   (D2 < [`POINTS_BELOW`]) and **quasi-periodic** when it is a closed curve above the noise
 //!   scale (|D2 − 1| < [`CURVE_WITHIN`], a flat plateau) — or **chaotic** when it is not
 //!   regular and the prediction error grows with the horizon (more than [`GROWING`] a period,
-//!   from e(1) < 0.5: the record forgets at an exponential rate; this stands for the issue's
-//!   return-map exponent, which pdamp does not compute); a deterministic, non-regular section
-//!   whose prediction error does not grow stays undecided, the conflict named.
+//!   from e(1) < 0.5: the record forgets at an exponential rate) or when the section is a thin
+//!   arc whose return map stretches (both its exponents above [`MAP_STRETCHES`], its
+//!   cross-validated error below [`MAP_EXPLAINS`]: [`crate::analysis::return_map`]); a
+//!   deterministic, non-regular section with neither stays undecided, the conflict named.
 //!
 //! The thresholds were set on the known systems of `tests/witnesses_scales.rs` (chaos grows
 //! at 0.38–0.5 a sample, a torus with up to 5 % noise at |g| < 0.01; Hénon reads 1.17, a curve
@@ -46,6 +47,12 @@ pub const FLAT_PLATEAU: f64 = 0.3;
 /// A prediction error growing faster than this a period (ln e per horizon) forgets its
 /// start: chaos in a deterministic record.
 pub const GROWING: f64 = 0.1;
+/// A thin arc's return map stretches when both its exponents (along the data and iterated)
+/// exceed this a period, and explains the motion when its cross-validated error is below
+/// [`MAP_EXPLAINS`] (the logistic map: 0.56–0.75 and 0.007–0.09; a contracting map with
+/// noise: −0.72 and 0.89).
+pub const MAP_STRETCHES: f64 = 0.1;
+pub const MAP_EXPLAINS: f64 = 0.5;
 
 /// What the paper, reading the section by eye, would have called a [`Regime::GrainNoise`]
 /// motion whose section spreads over `section_spread` of the motion: a tight cloud periodic,
@@ -74,6 +81,10 @@ pub struct WitnessEvidence {
     /// The prediction error's e(1) and its growth a period, `None` when not computed; the
     /// growth is `None` when fewer than two horizons are below saturation.
     pub prediction: Option<(f64, Option<f64>)>,
+    /// The return map along a thin-arc section: its exponent along the data and iterated
+    /// alone (per period) and its cross-validated error; `None` when the section is not a
+    /// thin arc.
+    pub return_map: Option<(f64, f64, f64)>,
 }
 
 /// The decided regime.
@@ -160,8 +171,8 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
             _ => decided(
                 Regime::Undecided,
                 format!(
-                    "twins diffuse (λ ∝ δ^{slope:.1}) but the section is not regular (K = {:?})",
-                    w.k
+                    "twins diffuse (λ ∝ δ^{slope:.1}) but the section is not regular (K = {})",
+                    w.k.map_or("—".into(), |k| format!("{k:.2}"))
                 ),
             ),
         },
@@ -209,8 +220,20 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
                 ),
             ),
         },
-        (Some(true), Some(k)) => match w.prediction {
-            Some((e1, Some(g))) if g > GROWING && e1 < 0.5 => decided(
+        (Some(true), Some(k)) => match (w.return_map, w.prediction) {
+            (Some((data, iterated, cv)), _)
+                if data > MAP_STRETCHES && iterated > MAP_STRETCHES && cv < MAP_EXPLAINS =>
+            {
+                decided(
+                    Regime::Chaotic,
+                    format!(
+                        "section deterministic, K = {k:.2}, a thin arc whose return map \
+                         stretches ({data:.2} along the data, {iterated:.2} iterated, a period; \
+                         cv {cv:.2}) (no twins)"
+                    ),
+                )
+            }
+            (_, Some((e1, Some(g)))) if g > GROWING && e1 < 0.5 => decided(
                 Regime::Chaotic,
                 format!(
                     "section deterministic, K = {k:.2}, its prediction error grows {g:.2} a \
@@ -221,7 +244,8 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
                 Regime::Undecided,
                 format!(
                     "section deterministic and not regular (K = {k:.2}) but its prediction \
-                     error does not grow ({}): neither chaos nor a torus shown",
+                     error does not grow ({}) and no stretching return map: neither chaos nor \
+                     a torus shown",
                     w.prediction
                         .map_or("not computed".into(), |(e1, g)| format!(
                             "e(1) = {e1:.2}, growth {}",
@@ -244,6 +268,7 @@ mod tests {
         section_spread: 0.2,
         dimension: Some((1.6, 0.5)),
         prediction: Some((0.05, Some(0.0))),
+        return_map: None,
     };
     const NOISE: WitnessEvidence = WitnessEvidence {
         deterministic: Some(false),
@@ -251,6 +276,7 @@ mod tests {
         section_spread: 0.01,
         dimension: Some((2.9, 0.1)),
         prediction: Some((1.05, None)),
+        return_map: None,
     };
 
     #[test]
@@ -297,6 +323,31 @@ mod tests {
             (None, curve, Regime::QuasiPeriodic),
             (None, thick_curve, Regime::Regular),
             (None, points, Regime::Periodic),
+            (
+                None,
+                WitnessEvidence {
+                    return_map: Some((0.6, 0.55, 0.1)),
+                    ..chaotic_w
+                },
+                Regime::Chaotic,
+            ),
+            // A map that explains nothing (noise spreading the points) decides nothing.
+            (
+                None,
+                WitnessEvidence {
+                    return_map: Some((0.6, 0.55, 0.9)),
+                    ..chaotic_w
+                },
+                Regime::Undecided,
+            ),
+            (
+                None,
+                WitnessEvidence {
+                    return_map: Some((-0.7, -0.7, 0.1)),
+                    ..chaotic_w
+                },
+                Regime::Undecided,
+            ),
             // A growing prediction error in a regular (K < 0.2) section does not make chaos.
             (
                 None,
@@ -322,6 +373,7 @@ mod tests {
             section_spread: 1e-12,
             dimension: None,
             prediction: None,
+            return_map: None,
         };
         assert_eq!(decide(None, &fixed).regime, Regime::Periodic);
         assert_eq!(decide(Some(&sat), &fixed).regime, Regime::Periodic);

@@ -22,7 +22,7 @@ pub struct Args {
 pub fn main(a: Args) -> Result<i32, String> {
     let mut decisions = Vec::new();
     println!(
-        "{:>8} {:>7} {:>10} {:>8} {:>10} {:>10} {:>14}  {:>17}  {:>20}",
+        "{:>8} {:>7} {:>10} {:>8} {:>10} {:>10} {:>14}  {:>17}  {:>20}  {:>27}",
         "f (Hz)",
         "points",
         "spread",
@@ -31,7 +31,8 @@ pub fn main(a: Args) -> Result<i32, String> {
         "surr min",
         "deterministic",
         "D2 (±, scales)",
-        "e(1) e(8) growth"
+        "e(1) e(8) growth",
+        "return map: λ data/iter, cv"
     );
     for dir in &a.runs {
         let w = crate::study::witnesses::of_record(dir, a.transient)?;
@@ -74,8 +75,16 @@ pub fn main(a: Args) -> Result<i32, String> {
             ),
             Err(_) => "—".into(),
         };
+        let map = match &w.return_map {
+            Ok(r) => format!(
+                "{:+.2}/{:+.2}, {:.2}",
+                r.exponent_data, r.exponent_iterated, r.cv_error
+            ),
+            Err(e) if e.contains("not a thin arc") => "not a thin arc".into(),
+            Err(_) => "—".into(),
+        };
         println!(
-            "{:>8} {:>7} {:>10.2e} {:>8} {:>10} {:>10} {:>14}  {dim:>17}  {pred:>20}",
+            "{:>8} {:>7} {:>10.2e} {:>8} {:>10} {:>10} {:>14}  {dim:>17}  {pred:>20}  {map:>27}",
             w.frequency_hz, w.points, w.section_spread, k, e, s, d
         );
         decisions.push((w.frequency_hz, decision(&a, &w)?));
@@ -119,6 +128,11 @@ fn decision(
             .as_ref()
             .ok()
             .map(|e| (e[0], crate::analysis::predictability::growth(e))),
+        return_map: w
+            .return_map
+            .as_ref()
+            .ok()
+            .map(|r| (r.exponent_data, r.exponent_iterated, r.cv_error)),
     };
     let law = match &a.twins {
         Some(root) => {

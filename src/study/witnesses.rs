@@ -8,6 +8,7 @@
 
 use crate::analysis::correlation::{local_slopes, plateau, Plateau};
 use crate::analysis::predictability::error_curve;
+use crate::analysis::return_map::{return_map, ReturnMap};
 use crate::analysis::surrogate::{surrogate_test, SurrogateResult, SurrogateTest};
 use crate::analysis::zero_one::zero_one_k;
 use std::path::Path;
@@ -38,12 +39,20 @@ pub struct Witnesses {
     pub dimension: Result<Option<Plateau>, String>,
     /// The prediction error e(h) of the section at h = 1..=[`HORIZONS`] periods.
     pub prediction: Result<Vec<f64>, String>,
+    /// The return map along the section (z_com, v_com), where it is a thin arc.
+    pub return_map: Result<ReturnMap, String>,
 }
 
 /// The stroboscopic z_com of the record in `dir`, from `transient_s` on.
 pub fn section_series(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>), String> {
+    let (f, z, _) = section(dir, transient_s)?;
+    Ok((f, z))
+}
+
+/// The section (z_com, v_com) at phase 0 of the record in `dir`, from `transient_s` on.
+pub fn section(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>, Vec<f64>), String> {
     let rec = crate::io::record::read(dir)?;
-    let (z, _) = crate::analysis::record::section_points(&rec.periods, 0, 1);
+    let (z, v) = crate::analysis::record::section_points(&rec.periods, 0, 1);
     let first = (transient_s * rec.frequency_hz).ceil() as usize;
     if z.len() <= first {
         return Err(format!(
@@ -52,12 +61,12 @@ pub fn section_series(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>), S
             z.len()
         ));
     }
-    Ok((rec.frequency_hz, z[first..].to_vec()))
+    Ok((rec.frequency_hz, z[first..].to_vec(), v[first..].to_vec()))
 }
 
 /// Both witnesses on the record in `dir`.
 pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, String> {
-    let (f, z) = section_series(dir, transient_s)?;
+    let (f, z, v) = section(dir, transient_s)?;
     let rec = crate::io::record::read(dir)?;
     let dt = rec.output_interval_s * rec.stride as f64;
     let first = (transient_s / dt).ceil() as usize;
@@ -72,6 +81,7 @@ pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, String> {
             .map(|s| plateau(&s))
             .map_err(|e| e.to_string()),
         prediction: error_curve(&z, SECTION_M, 1, 5, HORIZONS).map_err(|e| e.to_string()),
+        return_map: return_map(&z, &v).map_err(|e| e.to_string()),
     })
 }
 
