@@ -261,6 +261,52 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
     analyse_record(&Record::compact(f, h, rows), set)
 }
 
+/// Output samples the steady window needs ([`analyse_record`] refuses fewer).
+pub const MIN_WINDOW_SAMPLES: usize = 64;
+
+/// Refuse, before a run, a (frequency, duration, transient, output interval) whose steady
+/// window the analysis could not read (issue 37): the window starts at the period boundary
+/// nearest the transient ([`window`]), which must come before the run's end, and must hold
+/// [`MIN_WINDOW_SAMPLES`] output samples. Everything this accepts ends in a row — a regime,
+/// or "undecided (too short: …)" when the window holds too few periods for one — never a
+/// failed analysis (`tests/short_runs.rs`). The message names the options.
+pub fn check_window(
+    frequency_hz: f64,
+    duration_s: f64,
+    transient_s: f64,
+    output_interval_s: f64,
+) -> Result<(), String> {
+    let period = 1.0 / frequency_hz;
+    let start = (transient_s * frequency_hz).round() * period;
+    let window = duration_s - start;
+    // Samples at t = k·h in [start, duration]: one of slack for where the first one falls.
+    let samples = (window / output_interval_s).floor();
+    // The record's analysis also refuses a run whose last sample comes before the transient.
+    if transient_s > duration_s - output_interval_s {
+        return Err(format!(
+            "--transient {transient_s} s is not before the last output sample of a \
+             --duration {duration_s} s run (one run.output_interval_s = {output_interval_s} s \
+             before its end): the analysis would have no steady window; shorten --transient or \
+             lengthen --duration"
+        ));
+    }
+    // The spectrum reads z_com resampled at SAMPLES_PER_PERIOD a period and needs 8 points:
+    // a fifth of a period, which a fast output interval can hold in 64 samples.
+    let min_window = ((MIN_WINDOW_SAMPLES as f64 + 1.0) * output_interval_s)
+        .max(9.0 / (record::SAMPLES_PER_PERIOD * frequency_hz));
+    if samples < MIN_WINDOW_SAMPLES as f64 + 1.0 || window < min_window {
+        return Err(format!(
+            "--duration {duration_s} s with --transient {transient_s} s leaves a steady window of \
+             {:.4} s at {frequency_hz} Hz (it starts at the period boundary {start:.4} s): the \
+             analysis needs {min_window:.4} s ({MIN_WINDOW_SAMPLES} output samples at \
+             run.output_interval_s = {output_interval_s} s, and a fifth of a period for the \
+             spectrum); lengthen --duration or shorten --transient",
+            window.max(0.0),
+        ));
+    }
+    Ok(())
+}
+
 /// The analysis window of a record: its forcing periods from the period boundary nearest to
 /// `transient_s` on (within half a period of it; the protocols' transients, 1, 2 and 10 s at
 /// half-hertz frequencies, are boundaries themselves). The last period may be partial: the
@@ -300,9 +346,9 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
     let win = window(rec, set.transient_s)?;
     let last = *rec.tail.last().expect("a window has samples");
     let n: f64 = win.iter().map(|p| p.z.n).sum();
-    if n < 64.0 {
+    if n < MIN_WINDOW_SAMPLES as f64 {
         return Err(AnalysisError::TooShort {
-            needed: 64,
+            needed: MIN_WINDOW_SAMPLES,
             got: n as usize,
             what: "the steady window of a run".into(),
         });
@@ -320,11 +366,17 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
     };
     let (x1, x_phase) = sum(win, |p| &p.z).first_harmonic()?;
     // Steady: the first harmonic of the window's halves (whole periods each) agree.
+    // A half too short to fit (a window of one whole period and a few samples of the next)
+    // leaves steadiness not judged, as a one-period window does.
     let steady_change = if win.len() >= 2 {
         let (a, b) = win.split_at(win.len() / 2);
-        let a1 = sum(a, |p| &p.z).first_harmonic()?.0;
-        let a2 = sum(b, |p| &p.z).first_harmonic()?.0;
-        Some((a2 - a1).abs() / x1.max(f64::MIN_POSITIVE))
+        match (
+            sum(a, |p| &p.z).first_harmonic(),
+            sum(b, |p| &p.z).first_harmonic(),
+        ) {
+            (Ok((a1, _)), Ok((a2, _))) => Some((a2 - a1).abs() / x1.max(f64::MIN_POSITIVE)),
+            _ => None,
+        }
     } else {
         None
     };
@@ -415,7 +467,10 @@ pub fn analyse_record(rec: &Record, set: &Setting) -> Result<Response, AnalysisE
             "; NOT STEADY: X₁ changed by {:.1} % between the window's halves",
             100.0 * c
         )),
-        None => evidence.push_str("; steadiness not judged: the window holds one period"),
+        None => evidence.push_str(
+            "; steadiness not judged: the window's halves are too short to compare (about one \
+             period)",
+        ),
         _ => {}
     }
     Ok(Response {

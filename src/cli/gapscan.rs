@@ -57,9 +57,17 @@ pub fn main(a: Args) -> Result<i32, String> {
     scene
         .validate()
         .map_err(|e| format!("{e} (after command-line overrides)"))?;
+    crate::dem::stability::check_duration(&scene).map_err(|e| e.to_string())?;
     crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
+    crate::dem::stability::check_forcing(&scene).map_err(|e| e.to_string())?;
     let heights = crate::study::gapscan::parse_heights(&a.lz)?;
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
+    crate::analysis::response::check_window(
+        a.freq,
+        scene.run.duration_s,
+        transient,
+        scene.run.output_interval_s,
+    )?;
     let jobs = a
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));

@@ -104,11 +104,17 @@ pub fn main(a: Args) -> Result<i32, String> {
     scene
         .validate()
         .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    if let Err(e) = stability::check_time_step(&scene) {
-        if !a.force {
-            return Err(e.to_string());
+    stability::check_duration(&scene).map_err(|e| e.to_string())?;
+    for check in [
+        |s: &crate::scene::Scene| stability::check_time_step(s).map(|_| ()),
+        stability::check_forcing,
+    ] {
+        if let Err(e) = check(&scene) {
+            if !a.force {
+                return Err(e.to_string());
+            }
+            eprintln!("pdamp: warning (--force): {e}");
         }
-        eprintln!("pdamp: warning (--force): {e}");
     }
     let out = a.out.unwrap_or_else(|| {
         PathBuf::from(format!("pdamp-out/run-{}Hz", scene.excitation.frequency_hz))

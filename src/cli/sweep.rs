@@ -113,11 +113,21 @@ pub fn main(a: Args) -> Result<i32, String> {
     scene
         .validate()
         .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    if let Err(e) = crate::dem::stability::check_time_step(&scene) {
-        if !a.force {
-            return Err(e.to_string());
+    crate::dem::stability::check_duration(&scene).map_err(|e| e.to_string())?;
+    // Each frequency: the impact speed, and so the time-step bound, peaks at resonance.
+    for &f in &freqs {
+        let mut at = scene.clone();
+        at.excitation.frequency_hz = f;
+        let checks = [
+            crate::dem::stability::check_time_step(&at).map(|_| ()),
+            crate::dem::stability::check_forcing(&at),
+        ];
+        for e in checks.into_iter().filter_map(Result::err) {
+            if !a.force {
+                return Err(format!("{f} Hz: {e}"));
+            }
+            eprintln!("pdamp: warning (--force): {f} Hz: {e}");
         }
-        eprintln!("pdamp: warning (--force): {e}");
     }
     if let Some(s) = a.checkpoint_every {
         if !(s.is_finite() && s > 0.0) {

@@ -137,6 +137,7 @@ fn one(a: &Args, freq: f64, out: &std::path::Path) -> Result<f64, String> {
         .map_err(|e| format!("{e} (after command-line overrides)"))?;
     if !a.force {
         crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
+        crate::dem::stability::check_forcing(&scene).map_err(|e| e.to_string())?;
     }
     let plan = TwinPlan {
         transient_s: a.transient,

@@ -172,3 +172,95 @@ pub fn check_time_step(scene: &Scene) -> Result<StabilityReport, crate::scene::S
     }
     Ok(r)
 }
+
+/// Time steps a forcing period must span: coarser, the base motion itself is sampled too
+/// coarsely for the step to follow it (issue 37; the paper's 30 Hz spans 3.8e5 steps).
+pub const MIN_STEPS_PER_PERIOD: f64 = 100.0;
+/// Output samples a forcing period must span: coarser, the record aliases the motion (the
+/// analysis resamples 40 a period from them; the paper scene at 30 Hz spans 133).
+pub const MIN_OUTPUTS_PER_PERIOD: f64 = 8.0;
+
+/// Refuse a run whose numbers would mean nothing, naming the key and the bound (issue 37,
+/// item 3): a forcing period shorter than [`MIN_STEPS_PER_PERIOD`] steps or
+/// [`MIN_OUTPUTS_PER_PERIOD`] output intervals (a stray exponent, or rad/s typed for Hz), or an
+/// excitation whose expected impacts ([`impact_speed`]) would press grains into each other or
+/// a wall by more than `run.max_overlap_fraction` of their radius — the overlap at which the
+/// run stops itself, here predicted before it starts (a base amplitude that throws the bed
+/// through the lid). `--force` runs anyway, as for the time step.
+pub fn check_forcing(scene: &Scene) -> Result<(), crate::scene::SceneError> {
+    let invalid = |key: &'static str, value: f64, allowed: String| {
+        Err(crate::scene::SceneError::Invalid {
+            key,
+            value: format!("{value:e}"),
+            allowed,
+        })
+    };
+    let f = scene.excitation.frequency_hz;
+    let r = &scene.run;
+    let period = 1.0 / f;
+    if period < MIN_STEPS_PER_PERIOD * r.dt_s {
+        return invalid(
+            "excitation.frequency_hz",
+            f,
+            format!(
+                "a forcing period of {period:e} s spans {:.1} time steps of {:e} s, fewer than \
+                 {MIN_STEPS_PER_PERIOD}: at most {:.4e} Hz (--freq is in Hz, not rad/s); pass \
+                 --force to run anyway",
+                period / r.dt_s,
+                r.dt_s,
+                1.0 / (MIN_STEPS_PER_PERIOD * r.dt_s)
+            ),
+        );
+    }
+    if period < MIN_OUTPUTS_PER_PERIOD * r.output_interval_s {
+        return invalid(
+            "excitation.frequency_hz",
+            f,
+            format!(
+                "a forcing period of {period:e} s spans {:.1} output intervals \
+                 (run.output_interval_s = {:e} s), fewer than {MIN_OUTPUTS_PER_PERIOD}: the \
+                 record would alias the motion; at most {:.4e} Hz at this interval; pass --force \
+                 to run anyway",
+                period / r.output_interval_s,
+                r.output_interval_s,
+                1.0 / (MIN_OUTPUTS_PER_PERIOD * r.output_interval_s)
+            ),
+        );
+    }
+    let (v, why) = impact_speed(scene);
+    let radius = scene.particles.radius_m;
+    for (wall, name) in [(false, "grain–grain"), (true, "grain–wall")] {
+        let overlap = pair_bounds(scene, wall, v).max_overlap_m;
+        if overlap > r.max_overlap_fraction * radius {
+            return invalid(
+                "excitation.amplitude_m",
+                scene.excitation.amplitude_m,
+                format!(
+                    "at {f} Hz the expected impact speed {v:.3} m/s ({why}) presses a \
+                     {name} contact {:.3} of the radius deep, beyond run.max_overlap_fraction \
+                     = {} at which the run stops itself; pass --force to run anyway",
+                    overlap / radius,
+                    r.max_overlap_fraction
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuse a run shorter than one time step: it would write nothing (issue 37, item 3; not
+/// overridable).
+pub fn check_duration(scene: &Scene) -> Result<(), crate::scene::SceneError> {
+    if scene.run.duration_s < scene.run.dt_s {
+        return Err(crate::scene::SceneError::Invalid {
+            key: "run.duration_s",
+            value: format!("{:e}", scene.run.duration_s),
+            allowed: format!(
+                "is shorter than one time step (run.dt_s = {:e} s): the run would take no step \
+                 (--duration)",
+                scene.run.dt_s
+            ),
+        });
+    }
+    Ok(())
+}

@@ -102,6 +102,14 @@ impl Plan {
                 scene.run.duration_s
             ));
         }
+        for &f in &frequencies_hz {
+            crate::analysis::response::check_window(
+                f,
+                scene.run.duration_s,
+                transient_s,
+                scene.run.output_interval_s,
+            )?;
+        }
         let mut base = scene.clone();
         base.excitation.frequency_hz = 0.0;
         Ok(Plan {
@@ -303,8 +311,33 @@ pub struct Bed {
     pub from_cache: bool,
 }
 
+/// Why a frequency failed, kept in its partial directory so that `collect` (and a rerun's
+/// list of what is missing) reports it as failed with its message, not as "not started".
+pub const FAILED_FILE: &str = "failed.txt";
+
 /// Run (or resume, or skip) one frequency of `plan` in `out`.
 pub fn run_frequency(
+    plan: &Plan,
+    f_hz: f64,
+    bed: &Bed,
+    out: &Path,
+    interrupt: &AtomicBool,
+    steps: Option<Arc<AtomicU64>>,
+) -> Outcome {
+    let outcome = attempt_frequency(plan, f_hz, bed, out, interrupt, steps);
+    if let Outcome::Failed(why) = &outcome {
+        let partial = out.join(format!("{}.partial", dir_name(f_hz)));
+        if partial.is_dir() {
+            // Best effort: the failure is also printed; a marker that cannot be written
+            // leaves collect saying "started, not finished".
+            let _ =
+                crate::io::write_atomic(&partial.join(FAILED_FILE), format!("{why}\n").as_bytes());
+        }
+    }
+    outcome
+}
+
+fn attempt_frequency(
     plan: &Plan,
     f_hz: f64,
     bed: &Bed,
@@ -679,11 +712,22 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
                     continue;
                 }
             }
-            let why = std::fs::read_to_string(partial.join("summary.json"))
+            let failed = std::fs::read_to_string(partial.join(FAILED_FILE))
                 .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                .and_then(|v| v["stopped_because"].as_str().map(String::from))
-                .unwrap_or_else(|| "not started".into());
+                .map(|m| format!("FAILED: {} (a rerun retries it)", m.trim_end()));
+            let stopped = || {
+                std::fs::read_to_string(partial.join("summary.json"))
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                    .and_then(|v| v["stopped_because"].as_str().map(String::from))
+            };
+            let why = failed.or_else(stopped).unwrap_or_else(|| {
+                if partial.is_dir() {
+                    format!("started, not finished ({} kept)", partial.display())
+                } else {
+                    "not started".into()
+                }
+            });
             missing.push((f, why));
             continue;
         }
