@@ -163,7 +163,8 @@ fn plans_that_cannot_make_an_ensemble_are_refused_by_option() {
 
 /// `pdamp twins --freqs` (issue 35, item 7): each frequency's twins in OUT/f-FREQ, then
 /// OUT/exponent.csv with a row a frequency, in order, whose growth law is the one its
-/// twins.json states; a rerun redoes nothing and writes the same table; `--figures` draws the
+/// twins.json states; a rerun skips the finished frequencies (not even their reference
+/// member, which git does not keep) and writes the same table; `--figures` draws the
 /// exponent against frequency, with a sweep's response beside it, and refuses a file that is
 /// not a sweep.csv by naming the option.
 #[test]
@@ -234,8 +235,7 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
     let (code, err) = twins(&[]);
     assert_eq!(code, Some(0), "{err}");
     assert!(
-        !err.contains("reference member, transient")
-            && err.matches("read from the last run").count() == 2,
+        !err.contains("reference member") && err.matches("finished earlier").count() == 2,
         "the rerun ran again: {err}"
     );
     assert_eq!(

@@ -148,6 +148,13 @@ fn one(a: &Args, freq: f64, out: &std::path::Path) -> Result<f64, String> {
         per_period: a.per_period,
     };
     plan.check()?;
+    if a.freqs.is_some() && !a.estimate && twins::finished(out, &scene, &plan) {
+        eprintln!(
+            "pdamp twins: {freq} Hz finished earlier ({})",
+            out.join("twins.json").display()
+        );
+        return Ok(0.0);
+    }
     let cache = a
         .cache
         .clone()

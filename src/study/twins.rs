@@ -301,6 +301,21 @@ fn reference(
     Ok((samples, starts))
 }
 
+/// Whether `out` holds the finished twins of this scene and plan (its plan file agrees and
+/// its results are written): `pdamp twins --freqs` then skips the frequency without
+/// recomputing the reference member, whose samples are not kept in git.
+pub fn finished(out: &Path, scene: &Scene, plan: &TwinPlan) -> bool {
+    let key = serde_json::json!({ "plan": plan, "scene_hash": scene.hash() });
+    let same_plan = std::fs::read_to_string(out.join("twins-plan.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|old| old == key);
+    same_plan
+        && ["twins.json", "fsle.csv", "separations.csv"]
+            .iter()
+            .all(|f| out.join(f).exists())
+}
+
 /// Run the twins of `scene` (at its frequency and time step, with its engine) into `out`,
 /// on `jobs` threads; `say` hears progress lines.
 pub fn run(
@@ -314,6 +329,17 @@ pub fn run(
 ) -> Result<Twins, String> {
     plan.check()?;
     std::fs::create_dir_all(out.join("pairs")).map_err(|e| format!("{}: {e}", out.display()))?;
+    // One writer a directory: two twins runs on one --out would write the same pair files.
+    let _lock = match crate::io::lock::acquire(&out.join("twins.lock"))? {
+        crate::io::lock::Attempt::Taken { lock, .. } => lock,
+        crate::io::lock::Attempt::Busy(holder) => {
+            return Err(format!(
+                "{} is being run by {}; wait for it or choose another --out",
+                out.display(),
+                holder.describe()
+            ))
+        }
+    };
     let plan_path = out.join("twins-plan.json");
     let key = serde_json::json!({ "plan": plan, "scene_hash": scene.hash() });
     if plan_path.exists() {
