@@ -142,3 +142,29 @@ fn surrogates_do_not_call_linear_noise_or_its_monotone_transforms_deterministic(
         "cubed AR(1): rejected in {rejected} of 10 seeds"
     );
 }
+
+/// The 0-1 test's refusals sit where its doc says (killed mutants, reference/MUTANTS.md): 100
+/// points are read and 99 refused; a section constant to 1e-9 of its value (a period-1 orbit
+/// sampled once a period, 5.5 Hz's 7e-12) is refused as degenerate, while fluctuations of
+/// 5e-8 of the value are read as a series, whatever the value's scale.
+#[test]
+fn the_zero_one_test_refuses_short_and_constant_series_at_its_stated_bounds() {
+    use pdamp::analysis::AnalysisError;
+    let x = systems::logistic(100);
+    assert!(zero_one_k(&x, 10, 1).is_ok());
+    assert!(matches!(
+        zero_one_k(&x[..99], 10, 1),
+        Err(AnalysisError::TooShort { needed: 100, got: 99, .. })
+    ));
+    for value in [0.02f64, 20.0, -3.0] {
+        let e = systems::noise(500, 4);
+        let flat: Vec<f64> = e.iter().map(|e| value + 1e-12 * value.abs() * e).collect();
+        assert!(
+            matches!(zero_one_k(&flat, 10, 1), Err(AnalysisError::Degenerate(_))),
+            "a series constant to 1e-12 of {value}"
+        );
+        let faint: Vec<f64> = e.iter().map(|e| value + 5e-8 * value.abs() * e).collect();
+        assert!(zero_one_k(&faint, 10, 1).is_ok(), "fluctuations of 5e-8 of {value}");
+    }
+    assert!(matches!(zero_one_k(&x, 0, 1), Err(AnalysisError::Input(_))));
+}
