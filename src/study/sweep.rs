@@ -311,6 +311,11 @@ pub struct Bed {
     pub from_cache: bool,
 }
 
+/// Where a frequency's run is written until it is complete and analysed.
+fn partial_dir(out: &Path, f_hz: f64) -> PathBuf {
+    out.join(format!("{}.partial", dir_name(f_hz)))
+}
+
 /// Why a frequency failed, kept in its partial directory so that `collect` (and a rerun's
 /// list of what is missing) reports it as failed with its message, not as "not started".
 pub const FAILED_FILE: &str = "failed.txt";
@@ -326,7 +331,7 @@ pub fn run_frequency(
 ) -> Outcome {
     let outcome = attempt_frequency(plan, f_hz, bed, out, interrupt, steps);
     if let Outcome::Failed(why) = &outcome {
-        let partial = out.join(format!("{}.partial", dir_name(f_hz)));
+        let partial = partial_dir(out, f_hz);
         if partial.is_dir() {
             // Best effort: the failure is also printed; a marker that cannot be written
             // leaves collect saying "started, not finished".
@@ -350,7 +355,7 @@ fn attempt_frequency(
     if read_analysis(&done).is_ok() {
         return Outcome::Skipped;
     }
-    let partial = out.join(format!("{}.partial", dir_name(f_hz)));
+    let partial = partial_dir(out, f_hz);
     // One writer per frequency: two sweeps on one --out, a rerun of a sweep still running, or
     // a requeued Slurm task beside its first copy would interleave rows in one series.csv.
     let _lock = match lock::acquire(&out.join(format!("{}.lock", dir_name(f_hz)))) {
@@ -705,7 +710,7 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             }
         }
         if !dir.join(ANALYSIS_FILE).exists() {
-            let partial = out.join(format!("{}.partial", dir_name(f)));
+            let partial = partial_dir(out, f);
             if let Some(h) = lock::read(&out.join(format!("{}.lock", dir_name(f)))) {
                 if h.alive() {
                     missing.push((f, format!("running in {}", h.describe())));
