@@ -154,7 +154,11 @@ fn the_zero_one_test_refuses_short_and_constant_series_at_its_stated_bounds() {
     assert!(zero_one_k(&x, 10, 1).is_ok());
     assert!(matches!(
         zero_one_k(&x[..99], 10, 1),
-        Err(AnalysisError::TooShort { needed: 100, got: 99, .. })
+        Err(AnalysisError::TooShort {
+            needed: 100,
+            got: 99,
+            ..
+        })
     ));
     for value in [0.02f64, 20.0, -3.0] {
         let e = systems::noise(500, 4);
@@ -164,7 +168,43 @@ fn the_zero_one_test_refuses_short_and_constant_series_at_its_stated_bounds() {
             "a series constant to 1e-12 of {value}"
         );
         let faint: Vec<f64> = e.iter().map(|e| value + 5e-8 * value.abs() * e).collect();
-        assert!(zero_one_k(&faint, 10, 1).is_ok(), "fluctuations of 5e-8 of {value}");
+        assert!(
+            zero_one_k(&faint, 10, 1).is_ok(),
+            "fluctuations of 5e-8 of {value}"
+        );
     }
     assert!(matches!(zero_one_k(&x, 0, 1), Err(AnalysisError::Input(_))));
+}
+
+/// K is the median of K_c over c drawn uniformly from (π/5, 4π/5), as the module's doc says:
+/// the draw stays in that band and covers it, and K is that median to the bit.
+#[test]
+fn k_is_the_median_of_k_c_over_the_stated_band_of_c() {
+    use pdamp::analysis::zero_one::{frequencies, k_c};
+    use std::f64::consts::PI;
+    let cs = frequencies(400, 7);
+    assert!(
+        cs.iter().all(|&c| c > 0.2 * PI && c < 0.8 * PI),
+        "c outside (π/5, 4π/5)"
+    );
+    let (lo, hi) = cs
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &c| (l.min(c), h.max(c)));
+    assert!(
+        lo < 0.21 * PI && hi > 0.79 * PI,
+        "the draw does not cover the band: {lo} to {hi}"
+    );
+    let mid = cs.iter().filter(|&&c| c < 0.5 * PI).count();
+    assert!(
+        (170..230).contains(&mid),
+        "{mid} of 400 below π/2: not uniform"
+    );
+    let x = systems::henon(500);
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let mut ks: Vec<f64> = frequencies(11, 3)
+        .iter()
+        .map(|&c| k_c(&x, mean, c))
+        .collect();
+    ks.sort_by(f64::total_cmp);
+    assert_eq!(zero_one_k(&x, 11, 3).unwrap(), ks[5]);
 }

@@ -47,39 +47,57 @@ pub fn zero_one_k(phi: &[f64], cs: usize, seed: u64) -> Result<f64, AnalysisErro
                 .into(),
         ));
     }
-    let ncut = n / 10;
+    let ks: Vec<f64> = frequencies(cs, seed)
+        .into_iter()
+        .map(|c| k_c(phi, mean, c))
+        .collect();
+    Ok(median(ks))
+}
+
+/// The `count` values of c the test takes its median over: uniform in (π/5, 4π/5), away from
+/// the resonances at 0 and π, drawn by SplitMix64 from `seed`.
+pub fn frequencies(count: usize, seed: u64) -> Vec<f64> {
     let mut rng = crate::dem::rng::SplitMix64::new(seed);
-    let mut ks = Vec::with_capacity(cs);
-    let (mut p, mut q) = (vec![0.0; n], vec![0.0; n]);
-    for _ in 0..cs {
-        let c = std::f64::consts::PI * (0.2 + 0.6 * rng.uniform());
-        let (mut sp, mut sq) = (0.0, 0.0);
-        for j in 0..n {
-            let a = (j + 1) as f64 * c;
-            // The mean taken out first: its bounded oscillation in p and q is what V_osc
-            // removes on average, and a large mean against small fluctuations (a section
-            // point of a periodic orbit with the grains' noise) would leave the difference
-            // to round-off.
-            sp += (phi[j] - mean) * a.cos();
-            sq += (phi[j] - mean) * a.sin();
-            p[j] = sp;
-            q[j] = sq;
-        }
-        // D_c(n) for n = 1..ncut, each M_c averaged over the N − ncut starts.
-        let d: Vec<f64> = (1..=ncut)
-            .map(|lag| {
-                let m = (0..n - ncut)
-                    .map(|j| (p[j + lag] - p[j]).powi(2) + (q[j + lag] - q[j]).powi(2))
-                    .sum::<f64>()
-                    / (n - ncut) as f64;
-                m
-            })
-            .collect();
-        let xs: Vec<f64> = (1..=ncut).map(|v| v as f64).collect();
-        ks.push(correlation(&xs, &d));
-    }
+    (0..count)
+        .map(|_| std::f64::consts::PI * (0.2 + 0.6 * rng.uniform()))
+        .collect()
+}
+
+/// The median of K_c (the upper one of an even count).
+fn median(mut ks: Vec<f64>) -> f64 {
     ks.sort_by(f64::total_cmp);
-    Ok(ks[ks.len() / 2])
+    ks[ks.len() / 2]
+}
+
+/// K_c at one c: the correlation of D_c(n) with n over n ≤ N/10, φ's mean `mean` taken out
+/// first (module doc). `phi` is checked by [`zero_one_k`].
+pub fn k_c(phi: &[f64], mean: f64, c: f64) -> f64 {
+    let n = phi.len();
+    let ncut = n / 10;
+    let (mut p, mut q) = (vec![0.0; n], vec![0.0; n]);
+    let (mut sp, mut sq) = (0.0, 0.0);
+    for j in 0..n {
+        let a = (j + 1) as f64 * c;
+        // The mean taken out first: its bounded oscillation in p and q is what V_osc
+        // removes on average, and a large mean against small fluctuations (a section
+        // point of a periodic orbit with the grains' noise) would leave the difference
+        // to round-off.
+        sp += (phi[j] - mean) * a.cos();
+        sq += (phi[j] - mean) * a.sin();
+        p[j] = sp;
+        q[j] = sq;
+    }
+    // D_c(n) for n = 1..ncut, each M_c averaged over the N − ncut starts.
+    let d: Vec<f64> = (1..=ncut)
+        .map(|lag| {
+            (0..n - ncut)
+                .map(|j| (p[j + lag] - p[j]).powi(2) + (q[j + lag] - q[j]).powi(2))
+                .sum::<f64>()
+                / (n - ncut) as f64
+        })
+        .collect();
+    let xs: Vec<f64> = (1..=ncut).map(|v| v as f64).collect();
+    correlation(&xs, &d)
 }
 
 fn correlation(x: &[f64], y: &[f64]) -> f64 {
