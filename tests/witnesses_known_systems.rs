@@ -208,3 +208,33 @@ fn k_is_the_median_of_k_c_over_the_stated_band_of_c() {
     ks.sort_by(f64::total_cmp);
     assert_eq!(zero_one_k(&x, 11, 3).unwrap(), ks[5]);
 }
+
+/// The translation variables carry the series' variance as the 0-1 test's theory says: for
+/// white noise of variance σ², D_c(n) = n σ² (p and q each half of it), at every c of the band;
+/// for a sine at a frequency away from c, D_c stays bounded. Catches a p or q that lost its
+/// term (K's classification survives with one of the two, its value does not).
+#[test]
+fn the_mean_square_displacement_of_white_noise_grows_as_its_variance() {
+    use pdamp::analysis::zero_one::{displacement, frequencies};
+    let x = systems::noise(20_000, 21);
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64;
+    for c in frequencies(5, 9) {
+        let d = displacement(&x, mean, c);
+        // At n ≪ N the estimate averages many independent stretches (n = 50: about 7 %).
+        for n in [10usize, 50] {
+            let per_step = d[n - 1] / n as f64 / var;
+            assert!(
+                (per_step - 1.0).abs() < 0.2,
+                "c = {c}: D_c({n}) / (n σ²) = {per_step}"
+            );
+        }
+    }
+    let sine: Vec<f64> = (0..20_000).map(|j| (0.3 * j as f64).sin()).collect();
+    let d = displacement(&sine, 0.0, 1.7);
+    assert!(
+        d.iter().all(|&v| v < 10.0),
+        "a sine's D_c grew: {}",
+        d[d.len() - 1]
+    );
+}

@@ -69,9 +69,19 @@ fn median(mut ks: Vec<f64>) -> f64 {
     ks[ks.len() / 2]
 }
 
-/// K_c at one c: the correlation of D_c(n) with n over n ≤ N/10, φ's mean `mean` taken out
-/// first (module doc). `phi` is checked by [`zero_one_k`].
+/// K_c at one c: the correlation of D_c(n) with n over n ≤ N/10 ([`displacement`]).
+/// `phi` is checked by [`zero_one_k`].
 pub fn k_c(phi: &[f64], mean: f64, c: f64) -> f64 {
+    let d = displacement(phi, mean, c);
+    let xs: Vec<f64> = (1..=d.len()).map(|v| v as f64).collect();
+    correlation(&xs, &d)
+}
+
+/// D_c(n) for n = 1..=N/10: the mean square displacement of the translation variables
+/// p_c, q_c (module doc), φ's mean `mean` taken out first, each averaged over the N − N/10
+/// starts. For white noise of variance σ², D_c(n) = n σ² in expectation (p and q each carry
+/// half); for a regular series it stays bounded.
+pub fn displacement(phi: &[f64], mean: f64, c: f64) -> Vec<f64> {
     let n = phi.len();
     let ncut = n / 10;
     let (mut p, mut q) = (vec![0.0; n], vec![0.0; n]);
@@ -87,17 +97,14 @@ pub fn k_c(phi: &[f64], mean: f64, c: f64) -> f64 {
         p[j] = sp;
         q[j] = sq;
     }
-    // D_c(n) for n = 1..ncut, each M_c averaged over the N − ncut starts.
-    let d: Vec<f64> = (1..=ncut)
+    (1..=ncut)
         .map(|lag| {
             (0..n - ncut)
                 .map(|j| (p[j + lag] - p[j]).powi(2) + (q[j + lag] - q[j]).powi(2))
                 .sum::<f64>()
                 / (n - ncut) as f64
         })
-        .collect();
-    let xs: Vec<f64> = (1..=ncut).map(|v| v as f64).collect();
-    correlation(&xs, &d)
+        .collect()
 }
 
 fn correlation(x: &[f64], y: &[f64]) -> f64 {
