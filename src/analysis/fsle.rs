@@ -26,6 +26,12 @@
 //! - the thresholds near saturation bend λ(δ) down whatever the dynamics (the attractor is
 //!   bounded); the range stops at [`TOP_OF_RANGE`] of the pairs' final separation for that
 //!   reason, and a system that saturates barely above the floor leaves no range (undecided);
+//! - a separation that oscillates within a period (two points of a torus or a cycle with a
+//!   small phase difference, compressed and stretched along the orbit) crosses thresholds on
+//!   its excursions: first crossings then read fast growth near the excursions' size, λ(δ)
+//!   falls at a slope between the plateau's and diffusion's, and the fit can find λ_c > 0
+//!   (the DEM at 8 Hz: 15 of 16 pairs crossed 0.1 of the spread while their median ended at
+//!   0.008; `analysis::verdict` names the conflict with a regular section);
 //! - pairs that do not reach a threshold within the horizon are left out of its mean, which
 //!   biases λ up at the largest δ: the count of pairs per threshold is reported, and a threshold
 //!   reached by fewer than half of the pairs is not used.

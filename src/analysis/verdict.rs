@@ -4,8 +4,9 @@
 //! spread against the whole motion's ([`crate::study::witnesses`]).
 //!
 //! The rule, in order:
-//! - twins exponential: **chaotic** if the section is deterministic (or untested); if the
-//!   surrogates find no determinism, **undecided**, the conflict named;
+//! - twins exponential: **chaotic** if the section is deterministic and not regular by the
+//!   0-1 test (or untested); if the surrogates find no determinism, or the section is
+//!   deterministic and regular (K < 0.2), **undecided**, the conflict named;
 //! - twins saturating (the collective motion returns to its orbit, held at the noise level):
 //!   **periodic**, whatever the section's blur is made of (no determinism in it only says the
 //!   blur is noise);
@@ -130,8 +131,19 @@ fn decided(regime: Regime, reason: impl Into<String>) -> Decision {
 pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
     let constant = w.k.is_none() && w.deterministic.is_none();
     match twins {
-        Some(GrowthLaw::Exponential { lambda, stderr, .. }) => match w.deterministic {
-            Some(false) => decided(
+        Some(GrowthLaw::Exponential { lambda, stderr, .. }) => match (w.deterministic, w.k) {
+            // The record says regular: the twins' growth may be the transient crossings of a
+            // separation that oscillates along a torus or a cycle (fsle's failure modes).
+            (Some(true), Some(k)) if k < 0.2 => decided(
+                Regime::Undecided,
+                format!(
+                    "twins grow exponentially ({lambda:.2} ± {stderr:.2} 1/s) but the section is \
+                     deterministic and regular (K = {k:.2}{})",
+                    w.dimension
+                        .map_or(String::new(), |(d, _)| format!(", D2 = {d:.2}"))
+                ),
+            ),
+            (Some(false), _) => decided(
                 Regime::Undecided,
                 format!(
                     "twins grow exponentially ({lambda:.2} ± {stderr:.2} 1/s) but the section \
@@ -310,6 +322,8 @@ mod tests {
         };
         for (law, w, want) in [
             (Some(&exp), chaotic_w, Regime::Chaotic),
+            // Exponential twins against a regular section: a conflict, named.
+            (Some(&exp), DET, Regime::Undecided),
             (Some(&exp), NOISE, Regime::Undecided),
             (Some(&sat), DET, Regime::Periodic),
             (Some(&sat), NOISE, Regime::Periodic),
