@@ -14,16 +14,17 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 if [ "${1:-}" = "--table" ]; then
-  echo "| file | mutants | caught | missed | unviable | timed out | caught of viable |"
-  echo "|---|---|---|---|---|---|---|"
+  echo "| file | mutants | tested | caught | missed | unviable | timed out | caught of viable |"
+  echo "|---|---|---|---|---|---|---|---|"
   for d in mutants-out/*/mutants.out; do
-    [ -f "$d/outcomes.json" ] || continue
-    count() { [ -f "$d/$1" ] && grep -c . "$d/$1" || echo 0; }
+    [ -f "$d/mutants.json" ] || continue
+    count() { local n=0; [ -f "$d/$1" ] && n=$(grep -c . "$d/$1" || true); echo "${n:-0}"; }
     c=$(count caught.txt); m=$(count missed.txt); u=$(count unviable.txt); t=$(count timeout.txt)
-    file=$(head -1 "$d/caught.txt" "$d/missed.txt" 2>/dev/null | grep -o '^src/[^:]*' | head -1)
+    all=$(grep -o '"genre"' "$d/mutants.json" | wc -l)
+    file=$(grep -o '"file": *"[^"]*"' "$d/mutants.json" | head -1 | sed 's/.*"\(src[^"]*\)"/\1/')
     viable=$((c + m + t))
     pct=$([ "$viable" -gt 0 ] && echo "$((100 * c / viable)) %" || echo "—")
-    echo "| \`$file\` | $((c + m + u + t)) | $c | $m | $u | $t | $pct |"
+    echo "| \`$file\` | $all | $((c + m + u + t)) | $c | $m | $u | $t | $pct |"
   done
   exit 0
 fi
