@@ -14,11 +14,13 @@
 //! - **saturating**: the pairs stay below [`SATURATED_BELOW`] of the attractor's scale √2
 //!   at the end of the horizon and have stopped separating ([`late_growth`]): a regular
 //!   orbit, its deviations held at the noise level;
-//! - **exponential**: λ(δ) flat over the range (slope of ln λ against ln δ above
-//!   [`PLATEAU_SLOPE`]): chaos, with the plateau as the collective exponent;
-//! - **diffusive**: λ(δ) falling as δ⁻² (slope below [`DIFFUSIVE_SLOPE`]): the phase of a torus
-//!   or a free oscillation wandering under the noise, with no exponential growth;
-//! - **undecided**: too few thresholds between the floor and saturation, or a slope between.
+//! - otherwise λ(δ) over the range is fitted by λ(δ) = λ_c + D/δ² (exponential growth plus the
+//!   noise's diffusion), each coefficient significant when it exceeds [`SIGNIFICANT`] standard
+//!   errors: **exponential** when λ_c > 0 is (chaos, λ_c the collective exponent); **diffusive**
+//!   when λ_c is not and D is (the phase of a torus or a free oscillation wandering under the noise, with
+//!   no exponential growth);
+//! - **undecided**: fewer than [`MIN_THRESHOLDS`] thresholds between the floor and the range's
+//!   top, or neither coefficient significant.
 //!
 //! Failure modes, measured on the known systems (`tests/twins_known_systems.rs`):
 //! - a chaotic system whose exponent is small against the noise's diffusion over the same

@@ -265,9 +265,10 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
 pub const MIN_WINDOW_SAMPLES: usize = 64;
 
 /// Refuse, before a run, a (frequency, duration, transient, output interval) whose steady
-/// window the analysis could not read (issue 37): the window starts at the period boundary
-/// nearest the transient ([`window`]), which must come before the run's end, and must hold
-/// [`MIN_WINDOW_SAMPLES`] output samples. Everything this accepts ends in a row — a regime,
+/// window the analysis could not read (issue 37): the transient must come before the last
+/// output sample, and the window — from the period boundary nearest the transient
+/// ([`window`]) — must hold [`MIN_WINDOW_SAMPLES`] output samples and a fifth of a period
+/// (the spectrum's 8 resampled points). Everything this accepts ends in a row — a regime,
 /// or "undecided (too short: …)" when the window holds too few periods for one — never a
 /// failed analysis (`tests/short_runs.rs`). The message names the options.
 pub fn check_window(
