@@ -16,9 +16,9 @@
 //!   orbit, its deviations held at the noise level;
 //! - otherwise λ(δ) over the range is fitted by λ(δ) = λ_c + D/δ² (exponential growth plus the
 //!   noise's diffusion), each coefficient significant when it exceeds [`SIGNIFICANT`] standard
-//!   errors: **exponential** when λ_c > 0 is (chaos, λ_c the collective exponent); **diffusive**
-//!   when λ_c is not and D is (the phase of a torus or a free oscillation wandering under the noise, with
-//!   no exponential growth);
+//!   errors: **exponential** when λ_c > 0 is (chaos, λ_c the collective exponent);
+//!   **diffusive** when λ_c is not and D is (the phase of a torus or a free oscillation
+//!   wandering under the noise, with no exponential growth);
 //! - **undecided**: fewer than [`MIN_THRESHOLDS`] thresholds between the floor and the range's
 //!   top, or neither coefficient significant.
 //!
