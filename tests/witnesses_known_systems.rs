@@ -207,6 +207,27 @@ fn k_is_the_median_of_k_c_over_the_stated_band_of_c() {
         .collect();
     ks.sort_by(f64::total_cmp);
     assert_eq!(zero_one_k(&x, 11, 3).unwrap(), ks[5]);
+    // K_c is the correlation coefficient of D_c(n) with n, computed here independently.
+    let d = pdamp::analysis::zero_one::displacement(&x, mean, 1.3);
+    let n = d.len() as f64;
+    let (mx, md) = ((n + 1.0) / 2.0, d.iter().sum::<f64>() / n);
+    let sxy: f64 = d
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (i as f64 + 1.0 - mx) * (v - md))
+        .sum();
+    let sxx: f64 = (1..=d.len()).map(|i| (i as f64 - mx).powi(2)).sum();
+    let syy: f64 = d.iter().map(|v| (v - md).powi(2)).sum();
+    let pearson = sxy / (sxx * syy).sqrt();
+    assert!(
+        (k_c(&x, mean, 1.3) - pearson).abs() < 1e-12,
+        "{} vs {pearson}",
+        k_c(&x, mean, 1.3)
+    );
+    assert!(
+        ks.iter().all(|k| (-1.0..=1.0).contains(k)),
+        "K_c outside [−1, 1]: {ks:?}"
+    );
 }
 
 /// The translation variables carry the series' variance as the 0-1 test's theory says: for

@@ -43,7 +43,8 @@ pub fn zero_one_k(phi: &[f64], cs: usize, seed: u64) -> Result<f64, AnalysisErro
         // A stroboscopic sample of a period-1 orbit: constant to round-off, whose digits
         // the test would read as noise.
         return Err(AnalysisError::Degenerate(
-            "the 0-1 test: the series is constant to 1e-9 (a period-1 orbit sampled once a              period is regular; no test needed)"
+            "the 0-1 test: the series is constant to 1e-9 (a period-1 orbit sampled once a \
+             period is regular; no test needed)"
                 .into(),
         ));
     }
