@@ -80,9 +80,7 @@ pub fn local_slopes(
     let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let range = hi - lo;
-    // As the surrogate test: differences at round-off of the values are digits, not motion
-    // (a fixed point's section, 5.5 Hz, varies by 1e-11 of its value).
-    if range <= 1e-9 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
+    if super::is_constant(x) {
         return Err(AnalysisError::Degenerate(
             "correlation sum: the series is constant to 1e-9".into(),
         ));

@@ -65,6 +65,19 @@ impl fmt::Display for AnalysisError {
 
 impl std::error::Error for AnalysisError {}
 
+/// Relative variation at or below which a series is constant: differences at this fraction of
+/// its values are round-off digits, not motion (a period-1 orbit's section, 5.5 Hz, varies by
+/// 7e-12 of the motion).
+pub const CONSTANT_TO: f64 = 1e-9;
+
+/// Whether every value of `x` lies within [`CONSTANT_TO`] of the mean, relative to the mean:
+/// the methods that would read its digits as noise refuse such a series.
+pub fn is_constant(x: &[f64]) -> bool {
+    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
+    x.iter()
+        .all(|v| (v - mean).abs() <= CONSTANT_TO * mean.abs().max(f64::MIN_POSITIVE))
+}
+
 /// Least-squares slope of ys against xs and its standard error (Kantz's scaling region,
 /// the chart's orders and drifts).
 pub fn slope(xs: &[f64], ys: &[f64]) -> (f64, f64) {

@@ -38,9 +38,7 @@ pub fn error_curve(
             "prediction: max_horizon must be at least 1".into(),
         ));
     }
-    let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
-    let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    if hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
+    if super::is_constant(x) {
         return Err(AnalysisError::Degenerate(
             "prediction: the series is constant to 1e-9".into(),
         ));

@@ -278,7 +278,7 @@ pub fn check_window(
     output_interval_s: f64,
 ) -> Result<(), String> {
     let period = 1.0 / frequency_hz;
-    let start = (transient_s * frequency_hz).round() * period;
+    let start = first_period(transient_s, frequency_hz) as f64 * period;
     let window = duration_s - start;
     // Samples at t = k·h in [start, duration]: one of slack for where the first one falls.
     let samples = (window / output_interval_s).floor();
@@ -308,6 +308,11 @@ pub fn check_window(
     Ok(())
 }
 
+/// The index of the window's first period: the period boundary nearest `transient_s`.
+fn first_period(transient_s: f64, frequency_hz: f64) -> u64 {
+    (transient_s * frequency_hz).round().max(0.0) as u64
+}
+
 /// The analysis window of a record: its forcing periods from the period boundary nearest to
 /// `transient_s` on (within half a period of it; the protocols' transients, 1, 2 and 10 s at
 /// half-hertz frequencies, are boundaries themselves). The last period may be partial: the
@@ -319,7 +324,7 @@ pub fn window<'a>(rec: &'a Record, transient_s: f64) -> Result<&'a [Period], Ana
             "the run ends at t = {last_t:.4} s, before the transient {transient_s} s is over"
         )));
     }
-    let first = (transient_s * rec.frequency_hz).round().max(0.0) as u64;
+    let first = first_period(transient_s, rec.frequency_hz);
     match rec.periods.iter().position(|p| p.index >= first) {
         Some(k) => Ok(&rec.periods[k..]),
         None => Err(AnalysisError::Input(format!(

@@ -213,17 +213,13 @@ pub fn return_map(z: &[f64], v: &[f64]) -> Result<ReturnMap, AnalysisError> {
         )
     };
     let ((mz, sz), (mv, sv)) = (stats(z), stats(v));
-    if sz <= 1e-9 * mz.abs().max(f64::MIN_POSITIVE) {
+    if super::is_constant(z) {
         return Err(AnalysisError::Degenerate(
             "return map: the section is a point (z constant to 1e-9)".into(),
         ));
     }
     // A section with no spread in v (or in z) is a segment along the other axis.
-    let sv = if sv > 1e-9 * mv.abs().max(f64::MIN_POSITIVE) {
-        sv
-    } else {
-        1.0
-    };
+    let sv = if super::is_constant(v) { 1.0 } else { sv };
     let a: Vec<f64> = z.iter().map(|x| (x - mz) / sz).collect();
     let b: Vec<f64> = v.iter().map(|x| (x - mv) / sv).collect();
     // The direction over which the section is most nearly a graph: each axis scaled by its

@@ -205,10 +205,7 @@ pub fn surrogate_test(x: &[f64], t: &SurrogateTest) -> Result<SurrogateResult, A
     if let Some(v) = x.iter().find(|v| !v.is_finite()) {
         return Err(AnalysisError::Input(format!("a value is {v}")));
     }
-    let mean = x.iter().sum::<f64>() / x.len().max(1) as f64;
-    if x.iter()
-        .all(|v| (v - mean).abs() <= 1e-9 * mean.abs().max(f64::MIN_POSITIVE))
-    {
+    if super::is_constant(x) {
         // Ranks of values equal to round-off would be noise: refuse rather than test digits.
         return Err(AnalysisError::Degenerate(
             "surrogates: the series is constant to 1e-9".into(),

@@ -38,8 +38,7 @@ pub fn zero_one_k(phi: &[f64], cs: usize, seed: u64) -> Result<f64, AnalysisErro
         return Err(AnalysisError::Input("the 0-1 test: at least one c".into()));
     }
     let mean = phi.iter().sum::<f64>() / n as f64;
-    let spread = phi.iter().map(|v| (v - mean).abs()).fold(0.0, f64::max);
-    if spread <= 1e-9 * mean.abs().max(f64::MIN_POSITIVE) {
+    if super::is_constant(phi) {
         // A stroboscopic sample of a period-1 orbit: constant to round-off, whose digits
         // the test would read as noise.
         return Err(AnalysisError::Degenerate(

@@ -329,6 +329,9 @@ pub fn run_frequency(
     interrupt: &AtomicBool,
     steps: Option<Arc<AtomicU64>>,
 ) -> Outcome {
+    // A retry starts without the last failure's reason, which must not outlive it (nor be
+    // promoted with a resumed partial directory into the finished one).
+    let _ = std::fs::remove_file(partial_dir(out, f_hz).join(FAILED_FILE));
     let outcome = attempt_frequency(plan, f_hz, bed, out, interrupt, steps);
     if let Outcome::Failed(why) = &outcome {
         let partial = partial_dir(out, f_hz);

@@ -301,11 +301,16 @@ fn reference(
     Ok((samples, starts))
 }
 
+/// What `twins-plan.json` holds: a directory's twins belong to one plan of one scene.
+fn plan_key(scene: &Scene, plan: &TwinPlan) -> serde_json::Value {
+    serde_json::json!({ "plan": plan, "scene_hash": scene.hash() })
+}
+
 /// Whether `out` holds the finished twins of this scene and plan (its plan file agrees and
 /// its results are written): `pdamp twins --freqs` then skips the frequency without
 /// recomputing the reference member, whose samples are not kept in git.
 pub fn finished(out: &Path, scene: &Scene, plan: &TwinPlan) -> bool {
-    let key = serde_json::json!({ "plan": plan, "scene_hash": scene.hash() });
+    let key = plan_key(scene, plan);
     let same_plan = std::fs::read_to_string(out.join("twins-plan.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -341,7 +346,7 @@ pub fn run(
         }
     };
     let plan_path = out.join("twins-plan.json");
-    let key = serde_json::json!({ "plan": plan, "scene_hash": scene.hash() });
+    let key = plan_key(scene, plan);
     if plan_path.exists() {
         let old: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(&plan_path)
