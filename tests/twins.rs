@@ -256,3 +256,56 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
     );
     let _ = std::fs::remove_dir_all(root);
 }
+
+/// The committed twins of the paper's sweep (reference/paper/long/twins) are what the current
+/// rule reads from their committed separations: `pdamp twins --reread` on a copy rewrites
+/// every f-FREQ/fsle.csv, twins.json and exponent.csv to the committed bytes. Catches a change
+/// to λ(δ), the growth law or the sign test that moves a committed verdict without the files
+/// and the README being redone; and a reread that is not a pure function of separations.csv.
+#[test]
+fn the_committed_twins_are_what_a_reread_gives() {
+    let committed =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/paper/long/twins");
+    let copy = temp("reread");
+    let mut dirs = 0;
+    for entry in std::fs::read_dir(&committed).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !name.starts_with("f-") || !entry.path().join("twins.json").exists() {
+            continue;
+        }
+        std::fs::create_dir_all(copy.join(&name)).unwrap();
+        for f in ["twins.json", "separations.csv", "fsle.csv", "twins-plan.json"] {
+            std::fs::copy(entry.path().join(f), copy.join(&name).join(f)).unwrap();
+        }
+        dirs += 1;
+    }
+    assert!(dirs >= 10, "{dirs} committed frequencies");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pdamp"))
+        .args(["twins", "--reread"])
+        .arg(&copy)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout).lines().count(),
+        dirs + 1,
+        "a line a frequency and the table's"
+    );
+    for entry in std::fs::read_dir(&copy).unwrap().flatten() {
+        if !entry.path().is_dir() {
+            continue;
+        }
+        for f in ["twins.json", "fsle.csv"] {
+            let (ours, theirs) = (
+                std::fs::read_to_string(entry.path().join(f)).unwrap(),
+                std::fs::read_to_string(committed.join(entry.file_name()).join(f)).unwrap(),
+            );
+            assert!(ours == theirs, "{:?}/{f} differs from the committed", entry.file_name());
+        }
+    }
+    assert_eq!(
+        std::fs::read_to_string(copy.join("exponent.csv")).unwrap(),
+        std::fs::read_to_string(committed.join("exponent.csv")).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&copy);
+}

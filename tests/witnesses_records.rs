@@ -1,8 +1,11 @@
-//! Invariant: `pdamp witnesses` on the nine committed 196.83-s records prints, digit for digit,
-//! the table committed in reference/paper/long/witnesses.txt, which reference/paper/README.md
-//! quotes (issue 35 item 5: the time-series witnesses of every detail frequency).
-//! Catches: a change to the 0-1 test, the surrogates, the section or the record reader that
-//! moves a committed number without the table and the README being redone.
+//! Invariant: `pdamp witnesses` on the nine committed 196.83-s records, with the committed
+//! twins, prints, digit for digit, the tables committed in reference/paper/long/witnesses.txt
+//! (the witnesses and the regime decided with the twins), which reference/paper/README.md
+//! quotes (issue 35 items 4–5: the time-series witnesses and the verdict of every detail
+//! frequency).
+//! Catches: a change to the 0-1 test, the surrogates, the section, the record reader or the
+//! verdict rule that moves a committed number or regime without the table and the README
+//! being redone.
 
 use std::process::Command;
 
@@ -20,10 +23,19 @@ fn the_committed_witness_table_is_what_the_command_prints() {
         .split_whitespace()
         .collect();
     assert_eq!(runs.len(), 9, "{command}");
+    // The options, as the header's "(in reference/paper/long; OPTIONS)" gives them.
+    let options: Vec<&str> = command
+        .rsplit("; ")
+        .next()
+        .unwrap()
+        .trim_end_matches(')')
+        .split_whitespace()
+        .collect();
+    assert!(options.contains(&"--twins"), "{command}");
     let out = Command::new(env!("CARGO_BIN_EXE_pdamp"))
         .arg("witnesses")
         .args(&runs)
-        .args(["--transient", "10"])
+        .args(&options)
         .current_dir(&dir)
         .output()
         .unwrap();

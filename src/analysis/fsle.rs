@@ -12,8 +12,10 @@
 //!
 //! The growth law ([`growth_law`]), read only between the noise floor and the saturation:
 //! - **saturating**: the pairs stay below [`SATURATED_BELOW`] of the attractor's scale √2
-//!   at the end of the horizon and have stopped separating ([`late_growth`]): a regular
-//!   orbit, its deviations held at the noise level;
+//!   at the end of the horizon and have stopped separating ([`still_growing`]: no significant
+//!   majority of pairs further apart in the horizon's last quarter than in its second): a
+//!   regular orbit, its deviations held at the noise level — or a growth bounded below the
+//!   attractor's scale, which `analysis::verdict` weighs against the record;
 //! - otherwise λ(δ) over the range is fitted by λ(δ) = λ_c + D/δ² (exponential growth plus the
 //!   noise's diffusion), each coefficient significant when it exceeds [`SIGNIFICANT`] standard
 //!   errors: **exponential** when λ_c > 0 is (chaos, λ_c the collective exponent);
@@ -42,9 +44,9 @@ use super::AnalysisError;
 
 /// The pairs' final separation below this fraction of the attractor's scale: saturating.
 pub const SATURATED_BELOW: f64 = 0.15;
-/// A late-to-mid separation ratio ([`late_growth`]) above this: the pairs are still
-/// separating, so a low final separation is not saturation.
-pub const STILL_GROWING: f64 = 1.25;
+/// The one-sided level of the sign test of [`still_growing`]: the chance that an ensemble
+/// which has stopped separating is read as still separating.
+pub const GROWTH_LEVEL: f64 = 0.05;
 /// The range's top, as a fraction of the pairs' final separation (median over pairs), or of
 /// the attractor's scale √2 when the pairs are still separating at the end.
 pub const TOP_OF_RANGE: f64 = 0.5;
@@ -180,21 +182,41 @@ pub fn final_separation(separations: &[Vec<f64>]) -> f64 {
     )
 }
 
-/// How much the pairs were still separating at the end: the median over pairs of the ratio
-/// of their mean separation over the last quarter of the horizon to that over the second
-/// (a random walk, d ∝ √t, gives ≈ 1.5; a saturated ensemble ≈ 1).
-pub fn late_growth(separations: &[Vec<f64>]) -> f64 {
-    median(
-        separations
-            .iter()
-            .filter(|d| d.len() >= 4)
-            .map(|d| {
-                let q = d.len() / 4;
-                let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
-                mean(&d[3 * q..]) / mean(&d[q..2 * q]).max(f64::MIN_POSITIVE)
-            })
-            .collect(),
-    )
+/// The pairs further apart over the last quarter of the horizon than over its second (each
+/// pair's mean separation over the two), and the pairs with four samples or more.
+pub fn growing_pairs(separations: &[Vec<f64>]) -> (usize, usize) {
+    let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+    let long: Vec<&Vec<f64>> = separations.iter().filter(|d| d.len() >= 4).collect();
+    let up = long
+        .iter()
+        .filter(|d| {
+            let q = d.len() / 4;
+            mean(&d[3 * q..]) > mean(&d[q..2 * q])
+        })
+        .count();
+    (up, long.len())
+}
+
+/// Whether the pairs were still separating at the end: a sign test over the pairs of
+/// [`growing_pairs`], significant at [`GROWTH_LEVEL`] (a pair of a saturated ensemble is as
+/// likely further apart late as mid-horizon; a random walk, d ∝ √t, is later further apart
+/// in most pairs). A threshold on the median of the late-to-mid ratio, the rule before,
+/// flipped on the ensemble's noise: the DEM at 13 Hz read 1.29 with δ₀ = 1e-9 m and 0.99
+/// with 1e-7 m, the two ensembles levelling at the same 0.16 (reference/paper/README.md).
+pub fn still_growing(separations: &[Vec<f64>]) -> bool {
+    let (up, n) = growing_pairs(separations);
+    n > 0 && binomial_upper_tail(up, n) < GROWTH_LEVEL
+}
+
+/// P(X ≥ k) for X ~ Binomial(n, ½).
+fn binomial_upper_tail(k: usize, n: usize) -> f64 {
+    // ln C(n, i) by sums of logarithms: exact enough for the ensembles' n ≤ a few thousand.
+    let ln_fact = |m: usize| (1..=m).map(|v| (v as f64).ln()).sum::<f64>();
+    let ln_half_n = n as f64 * 0.5f64.ln();
+    (k..=n)
+        .map(|i| (ln_fact(n) - ln_fact(i) - ln_fact(n - i) + ln_half_n).exp())
+        .sum::<f64>()
+        .min(1.0)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -280,7 +302,7 @@ pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Re
         used: vec![],
         fit: None,
     };
-    let growing = late_growth(separations) > STILL_GROWING;
+    let growing = still_growing(separations);
     if last < SATURATED_BELOW * scale && !growing {
         reading.range = (f64::NAN, f64::NAN);
         return reading;
@@ -377,6 +399,27 @@ pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The sign test's tail against values computed by hand: P(X ≥ 12 | 16) = 2517/65536,
+    /// P(X ≥ 11 | 16) = 6885/65536, P(X ≥ 0) = 1; so 12 of 16 pairs growing is significant at
+    /// 5 % and 11 is not.
+    #[test]
+    fn the_sign_test_has_the_binomial_tail() {
+        assert!((binomial_upper_tail(12, 16) - 2517.0 / 65536.0).abs() < 1e-12);
+        assert!((binomial_upper_tail(11, 16) - 6885.0 / 65536.0).abs() < 1e-12);
+        assert_eq!(binomial_upper_tail(0, 16), 1.0);
+        assert!((binomial_upper_tail(16, 16) - 0.5f64.powi(16)).abs() < 1e-18);
+        let curve = |late: f64| vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0, late, late];
+        let ensemble = |up: usize| -> Vec<Vec<f64>> {
+            (0..16).map(|k| curve(if k < up { 2.0 } else { 0.5 })).collect()
+        };
+        assert_eq!(growing_pairs(&ensemble(12)), (12, 16));
+        assert!(still_growing(&ensemble(12)));
+        assert!(!still_growing(&ensemble(11)));
+        // Too short a curve to have quarters is not counted.
+        assert_eq!(growing_pairs(&[vec![1.0, 2.0, 3.0]]), (0, 0));
+        assert!(!still_growing(&[vec![1.0, 2.0, 3.0]]));
+    }
 
     /// Pure exponential growth at rate 0.5 from 1e-6: λ(δ) = 0.5 at every threshold.
     #[test]

@@ -9,7 +9,13 @@
 //!   deterministic and regular (K < 0.2), **undecided**, the conflict named;
 //! - twins saturating (the collective motion returns to its orbit, held at the noise level):
 //!   **periodic**, whatever the section's blur is made of (no determinism in it only says the
-//!   blur is noise);
+//!   blur is noise) — unless the section is deterministic and not regular by the 0-1 test
+//!   (K ≥ 0.2): a stable orbit's section is a point blurred by noise, so a structured,
+//!   irregular one conflicts with the twins' held separation, and the verdict is
+//!   **undecided**, the conflict named, with what the record alone says (the DEM at 10.5, 11
+//!   and 13 Hz: twins levelled at 0.15–0.17 of the spread, 12–16× their noise floor, at
+//!   13 Hz at both δ₀ of the scan, against K = 0.8–1.0 and, at 13 Hz, a stretching return
+//!   map);
 //! - twins diffusive (a phase wandering, no exponential growth): **quasi-periodic** if the
 //!   section is deterministic and regular by the 0-1 test (K < 0.5), **grain noise** if not
 //!   deterministic, else undecided;
@@ -157,6 +163,20 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
         },
         // The collective orbit returns to itself, held at the noise level: periodic, whatever
         // the blur of its section is made of (the surrogates then only say it is noise).
+        Some(GrowthLaw::Saturating { level })
+            if w.deterministic == Some(true) && w.k.is_some_and(|k| k >= 0.2) =>
+        {
+            let alone = from_witnesses(w, constant);
+            decided(
+                Regime::Undecided,
+                format!(
+                    "twins saturate at {level:.3} of the spread but the section is \
+                     deterministic and not regular; the record alone: {} ({})",
+                    alone.regime.name(),
+                    alone.reason.replace(" (no twins)", "")
+                ),
+            )
+        }
         Some(GrowthLaw::Saturating { level }) => decided(
             Regime::Periodic,
             format!(
@@ -327,6 +347,20 @@ mod tests {
             (Some(&exp), NOISE, Regime::Undecided),
             (Some(&sat), DET, Regime::Periodic),
             (Some(&sat), NOISE, Regime::Periodic),
+            // Saturating twins against a section that forgets or stretches: a conflict, named.
+            (Some(&sat), forgetting, Regime::Undecided),
+            (
+                Some(&sat),
+                WitnessEvidence {
+                    return_map: Some((0.6, 0.55, 0.1)),
+                    ..chaotic_w
+                },
+                Regime::Undecided,
+            ),
+            // A deterministic, irregular section conflicts with held twins even without chaos.
+            (Some(&sat), chaotic_w, Regime::Undecided),
+            // A regular deterministic section (K < 0.2, D2 points or not) agrees with them.
+            (Some(&sat), points, Regime::Periodic),
             (Some(&dif), DET, Regime::QuasiPeriodic),
             (Some(&dif), NOISE, Regime::GrainNoise),
             (Some(&dif), chaotic_w, Regime::Undecided),

@@ -9,7 +9,7 @@ pub struct Args {
     /// Scene file (TOML). Default: the bundled paper scene.
     pub scene: Option<PathBuf>,
     /// Excitation frequency, Hz.
-    #[arg(long, required_unless_present_any = ["figures", "freqs"], conflicts_with = "freqs")]
+    #[arg(long, required_unless_present_any = ["figures", "freqs", "reread"], conflicts_with = "freqs")]
     pub freq: Option<f64>,
     /// Several frequencies, as `pdamp sweep --freqs` ("5:30:0.5", a list, or both): each one's
     /// twins into OUT/f-FREQ, one frequency after another (its pairs in parallel), resumable;
@@ -67,9 +67,22 @@ pub struct Args {
     /// collective exponent (`exponent-vs-f`).
     #[arg(long, value_name = "SWEEP_CSV", requires = "figures")]
     pub frf: Option<PathBuf>,
+    /// Read every finished `f-FREQ` twin directory under this one again by the current rule
+    /// (λ(δ) and the growth law from its separations.csv; fsle.csv and twins.json rewritten,
+    /// then exponent.csv), instead of running.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["figures", "freq", "freqs", "estimate"])]
+    pub reread: Option<PathBuf>,
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
+    if let Some(root) = &a.reread {
+        for (f, dir) in twins::finished_under(root)? {
+            let r = twins::reread(&dir)?;
+            println!("{f} Hz: {}", twins::describe(&r));
+        }
+        println!("wrote {}", twins::exponent_table(root)?.display());
+        return Ok(0);
+    }
     if let Some(root) = &a.figures {
         for p in twins::figures(root, a.frf.as_deref())? {
             println!("wrote {}", p.display());

@@ -438,21 +438,7 @@ pub fn run(
     }
     say("pdamp twins: all pairs done");
     let dt_s = 1.0 / (f * per as f64);
-    let delta_first = separations
-        .iter()
-        .filter_map(|d| d.first().copied())
-        .filter(|v| *v > 0.0)
-        .fold(f64::INFINITY, f64::min)
-        .min(1e-6);
-    let fsle = fsle::fsle(
-        &separations,
-        dt_s,
-        delta_first,
-        1.4,
-        std::f64::consts::SQRT_2,
-    )
-    .map_err(|e| e.to_string())?;
-    let reading = fsle::growth_law(&fsle, &separations, per);
+    let (fsle, reading) = read_separations(&separations, dt_s, per)?;
     let twins = Twins {
         fsle,
         reading,
@@ -462,6 +448,116 @@ pub fn run(
     };
     write_results(out, scene, plan, &twins)?;
     Ok(twins)
+}
+
+/// λ(δ) and the growth law of the pairs' `separations` (one sample every `dt_s`, `per` a
+/// period): the one reading of a run and of a reread.
+fn read_separations(
+    separations: &[Vec<f64>],
+    dt_s: f64,
+    per: usize,
+) -> Result<(Fsle, Reading), String> {
+    let delta_first = separations
+        .iter()
+        .filter_map(|d| d.first().copied())
+        .filter(|v| *v > 0.0)
+        .fold(f64::INFINITY, f64::min)
+        .min(1e-6);
+    let fsle = fsle::fsle(
+        separations,
+        dt_s,
+        delta_first,
+        1.4,
+        std::f64::consts::SQRT_2,
+    )
+    .map_err(|e| e.to_string())?;
+    let reading = fsle::growth_law(&fsle, separations, per);
+    Ok((fsle, reading))
+}
+
+/// Read a finished directory's twins again by the current rule (`pdamp twins --reread`):
+/// λ(δ) and the growth law from its `separations.csv` (the five significant digits kept in
+/// git, so λ(δ) may differ from the run's in its last digits), rewriting `fsle.csv` and the
+/// reading's fields of `twins.json`; the run's plan, spreads and command stay.
+pub fn reread(dir: &Path) -> Result<Reading, String> {
+    let path = dir.join("twins.json");
+    let mut j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    let f = j["frequency_hz"]
+        .as_f64()
+        .ok_or_else(|| format!("{}: frequency_hz is not a number", path.display()))?;
+    let per = j["plan"]["per_period"]
+        .as_u64()
+        .filter(|&p| p > 0)
+        .ok_or_else(|| format!("{}: plan.per_period is not a positive integer", path.display()))?
+        as usize;
+    let sep_path = dir.join("separations.csv");
+    let rows = numbers(&sep_path)?;
+    let pairs = rows.first().map_or(0, |r| r.len().saturating_sub(1));
+    if pairs == 0 || rows.iter().any(|r| r.len() != pairs + 1 || r.iter().any(|v| !v.is_finite())) {
+        return Err(format!(
+            "{}: not a table of t_s and one finite column a pair",
+            sep_path.display()
+        ));
+    }
+    let separations: Vec<Vec<f64>> = (1..=pairs)
+        .map(|c| rows.iter().map(|r| r[c]).collect())
+        .collect();
+    let dt_s = 1.0 / (f * per as f64);
+    let (fsle, reading) = read_separations(&separations, dt_s, per)?;
+    crate::io::write_atomic(&dir.join("fsle.csv"), fsle_table(f, &fsle).as_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", dir.join("fsle.csv").display()))?;
+    for (k, v) in reading_fields(&reading) {
+        j[k] = v;
+    }
+    crate::io::write_atomic(
+        &path,
+        serde_json::to_string_pretty(&j).expect("serialises").as_bytes(),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(reading)
+}
+
+/// `fsle.csv`'s text: λ(δ) of every threshold.
+fn fsle_table(f: f64, fsle: &Fsle) -> String {
+    let mut text = format!(
+        "# pdamp twins at {f} Hz: finite-size Lyapunov exponent of the collective motion \
+         (box z, z_com, v_com normalised by their spreads), r = sqrt 2; 1/s\n\
+         delta,lambda_per_s,stderr_per_s,pairs\n"
+    );
+    for k in 0..fsle.delta.len() {
+        text.push_str(&format!(
+            "{:e},{:e},{:e},{}\n",
+            fsle.delta[k], fsle.lambda[k], fsle.stderr[k], fsle.pairs[k]
+        ));
+    }
+    text
+}
+
+/// The reading's fields of `twins.json`.
+fn reading_fields(r: &Reading) -> Vec<(&'static str, serde_json::Value)> {
+    use serde_json::json;
+    vec![
+        ("growth_law", json!(r.law.name())),
+        ("verdict", json!(describe(r))),
+        ("noise_floor", json!(r.noise_floor)),
+        ("final_separation", json!(r.final_separation)),
+        ("range", json!([r.range.0, r.range.1])),
+        (
+            "fit",
+            r.fit.as_ref().map_or(serde_json::Value::Null, |f| {
+                json!({
+                    "lambda_c_per_s": f.lambda_c,
+                    "lambda_c_stderr_per_s": f.lambda_c_stderr,
+                    "diffusion_per_s": f.diffusion,
+                    "diffusion_stderr_per_s": f.diffusion_stderr,
+                    "loglog_slope": f.slope,
+                })
+            }),
+        ),
+    ]
 }
 
 /// Standard deviation of each collective variable over the samples.
@@ -479,17 +575,7 @@ fn spread(samples: &[Collective]) -> Collective {
 /// `fsle.csv` (λ(δ)), `separations.csv` (every pair's curve, for plots) and `twins.json`.
 fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Result<(), String> {
     let f = scene.excitation.frequency_hz;
-    let mut text = format!(
-        "# pdamp twins at {f} Hz: finite-size Lyapunov exponent of the collective motion \
-         (box z, z_com, v_com normalised by their spreads), r = sqrt 2; 1/s\n\
-         delta,lambda_per_s,stderr_per_s,pairs\n"
-    );
-    for k in 0..t.fsle.delta.len() {
-        text.push_str(&format!(
-            "{:e},{:e},{:e},{}\n",
-            t.fsle.delta[k], t.fsle.lambda[k], t.fsle.stderr[k], t.fsle.pairs[k]
-        ));
-    }
+    let text = fsle_table(f, &t.fsle);
     let w = |name: &str, text: &str| {
         let p = out.join(name);
         crate::io::write_atomic(&p, text.as_bytes())
@@ -514,7 +600,6 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
     }
     sep.push_str(&String::from_utf8_lossy(&wr));
     w("separations.csv", &sep)?;
-    let r = &t.reading;
     let command = format!(
         "pdamp twins --freq {f} --transient {} --pairs {} --spacing {} --horizon {} --delta0 {:e} \
          --per-period {} --dt {:e} --engine {}",
@@ -527,26 +612,17 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
         scene.run.dt_s,
         scene.run.engine.name()
     );
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "command": command,
         "frequency_hz": f,
         "plan": plan,
         "sigma": { "box_z_m": t.sigma[0], "z_com_m": t.sigma[1], "v_com_m_s": t.sigma[2] },
-        "growth_law": r.law.name(),
-        "verdict": describe(r),
-        "noise_floor": r.noise_floor,
-        "final_separation": r.final_separation,
-        "range": [r.range.0, r.range.1],
-        "fit": r.fit.as_ref().map(|f| serde_json::json!({
-            "lambda_c_per_s": f.lambda_c,
-            "lambda_c_stderr_per_s": f.lambda_c_stderr,
-            "diffusion_per_s": f.diffusion,
-            "diffusion_stderr_per_s": f.diffusion_stderr,
-            "loglog_slope": f.slope,
-        })),
         "pdamp_version": env!("CARGO_PKG_VERSION"),
         "engine_revision": crate::dem::ENGINE_REVISION,
     });
+    for (k, v) in reading_fields(&t.reading) {
+        json[k] = v;
+    }
     w(
         "twins.json",
         &serde_json::to_string_pretty(&json).expect("serialises"),
@@ -684,6 +760,19 @@ fn results_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.is_empty() {
         return Err(format!("{}: no f-FREQ/fsle.csv under it", root.display()));
+    }
+    Ok(v)
+}
+
+/// The finished twin directories under `root` (an `f-FREQ` with `twins.json`), sorted by
+/// frequency.
+pub fn finished_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
+    let v: Vec<(f64, PathBuf)> = results_under(root)?
+        .into_iter()
+        .filter(|(_, d)| d.join("twins.json").exists() && d.join("separations.csv").exists())
+        .collect();
+    if v.is_empty() {
+        return Err(format!("{}: no finished f-FREQ/twins.json under it", root.display()));
     }
     Ok(v)
 }
