@@ -8,6 +8,7 @@
 //!   `pdamp info` prints, and nothing fails at or below the δt `pdamp run` allows;
 //! - below that δt the undriven, undamped box keeps its energy and the settled floor carries
 //!   the weight.
+//!
 //! The fast engine (issue 18) is charted as a fourth variant and must show the predicted
 //! variant's orders; `--engine` picks an engine's variants and keeps the baseline.
 //! Catches: a damping velocity taken from the wrong half step, a Gear corrector with wrong

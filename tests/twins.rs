@@ -264,8 +264,7 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
 /// and the README being redone; and a reread that is not a pure function of separations.csv.
 #[test]
 fn the_committed_twins_are_what_a_reread_gives() {
-    let committed =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/paper/long/twins");
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/paper/long/twins");
     let copy = temp("reread");
     let mut dirs = 0;
     for entry in std::fs::read_dir(&committed).unwrap().flatten() {
@@ -274,7 +273,12 @@ fn the_committed_twins_are_what_a_reread_gives() {
             continue;
         }
         std::fs::create_dir_all(copy.join(&name)).unwrap();
-        for f in ["twins.json", "separations.csv", "fsle.csv", "twins-plan.json"] {
+        for f in [
+            "twins.json",
+            "separations.csv",
+            "fsle.csv",
+            "twins-plan.json",
+        ] {
             std::fs::copy(entry.path().join(f), copy.join(&name).join(f)).unwrap();
         }
         dirs += 1;
@@ -300,7 +304,11 @@ fn the_committed_twins_are_what_a_reread_gives() {
                 std::fs::read_to_string(entry.path().join(f)).unwrap(),
                 std::fs::read_to_string(committed.join(entry.file_name()).join(f)).unwrap(),
             );
-            assert!(ours == theirs, "{:?}/{f} differs from the committed", entry.file_name());
+            assert!(
+                ours == theirs,
+                "{:?}/{f} differs from the committed",
+                entry.file_name()
+            );
         }
     }
     assert_eq!(

@@ -11,6 +11,7 @@
 //!   curved arc, along the data and iterated alone, still clearly positive with 1 % noise,
 //!   and ln ½ for a contracting map spread along its arc by dynamical noise; a closed curve
 //!   and a cloud are refused as not thin arcs.
+//!
 //! Catches: a slope taken against the wrong scale (log base or bin edge: Hénon then reads
 //! off by a factor), a plateau sought below the noise (a noisy curve then reads 3), a
 //! predictor whose error does not depend on the horizon, an arc coordinate that is not monotone

@@ -411,7 +411,9 @@ mod tests {
         assert!((binomial_upper_tail(16, 16) - 0.5f64.powi(16)).abs() < 1e-18);
         let curve = |late: f64| vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0, late, late];
         let ensemble = |up: usize| -> Vec<Vec<f64>> {
-            (0..16).map(|k| curve(if k < up { 2.0 } else { 0.5 })).collect()
+            (0..16)
+                .map(|k| curve(if k < up { 2.0 } else { 0.5 }))
+                .collect()
         };
         assert_eq!(growing_pairs(&ensemble(12)), (12, 16));
         assert!(still_growing(&ensemble(12)));

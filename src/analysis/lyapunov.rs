@@ -492,10 +492,10 @@ fn fit_curve(c: &Curve) -> CurveFit {
     let mut best: Option<(usize, usize)> = None;
     for a in 0..local.len() {
         let (mut lo, mut hi, mut sum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
-        for b in a..local.len() {
-            lo = lo.min(local[b]);
-            hi = hi.max(local[b]);
-            sum += local[b];
+        for (b, &l) in local.iter().enumerate().skip(a) {
+            lo = lo.min(l);
+            hi = hi.max(l);
+            sum += l;
             let mean = sum / (b - a + 1) as f64;
             if hi - lo > 0.3 * mean.abs() {
                 break;

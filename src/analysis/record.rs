@@ -395,7 +395,7 @@ impl Recorder {
         c.v_com_max = c.v_com_max.max(row.v_com);
         c.floor_impacts += floor as u32;
         c.ceiling_impacts += ceiling as u32;
-        if self.next_sample % self.stride == 0 {
+        if self.next_sample.is_multiple_of(self.stride) {
             out(Emitted::Resampled(nine_digits(row.z_com)));
         }
         self.tail.push_back(*row);

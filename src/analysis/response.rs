@@ -317,7 +317,7 @@ fn first_period(transient_s: f64, frequency_hz: f64) -> u64 {
 /// `transient_s` on (within half a period of it; the protocols' transients, 1, 2 and 10 s at
 /// half-hertz frequencies, are boundaries themselves). The last period may be partial: the
 /// window runs to the run's last sample.
-pub fn window<'a>(rec: &'a Record, transient_s: f64) -> Result<&'a [Period], AnalysisError> {
+pub fn window(rec: &Record, transient_s: f64) -> Result<&[Period], AnalysisError> {
     let last_t = rec.tail.last().map_or(0.0, |r| r.t);
     if last_t < transient_s {
         return Err(AnalysisError::Input(format!(

@@ -134,14 +134,14 @@ pub fn collide(base: &Scene, pair: Pair, speed: f64, dt: f64) -> Result<Collisio
     let mut engine = crate::dem::select::build(&scene, state)?;
     let steps = collision_steps(base, pair, speed, dt);
     let mut record = Vec::with_capacity(steps as usize + 1);
-    let at = |e: &Box<dyn DemEngine>| {
+    let at = |e: &dyn DemEngine| {
         let s = e.state();
         overlap_and_approach(pair, r, &s.positions, &s.velocities)
     };
-    record.push((engine.time(), at(&engine).0));
+    record.push((engine.time(), at(&*engine).0));
     for _ in 0..steps {
         engine.step()?;
-        record.push((engine.time(), at(&engine).0));
+        record.push((engine.time(), at(&*engine).0));
     }
-    Ok(measure(pair, speed, &record, at(&engine).1))
+    Ok(measure(pair, speed, &record, at(&*engine).1))
 }

@@ -97,7 +97,7 @@ impl Pool {
                 let mut spins = 0u32;
                 while self.0.remaining.load(Ordering::Acquire) != 0 {
                     spins = spins.wrapping_add(1);
-                    if spins % 1024 == 0 {
+                    if spins.is_multiple_of(1024) {
                         std::thread::yield_now();
                     } else {
                         std::hint::spin_loop();
@@ -121,7 +121,7 @@ fn helper(s: &Shared, h: usize) {
         let mut spins = 0u32;
         while s.epoch.load(Ordering::Acquire) == seen && !s.shutdown.load(Ordering::Relaxed) {
             spins = spins.wrapping_add(1);
-            if spins % 256 == 0 && start.elapsed() > SPIN {
+            if spins.is_multiple_of(256) && start.elapsed() > SPIN {
                 let mut slot = s.job.lock().unwrap_or_else(|e| e.into_inner());
                 while s.epoch.load(Ordering::Acquire) == seen && !s.shutdown.load(Ordering::Relaxed)
                 {

@@ -274,7 +274,7 @@ pub fn data(setup: &Setup) -> String {
 /// perturbed starts.
 pub fn ensemble(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Vec<Setup>, String> {
     let first = setup(case, base, settled)?;
-    if first.shake.map_or(true, |s| !s.grains) {
+    if first.shake.is_none_or(|s| !s.grains) {
         return Ok(vec![first]);
     }
     Ok((0..steady::ENSEMBLE)

@@ -498,7 +498,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                 .map(|m| err(pick(&m), pick(&reference), rel))
                 .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.max(e))))
         };
-        let observables: [(&str, fn(&Measured) -> f64, bool); 3] = [
+        let observables: [Observable; 3] = [
             ("X", |m| m.x_m, true),
             ("grain power", |m| m.power_w, true),
             ("ledger residual", |m| m.residual_rel, false),
@@ -588,8 +588,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
             let last_stable = dts
                 .iter()
                 .copied()
-                .filter(|&dt| failed.as_ref().is_none_or(|(f, _)| dt < *f))
-                .last();
+                .rfind(|&dt| failed.as_ref().is_none_or(|(f, _)| dt < *f));
             Instability {
                 variant: v,
                 last_stable_dt_s: last_stable,
@@ -863,6 +862,13 @@ impl Task {
     }
 }
 
+/// An observable of a [`Measured`] run: its name, how to read it, and whether it is an error
+/// against the reference (else a bare value).
+type Observable = (&'static str, fn(&Measured) -> f64, bool);
+
+/// A task with what it gave.
+type TaskResult = (Task, Result<Done, String>);
+
 #[derive(Clone, Copy, Debug)]
 struct Measured {
     x_m: f64,
@@ -884,7 +890,7 @@ fn run_tasks(
     plan: &Plan7,
     o: &ChartOptions,
     interrupt: &AtomicBool,
-) -> Result<Vec<(Task, Result<Done, String>)>, String> {
+) -> Result<Vec<TaskResult>, String> {
     let mut bar = o
         .show_progress
         .then(|| crate::io::progress::StudyProgress::new("chart", 0));

@@ -190,7 +190,7 @@ fn output_every(scene: &Scene) -> u64 {
 /// Whether a run of `total` steps, sampling every `every`-th, takes an output sample after step
 /// `k`: the rule `drive` applies.
 fn is_sample_step(k: u64, every: u64, total: u64) -> bool {
-    k % every == 0 || k == total
+    k.is_multiple_of(every) || k == total
 }
 
 /// The steps at which a run of `scene` takes its output samples: those `is_sample_step`
@@ -202,7 +202,7 @@ pub fn sample_steps(scene: &Scene) -> impl Iterator<Item = u64> {
 fn steps_sampled(every: u64, total: u64) -> impl Iterator<Item = u64> {
     (0..=total / every)
         .map(move |k| k * every)
-        .chain((total % every != 0).then_some(total))
+        .chain((!total.is_multiple_of(every)).then_some(total))
 }
 
 /// Time between two output samples as the run takes them (a whole number of steps), s.
@@ -469,7 +469,7 @@ fn drive(
             }
         }
         if let Some(se) = snap_every {
-            if k % se == 0 {
+            if k.is_multiple_of(se) {
                 if let Err(e) = write_snapshot(&opts.out_dir, &*engine, k / se, &mut driver.files) {
                     stop = Some(e);
                 }
@@ -477,7 +477,7 @@ fn drive(
         }
         let interrupted = stop.is_some() && interrupt.load(Ordering::SeqCst);
         if let Some(ce) = checkpoint_every {
-            if (k % ce == 0 || interrupted) && k < total_steps {
+            if (k.is_multiple_of(ce) || interrupted) && k < total_steps {
                 if let Err(e) = save(&*engine, &mut driver, &mut out) {
                     stop.get_or_insert(e);
                 } else {

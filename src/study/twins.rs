@@ -491,12 +491,20 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
     let per = j["plan"]["per_period"]
         .as_u64()
         .filter(|&p| p > 0)
-        .ok_or_else(|| format!("{}: plan.per_period is not a positive integer", path.display()))?
-        as usize;
+        .ok_or_else(|| {
+            format!(
+                "{}: plan.per_period is not a positive integer",
+                path.display()
+            )
+        })? as usize;
     let sep_path = dir.join("separations.csv");
     let rows = numbers(&sep_path)?;
     let pairs = rows.first().map_or(0, |r| r.len().saturating_sub(1));
-    if pairs == 0 || rows.iter().any(|r| r.len() != pairs + 1 || r.iter().any(|v| !v.is_finite())) {
+    if pairs == 0
+        || rows
+            .iter()
+            .any(|r| r.len() != pairs + 1 || r.iter().any(|v| !v.is_finite()))
+    {
         return Err(format!(
             "{}: not a table of t_s and one finite column a pair",
             sep_path.display()
@@ -514,7 +522,9 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
     }
     crate::io::write_atomic(
         &path,
-        serde_json::to_string_pretty(&j).expect("serialises").as_bytes(),
+        serde_json::to_string_pretty(&j)
+            .expect("serialises")
+            .as_bytes(),
     )
     .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(reading)
@@ -772,7 +782,10 @@ pub fn finished_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
         .filter(|(_, d)| d.join("twins.json").exists() && d.join("separations.csv").exists())
         .collect();
     if v.is_empty() {
-        return Err(format!("{}: no finished f-FREQ/twins.json under it", root.display()));
+        return Err(format!(
+            "{}: no finished f-FREQ/twins.json under it",
+            root.display()
+        ));
     }
     Ok(v)
 }

@@ -7,31 +7,40 @@ use std::arch::x86_64::*;
 /// p[i_l] − p[j_l] (or p[i_l] + p[j_l] if not `SUB`) for the four lanes l, as its x, y
 /// and z components in three registers: eight aligned loads, four operations and seven
 /// shuffles, where gathering the components took 24 loads and 18 inserts. Each component
-/// gets the operation the gathers gave it, so the bits are the same. SAFETY (of the
-/// caller): every slot < p.len().
+/// gets the operation the gathers gave it, so the bits are the same.
+///
+/// # Safety
+/// The CPU has AVX2, and every slot in `i` and `j` is < `p.len()`: the loads read
+/// whole aligned rows of `p` (a [`P4`] is 32-byte aligned).
 #[inline(always)]
 unsafe fn rows<const SUB: bool>(
     p: &[P4],
     i: [usize; 4],
     j: [usize; 4],
 ) -> (__m256d, __m256d, __m256d) {
-    let base = p.as_ptr() as *const f64;
-    let row = |l: usize| {
-        let (a, b) = (
-            _mm256_load_pd(base.add(4 * i[l])),
-            _mm256_load_pd(base.add(4 * j[l])),
-        );
-        if SUB {
-            _mm256_sub_pd(a, b)
-        } else {
-            _mm256_add_pd(a, b)
-        }
-    };
-    rows_to_columns(row(0), row(1), row(2), row(3))
+    // SAFETY: AVX2 and the slots are the caller's (# Safety); each load is one aligned row of `p`.
+    unsafe {
+        let base = p.as_ptr() as *const f64;
+        let row = |l: usize| {
+            let (a, b) = (
+                _mm256_load_pd(base.add(4 * i[l])),
+                _mm256_load_pd(base.add(4 * j[l])),
+            );
+            if SUB {
+                _mm256_sub_pd(a, b)
+            } else {
+                _mm256_add_pd(a, b)
+            }
+        };
+        rows_to_columns(row(0), row(1), row(2), row(3))
+    }
 }
 
 /// The x, y and z components of four rows r_l = (x_l, y_l, z_l, 0), each in a register:
 /// four unpacks and three lane permutes. The inverse is [`columns_to_rows`].
+///
+/// # Safety
+/// The CPU has AVX2.
 #[inline(always)]
 unsafe fn rows_to_columns(
     r0: __m256d,
@@ -39,21 +48,27 @@ unsafe fn rows_to_columns(
     r2: __m256d,
     r3: __m256d,
 ) -> (__m256d, __m256d, __m256d) {
-    let lo01 = _mm256_unpacklo_pd(r0, r1); // x0 x1 z0 z1
-    let hi01 = _mm256_unpackhi_pd(r0, r1); // y0 y1 .. ..
-    let lo23 = _mm256_unpacklo_pd(r2, r3); // x2 x3 z2 z3
-    let hi23 = _mm256_unpackhi_pd(r2, r3); // y2 y3 .. ..
-    (
-        _mm256_permute2f128_pd::<0x20>(lo01, lo23),
-        _mm256_permute2f128_pd::<0x20>(hi01, hi23),
-        _mm256_permute2f128_pd::<0x31>(lo01, lo23),
-    )
+    // SAFETY: register operations only, on a CPU with AVX2 (# Safety).
+    unsafe {
+        let lo01 = _mm256_unpacklo_pd(r0, r1); // x0 x1 z0 z1
+        let hi01 = _mm256_unpackhi_pd(r0, r1); // y0 y1 .. ..
+        let lo23 = _mm256_unpacklo_pd(r2, r3); // x2 x3 z2 z3
+        let hi23 = _mm256_unpackhi_pd(r2, r3); // y2 y3 .. ..
+        (
+            _mm256_permute2f128_pd::<0x20>(lo01, lo23),
+            _mm256_permute2f128_pd::<0x20>(hi01, hi23),
+            _mm256_permute2f128_pd::<0x31>(lo01, lo23),
+        )
+    }
 }
 
 /// The whole step compiled for AVX2: the per-grain passes (kicks, drift, displacement
 /// check, packing) then take four lanes a vector instruction, not the two of the SSE2
 /// that the crate is compiled for (they were 38 % of a shaken step at N = 1000). The
 /// same operations, and Rust never fuses a multiply and an add, so the same bits.
+///
+/// # Safety
+/// The CPU has AVX2 ([`simd_available`]).
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn verlet_step(e: &mut FastEngine) -> Result<(), StepError> {
     e.verlet_step()
@@ -63,159 +78,180 @@ pub(super) unsafe fn verlet_step(e: &mut FastEngine) -> Result<(), StepError> {
 /// displacement check on the four grains' components transposed into three registers.
 /// The same operations per component, so the same bits (and the same flags). Compiled for
 /// AVX2 itself, so that its closures are too (the step's feature does not reach them).
+///
+/// # Safety
+/// The CPU has AVX2; `g` is what [`super::grain_pass::Lent::range`] lends: its shares' rows lie
+/// within `g`'s slots ([`super::grain_pass::Share`]). The row lengths are asserted below.
 #[target_feature(enable = "avx2")]
 #[inline]
 pub(super) unsafe fn kick_drift<const ROTATION: bool, const PENDING: bool>(
     mut g: Moving,
     k: &Kick,
 ) -> Moved {
-    let n = g.x.len();
-    // What makes the unchecked row accesses below sound.
-    assert!(g.v.len() >= n && g.ve.len() >= n && g.f.len() >= n && g.reference.len() >= n);
-    assert!(!ROTATION || (g.w.len() >= n && g.we.len() >= n && g.t.len() >= n));
-    let set = _mm256_set1_pd;
-    let (km, ki, dt) = (set(k.km), set(k.ki), set(k.dt));
-    let (t2, shift, infinity) = (set(k.trigger2), set(k.floor_shift), set(f64::INFINITY));
-    // All ones where the evaluation velocity is the predicted one: a selection, as the
-    // portable pass's `if`.
-    let predicted = _mm256_castsi256_pd(_mm256_set1_epi64x(-(k.predicted as i64)));
-    let ptr = |r: &[P4]| r.as_ptr() as *const f64;
-    let mptr = |r: &mut [P4]| r.as_mut_ptr() as *mut f64;
-    let (x, v, ve, f) = (mptr(g.x), mptr(g.v), mptr(g.ve), mptr(g.f));
-    let (w, we, t) = (mptr(g.w), mptr(g.we), mptr(g.t));
-    let (weight, zero) = (_mm256_load_pd(k.weight.0.as_ptr()), _mm256_setzero_pd());
-    // The partitions' shares by element of `g` (element e is slot base + e): rows
-    // [start, end) of a share, its first row at the pointers.
-    let mut shares =
-        [(std::ptr::null_mut::<f64>(), std::ptr::null_mut::<f64>()); MAX_PARTITIONS];
-    let mut share_start = [usize::MAX; MAX_PARTITIONS];
-    let mut share_end = [0; MAX_PARTITIONS];
-    for (q, share) in g.shares.iter_mut().enumerate() {
-        assert!(share.t.len() == share.f.len());
-        shares[q] = (mptr(share.f), mptr(share.t));
-        share_start[q] = share.from - g.base;
-        share_end[q] = share_start[q].saturating_add(share.f.len());
-    }
-    let reference = ptr(g.reference);
-    let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
-    let (mut v_lo, mut v_hi) = (set(f64::INFINITY), set(f64::NEG_INFINITY));
-    let (mut x_abs, sign) = (zero, set(-0.0));
-    let full = n / LANES * LANES;
-    let mut s = 0;
-    while s < full {
-        // Each grain's update, in the loop's body (a closure here was not inlined: a call
-        // a grain); `d` its displacement since the list was built.
-        let mut d = [zero; LANES];
-        for (l, d) in d.iter_mut().enumerate() {
-            let s = s + l;
-            let o = 4 * s;
-            let mut fs = _mm256_load_pd(f.add(o));
-            let mut ts = if ROTATION {
-                _mm256_load_pd(t.add(o))
-            } else {
-                zero
-            };
-            if PENDING {
-                // The last step's second half, as the portable pass's.
-                let mut q = 0;
-                while q < MAX_PARTITIONS && s >= share_start[q] {
-                    if s < share_end[q] {
-                        let (pf, pt) = shares[q];
-                        let r = 4 * (s - share_start[q]);
-                        fs = _mm256_add_pd(fs, _mm256_load_pd(pf.add(r)));
-                        _mm256_store_pd(pf.add(r), zero);
-                        if ROTATION {
-                            ts = _mm256_add_pd(ts, _mm256_load_pd(pt.add(r)));
-                            _mm256_store_pd(pt.add(r), zero);
-                        }
-                    }
-                    q += 1;
-                }
-            }
-            _mm256_store_pd(f.add(o), weight);
-            let dv = _mm256_mul_pd(fs, km);
-            let mut vn = _mm256_load_pd(v.add(o));
-            if PENDING {
-                vn = _mm256_add_pd(vn, dv);
-            }
-            vn = _mm256_add_pd(vn, dv);
-            let xn = _mm256_add_pd(_mm256_load_pd(x.add(o)), _mm256_mul_pd(vn, dt));
-            _mm256_store_pd(v.add(o), vn);
-            _mm256_store_pd(x.add(o), xn);
-            // The new value as the first operand: where it is a NaN the instruction
-            // returns the second, so a NaN is skipped, as by `f64::min` (and is caught as
-            // a non-finite position).
-            v_lo = _mm256_min_pd(vn, v_lo);
-            v_hi = _mm256_max_pd(vn, v_hi);
-            x_abs = _mm256_max_pd(_mm256_andnot_pd(sign, xn), x_abs);
-            _mm256_store_pd(
-                ve.add(o),
-                _mm256_blendv_pd(vn, _mm256_add_pd(vn, dv), predicted),
-            );
-            if ROTATION {
-                let dw = _mm256_mul_pd(ts, ki);
-                _mm256_store_pd(t.add(o), zero);
-                let mut wn = _mm256_load_pd(w.add(o));
-                if PENDING {
-                    wn = _mm256_add_pd(wn, dw);
-                }
-                wn = _mm256_add_pd(wn, dw);
-                _mm256_store_pd(w.add(o), wn);
-                _mm256_store_pd(
-                    we.add(o),
-                    _mm256_blendv_pd(wn, _mm256_add_pd(wn, dw), predicted),
-                );
-            }
-            *d = _mm256_sub_pd(xn, _mm256_load_pd(reference.add(o)));
+    // SAFETY: AVX2 is the caller's (# Safety). Every pointer access is to element `s < n` of a row of
+    // `g` whose length ≥ n is asserted first, or to row `s − share_start[q] < share.f.len()`
+    // of a share (the `while`'s bounds), 4 f64 a 32-byte-aligned row.
+    unsafe {
+        let n = g.x.len();
+        // What makes the unchecked row accesses below sound.
+        assert!(g.v.len() >= n && g.ve.len() >= n && g.f.len() >= n && g.reference.len() >= n);
+        assert!(!ROTATION || (g.w.len() >= n && g.we.len() >= n && g.t.len() >= n));
+        let set = _mm256_set1_pd;
+        let (km, ki, dt) = (set(k.km), set(k.ki), set(k.dt));
+        let (t2, shift, infinity) = (set(k.trigger2), set(k.floor_shift), set(f64::INFINITY));
+        // All ones where the evaluation velocity is the predicted one: a selection, as the
+        // portable pass's `if`.
+        let predicted = _mm256_castsi256_pd(_mm256_set1_epi64x(-(k.predicted as i64)));
+        let ptr = |r: &[P4]| r.as_ptr() as *const f64;
+        let mptr = |r: &mut [P4]| r.as_mut_ptr() as *mut f64;
+        let (x, v, ve, f) = (mptr(g.x), mptr(g.v), mptr(g.ve), mptr(g.f));
+        let (w, we, t) = (mptr(g.w), mptr(g.we), mptr(g.t));
+        let (weight, zero) = (_mm256_load_pd(k.weight.0.as_ptr()), _mm256_setzero_pd());
+        // The partitions' shares by element of `g` (element e is slot base + e): rows
+        // [start, end) of a share, its first row at the pointers.
+        let mut shares =
+            [(std::ptr::null_mut::<f64>(), std::ptr::null_mut::<f64>()); MAX_PARTITIONS];
+        let mut share_start = [usize::MAX; MAX_PARTITIONS];
+        let mut share_end = [0; MAX_PARTITIONS];
+        for (q, share) in g.shares.iter_mut().enumerate() {
+            assert!(share.t.len() == share.f.len());
+            shares[q] = (mptr(share.f), mptr(share.t));
+            share_start[q] = share.from - g.base;
+            share_end[q] = share_start[q].saturating_add(share.f.len());
         }
-        let (dx, dy, dz) = rows_to_columns(d[0], d[1], d[2], d[3]);
-        let lateral = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-        let moved = _mm256_add_pd(lateral, _mm256_mul_pd(dz, dz));
-        let dzb = _mm256_sub_pd(dz, shift);
-        let boxed = _mm256_add_pd(lateral, _mm256_mul_pd(dzb, dzb));
-        stale = _mm256_or_pd(
-            stale,
-            _mm256_or_pd(
-                _mm256_cmp_pd::<_CMP_GT_OQ>(moved, t2),
-                _mm256_cmp_pd::<_CMP_GT_OQ>(boxed, t2),
-            ),
-        );
-        // !(moved < ∞): a NaN or an ∞.
-        bad = _mm256_or_pd(bad, _mm256_cmp_pd::<_CMP_NLT_UQ>(moved, infinity));
-        s += LANES;
+        let reference = ptr(g.reference);
+        let (mut stale, mut bad) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        let (mut v_lo, mut v_hi) = (set(f64::INFINITY), set(f64::NEG_INFINITY));
+        let (mut x_abs, sign) = (zero, set(-0.0));
+        let full = n / LANES * LANES;
+        let mut s = 0;
+        while s < full {
+            // Each grain's update, in the loop's body (a closure here was not inlined: a call
+            // a grain); `d` its displacement since the list was built.
+            let mut d = [zero; LANES];
+            for (l, d) in d.iter_mut().enumerate() {
+                let s = s + l;
+                let o = 4 * s;
+                let mut fs = _mm256_load_pd(f.add(o));
+                let mut ts = if ROTATION {
+                    _mm256_load_pd(t.add(o))
+                } else {
+                    zero
+                };
+                if PENDING {
+                    // The last step's second half, as the portable pass's.
+                    let mut q = 0;
+                    while q < MAX_PARTITIONS && s >= share_start[q] {
+                        if s < share_end[q] {
+                            let (pf, pt) = shares[q];
+                            let r = 4 * (s - share_start[q]);
+                            fs = _mm256_add_pd(fs, _mm256_load_pd(pf.add(r)));
+                            _mm256_store_pd(pf.add(r), zero);
+                            if ROTATION {
+                                ts = _mm256_add_pd(ts, _mm256_load_pd(pt.add(r)));
+                                _mm256_store_pd(pt.add(r), zero);
+                            }
+                        }
+                        q += 1;
+                    }
+                }
+                _mm256_store_pd(f.add(o), weight);
+                let dv = _mm256_mul_pd(fs, km);
+                let mut vn = _mm256_load_pd(v.add(o));
+                if PENDING {
+                    vn = _mm256_add_pd(vn, dv);
+                }
+                vn = _mm256_add_pd(vn, dv);
+                let xn = _mm256_add_pd(_mm256_load_pd(x.add(o)), _mm256_mul_pd(vn, dt));
+                _mm256_store_pd(v.add(o), vn);
+                _mm256_store_pd(x.add(o), xn);
+                // The new value as the first operand: where it is a NaN the instruction
+                // returns the second, so a NaN is skipped, as by `f64::min` (and is caught as
+                // a non-finite position).
+                v_lo = _mm256_min_pd(vn, v_lo);
+                v_hi = _mm256_max_pd(vn, v_hi);
+                x_abs = _mm256_max_pd(_mm256_andnot_pd(sign, xn), x_abs);
+                _mm256_store_pd(
+                    ve.add(o),
+                    _mm256_blendv_pd(vn, _mm256_add_pd(vn, dv), predicted),
+                );
+                if ROTATION {
+                    let dw = _mm256_mul_pd(ts, ki);
+                    _mm256_store_pd(t.add(o), zero);
+                    let mut wn = _mm256_load_pd(w.add(o));
+                    if PENDING {
+                        wn = _mm256_add_pd(wn, dw);
+                    }
+                    wn = _mm256_add_pd(wn, dw);
+                    _mm256_store_pd(w.add(o), wn);
+                    _mm256_store_pd(
+                        we.add(o),
+                        _mm256_blendv_pd(wn, _mm256_add_pd(wn, dw), predicted),
+                    );
+                }
+                *d = _mm256_sub_pd(xn, _mm256_load_pd(reference.add(o)));
+            }
+            let (dx, dy, dz) = rows_to_columns(d[0], d[1], d[2], d[3]);
+            let lateral = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+            let moved = _mm256_add_pd(lateral, _mm256_mul_pd(dz, dz));
+            let dzb = _mm256_sub_pd(dz, shift);
+            let boxed = _mm256_add_pd(lateral, _mm256_mul_pd(dzb, dzb));
+            stale = _mm256_or_pd(
+                stale,
+                _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(moved, t2),
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(boxed, t2),
+                ),
+            );
+            // !(moved < ∞): a NaN or an ∞.
+            bad = _mm256_or_pd(bad, _mm256_cmp_pd::<_CMP_NLT_UQ>(moved, infinity));
+            s += LANES;
+        }
+        let rest = super::kick_drift::<ROTATION, PENDING>(g, k, full);
+        rest.merge(Moved {
+            stale: _mm256_movemask_pd(stale) != 0,
+            bad: _mm256_movemask_pd(bad) != 0,
+            v_lo: lanes(v_lo),
+            v_hi: lanes(v_hi),
+            x_abs: lanes(x_abs),
+        })
     }
-    let rest = super::kick_drift::<ROTATION, PENDING>(g, k, full);
-    rest.merge(Moved {
-        stale: _mm256_movemask_pd(stale) != 0,
-        bad: _mm256_movemask_pd(bad) != 0,
-        v_lo: lanes(v_lo),
-        v_hi: lanes(v_hi),
-        x_abs: lanes(x_abs),
-    })
 }
 
 /// The four lanes' rows (x_l, y_l, z_l, 0) of three component registers: the inverse of
 /// [`rows_to_columns`].
+///
+/// # Safety
+/// The CPU has AVX2.
 #[inline(always)]
 unsafe fn columns_to_rows(x: __m256d, y: __m256d, z: __m256d) -> [__m256d; 4] {
-    let zero = _mm256_setzero_pd();
-    let xy02 = _mm256_unpacklo_pd(x, y); // x0 y0 x2 y2
-    let xy13 = _mm256_unpackhi_pd(x, y); // x1 y1 x3 y3
-    let z02 = _mm256_unpacklo_pd(z, zero); // z0 0 z2 0
-    let z13 = _mm256_unpackhi_pd(z, zero); // z1 0 z3 0
-    [
-        _mm256_permute2f128_pd::<0x20>(xy02, z02),
-        _mm256_permute2f128_pd::<0x20>(xy13, z13),
-        _mm256_permute2f128_pd::<0x31>(xy02, z02),
-        _mm256_permute2f128_pd::<0x31>(xy13, z13),
-    ]
+    // SAFETY: register operations only, on a CPU with AVX2 (# Safety).
+    unsafe {
+        let zero = _mm256_setzero_pd();
+        let xy02 = _mm256_unpacklo_pd(x, y); // x0 y0 x2 y2
+        let xy13 = _mm256_unpackhi_pd(x, y); // x1 y1 x3 y3
+        let z02 = _mm256_unpacklo_pd(z, zero); // z0 0 z2 0
+        let z13 = _mm256_unpackhi_pd(z, zero); // z1 0 z3 0
+        [
+            _mm256_permute2f128_pd::<0x20>(xy02, z02),
+            _mm256_permute2f128_pd::<0x20>(xy13, z13),
+            _mm256_permute2f128_pd::<0x31>(xy02, z02),
+            _mm256_permute2f128_pd::<0x31>(xy13, z13),
+        ]
+    }
 }
 
+///
+/// # Safety
+/// The CPU has AVX2.
 #[inline(always)]
 unsafe fn lanes(v: __m256d) -> [f64; 4] {
-    let mut out = [0.0; 4];
-    _mm256_storeu_pd(out.as_mut_ptr(), v);
-    out
+    // SAFETY: an unaligned store into a local array of four f64, on a CPU with AVX2 (# Safety).
+    unsafe {
+        let mut out = [0.0; 4];
+        _mm256_storeu_pd(out.as_mut_ptr(), v);
+        out
+    }
 }
 
 /// `_mm_shuffle_epi8` controls that move the u32 lanes set in a 4-bit mask to the front,
@@ -243,6 +279,11 @@ const COMPRESS: [[u8; 16]; 16] = {
 
 /// [`super::touching_pairs`] four listed pairs at a time; returns (touching, any closer
 /// than the guard, listed pairs done).
+///
+/// # Safety
+/// The CPU has AVX2; every slot in `pi` and `pj` is < `x.len()`; `pj.len() ≥ pi.len()`; and
+/// `out_i`, `out_j` are at least [`LANES`] longer than `pi` (the caller,
+/// [`super::grid::touching_pairs`], asserts the lengths).
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
 pub(super) unsafe fn touching_pairs(
@@ -254,48 +295,57 @@ pub(super) unsafe fn touching_pairs(
     out_i: &mut [u32],
     out_j: &mut [u32],
 ) -> (usize, bool, usize) {
-    let (c2, g2) = (_mm256_set1_pd(c2), _mm256_set1_pd(guard2));
-    let full = pi.len() / LANES * LANES;
-    let (mut m, mut over, mut k) = (0usize, 0i32, 0usize);
-    let base = x.as_ptr() as *const f64;
-    // (dx², dy², dz², 0) of listed pair k + l.
-    let squared = |k: usize| {
-        let (i, j) = (*pi.get_unchecked(k) as usize, *pj.get_unchecked(k) as usize);
-        let d = _mm256_sub_pd(
-            _mm256_load_pd(base.add(4 * i)),
-            _mm256_load_pd(base.add(4 * j)),
-        );
-        _mm256_mul_pd(d, d)
-    };
-    while k < full {
-        let vi = _mm_loadu_si128(pi.as_ptr().add(k) as *const __m128i);
-        let vj = _mm_loadu_si128(pj.as_ptr().add(k) as *const __m128i);
-        let (s0, s1, s2, s3) = (squared(k), squared(k + 1), squared(k + 2), squared(k + 3));
-        // (dx² + dy²) + (dz² + 0) per lane: the bits of (dx² + dy²) + dz², the order of
-        // the kernel and the reference.
-        let h01 = _mm256_hadd_pd(s0, s1);
-        let h23 = _mm256_hadd_pd(s2, s3);
-        let d2 = _mm256_add_pd(
-            _mm256_permute2f128_pd::<0x20>(h01, h23),
-            _mm256_permute2f128_pd::<0x31>(h01, h23),
-        );
-        let touching = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, c2)) as usize;
-        over |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, g2));
-        let control = _mm_loadu_si128(COMPRESS[touching].as_ptr() as *const __m128i);
-        _mm_storeu_si128(
-            out_i.as_mut_ptr().add(m) as *mut __m128i,
-            _mm_shuffle_epi8(vi, control),
-        );
-        _mm_storeu_si128(
-            out_j.as_mut_ptr().add(m) as *mut __m128i,
-            _mm_shuffle_epi8(vj, control),
-        );
-        m += touching.count_ones() as usize;
-        k += LANES;
+    // SAFETY: AVX2, the slots and the lengths are the caller's (# Safety): k + 3 < full ≤ pi.len() for
+    // the unchecked list reads, every slot < x.len() for the row loads, and the 4-lane stores
+    // write out[m..m + 4] with m ≤ k < pi.len().
+    unsafe {
+        let (c2, g2) = (_mm256_set1_pd(c2), _mm256_set1_pd(guard2));
+        let full = pi.len() / LANES * LANES;
+        let (mut m, mut over, mut k) = (0usize, 0i32, 0usize);
+        let base = x.as_ptr() as *const f64;
+        // (dx², dy², dz², 0) of listed pair k + l.
+        let squared = |k: usize| {
+            let (i, j) = (*pi.get_unchecked(k) as usize, *pj.get_unchecked(k) as usize);
+            let d = _mm256_sub_pd(
+                _mm256_load_pd(base.add(4 * i)),
+                _mm256_load_pd(base.add(4 * j)),
+            );
+            _mm256_mul_pd(d, d)
+        };
+        while k < full {
+            let vi = _mm_loadu_si128(pi.as_ptr().add(k) as *const __m128i);
+            let vj = _mm_loadu_si128(pj.as_ptr().add(k) as *const __m128i);
+            let (s0, s1, s2, s3) = (squared(k), squared(k + 1), squared(k + 2), squared(k + 3));
+            // (dx² + dy²) + (dz² + 0) per lane: the bits of (dx² + dy²) + dz², the order of
+            // the kernel and the reference.
+            let h01 = _mm256_hadd_pd(s0, s1);
+            let h23 = _mm256_hadd_pd(s2, s3);
+            let d2 = _mm256_add_pd(
+                _mm256_permute2f128_pd::<0x20>(h01, h23),
+                _mm256_permute2f128_pd::<0x31>(h01, h23),
+            );
+            let touching = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, c2)) as usize;
+            over |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, g2));
+            let control = _mm_loadu_si128(COMPRESS[touching].as_ptr() as *const __m128i);
+            _mm_storeu_si128(
+                out_i.as_mut_ptr().add(m) as *mut __m128i,
+                _mm_shuffle_epi8(vi, control),
+            );
+            _mm_storeu_si128(
+                out_j.as_mut_ptr().add(m) as *mut __m128i,
+                _mm_shuffle_epi8(vj, control),
+            );
+            m += touching.count_ones() as usize;
+            k += LANES;
+        }
+        (m, over != 0, k)
     }
-    (m, over != 0, k)
 }
 
+///
+/// # Safety
+/// The CPU has AVX2, and every slot in `ii` and `jj` is < `g.x.len()` (the list holds only
+/// grains). The other rows' lengths are asserted below.
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
     pl: &PairLaw,
@@ -305,207 +355,211 @@ pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
     f: &mut Rows,
     t: &mut Rows,
 ) -> Sums {
-    let law = &pl.law;
-    let n_grains = g.x.len();
-    debug_assert!(ii.iter().chain(jj).all(|&k| (k as usize) < n_grains));
-    // What makes the unchecked loads and scatter below sound, with the list's slots
-    // < n_grains (it holds only grains).
-    assert!(g.v.len() >= n_grains && f.0.len() >= n_grains);
-    assert!(!(FRICTION && ROTATION) || g.w.len() >= n_grains);
-    assert!(!ROTATION || t.0.len() >= n_grains);
-    let set = _mm256_set1_pd;
-    let (zero, sign) = (_mm256_setzero_pd(), set(-0.0));
-    let (kn, gn, gs, mu) = (
-        set(law.k_n),
-        set(law.gamma_n),
-        set(law.gamma_s),
-        set(law.mu),
-    );
-    let (dc, rad, lpo) = (set(pl.d_contact), set(pl.radius), set(pl.lever_per_overlap));
-    let (one, two_fifths, slack) = (set(1.0), set(0.4), set(1.0 + 1e-12));
-    let clamp = law.clamp == Clamp::On;
-    let (mut acc_e, mut acc_n, mut acc_f) = (zero, zero, zero);
-    let mut viol = [0u64; LANES];
-    let full = ii.len() / LANES * LANES;
-    let mut k = 0;
-    while k < full {
-        let i = [
-            ii[k] as usize,
-            ii[k + 1] as usize,
-            ii[k + 2] as usize,
-            ii[k + 3] as usize,
-        ];
-        let j = [
-            jj[k] as usize,
-            jj[k + 1] as usize,
-            jj[k + 2] as usize,
-            jj[k + 3] as usize,
-        ];
-        let (dx, dy, dz) = rows::<true>(g.x, i, j);
-        let d2 = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-            _mm256_mul_pd(dz, dz),
+    // SAFETY: AVX2 and the slots are the caller's (# Safety); the rows read and written by slot are at
+    // least g.x.len() long (asserted first), 4 f64 a 32-byte-aligned row.
+    unsafe {
+        let law = &pl.law;
+        let n_grains = g.x.len();
+        debug_assert!(ii.iter().chain(jj).all(|&k| (k as usize) < n_grains));
+        // What makes the unchecked loads and scatter below sound, with the list's slots
+        // < n_grains (it holds only grains).
+        assert!(g.v.len() >= n_grains && f.0.len() >= n_grains);
+        assert!(!(FRICTION && ROTATION) || g.w.len() >= n_grains);
+        assert!(!ROTATION || t.0.len() >= n_grains);
+        let set = _mm256_set1_pd;
+        let (zero, sign) = (_mm256_setzero_pd(), set(-0.0));
+        let (kn, gn, gs, mu) = (
+            set(law.k_n),
+            set(law.gamma_n),
+            set(law.gamma_s),
+            set(law.mu),
         );
-        let dist = _mm256_sqrt_pd(d2);
-        let inv = _mm256_div_pd(one, dist);
-        let (nx, ny, nz) = (
-            _mm256_mul_pd(dx, inv),
-            _mm256_mul_pd(dy, inv),
-            _mm256_mul_pd(dz, inv),
-        );
-        let overlap = _mm256_sub_pd(dc, dist);
-        let lever = _mm256_sub_pd(rad, _mm256_mul_pd(lpo, overlap));
-        let (vx, vy, vz) = rows::<true>(g.v, i, j);
-        let sqrt_a = _mm256_sqrt_pd(overlap);
-        let dot = |ax, ay, az, bx, by, bz| {
-            _mm256_add_pd(
-                _mm256_add_pd(_mm256_mul_pd(ax, bx), _mm256_mul_pd(ay, by)),
-                _mm256_mul_pd(az, bz),
-            )
-        };
-        let rate = _mm256_xor_pd(dot(vx, vy, vz, nx, ny, nz), sign);
-        let elastic = _mm256_mul_pd(_mm256_mul_pd(kn, overlap), sqrt_a);
-        let raw = _mm256_add_pd(elastic, _mm256_mul_pd(_mm256_mul_pd(gn, rate), sqrt_a));
-        let f_n = if clamp { _mm256_max_pd(raw, zero) } else { raw };
-        let mut fx = _mm256_mul_pd(nx, f_n);
-        let mut fy = _mm256_mul_pd(ny, f_n);
-        let mut fz = _mm256_mul_pd(nz, f_n);
-        let (mut tx, mut ty, mut tz) = (zero, zero, zero);
-        acc_e = _mm256_add_pd(
-            acc_e,
-            _mm256_mul_pd(_mm256_mul_pd(two_fifths, elastic), overlap),
-        );
-        acc_n = _mm256_add_pd(acc_n, _mm256_mul_pd(_mm256_sub_pd(f_n, elastic), rate));
-        if FRICTION {
-            let (cx, cy, cz) = if ROTATION {
-                let (wx, wy, wz) = rows::<false>(g.w, i, j);
-                let sx = _mm256_mul_pd(wx, lever);
-                let sy = _mm256_mul_pd(wy, lever);
-                let sz = _mm256_mul_pd(wz, lever);
-                (
-                    _mm256_sub_pd(
-                        vx,
-                        _mm256_sub_pd(_mm256_mul_pd(sy, nz), _mm256_mul_pd(sz, ny)),
-                    ),
-                    _mm256_sub_pd(
-                        vy,
-                        _mm256_sub_pd(_mm256_mul_pd(sz, nx), _mm256_mul_pd(sx, nz)),
-                    ),
-                    _mm256_sub_pd(
-                        vz,
-                        _mm256_sub_pd(_mm256_mul_pd(sx, ny), _mm256_mul_pd(sy, nx)),
-                    ),
-                )
-            } else {
-                (vx, vy, vz)
-            };
-            let vn = dot(cx, cy, cz, nx, ny, nz);
-            let tvx = _mm256_sub_pd(cx, _mm256_mul_pd(nx, vn));
-            let tvy = _mm256_sub_pd(cy, _mm256_mul_pd(ny, vn));
-            let tvz = _mm256_sub_pd(cz, _mm256_mul_pd(nz, vn));
-            let slip2 = dot(tvx, tvy, tvz, tvx, tvy, tvz);
-            let viscous = _mm256_mul_pd(gs, sqrt_a);
-            let coulomb = _mm256_mul_pd(mu, _mm256_andnot_pd(sign, f_n));
-            let is_viscous = _mm256_cmp_pd::<_CMP_LE_OQ>(
-                _mm256_mul_pd(_mm256_mul_pd(viscous, viscous), slip2),
-                _mm256_mul_pd(coulomb, coulomb),
+        let (dc, rad, lpo) = (set(pl.d_contact), set(pl.radius), set(pl.lever_per_overlap));
+        let (one, two_fifths, slack) = (set(1.0), set(0.4), set(1.0 + 1e-12));
+        let clamp = law.clamp == Clamp::On;
+        let (mut acc_e, mut acc_n, mut acc_f) = (zero, zero, zero);
+        let mut viol = [0u64; LANES];
+        let full = ii.len() / LANES * LANES;
+        let mut k = 0;
+        while k < full {
+            let i = [
+                ii[k] as usize,
+                ii[k + 1] as usize,
+                ii[k + 2] as usize,
+                ii[k + 3] as usize,
+            ];
+            let j = [
+                jj[k] as usize,
+                jj[k + 1] as usize,
+                jj[k + 2] as usize,
+                jj[k + 3] as usize,
+            ];
+            let (dx, dy, dz) = rows::<true>(g.x, i, j);
+            let d2 = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                _mm256_mul_pd(dz, dz),
             );
-            // The Coulomb lanes' √ and division only where a lane slides: in a resting
-            // bed most chunks of four are viscous throughout, and the branch is taken
-            // the same way for long runs of chunks. The blend gives the same bits.
-            let (scale, power) = if _mm256_movemask_pd(is_viscous) == 0b1111 {
-                (_mm256_xor_pd(viscous, sign), _mm256_mul_pd(viscous, slip2))
-            } else {
-                let slip = _mm256_sqrt_pd(slip2);
-                (
-                    _mm256_blendv_pd(
-                        _mm256_xor_pd(_mm256_div_pd(coulomb, slip), sign),
-                        _mm256_xor_pd(viscous, sign),
-                        is_viscous,
-                    ),
-                    _mm256_blendv_pd(
-                        _mm256_mul_pd(coulomb, slip),
-                        _mm256_mul_pd(viscous, slip2),
-                        is_viscous,
-                    ),
+            let dist = _mm256_sqrt_pd(d2);
+            let inv = _mm256_div_pd(one, dist);
+            let (nx, ny, nz) = (
+                _mm256_mul_pd(dx, inv),
+                _mm256_mul_pd(dy, inv),
+                _mm256_mul_pd(dz, inv),
+            );
+            let overlap = _mm256_sub_pd(dc, dist);
+            let lever = _mm256_sub_pd(rad, _mm256_mul_pd(lpo, overlap));
+            let (vx, vy, vz) = rows::<true>(g.v, i, j);
+            let sqrt_a = _mm256_sqrt_pd(overlap);
+            let dot = |ax, ay, az, bx, by, bz| {
+                _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(ax, bx), _mm256_mul_pd(ay, by)),
+                    _mm256_mul_pd(az, bz),
                 )
             };
-            acc_f = _mm256_add_pd(acc_f, power);
-            let (ftx, fty, ftz) = (
-                _mm256_mul_pd(tvx, scale),
-                _mm256_mul_pd(tvy, scale),
-                _mm256_mul_pd(tvz, scale),
+            let rate = _mm256_xor_pd(dot(vx, vy, vz, nx, ny, nz), sign);
+            let elastic = _mm256_mul_pd(_mm256_mul_pd(kn, overlap), sqrt_a);
+            let raw = _mm256_add_pd(elastic, _mm256_mul_pd(_mm256_mul_pd(gn, rate), sqrt_a));
+            let f_n = if clamp { _mm256_max_pd(raw, zero) } else { raw };
+            let mut fx = _mm256_mul_pd(nx, f_n);
+            let mut fy = _mm256_mul_pd(ny, f_n);
+            let mut fz = _mm256_mul_pd(nz, f_n);
+            let (mut tx, mut ty, mut tz) = (zero, zero, zero);
+            acc_e = _mm256_add_pd(
+                acc_e,
+                _mm256_mul_pd(_mm256_mul_pd(two_fifths, elastic), overlap),
             );
-            fx = _mm256_add_pd(fx, ftx);
-            fy = _mm256_add_pd(fy, fty);
-            fz = _mm256_add_pd(fz, ftz);
-            if ROTATION {
-                tx = _mm256_mul_pd(
-                    _mm256_xor_pd(
-                        _mm256_sub_pd(_mm256_mul_pd(ny, ftz), _mm256_mul_pd(nz, fty)),
-                        sign,
-                    ),
-                    lever,
+            acc_n = _mm256_add_pd(acc_n, _mm256_mul_pd(_mm256_sub_pd(f_n, elastic), rate));
+            if FRICTION {
+                let (cx, cy, cz) = if ROTATION {
+                    let (wx, wy, wz) = rows::<false>(g.w, i, j);
+                    let sx = _mm256_mul_pd(wx, lever);
+                    let sy = _mm256_mul_pd(wy, lever);
+                    let sz = _mm256_mul_pd(wz, lever);
+                    (
+                        _mm256_sub_pd(
+                            vx,
+                            _mm256_sub_pd(_mm256_mul_pd(sy, nz), _mm256_mul_pd(sz, ny)),
+                        ),
+                        _mm256_sub_pd(
+                            vy,
+                            _mm256_sub_pd(_mm256_mul_pd(sz, nx), _mm256_mul_pd(sx, nz)),
+                        ),
+                        _mm256_sub_pd(
+                            vz,
+                            _mm256_sub_pd(_mm256_mul_pd(sx, ny), _mm256_mul_pd(sy, nx)),
+                        ),
+                    )
+                } else {
+                    (vx, vy, vz)
+                };
+                let vn = dot(cx, cy, cz, nx, ny, nz);
+                let tvx = _mm256_sub_pd(cx, _mm256_mul_pd(nx, vn));
+                let tvy = _mm256_sub_pd(cy, _mm256_mul_pd(ny, vn));
+                let tvz = _mm256_sub_pd(cz, _mm256_mul_pd(nz, vn));
+                let slip2 = dot(tvx, tvy, tvz, tvx, tvy, tvz);
+                let viscous = _mm256_mul_pd(gs, sqrt_a);
+                let coulomb = _mm256_mul_pd(mu, _mm256_andnot_pd(sign, f_n));
+                let is_viscous = _mm256_cmp_pd::<_CMP_LE_OQ>(
+                    _mm256_mul_pd(_mm256_mul_pd(viscous, viscous), slip2),
+                    _mm256_mul_pd(coulomb, coulomb),
                 );
-                ty = _mm256_mul_pd(
-                    _mm256_xor_pd(
-                        _mm256_sub_pd(_mm256_mul_pd(nz, ftx), _mm256_mul_pd(nx, ftz)),
-                        sign,
-                    ),
-                    lever,
+                // The Coulomb lanes' √ and division only where a lane slides: in a resting
+                // bed most chunks of four are viscous throughout, and the branch is taken
+                // the same way for long runs of chunks. The blend gives the same bits.
+                let (scale, power) = if _mm256_movemask_pd(is_viscous) == 0b1111 {
+                    (_mm256_xor_pd(viscous, sign), _mm256_mul_pd(viscous, slip2))
+                } else {
+                    let slip = _mm256_sqrt_pd(slip2);
+                    (
+                        _mm256_blendv_pd(
+                            _mm256_xor_pd(_mm256_div_pd(coulomb, slip), sign),
+                            _mm256_xor_pd(viscous, sign),
+                            is_viscous,
+                        ),
+                        _mm256_blendv_pd(
+                            _mm256_mul_pd(coulomb, slip),
+                            _mm256_mul_pd(viscous, slip2),
+                            is_viscous,
+                        ),
+                    )
+                };
+                acc_f = _mm256_add_pd(acc_f, power);
+                let (ftx, fty, ftz) = (
+                    _mm256_mul_pd(tvx, scale),
+                    _mm256_mul_pd(tvy, scale),
+                    _mm256_mul_pd(tvz, scale),
                 );
-                tz = _mm256_mul_pd(
-                    _mm256_xor_pd(
-                        _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx)),
-                        sign,
-                    ),
-                    lever,
-                );
-            }
-            let ft2 = dot(ftx, fty, ftz, ftx, fty, ftz);
-            let cap = _mm256_mul_pd(mu, f_n);
-            let over =
-                _mm256_cmp_pd::<_CMP_GT_OQ>(ft2, _mm256_mul_pd(_mm256_mul_pd(cap, cap), slack));
-            let bits = _mm256_movemask_pd(over);
-            for (l, c) in viol.iter_mut().enumerate() {
-                *c += ((bits >> l) & 1) as u64;
-            }
-        }
-        // Newton's third law as `scatter_one`, the same adds in the same order (lane by
-        // lane, i before j; the fourth component adds zeros), a row at a time and without
-        // bounds checks.
-        let force = columns_to_rows(fx, fy, fz);
-        let fp = f.0.as_mut_ptr() as *mut f64;
-        for l in 0..LANES {
-            let (pi, pj) = (fp.add(4 * i[l]), fp.add(4 * j[l]));
-            _mm256_store_pd(pi, _mm256_add_pd(_mm256_load_pd(pi), force[l]));
-            _mm256_store_pd(pj, _mm256_sub_pd(_mm256_load_pd(pj), force[l]));
-        }
-        if ROTATION {
-            let torque = columns_to_rows(tx, ty, tz);
-            let tp = t.0.as_mut_ptr() as *mut f64;
-            for l in 0..LANES {
-                for p in [tp.add(4 * i[l]), tp.add(4 * j[l])] {
-                    _mm256_store_pd(p, _mm256_add_pd(_mm256_load_pd(p), torque[l]));
+                fx = _mm256_add_pd(fx, ftx);
+                fy = _mm256_add_pd(fy, fty);
+                fz = _mm256_add_pd(fz, ftz);
+                if ROTATION {
+                    tx = _mm256_mul_pd(
+                        _mm256_xor_pd(
+                            _mm256_sub_pd(_mm256_mul_pd(ny, ftz), _mm256_mul_pd(nz, fty)),
+                            sign,
+                        ),
+                        lever,
+                    );
+                    ty = _mm256_mul_pd(
+                        _mm256_xor_pd(
+                            _mm256_sub_pd(_mm256_mul_pd(nz, ftx), _mm256_mul_pd(nx, ftz)),
+                            sign,
+                        ),
+                        lever,
+                    );
+                    tz = _mm256_mul_pd(
+                        _mm256_xor_pd(
+                            _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx)),
+                            sign,
+                        ),
+                        lever,
+                    );
+                }
+                let ft2 = dot(ftx, fty, ftz, ftx, fty, ftz);
+                let cap = _mm256_mul_pd(mu, f_n);
+                let over =
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(ft2, _mm256_mul_pd(_mm256_mul_pd(cap, cap), slack));
+                let bits = _mm256_movemask_pd(over);
+                for (l, c) in viol.iter_mut().enumerate() {
+                    *c += ((bits >> l) & 1) as u64;
                 }
             }
+            // Newton's third law as `scatter_one`, the same adds in the same order (lane by
+            // lane, i before j; the fourth component adds zeros), a row at a time and without
+            // bounds checks.
+            let force = columns_to_rows(fx, fy, fz);
+            let fp = f.0.as_mut_ptr() as *mut f64;
+            for l in 0..LANES {
+                let (pi, pj) = (fp.add(4 * i[l]), fp.add(4 * j[l]));
+                _mm256_store_pd(pi, _mm256_add_pd(_mm256_load_pd(pi), force[l]));
+                _mm256_store_pd(pj, _mm256_sub_pd(_mm256_load_pd(pj), force[l]));
+            }
+            if ROTATION {
+                let torque = columns_to_rows(tx, ty, tz);
+                let tp = t.0.as_mut_ptr() as *mut f64;
+                for l in 0..LANES {
+                    for p in [tp.add(4 * i[l]), tp.add(4 * j[l])] {
+                        _mm256_store_pd(p, _mm256_add_pd(_mm256_load_pd(p), torque[l]));
+                    }
+                }
+            }
+            k += LANES;
         }
-        k += LANES;
+        let (e, n, fr) = (lanes(acc_e), lanes(acc_n), lanes(acc_f));
+        let mut lanes_sum = [(0.0, 0.0, 0.0, 0u64); LANES];
+        for l in 0..LANES {
+            lanes_sum[l] = (e[l], n[l], fr[l], viol[l]);
+        }
+        let mut tail = (0.0, 0.0, 0.0, 0u64);
+        for k in full..ii.len() {
+            let (i, j) = (ii[k] as usize, jj[k] as usize);
+            let o = pair_force::<FRICTION, ROTATION>(pl, i, j, g);
+            scatter_one::<ROTATION>(&o, i, j, f, t);
+            tail.0 += o.elastic;
+            tail.1 += o.normal;
+            tail.2 += o.friction;
+            tail.3 += o.violation as u64;
+        }
+        lane_total(&lanes_sum, tail)
     }
-    let (e, n, fr) = (lanes(acc_e), lanes(acc_n), lanes(acc_f));
-    let mut lanes_sum = [(0.0, 0.0, 0.0, 0u64); LANES];
-    for l in 0..LANES {
-        lanes_sum[l] = (e[l], n[l], fr[l], viol[l]);
-    }
-    let mut tail = (0.0, 0.0, 0.0, 0u64);
-    for k in full..ii.len() {
-        let (i, j) = (ii[k] as usize, jj[k] as usize);
-        let o = pair_force::<FRICTION, ROTATION>(pl, i, j, g);
-        scatter_one::<ROTATION>(&o, i, j, f, t);
-        tail.0 += o.elastic;
-        tail.1 += o.normal;
-        tail.2 += o.friction;
-        tail.3 += o.violation as u64;
-    }
-    lane_total(&lanes_sum, tail)
 }

@@ -129,7 +129,10 @@ impl Lent {
     /// the borrow `Lent::of` took.
     pub(super) unsafe fn range<'a>(&self, lo: usize, hi: usize) -> Moving<'a> {
         assert!(lo <= hi && hi <= self.n);
-        let rows = |p: *mut P4| std::slice::from_raw_parts_mut(p.add(lo), hi - lo);
+        // SAFETY: every per-grain row holds n slots (asserted by `Lent::of`) and
+        // lo ≤ hi ≤ n, so [lo, hi) is inside the row; the caller keeps the ranges of live
+        // `Moving`s disjoint and within the borrow (# Safety), so no two slices alias.
+        let rows = |p: *mut P4| unsafe { std::slice::from_raw_parts_mut(p.add(lo), hi - lo) };
         // `from` never decreases along the partitions (an empty share keeps its place), and the
         // unused entries start past every slot, so a pass may stop at the first share beyond s.
         let mut shares: [Share<'a>; MAX_PARTITIONS] = std::array::from_fn(|_| Share {
@@ -140,10 +143,15 @@ impl Lent {
         for (share, q) in shares.iter_mut().zip(1..self.partitions) {
             let (a, b) = (self.from[q].max(lo), self.to[q].min(hi));
             let (first, len) = (a.min(hi), b.saturating_sub(a));
-            *share = Share {
-                from: a,
-                f: std::slice::from_raw_parts_mut(self.part_f[q].add(first), len),
-                t: std::slice::from_raw_parts_mut(self.part_t[q].add(first), len),
+            // SAFETY: partition q's buffers hold n slots (asserted by `Lent::of`) and
+            // first + len ≤ hi ≤ n; the slots are inside [lo, hi), disjoint from any other
+            // live `Moving`'s (# Safety).
+            *share = unsafe {
+                Share {
+                    from: a,
+                    f: std::slice::from_raw_parts_mut(self.part_f[q].add(first), len),
+                    t: std::slice::from_raw_parts_mut(self.part_t[q].add(first), len),
+                }
             };
         }
         Moving {
@@ -154,7 +162,9 @@ impl Lent {
             w: rows(self.w),
             we: rows(self.we),
             t: rows(self.t),
-            reference: std::slice::from_raw_parts(self.reference.add(lo), hi - lo),
+            // SAFETY: the list's reference positions hold n slots (asserted by `Lent::of`),
+            // only read while lent.
+            reference: unsafe { std::slice::from_raw_parts(self.reference.add(lo), hi - lo) },
             base: lo,
             shares,
         }
@@ -333,10 +343,15 @@ pub(super) fn kick_drift<const ROTATION: bool, const PENDING: bool>(
 /// A step's first pass over `g` by the build the CPU allows: [`avx2::kick_drift`], else
 /// [`kick_drift`].
 #[inline(always)]
-pub(super) fn first_half<const ROTATION: bool, const PENDING: bool>(g: Moving, k: &Kick, simd: bool) -> Moved {
+pub(super) fn first_half<const ROTATION: bool, const PENDING: bool>(
+    g: Moving,
+    k: &Kick,
+    simd: bool,
+) -> Moved {
     #[cfg(target_arch = "x86_64")]
     if simd {
-        // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
+        // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`); `g` is
+        // lent by `Lent::range`, so its shares lie within its slots.
         return unsafe { avx2::kick_drift::<ROTATION, PENDING>(g, k) };
     }
     let _ = simd;
@@ -345,7 +360,13 @@ pub(super) fn first_half<const ROTATION: bool, const PENDING: bool>(g: Moving, k
 
 /// [`first_half`] by the build and the branches the step needs.
 #[inline(always)]
-pub(super) fn first_half_of(g: Moving, k: &Kick, rotation: bool, pending: bool, simd: bool) -> Moved {
+pub(super) fn first_half_of(
+    g: Moving,
+    k: &Kick,
+    rotation: bool,
+    pending: bool,
+    simd: bool,
+) -> Moved {
     match (rotation, pending) {
         (true, true) => first_half::<true, true>(g, k, simd),
         (true, false) => first_half::<true, false>(g, k, simd),

@@ -16,13 +16,13 @@
 //!   carry, energies, bed) completes the pending half with the same operations.
 //! - **Cell order.** Every [`REORDER_EVERY`] steps the grains are renumbered in the order of
 //!   the neighbour grid's cells, so the partners of a contact sit close in memory: z-major for
-//!   one partition, x-major for several, so that each partition is a slab ([`Grid::rank`]).
+//!   one partition, x-major for several, so that each partition is a slab (`grid::Grid::rank`).
 //!   The scene's numbering is kept in `id` and is what [`DemEngine::state`] and the carry report.
 //! - **Contacts first, then forces.** A first pass over the near pairs writes the slots of the
 //!   pairs that touch into a compact buffer, without a branch. The near pairs are the listed
-//!   pairs closer than 2R + a twentieth of the skin when last filtered ([`NEAR_FRACTION`]),
+//!   pairs closer than 2R + a twentieth of the skin when last filtered (`NEAR_FRACTION`),
 //!   filtered again when a bound on how much closer any two grains have come since reaches
-//!   that margin ([`Moved::approach`]): a bed in flight lists many pairs that do not touch.
+//!   that margin (`grain_pass::Moved::approach`): a bed in flight lists many pairs that do not touch.
 //!   The touching pairs, and so the bits, are the ones the whole list gives. The force pass then
 //!   runs over touching pairs only, [`LANES`] at a time, with the viscous/Coulomb choice of
 //!   eq. 2 and the clamp of eq. 1 made by selection, not branches (one branch skips the
@@ -44,6 +44,9 @@
 //! which the list's extra (non-touching) pairs do not change; the renumbering happens at fixed
 //! steps; the carry holds the slot order. So a resumed run repeats a run never stopped bit for
 //! bit (`tests/checkpoint.rs`, `tests/fast_engine.rs`).
+
+// Each unsafe operation in an `unsafe fn` in its own block with its reason (issue 36).
+#![deny(unsafe_op_in_unsafe_fn)]
 
 use crate::dem::contact::{Clamp, ContactLaw};
 use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
@@ -759,6 +762,8 @@ impl FastEngine {
                     // before the borrows of `self` behind `shards` end.
                     let part = unsafe { &mut *shards.parts.add(q) };
                     let (f, t) = if q == 0 {
+                        // SAFETY: only the thread whose block holds partition 0 takes the
+                        // engine's own buffers, as above.
                         unsafe { (&mut *shards.f0, &mut *shards.t0) }
                     } else {
                         (&mut part.f, &mut part.t)

@@ -13,7 +13,6 @@ pub(super) struct PairLaw {
     pub(super) lever_per_overlap: f64,
 }
 
-
 /// The wall contacts of the candidates `ranges` of `lists` (one range a wall, in the order of
 /// [`Wall::ALL`]), added into F and T: few contacts (a floor and four sides against ≈ 3
 /// pairs a grain), by the reference's law written out for an axis-aligned normal (the same
@@ -97,7 +96,6 @@ pub(super) fn exceeds_coulomb(ft2: f64, cap: f64) -> bool {
     ft2 > cap * cap * (1.0 + 1e-12)
 }
 
-
 /// The pair forces of touching pairs a..b, scattered into `f` and `t`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn pair_range(
@@ -116,7 +114,9 @@ pub(super) fn pair_range(
         ($fr:literal, $ro:literal) => {{
             #[cfg(target_arch = "x86_64")]
             if simd {
-                // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`).
+                // SAFETY: `simd` is set only when the CPU reports AVX2 (`simd_available`);
+                // the touching pairs' slots come from the list, which holds only grains
+                // (< g.x.len()).
                 return unsafe {
                     avx2::pair_range::<$fr, $ro>(pl, &tc.i[a..b], &tc.j[a..b], g, f, t)
                 };
@@ -183,7 +183,10 @@ pub(super) fn portable_pair_range<const FRICTION: bool, const ROTATION: bool>(
 }
 
 /// The sums of the lanes in lane order, then the tail.
-pub(super) fn lane_total(lanes: &[(f64, f64, f64, u64); LANES], tail: (f64, f64, f64, u64)) -> Sums {
+pub(super) fn lane_total(
+    lanes: &[(f64, f64, f64, u64); LANES],
+    tail: (f64, f64, f64, u64),
+) -> Sums {
     let mut s = Sums::default();
     for l in lanes.iter().chain(std::iter::once(&tail)) {
         s.elastic += l.0;
@@ -288,7 +291,13 @@ pub(super) fn pair_force<const FRICTION: bool, const ROTATION: bool>(
 
 /// Newton's third law for one contact: +F on i, −F on j, the torque on both.
 #[inline(always)]
-pub(super) fn scatter_one<const ROTATION: bool>(o: &PairOut, i: usize, j: usize, f: &mut Rows, t: &mut Rows) {
+pub(super) fn scatter_one<const ROTATION: bool>(
+    o: &PairOut,
+    i: usize,
+    j: usize,
+    f: &mut Rows,
+    t: &mut Rows,
+) {
     for c in 0..3 {
         f.0[i].0[c] += o.f[c];
     }
