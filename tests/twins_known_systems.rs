@@ -15,7 +15,7 @@
 //! Analysis", 2003, table A.1); Rössler (a = b = 0.2, c = 5.7) λ = 0.0714 (ibid.); Ueda
 //! (k = 0.05, B = 7.5) λ ≈ 0.1 per time unit (systems.rs, Ueda 1979).
 
-use pdamp::analysis::fsle::{fsle, growth_law, GrowthLaw, Reading};
+use pdamp::analysis::fsle::{fsle, growth_law, still_growing, GrowthLaw, Reading};
 use pdamp::systems::{
     twin_separations, Flow, TwinPlan, FORCED_CYCLE, LORENZ, ROSSLER, UEDA, VDP_TORUS,
 };
@@ -182,6 +182,86 @@ fn noise_without_dynamics_is_never_called_chaos() {
         ),
         "a slow random walk: {:?} ({r:?})",
         r.law
+    );
+}
+
+/// The "still separating" test at the DEM's ensemble size (16 pairs, 30 periods of 16
+/// samples) errs at its stated rate: on stationary separations, slowly correlated ones included
+/// (an Ornstein–Uhlenbeck pair separation whose correlation time is a quarter of the horizon:
+/// an ensemble that has saturated but whose curves wander slowly, as the DEM's at 13 Hz), few
+/// ensembles read as still growing (measured: 6.5 % of 400 with a correlation time of 4
+/// samples, 3.7 % with 120, against the test's nominal 3.8 % for 16 pairs; bound at 8 %); a
+/// random walk (d ∝ √t) is caught in most. The median late-to-mid ratio above 1.25, the rule
+/// before, read 0 % and 9.2 % of the same ensembles as growing: blind to fast noise, fooled by
+/// slow (printed, not asserted: it is gone).
+#[test]
+fn the_sign_test_errs_at_its_level_on_saturated_ensembles() {
+    let (pairs, samples, ensembles) = (16, 480, 400);
+    let ou = |seed: u64, tau: f64| -> Vec<f64> {
+        // 2-D OU started stationary: x ← a x + √(1 − a²) ξ per sample, a = e^(−1/τ).
+        let a = (-1.0 / tau).exp();
+        let b = (1.0 - a * a).sqrt();
+        let xi = gauss(seed, 2 * samples + 2);
+        let (mut x, mut y) = (xi[0], xi[1]);
+        (0..samples)
+            .map(|k| {
+                x = a * x + b * xi[2 + 2 * k];
+                y = a * y + b * xi[3 + 2 * k];
+                0.1 * x.hypot(y)
+            })
+            .collect()
+    };
+    let old_rule = |e: &[Vec<f64>]| {
+        let mut r: Vec<f64> = e
+            .iter()
+            .map(|d| {
+                let q = d.len() / 4;
+                let m = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
+                m(&d[3 * q..]) / m(&d[q..2 * q])
+            })
+            .collect();
+        r.sort_by(f64::total_cmp);
+        0.5 * (r[7] + r[8]) > 1.25
+    };
+    for tau in [4.0, samples as f64 / 4.0] {
+        let (mut sign, mut old) = (0, 0);
+        for e in 0..ensembles {
+            let ens: Vec<Vec<f64>> = (0..pairs)
+                .map(|p| ou(10_000 * (e as u64 + 1) + p as u64, tau))
+                .collect();
+            sign += still_growing(&ens) as usize;
+            old += old_rule(&ens) as usize;
+        }
+        let rate = sign as f64 / ensembles as f64;
+        eprintln!(
+            "τ = {tau} samples: sign test {rate:.3}, old rule {:.3} of ensembles read growing",
+            old as f64 / ensembles as f64
+        );
+        assert!(
+            rate < 0.08,
+            "τ = {tau}: {rate} of saturated ensembles read growing"
+        );
+    }
+    let mut caught = 0;
+    for e in 0..100u64 {
+        let ens: Vec<Vec<f64>> = (0..pairs)
+            .map(|p| {
+                let kicks = gauss(777_000 + 100 * e + p as u64, 2 * samples);
+                let (mut x, mut y) = (0.0f64, 0.0f64);
+                (0..samples)
+                    .map(|k| {
+                        x += kicks[2 * k];
+                        y += kicks[2 * k + 1];
+                        x.hypot(y)
+                    })
+                    .collect()
+            })
+            .collect();
+        caught += still_growing(&ens) as usize;
+    }
+    assert!(
+        caught >= 80,
+        "a random walk read growing in {caught} of 100 ensembles"
     );
 }
 

@@ -235,7 +235,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// How the twins separate at macroscopic scales.
 #[derive(Clone, Debug, PartialEq)]
 pub enum GrowthLaw {
-    /// Held below the attractor's scale: a regular orbit with noise. `level` is the final
+    /// Held below the attractor's scale, no longer separating: a regular orbit with noise, or a
+    /// growth bounded below the attractor's scale (`analysis::verdict`). `level` is the final
     /// separation (normalised).
     Saturating { level: f64 },
     /// A plateau of λ(δ): chaos; `lambda` ± `stderr` is the plateau (1/time unit).
@@ -389,7 +390,8 @@ pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Re
     } else {
         GrowthLaw::Undecided {
             reason: format!(
-                "λ(δ) = λ_c + D/δ² with λ_c = {a:.3e} ± {se_a:.1e} and D = {b:.3e} ±                  {se_b:.1e}: neither a positive exponent nor diffusion alone"
+                "λ(δ) = λ_c + D/δ² with λ_c = {a:.3e} ± {se_a:.1e} and D = {b:.3e} ± \
+                 {se_b:.1e}: neither a positive exponent nor diffusion alone"
             ),
         }
     };

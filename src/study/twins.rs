@@ -643,8 +643,13 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
 pub fn describe(r: &Reading) -> String {
     use crate::analysis::fsle::GrowthLaw::*;
     match &r.law {
+        // The facts only: a level near the floor is a regular orbit held at the noise level,
+        // one far above it a growth that stopped; `analysis::verdict` weighs it against the
+        // section.
         Saturating { level } => format!(
-            "saturating at {level:.3} of the spread (noise floor {:.3}): a regular orbit with noise",
+            "saturating at {level:.3} of the spread, {:.1}× the noise floor {:.3}: the pairs \
+             have stopped separating",
+            level / r.noise_floor,
             r.noise_floor
         ),
         Exponential { lambda, stderr, .. } => format!(

@@ -1,5 +1,6 @@
-//! The pair kernel in AVX2, four contacts per register, in exactly the operations of
-//! [`pair_force`] (no fused multiply–add), so its bits equal the portable kernel's.
+//! The AVX2 kernels: the per-grain pass, the compaction of the listed pairs, and the pair law
+//! ([`law`]) on four contacts a register ([`Avx4`]), loading and scattering rows; no fused
+//! multiply–add, so their bits equal the portable ones'.
 
 use super::*;
 use std::arch::x86_64::*;
@@ -277,8 +278,8 @@ const COMPRESS: [[u8; 16]; 16] = {
     t
 };
 
-/// [`super::touching_pairs`] four listed pairs at a time; returns (touching, any closer
-/// than the guard, listed pairs done).
+/// [`super::grid::touching_pairs`] four listed pairs at a time, by the same [`closeness`] on
+/// [`Avx4`] lanes; returns (touching, any closer than the guard, listed pairs done).
 ///
 /// # Safety
 /// The CPU has AVX2; every slot in `pi` and `pj` is < `x.len()`; `pj.len() ≥ pi.len()`; and
@@ -299,33 +300,21 @@ pub(super) unsafe fn touching_pairs(
     // the unchecked list reads, every slot < x.len() for the row loads, and the 4-lane stores
     // write out[m..m + 4] with m ≤ k < pi.len().
     unsafe {
-        let (c2, g2) = (_mm256_set1_pd(c2), _mm256_set1_pd(guard2));
+        let (c2, g2) = (
+            Avx4::new(_mm256_set1_pd(c2)),
+            Avx4::new(_mm256_set1_pd(guard2)),
+        );
         let full = pi.len() / LANES * LANES;
         let (mut m, mut over, mut k) = (0usize, 0i32, 0usize);
-        let base = x.as_ptr() as *const f64;
-        // (dx², dy², dz², 0) of listed pair k + l.
-        let squared = |k: usize| {
-            let (i, j) = (*pi.get_unchecked(k) as usize, *pj.get_unchecked(k) as usize);
-            let d = _mm256_sub_pd(
-                _mm256_load_pd(base.add(4 * i)),
-                _mm256_load_pd(base.add(4 * j)),
-            );
-            _mm256_mul_pd(d, d)
-        };
+        let slots = |p: &[u32], k: usize| [0, 1, 2, 3].map(|l| *p.get_unchecked(k + l) as usize);
         while k < full {
             let vi = _mm_loadu_si128(pi.as_ptr().add(k) as *const __m128i);
             let vj = _mm_loadu_si128(pj.as_ptr().add(k) as *const __m128i);
-            let (s0, s1, s2, s3) = (squared(k), squared(k + 1), squared(k + 2), squared(k + 3));
-            // (dx² + dy²) + (dz² + 0) per lane: the bits of (dx² + dy²) + dz², the order of
-            // the kernel and the reference.
-            let h01 = _mm256_hadd_pd(s0, s1);
-            let h23 = _mm256_hadd_pd(s2, s3);
-            let d2 = _mm256_add_pd(
-                _mm256_permute2f128_pd::<0x20>(h01, h23),
-                _mm256_permute2f128_pd::<0x31>(h01, h23),
-            );
-            let touching = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, c2)) as usize;
-            over |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, g2));
+            let (dx, dy, dz) = rows::<true>(x, slots(pi, k), slots(pj, k));
+            let (touching, close) =
+                closeness([Avx4::new(dx), Avx4::new(dy), Avx4::new(dz)], c2, g2);
+            let touching = _mm256_movemask_pd(touching.get()) as usize;
+            over |= _mm256_movemask_pd(close.get());
             let control = _mm_loadu_si128(COMPRESS[touching].as_ptr() as *const __m128i);
             _mm_storeu_si128(
                 out_i.as_mut_ptr().add(m) as *mut __m128i,
@@ -342,6 +331,8 @@ pub(super) unsafe fn touching_pairs(
     }
 }
 
+/// [`super::pair_law::portable_pair_range`] four touching pairs at a time: [`law`] on
+/// [`Avx4`] lanes, the rows loaded and the forces scattered a row at a time.
 ///
 /// # Safety
 /// The CPU has AVX2, and every slot in `ii` and `jj` is < `g.x.len()` (the list holds only
@@ -358,7 +349,6 @@ pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
     // SAFETY: AVX2 and the slots are the caller's (# Safety); the rows read and written by slot are at
     // least g.x.len() long (asserted first), 4 f64 a 32-byte-aligned row.
     unsafe {
-        let law = &pl.law;
         let n_grains = g.x.len();
         debug_assert!(ii.iter().chain(jj).all(|&k| (k as usize) < n_grains));
         // What makes the unchecked loads and scatter below sound, with the list's slots
@@ -366,17 +356,8 @@ pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
         assert!(g.v.len() >= n_grains && f.0.len() >= n_grains);
         assert!(!(FRICTION && ROTATION) || g.w.len() >= n_grains);
         assert!(!ROTATION || t.0.len() >= n_grains);
-        let set = _mm256_set1_pd;
-        let (zero, sign) = (_mm256_setzero_pd(), set(-0.0));
-        let (kn, gn, gs, mu) = (
-            set(law.k_n),
-            set(law.gamma_n),
-            set(law.gamma_s),
-            set(law.mu),
-        );
-        let (dc, rad, lpo) = (set(pl.d_contact), set(pl.radius), set(pl.lever_per_overlap));
-        let (one, two_fifths, slack) = (set(1.0), set(0.4), set(1.0 + 1e-12));
-        let clamp = law.clamp == Clamp::On;
+        let c = LawLanes::of(pl, |v| Avx4::new(_mm256_set1_pd(v)));
+        let zero = _mm256_setzero_pd();
         let (mut acc_e, mut acc_n, mut acc_f) = (zero, zero, zero);
         let mut viol = [0u64; LANES];
         let full = ii.len() / LANES * LANES;
@@ -394,136 +375,25 @@ pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
                 jj[k + 2] as usize,
                 jj[k + 3] as usize,
             ];
-            let (dx, dy, dz) = rows::<true>(g.x, i, j);
-            let d2 = _mm256_add_pd(
-                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                _mm256_mul_pd(dz, dz),
+            let lanes3 =
+                |(x, y, z): (__m256d, __m256d, __m256d)| [Avx4::new(x), Avx4::new(y), Avx4::new(z)];
+            let o = law::<Avx4, FRICTION, ROTATION>(
+                &c,
+                lanes3(rows::<true>(g.x, i, j)),
+                lanes3(rows::<true>(g.v, i, j)),
+                || lanes3(rows::<false>(g.w, i, j)),
             );
-            let dist = _mm256_sqrt_pd(d2);
-            let inv = _mm256_div_pd(one, dist);
-            let (nx, ny, nz) = (
-                _mm256_mul_pd(dx, inv),
-                _mm256_mul_pd(dy, inv),
-                _mm256_mul_pd(dz, inv),
-            );
-            let overlap = _mm256_sub_pd(dc, dist);
-            let lever = _mm256_sub_pd(rad, _mm256_mul_pd(lpo, overlap));
-            let (vx, vy, vz) = rows::<true>(g.v, i, j);
-            let sqrt_a = _mm256_sqrt_pd(overlap);
-            let dot = |ax, ay, az, bx, by, bz| {
-                _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(ax, bx), _mm256_mul_pd(ay, by)),
-                    _mm256_mul_pd(az, bz),
-                )
-            };
-            let rate = _mm256_xor_pd(dot(vx, vy, vz, nx, ny, nz), sign);
-            let elastic = _mm256_mul_pd(_mm256_mul_pd(kn, overlap), sqrt_a);
-            let raw = _mm256_add_pd(elastic, _mm256_mul_pd(_mm256_mul_pd(gn, rate), sqrt_a));
-            let f_n = if clamp { _mm256_max_pd(raw, zero) } else { raw };
-            let mut fx = _mm256_mul_pd(nx, f_n);
-            let mut fy = _mm256_mul_pd(ny, f_n);
-            let mut fz = _mm256_mul_pd(nz, f_n);
-            let (mut tx, mut ty, mut tz) = (zero, zero, zero);
-            acc_e = _mm256_add_pd(
-                acc_e,
-                _mm256_mul_pd(_mm256_mul_pd(two_fifths, elastic), overlap),
-            );
-            acc_n = _mm256_add_pd(acc_n, _mm256_mul_pd(_mm256_sub_pd(f_n, elastic), rate));
-            if FRICTION {
-                let (cx, cy, cz) = if ROTATION {
-                    let (wx, wy, wz) = rows::<false>(g.w, i, j);
-                    let sx = _mm256_mul_pd(wx, lever);
-                    let sy = _mm256_mul_pd(wy, lever);
-                    let sz = _mm256_mul_pd(wz, lever);
-                    (
-                        _mm256_sub_pd(
-                            vx,
-                            _mm256_sub_pd(_mm256_mul_pd(sy, nz), _mm256_mul_pd(sz, ny)),
-                        ),
-                        _mm256_sub_pd(
-                            vy,
-                            _mm256_sub_pd(_mm256_mul_pd(sz, nx), _mm256_mul_pd(sx, nz)),
-                        ),
-                        _mm256_sub_pd(
-                            vz,
-                            _mm256_sub_pd(_mm256_mul_pd(sx, ny), _mm256_mul_pd(sy, nx)),
-                        ),
-                    )
-                } else {
-                    (vx, vy, vz)
-                };
-                let vn = dot(cx, cy, cz, nx, ny, nz);
-                let tvx = _mm256_sub_pd(cx, _mm256_mul_pd(nx, vn));
-                let tvy = _mm256_sub_pd(cy, _mm256_mul_pd(ny, vn));
-                let tvz = _mm256_sub_pd(cz, _mm256_mul_pd(nz, vn));
-                let slip2 = dot(tvx, tvy, tvz, tvx, tvy, tvz);
-                let viscous = _mm256_mul_pd(gs, sqrt_a);
-                let coulomb = _mm256_mul_pd(mu, _mm256_andnot_pd(sign, f_n));
-                let is_viscous = _mm256_cmp_pd::<_CMP_LE_OQ>(
-                    _mm256_mul_pd(_mm256_mul_pd(viscous, viscous), slip2),
-                    _mm256_mul_pd(coulomb, coulomb),
-                );
-                // The Coulomb lanes' √ and division only where a lane slides: in a resting
-                // bed most chunks of four are viscous throughout, and the branch is taken
-                // the same way for long runs of chunks. The blend gives the same bits.
-                let (scale, power) = if _mm256_movemask_pd(is_viscous) == 0b1111 {
-                    (_mm256_xor_pd(viscous, sign), _mm256_mul_pd(viscous, slip2))
-                } else {
-                    let slip = _mm256_sqrt_pd(slip2);
-                    (
-                        _mm256_blendv_pd(
-                            _mm256_xor_pd(_mm256_div_pd(coulomb, slip), sign),
-                            _mm256_xor_pd(viscous, sign),
-                            is_viscous,
-                        ),
-                        _mm256_blendv_pd(
-                            _mm256_mul_pd(coulomb, slip),
-                            _mm256_mul_pd(viscous, slip2),
-                            is_viscous,
-                        ),
-                    )
-                };
-                acc_f = _mm256_add_pd(acc_f, power);
-                let (ftx, fty, ftz) = (
-                    _mm256_mul_pd(tvx, scale),
-                    _mm256_mul_pd(tvy, scale),
-                    _mm256_mul_pd(tvz, scale),
-                );
-                fx = _mm256_add_pd(fx, ftx);
-                fy = _mm256_add_pd(fy, fty);
-                fz = _mm256_add_pd(fz, ftz);
-                if ROTATION {
-                    tx = _mm256_mul_pd(
-                        _mm256_xor_pd(
-                            _mm256_sub_pd(_mm256_mul_pd(ny, ftz), _mm256_mul_pd(nz, fty)),
-                            sign,
-                        ),
-                        lever,
-                    );
-                    ty = _mm256_mul_pd(
-                        _mm256_xor_pd(
-                            _mm256_sub_pd(_mm256_mul_pd(nz, ftx), _mm256_mul_pd(nx, ftz)),
-                            sign,
-                        ),
-                        lever,
-                    );
-                    tz = _mm256_mul_pd(
-                        _mm256_xor_pd(
-                            _mm256_sub_pd(_mm256_mul_pd(nx, fty), _mm256_mul_pd(ny, ftx)),
-                            sign,
-                        ),
-                        lever,
-                    );
-                }
-                let ft2 = dot(ftx, fty, ftz, ftx, fty, ftz);
-                let cap = _mm256_mul_pd(mu, f_n);
-                let over =
-                    _mm256_cmp_pd::<_CMP_GT_OQ>(ft2, _mm256_mul_pd(_mm256_mul_pd(cap, cap), slack));
-                let bits = _mm256_movemask_pd(over);
+            acc_e = _mm256_add_pd(acc_e, o.elastic.get());
+            acc_n = _mm256_add_pd(acc_n, o.normal.get());
+            if let Some(over) = o.violation {
+                acc_f = _mm256_add_pd(acc_f, o.friction.get());
+                let bits = _mm256_movemask_pd(over.get());
                 for (l, c) in viol.iter_mut().enumerate() {
                     *c += ((bits >> l) & 1) as u64;
                 }
             }
+            let (fx, fy, fz) = (o.f[0].get(), o.f[1].get(), o.f[2].get());
+            let (tx, ty, tz) = (o.torque[0].get(), o.torque[1].get(), o.torque[2].get());
             // Newton's third law as `scatter_one`, the same adds in the same order (lane by
             // lane, i before j; the fourth component adds zeros), a row at a time and without
             // bounds checks.
@@ -551,9 +421,10 @@ pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
             lanes_sum[l] = (e[l], n[l], fr[l], viol[l]);
         }
         let mut tail = (0.0, 0.0, 0.0, 0u64);
+        let scalar = LawLanes::of(pl, |v| v);
         for k in full..ii.len() {
             let (i, j) = (ii[k] as usize, jj[k] as usize);
-            let o = pair_force::<FRICTION, ROTATION>(pl, i, j, g);
+            let o = pair_force::<FRICTION, ROTATION>(&scalar, i, j, g);
             scatter_one::<ROTATION>(&o, i, j, f, t);
             tail.0 += o.elastic;
             tail.1 += o.normal;

@@ -225,12 +225,11 @@ pub(super) fn touching_pairs(
         unsafe {
             let (i, j) = (*pi.get_unchecked(k), *pj.get_unchecked(k));
             let (a, b) = (x.get_unchecked(i as usize).0, x.get_unchecked(j as usize).0);
-            let (dx, dy, dz) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-            let d2 = dx * dx + dy * dy + dz * dz;
+            let (touching, close) = closeness([0, 1, 2].map(|c| a[c] - b[c]), c2, guard2);
             *out_i.get_unchecked_mut(m) = i;
             *out_j.get_unchecked_mut(m) = j;
-            over |= d2 < guard2;
-            m += (d2 < c2) as usize;
+            over |= close;
+            m += touching as usize;
         }
     }
     (m, over)

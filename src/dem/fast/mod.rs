@@ -40,6 +40,15 @@
 //!   not depend on the number of threads. The parts run on the engine's own helper threads
 //!   ([`crate::dem::pool`]), started once by `set_threads`, not per step.
 //!
+//! Where each part lives: this file holds the engine, its step and what it reports; `rows`
+//! the per-grain storage; `grid` the Verlet list, its cell grid and the compaction of the
+//! listed pairs into touching ones; `grain_pass` the one pass over the grains a step and its
+//! loan of the rows to the threads; `pair_law` the walls' contacts and the pairs' law; `lanes`
+//! the lane arithmetic the pair law and the compaction's distance test are written in once
+//! (`f64` for the portable build, four lanes of a register for AVX2); `avx2` the AVX2 kernels,
+//! which load and scatter rows around those shared sources. The reference's `contact.rs`
+//! stays the deliberately simple oracle, written apart.
+//!
 //! Determinism and resume: the sums run in an order fixed by the slots of the touching pairs,
 //! which the list's extra (non-touching) pairs do not change; the renumbering happens at fixed
 //! steps; the carry holds the slot order. So a resumed run repeats a run never stopped bit for
@@ -61,11 +70,13 @@ use std::sync::{Mutex, PoisonError};
 mod avx2;
 mod grain_pass;
 mod grid;
+mod lanes;
 mod pair_law;
 mod rows;
 
 use grain_pass::*;
 use grid::*;
+use lanes::*;
 use pair_law::*;
 use rows::*;
 

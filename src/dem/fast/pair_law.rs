@@ -1,5 +1,6 @@
 //! Paper eqs. 1–3 at the engine's contacts: the walls' (by the reference's law on an axis),
-//! and the pairs' portable kernel, whose lane arithmetic the AVX2 kernel repeats bit for bit.
+//! and the pairs': their law written once over the lane type ([`law`], [`super::lanes`]),
+//! run one contact at a time by the portable kernel and four at a time by the AVX2 one.
 
 use super::*;
 
@@ -162,12 +163,13 @@ pub(super) fn portable_pair_range<const FRICTION: bool, const ROTATION: bool>(
     f: &mut Rows,
     t: &mut Rows,
 ) -> Sums {
+    let c = LawLanes::of(pl, |v| v);
     let mut lanes = [(0.0, 0.0, 0.0, 0u64); LANES];
     let full = ii.len() / LANES * LANES;
     let mut tail = (0.0, 0.0, 0.0, 0u64);
     for (k, (&i, &j)) in ii.iter().zip(jj).enumerate() {
         let (i, j) = (i as usize, j as usize);
-        let o = pair_force::<FRICTION, ROTATION>(pl, i, j, g);
+        let o = pair_force::<FRICTION, ROTATION>(&c, i, j, g);
         scatter_one::<ROTATION>(&o, i, j, f, t);
         let acc = if k < full {
             &mut lanes[k % LANES]
@@ -197,96 +199,164 @@ pub(super) fn lane_total(
     s
 }
 
-/// Paper eqs. 1–2 for one touching pair (i, j): the reference's law
-/// (`ContactLaw::evaluate`) with n = d · (1/|d|) and each choice made by selection.
-#[inline(always)]
-pub(super) fn pair_force<const FRICTION: bool, const ROTATION: bool>(
-    pl: &PairLaw,
-    i: usize,
-    j: usize,
-    g: &Grains,
-) -> PairOut {
-    let law = &pl.law;
-    let (x, v, w) = (g.x, g.v, g.w);
-    let (xi, xj, vi, vj) = (x[i].0, x[j].0, v[i].0, v[j].0);
-    let d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let dist = d2.sqrt();
-    let inv = 1.0 / dist;
-    let n = [d[0] * inv, d[1] * inv, d[2] * inv];
-    let overlap = pl.d_contact - dist;
-    let lever = pl.radius - pl.lever_per_overlap * overlap;
-    let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-    let sqrt_a = overlap.sqrt();
-    let rate = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
-    let elastic = law.k_n * overlap * sqrt_a;
-    let raw = elastic + law.gamma_n * rate * sqrt_a;
-    // As `_mm256_max_pd(raw, 0)`: 0 for raw ≤ 0 and for NaN.
-    let f_n = match law.clamp {
-        Clamp::On => {
-            if raw > 0.0 {
-                raw
-            } else {
-                0.0
-            }
+/// The pair kernel's constants in lanes of `L`, made once a kernel call.
+#[derive(Clone, Copy)]
+pub(super) struct LawLanes<L> {
+    pub(super) k_n: L,
+    pub(super) gamma_n: L,
+    pub(super) gamma_s: L,
+    pub(super) mu: L,
+    pub(super) d_contact: L,
+    pub(super) radius: L,
+    pub(super) lever_per_overlap: L,
+    pub(super) zero: L,
+    pub(super) one: L,
+    pub(super) two_fifths: L,
+    /// 1 + 1e-12: the Coulomb test's round-off allowance ([`exceeds_coulomb`]).
+    pub(super) slack: L,
+    pub(super) clamp: bool,
+}
+
+impl<L: Lane> LawLanes<L> {
+    /// The constants of `pl`, each value broadcast to the lanes by `splat`.
+    #[inline(always)]
+    pub(super) fn of(pl: &PairLaw, splat: impl Fn(f64) -> L) -> LawLanes<L> {
+        let law = &pl.law;
+        LawLanes {
+            k_n: splat(law.k_n),
+            gamma_n: splat(law.gamma_n),
+            gamma_s: splat(law.gamma_s),
+            mu: splat(law.mu),
+            d_contact: splat(pl.d_contact),
+            radius: splat(pl.radius),
+            lever_per_overlap: splat(pl.lever_per_overlap),
+            zero: splat(0.0),
+            one: splat(1.0),
+            two_fifths: splat(0.4),
+            slack: splat(1.0 + 1e-12),
+            clamp: law.clamp == Clamp::On,
         }
-        Clamp::Off => raw,
-    };
-    let mut o = PairOut {
-        f: [n[0] * f_n, n[1] * f_n, n[2] * f_n],
-        elastic: 0.4 * elastic * overlap,
-        normal: (f_n - elastic) * rate,
-        ..PairOut::default()
+    }
+}
+
+/// One contact's (or one lane group's) results: the force on i, the torque on both grains
+/// (zero without rotation), the elastic energy, the normal and the friction dissipation, and
+/// whether F_t exceeds μ F_n beyond round-off (`None` without friction).
+#[derive(Clone, Copy)]
+pub(super) struct LawOut<L: Lane> {
+    pub(super) f: [L; 3],
+    pub(super) torque: [L; 3],
+    pub(super) elastic: L,
+    pub(super) normal: L,
+    pub(super) friction: L,
+    pub(super) violation: Option<L::Mask>,
+}
+
+/// Paper eqs. 1–2 for touching pairs, written once for every kernel: the reference's law
+/// (`ContactLaw::evaluate`) with n = d · (1/|d|) and each choice made by selection. `d` is
+/// x_i − x_j, `vr` is v_i − v_j (evaluation velocities), and `spins` gives ω_i + ω_j (read
+/// only with friction and rotation). The portable kernel runs it on `f64`, the AVX2 kernel on
+/// four lanes; every step is one IEEE operation a lane, so the two give the same bits.
+#[inline(always)]
+pub(super) fn law<L: Lane, const FRICTION: bool, const ROTATION: bool>(
+    c: &LawLanes<L>,
+    d: [L; 3],
+    vr: [L; 3],
+    spins: impl FnOnce() -> [L; 3],
+) -> LawOut<L> {
+    let dist = dot(d, d).sqrt();
+    let inv = c.one.div(dist);
+    let n = d.map(|x| x.mul(inv));
+    let overlap = c.d_contact.sub(dist);
+    let lever = c.radius.sub(c.lever_per_overlap.mul(overlap));
+    let sqrt_a = overlap.sqrt();
+    let rate = dot(vr, n).neg();
+    let elastic = c.k_n.mul(overlap).mul(sqrt_a);
+    let raw = elastic.add(c.gamma_n.mul(rate).mul(sqrt_a));
+    // 0 for raw ≤ 0 and for NaN (`maxpd`'s rule).
+    let f_n = if c.clamp { raw.max(c.zero) } else { raw };
+    let mut o = LawOut {
+        f: n.map(|x| x.mul(f_n)),
+        torque: [c.zero; 3],
+        elastic: c.two_fifths.mul(elastic).mul(overlap),
+        normal: f_n.sub(elastic).mul(rate),
+        friction: c.zero,
+        violation: None,
     };
     if FRICTION {
         // v_c = v − (ℓ (ω_i + ω_j)) × n: the pair's two levers are equal.
         let vc = if ROTATION {
-            let (wi, wj) = (w[i].0, w[j].0);
-            let s = [
-                (wi[0] + wj[0]) * lever,
-                (wi[1] + wj[1]) * lever,
-                (wi[2] + wj[2]) * lever,
-            ];
+            let s = spins().map(|x| x.mul(lever));
             [
-                vr[0] - (s[1] * n[2] - s[2] * n[1]),
-                vr[1] - (s[2] * n[0] - s[0] * n[2]),
-                vr[2] - (s[0] * n[1] - s[1] * n[0]),
+                vr[0].sub(s[1].mul(n[2]).sub(s[2].mul(n[1]))),
+                vr[1].sub(s[2].mul(n[0]).sub(s[0].mul(n[2]))),
+                vr[2].sub(s[0].mul(n[1]).sub(s[1].mul(n[0]))),
             ]
         } else {
             vr
         };
-        let vn = vc[0] * n[0] + vc[1] * n[1] + vc[2] * n[2];
-        let vt = [vc[0] - n[0] * vn, vc[1] - n[1] * vn, vc[2] - n[2] * vn];
-        let slip2 = vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];
-        let viscous = law.gamma_s * sqrt_a;
-        let coulomb = law.mu * f_n.abs();
-        let is_viscous = viscous * viscous * slip2 <= coulomb * coulomb;
-        let slip = slip2.sqrt();
-        // In a viscous contact this quotient may be 0/0; it is not selected.
-        let scale = if is_viscous {
-            -viscous
+        let vn = dot(vc, n);
+        let vt = [0, 1, 2].map(|k| vc[k].sub(n[k].mul(vn)));
+        let slip2 = dot(vt, vt);
+        let viscous = c.gamma_s.mul(sqrt_a);
+        let coulomb = c.mu.mul(f_n.abs());
+        let is_viscous = viscous.mul(viscous).mul(slip2).le(coulomb.mul(coulomb));
+        // The Coulomb lanes' √ and division only where a lane slides: in a resting bed most
+        // groups are viscous throughout, and the branch goes the same way for long runs of
+        // them. In a viscous lane the quotient may be 0/0; it is not selected.
+        let (scale, power) = if L::all(is_viscous) {
+            (viscous.neg(), viscous.mul(slip2))
         } else {
-            -(coulomb / slip)
+            let slip = slip2.sqrt();
+            (
+                L::select(is_viscous, viscous.neg(), coulomb.div(slip).neg()),
+                L::select(is_viscous, viscous.mul(slip2), coulomb.mul(slip)),
+            )
         };
-        o.friction = if is_viscous {
-            viscous * slip2
-        } else {
-            coulomb * slip
-        };
-        let ft = [vt[0] * scale, vt[1] * scale, vt[2] * scale];
-        o.f = [o.f[0] + ft[0], o.f[1] + ft[1], o.f[2] + ft[2]];
+        o.friction = power;
+        let ft = vt.map(|x| x.mul(scale));
+        o.f = [0, 1, 2].map(|k| o.f[k].add(ft[k]));
         if ROTATION {
             // ℓ (−n) × F_t, the same on both grains.
             o.torque = [
-                -(n[1] * ft[2] - n[2] * ft[1]) * lever,
-                -(n[2] * ft[0] - n[0] * ft[2]) * lever,
-                -(n[0] * ft[1] - n[1] * ft[0]) * lever,
+                n[1].mul(ft[2]).sub(n[2].mul(ft[1])).neg().mul(lever),
+                n[2].mul(ft[0]).sub(n[0].mul(ft[2])).neg().mul(lever),
+                n[0].mul(ft[1]).sub(n[1].mul(ft[0])).neg().mul(lever),
             ];
         }
-        let ft2 = ft[0] * ft[0] + ft[1] * ft[1] + ft[2] * ft[2];
-        o.violation = exceeds_coulomb(ft2, law.mu * f_n);
+        let cap = c.mu.mul(f_n);
+        o.violation = Some(dot(ft, ft).gt(cap.mul(cap).mul(c.slack)));
     }
     o
+}
+
+/// [`law`] for one touching pair (i, j) of `g`, on `f64`: the portable kernel's contact and
+/// the AVX2 kernel's tail.
+#[inline(always)]
+pub(super) fn pair_force<const FRICTION: bool, const ROTATION: bool>(
+    c: &LawLanes<f64>,
+    i: usize,
+    j: usize,
+    g: &Grains,
+) -> PairOut {
+    let (xi, xj, vi, vj) = (g.x[i].0, g.x[j].0, g.v[i].0, g.v[j].0);
+    let o = law::<f64, FRICTION, ROTATION>(
+        c,
+        [0, 1, 2].map(|k| xi[k] - xj[k]),
+        [0, 1, 2].map(|k| vi[k] - vj[k]),
+        || {
+            let (wi, wj) = (g.w[i].0, g.w[j].0);
+            [0, 1, 2].map(|k| wi[k] + wj[k])
+        },
+    );
+    PairOut {
+        f: o.f,
+        torque: o.torque,
+        elastic: o.elastic,
+        normal: o.normal,
+        friction: o.friction,
+        violation: o.violation.unwrap_or(false),
+    }
 }
 
 /// Newton's third law for one contact: +F on i, −F on j, the torque on both.
