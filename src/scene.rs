@@ -12,7 +12,6 @@
 //! assert_eq!(paper.particles.count, 250);
 //! ```
 
-use crate::dem::contact::Clamp;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -468,26 +467,17 @@ impl Scene {
     pub fn hash(&self) -> String {
         format!("{:016x}", fnv1a(self.to_toml().as_bytes()))
     }
+}
 
-    /// Hash of what the settled bed depends on (not the excitation or the run).
-    pub fn preparation_hash(&self) -> String {
-        let key = (
-            crate::dem::ENGINE_REVISION,
-            &self.particles,
-            &self.contact,
-            &self.enclosure,
-            &self.physics,
-            &self.prepare,
-        );
-        let text = serde_json::to_string(&key).expect("serialises");
-        // Settling runs the scene's engine (`dem::prepare::settle`), so a bed the fast engine
-        // settled has a key of its own; the reference's keys, and so its beds, are unchanged.
-        let text = match self.run.engine {
-            EngineKind::Reference => text,
-            other => format!("{text}|engine={}", other.name()),
-        };
-        format!("{:016x}", fnv1a(text.as_bytes()))
-    }
+/// What to do when the viscous term makes the normal force negative near the end of a
+/// contact (SPEC §2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Clamp {
+    /// `F_n = max(F_n, 0)`: no attraction (default; LIGGGHTS `limitForce on`).
+    On,
+    /// The raw sum, attractive at the end of a contact (LIGGGHTS `limitForce off`).
+    Off,
 }
 
 /// FNV-1a, 64 bit: a stable, dependency-free content hash for provenance (not security).

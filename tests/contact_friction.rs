@@ -13,8 +13,9 @@
 
 mod support;
 
-use pdamp::dem::contact::{Clamp, ContactKinematics, ContactLaw};
+use pdamp::dem::contact::{ContactKinematics, ContactLaw};
 use pdamp::dem::{State, Vec3};
+use pdamp::scene::Clamp;
 use pdamp::scene::{EngineKind, Motion, Scene};
 use proptest::prelude::*;
 

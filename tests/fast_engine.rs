@@ -166,8 +166,14 @@ fn the_fast_engines_beds_are_cached_apart() {
     let paper = Scene::paper();
     let reference = support::with_engine(&paper, EngineKind::Reference);
     let fast = support::with_engine(&paper, EngineKind::Fast);
-    assert_eq!(paper.preparation_hash(), reference.preparation_hash());
-    assert_ne!(paper.preparation_hash(), fast.preparation_hash());
+    assert_eq!(
+        pdamp::dem::prepare::preparation_hash(&paper),
+        pdamp::dem::prepare::preparation_hash(&reference)
+    );
+    assert_ne!(
+        pdamp::dem::prepare::preparation_hash(&paper),
+        pdamp::dem::prepare::preparation_hash(&fast)
+    );
 }
 
 #[test]

@@ -9,7 +9,7 @@ mod support;
 
 use pdamp::accuracy::ode::reference_for;
 use pdamp::dem::collide::{collide, Pair};
-use pdamp::dem::contact::Clamp;
+use pdamp::scene::Clamp;
 use pdamp::scene::{DampingVelocity, Scene};
 
 const SPEEDS: [f64; 7] = [1e-3, 1e-2, 0.1, 0.3, 1.0, 2.0, 3.0];

@@ -29,9 +29,9 @@ pub fn main(a: Args) -> Result<i32, String> {
     let mut scene = super::load_scene(a.scene.as_deref())?;
     if let Some(c) = &a.clamp {
         scene.contact.clamp = if c == "on" {
-            crate::dem::contact::Clamp::On
+            crate::scene::Clamp::On
         } else {
-            crate::dem::contact::Clamp::Off
+            crate::scene::Clamp::Off
         };
     }
     if let Some(e) = a.engine {

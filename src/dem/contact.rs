@@ -6,18 +6,7 @@
 //! spring), so the law needs nothing but the current overlap and velocities.
 
 use crate::dem::Vec3;
-use serde::{Deserialize, Serialize};
-
-/// What to do when the viscous term makes the normal force negative near the end of a
-/// contact (SPEC §2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Clamp {
-    /// `F_n = max(F_n, 0)`: no attraction (default; LIGGGHTS `limitForce on`).
-    On,
-    /// The raw sum, attractive at the end of a contact (LIGGGHTS `limitForce off`).
-    Off,
-}
+use crate::scene::Clamp;
 
 /// Constants of one pair type (particle–particle or particle–wall), computed once when the
 /// scene is built (SPEC §2). Units in the field docs.

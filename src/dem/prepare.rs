@@ -8,7 +8,7 @@
 
 use crate::dem::rng::SplitMix64;
 use crate::dem::{State, StepError, Vec3};
-use crate::scene::{Motion, Scene, LATTICE_PITCH_RADII};
+use crate::scene::{EngineKind, Motion, Scene, LATTICE_PITCH_RADII};
 use std::fmt;
 
 /// Jitter of a lattice site, in radii (the pitch leaves 0.1 R between neighbours before it).
@@ -206,4 +206,26 @@ pub fn lumped_start(scene: &Scene, settled: &State) -> State {
     s.box_z += z;
     s.box_v = v;
     s
+}
+
+/// Hash of what the settled bed of `scene` depends on (not the excitation or the run): the
+/// key of the settled-bed cache (`io::cache`). Here, beside the settling, because it depends
+/// on the engine (its revision, and the engine kind).
+pub fn preparation_hash(scene: &Scene) -> String {
+    let key = (
+        super::ENGINE_REVISION,
+        &scene.particles,
+        &scene.contact,
+        &scene.enclosure,
+        &scene.physics,
+        &scene.prepare,
+    );
+    let text = serde_json::to_string(&key).expect("serialises");
+    // Settling runs the scene's engine (`dem::prepare::settle`), so a bed the fast engine
+    // settled has a key of its own; the reference's keys, and so its beds, are unchanged.
+    let text = match scene.run.engine {
+        EngineKind::Reference => text,
+        other => format!("{text}|engine={}", other.name()),
+    };
+    format!("{:016x}", crate::scene::fnv1a(text.as_bytes()))
 }

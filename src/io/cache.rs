@@ -27,13 +27,16 @@ pub fn default_dir() -> PathBuf {
 }
 
 pub fn path_for(dir: &Path, scene: &Scene) -> PathBuf {
-    dir.join(format!("settled-{}.json", scene.preparation_hash()))
+    dir.join(format!(
+        "settled-{}.json",
+        crate::dem::prepare::preparation_hash(scene)
+    ))
 }
 
 fn encode(state: &State, report: &SettleReport, scene: &Scene) -> String {
     let particles = particle_rows(state);
     let payload = Payload {
-        preparation_hash: scene.preparation_hash(),
+        preparation_hash: crate::dem::prepare::preparation_hash(scene),
         pdamp_version: env!("CARGO_PKG_VERSION").to_string(),
         report: *report,
         particles,
@@ -46,7 +49,7 @@ fn encode(state: &State, report: &SettleReport, scene: &Scene) -> String {
 /// Read a cached bed; `Err` says why it cannot be used.
 pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), String> {
     let p: Payload = crate::io::read_checked(path, "a settled-state file")?;
-    if p.preparation_hash != scene.preparation_hash() {
+    if p.preparation_hash != crate::dem::prepare::preparation_hash(scene) {
         return Err(format!("{}: prepared for another scene", path.display()));
     }
     if p.particles.len() != scene.particles.count {

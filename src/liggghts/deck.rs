@@ -1,9 +1,9 @@
 //! Decks, data files and the box mesh, written from a pdamp scene and state.
 
-use crate::dem::contact::Clamp;
 use crate::dem::State;
 use crate::liggghts::mapping::coefficients;
 use crate::liggghts::Peer;
+use crate::scene::Clamp;
 use crate::scene::{Motion, Scene};
 use std::fmt::Write as _;
 

@@ -57,12 +57,13 @@
 // Each unsafe operation in an `unsafe fn` in its own block with its reason (issue 36).
 #![deny(unsafe_op_in_unsafe_fn)]
 
-use crate::dem::contact::{Clamp, ContactLaw};
+use crate::dem::contact::ContactLaw;
 use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
 use crate::dem::ledger::{Energies, Flows};
 use crate::dem::pool::Pool;
 use crate::dem::walls::{BoxWalls, Wall};
 use crate::dem::{State, StepError, Vec3};
+use crate::scene::Clamp;
 use crate::scene::{DampingVelocity, EngineKind, Integrator, LeverArm, Motion, Scene};
 use std::sync::{Mutex, PoisonError};
 
