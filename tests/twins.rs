@@ -232,6 +232,22 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
         );
         assert_eq!(cols[2].is_empty(), cols[1] != "exponential", "{row}");
     }
+    // What a run writes is what a reread of its files gives: it read the digits it wrote.
+    let reading = || -> Vec<Vec<u8>> {
+        ["f-13", "f-14.5"]
+            .iter()
+            .flat_map(|f| ["fsle.csv", "twins.json"].map(|n| out.join(f).join(n)))
+            .map(|p| std::fs::read(p).unwrap())
+            .collect()
+    };
+    let before = reading();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_pdamp"))
+        .args(["twins", "--reread"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(before == reading(), "a reread changed a fresh run's files");
     let (code, err) = twins(&[]);
     assert_eq!(code, Some(0), "{err}");
     assert!(

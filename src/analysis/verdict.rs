@@ -161,8 +161,7 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
                 format!("collective exponent {lambda:.2} ± {stderr:.2} 1/s; section deterministic"),
             ),
         },
-        // The collective orbit returns to itself, held at the noise level: periodic, whatever
-        // the blur of its section is made of (the surrogates then only say it is noise).
+        // Held twins against a structured, irregular section: not a blurred point, a conflict.
         Some(GrowthLaw::Saturating { level })
             if w.deterministic == Some(true) && w.k.is_some_and(|k| k >= 0.2) =>
         {
@@ -177,6 +176,8 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
                 ),
             )
         }
+        // The collective orbit returns to itself, held at the noise level: periodic, whatever
+        // the blur of its section is made of (the surrogates then only say it is noise).
         Some(GrowthLaw::Saturating { level }) => decided(
             Regime::Periodic,
             format!(

@@ -437,6 +437,13 @@ pub fn run(
         );
     }
     say("pdamp twins: all pairs done");
+    // Read from the digits `separations.csv` keeps, so that what a run writes is what a later
+    // `--reread` of its committed files gives (`tests/twins.rs`).
+    for d in &mut separations {
+        for v in d.iter_mut() {
+            *v = as_written(*v);
+        }
+    }
     let dt_s = 1.0 / (f * per as f64);
     let (fsle, reading) = read_separations(&separations, dt_s, per)?;
     let twins = Twins {
@@ -448,6 +455,11 @@ pub fn run(
     };
     write_results(out, scene, plan, &twins)?;
     Ok(twins)
+}
+
+/// `v` as `separations.csv` writes it: five significant digits.
+fn as_written(v: f64) -> f64 {
+    format!("{v:.4e}").parse().expect("a formatted f64 parses")
 }
 
 /// λ(δ) and the growth law of the pairs' `separations` (one sample every `dt_s`, `per` a
@@ -476,9 +488,10 @@ fn read_separations(
 }
 
 /// Read a finished directory's twins again by the current rule (`pdamp twins --reread`):
-/// λ(δ) and the growth law from its `separations.csv` (the five significant digits kept in
-/// git, so λ(δ) may differ from the run's in its last digits), rewriting `fsle.csv` and the
-/// reading's fields of `twins.json`; the run's plan, spreads and command stay.
+/// λ(δ) and the growth law from its `separations.csv` (the five significant digits a run also
+/// reads since 2026-12-24; runs before read the full values, so their λ(δ) may differ in the
+/// last digits), rewriting `fsle.csv` and the reading's fields of `twins.json`; the run's
+/// plan, spreads and command stay.
 pub fn reread(dir: &Path) -> Result<Reading, String> {
     let path = dir.join("twins.json");
     let mut j: serde_json::Value = serde_json::from_str(
@@ -603,7 +616,7 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
         write!(wr, "{:e}", (i + 1) as f64 * t.dt_s).ok();
         for d in &t.separations {
             // Five significant digits: the figures' and a reader's resolution, a third of
-            // the full digits' bytes (λ(δ) is computed from the full values).
+            // the full digits' bytes (λ(δ) is computed from these, `as_written`).
             write!(wr, ",{:.4e}", d[i]).ok();
         }
         writeln!(wr).ok();
