@@ -30,6 +30,7 @@ pub mod series;
 pub mod spectrum;
 pub mod surrogate;
 pub mod verdict;
+pub mod windows;
 pub mod zero_one;
 use std::fmt;
 

@@ -5,6 +5,7 @@
 use crate::analysis::{amplitude, embed, fnn, frf, lyapunov, mutual, poincare, spectrum};
 use crate::io::plot::Figure;
 use crate::io::series::{Column, Table};
+use crate::study::windows::{self, Band};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -198,6 +199,51 @@ enum Method {
         #[arg(long, default_value = "t")]
         time_column: String,
     },
+    /// A run's record window by window: the largest z_com peaks in a band, the box's half
+    /// peak-to-peak and the floor impacts a period, in each window after the transient.
+    Windows {
+        /// Run directories holding a record (record.json, record-periods.csv).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Window length, s.
+        #[arg(long, default_value_t = 10.0)]
+        window: f64,
+        /// Windows starting before this time are left out, s (the long runs' transient).
+        #[arg(long, default_value_t = 10.0)]
+        transient: f64,
+        /// The band of the peaks: LO,HI in Hz (4.0,4.7) or as multiples of f (0.3f,0.7f).
+        #[arg(long, default_value = "0.3f,0.7f")]
+        band: String,
+        /// How many peaks a window.
+        #[arg(long, default_value_t = 2)]
+        peaks: usize,
+    },
+    /// A run's record window by window in two states: A where z_com's largest amplitude in
+    /// --band is above --above, B where it is below --below; then the periods of each state
+    /// after the transient, averaged.
+    States {
+        /// Run directories holding a record (record.json, record-periods.csv).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Window length, s.
+        #[arg(long, default_value_t = 5.0)]
+        window: f64,
+        /// Periods and windows starting before this time are not averaged, s.
+        #[arg(long, default_value_t = 10.0)]
+        transient: f64,
+        /// The band that tells the state: LO,HI in Hz (4.0,4.7) or as multiples of f.
+        #[arg(long)]
+        band: String,
+        /// A second band whose amplitude is reported beside it.
+        #[arg(long)]
+        other: String,
+        /// A window is in A when its amplitude in --band is above this, m.
+        #[arg(long)]
+        above: f64,
+        /// A window is in B when its amplitude in --band is below this, m.
+        #[arg(long)]
+        below: f64,
+    },
 }
 
 struct Loaded {
@@ -299,6 +345,50 @@ fn emit(json_mode: bool, value: serde_json::Value, human: String) {
 pub fn main(a: Args) -> Result<i32, String> {
     let e = |e: crate::analysis::AnalysisError| e.to_string();
     match a.method {
+        Method::Windows {
+            runs,
+            window,
+            transient,
+            band,
+            peaks,
+        } => {
+            let band = Band::parse(&band).map_err(|e| format!("--band: {e}"))?;
+            for dir in &runs {
+                let rec = crate::io::record::read(dir)?;
+                let rows = windows::windows(&rec, window, transient, &band, peaks)
+                    .map_err(|e| format!("{}: {e}", dir.display()))?;
+                println!(
+                    "{}",
+                    windows::windows_table(&dir.display().to_string(), &rec, &band, &rows)
+                );
+            }
+        }
+        Method::States {
+            runs,
+            window,
+            transient,
+            band,
+            other,
+            above,
+            below,
+        } => {
+            let rule = windows::StateRule {
+                band: Band::parse(&band).map_err(|e| format!("--band: {e}"))?,
+                other: Band::parse(&other).map_err(|e| format!("--other: {e}"))?,
+                above,
+                below,
+            };
+            for dir in &runs {
+                let rec = crate::io::record::read(dir)?;
+                let (ws, means) = windows::states(&rec, window, transient, &rule)
+                    .map_err(|e| format!("{}: {e}", dir.display()))?;
+                let name = format!("{} (f = {} Hz)", dir.display(), rec.frequency_hz);
+                println!(
+                    "{}",
+                    windows::states_table(&name, &rule, transient, &ws, &means)
+                );
+            }
+        }
         Method::Spectrum {
             input,
             dt,

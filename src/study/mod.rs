@@ -25,4 +25,5 @@ pub mod run;
 pub mod sweep;
 pub mod twins;
 pub mod verify;
+pub mod windows;
 pub mod witnesses;
