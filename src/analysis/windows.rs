@@ -4,9 +4,9 @@
 //! with the next one. `study::windows` cuts a record into windows and reads these.
 //!
 //! The amplitude is the one-sided amplitude of the Hann-windowed segment,
-//! 4 |Σₖ hₖ xₖ e^{−iωkδt}| / n, the normalisation of [`crate::analysis::spectrum`]'s Hann
-//! spectrum (a sinusoid of amplitude A at a grid frequency reads A): a cosine of amplitude A at
-//! f reads A at f, and a constant reads 0 away from f = 0 once the mean is removed (the
+//! 4 |Σₖ hₖ xₖ e^{−iωkδt}| / n with the symmetric window hₖ = ½ − ½ cos(2πk/(n − 1)): a cosine
+//! of amplitude A at f reads A (n − 1)/n at f (Σ hₖ = (n − 1)/2; 2.5e-4 low for a 10-s window
+//! of 4000 samples), and a constant reads 0 away from f = 0 once the mean is removed (the
 //! caller's job: [`demeaned`]).
 //!
 //! Failure modes: a window of n samples resolves about 2/(n δt) Hz (the Hann main lobe), so two
@@ -114,7 +114,9 @@ mod tests {
         // 10 s at 400 samples a second: 4 mm at 4.5 Hz, a whole number of cycles.
         let x = tone(4000, 2.5e-3, &[(4e-3, 4.5)]);
         let a = hann_amplitude(&x, 4.5, 2.5e-3);
-        assert!((a - 4e-3).abs() < 1e-5 * 4e-3, "{a}");
+        let expected = 4e-3 * 3999.0 / 4000.0;
+        // What is left is the image at −f, 90 bins away, through the window's sidelobes.
+        assert!((a - expected).abs() < 1e-6 * expected, "{a} against {expected}");
         // Two main-lobe widths away it is gone.
         assert!(hann_amplitude(&x, 4.9, 2.5e-3) < 1e-3 * 4e-3);
     }
