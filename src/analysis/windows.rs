@@ -116,7 +116,10 @@ mod tests {
         let a = hann_amplitude(&x, 4.5, 2.5e-3);
         let expected = 4e-3 * 3999.0 / 4000.0;
         // What is left is the image at −f, 90 bins away, through the window's sidelobes.
-        assert!((a - expected).abs() < 1e-6 * expected, "{a} against {expected}");
+        assert!(
+            (a - expected).abs() < 1e-6 * expected,
+            "{a} against {expected}"
+        );
         // Two main-lobe widths away it is gone.
         assert!(hann_amplitude(&x, 4.9, 2.5e-3) < 1e-3 * 4e-3);
     }

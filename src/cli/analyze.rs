@@ -2,12 +2,10 @@
 //! are named as TISEAN's where they exist (SPEC §5); `--json` for machines, `--csv` for the
 //! curve, `--plot` for a picture.
 
-use crate::analysis::{amplitude, embed, fnn, frf, lyapunov, mutual, poincare, spectrum};
-use crate::io::plot::Figure;
+use crate::analysis::{fnn, frf, lyapunov, spectrum};
 use crate::io::series::{Column, Table};
+use crate::study::analyze;
 use crate::study::windows::{self, Band};
-use serde_json::json;
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -317,29 +315,32 @@ fn sampling(l: &Loaded, input: &Input, dt: Option<f64>) -> Result<f64, String> {
     Ok((t[t.len() - 1] - t[0]) / (t.len() - 1) as f64)
 }
 
-fn write_csv(path: &Option<PathBuf>, text: String) -> Result<(), String> {
-    if let Some(p) = path {
-        std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+/// Print a report (JSON with `--json`), write its curve to `--csv` and its figure to
+/// `--plot`.
+fn report(input: &Input, r: analyze::Report) -> Result<(), String> {
+    if let Some(p) = &input.csv {
+        std::fs::write(p, &r.table).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
     }
-    Ok(())
-}
-
-fn plot(path: &Option<PathBuf>, fig: impl FnOnce() -> Figure) -> Result<(), String> {
-    match path {
-        Some(p) => fig().save(p),
-        None => Ok(()),
+    if let Some(p) = &input.plot {
+        match &r.figure {
+            Some(f) => f.save(p)?,
+            None => {
+                return Err(format!(
+                    "--plot {}: this method gives a number, not a curve",
+                    p.display()
+                ))
+            }
+        }
     }
-}
-
-fn emit(json_mode: bool, value: serde_json::Value, human: String) {
-    if json_mode {
+    if input.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&value).expect("serialises")
+            serde_json::to_string_pretty(&r.json).expect("serialises")
         );
     } else {
-        print!("{human}");
+        print!("{}", r.human);
     }
+    Ok(())
 }
 
 pub fn main(a: Args) -> Result<i32, String> {
@@ -351,18 +352,7 @@ pub fn main(a: Args) -> Result<i32, String> {
             transient,
             band,
             peaks,
-        } => {
-            let band = Band::parse(&band).map_err(|e| format!("--band: {e}"))?;
-            for dir in &runs {
-                let rec = crate::io::record::read(dir)?;
-                let rows = windows::windows(&rec, window, transient, &band, peaks)
-                    .map_err(|e| format!("{}: {e}", dir.display()))?;
-                println!(
-                    "{}",
-                    windows::windows_table(&dir.display().to_string(), &rec, &band, &rows)
-                );
-            }
-        }
+        } => window_tables(&runs, window, transient, &band, peaks)?,
         Method::States {
             runs,
             window,
@@ -378,16 +368,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                 above,
                 below,
             };
-            for dir in &runs {
-                let rec = crate::io::record::read(dir)?;
-                let (ws, means) = windows::states(&rec, window, transient, &rule)
-                    .map_err(|e| format!("{}: {e}", dir.display()))?;
-                let name = format!("{} (f = {} Hz)", dir.display(), rec.frequency_hz);
-                println!(
-                    "{}",
-                    windows::states_table(&name, &rule, transient, &ws, &means)
-                );
-            }
+            state_tables(&runs, window, transient, &rule)?
         }
         Method::Spectrum {
             input,
@@ -403,53 +384,8 @@ pub fn main(a: Args) -> Result<i32, String> {
             } else {
                 spectrum::Window::Rectangular
             };
-            let s = spectrum::spectrum(&l.values, dt, w, freq, min_peak).map_err(e)?;
-            let mut csv = String::from("f_hz,amplitude\n");
-            for (f, v) in s.frequency_hz.iter().zip(&s.amplitude) {
-                let _ = writeln!(csv, "{f},{v}");
-            }
-            write_csv(&input.csv, csv)?;
-            plot(&input.plot, || {
-                let mut f = Figure::new(
-                    &format!("Amplitude spectrum of {}", l.name),
-                    "frequency (Hz)",
-                    "amplitude",
-                );
-                f.log_y = true;
-                f.line(
-                    &l.name,
-                    s.frequency_hz
-                        .iter()
-                        .cloned()
-                        .zip(s.amplitude.iter().cloned())
-                        .skip(1)
-                        .collect(),
-                )
-            })?;
-            let mut h = format!(
-                "spectrum of {} ({} points, dt = {dt:e} s): resolution {:.4} Hz, {} window\n",
-                l.name,
-                l.values.len(),
-                s.resolution_hz,
-                window
-            );
-            for p in s.peaks.iter().take(12) {
-                let _ = writeln!(
-                    h,
-                    "  {:10.4} Hz  amplitude {:.4e}  {}",
-                    p.frequency_hz,
-                    p.amplitude,
-                    serde_json::to_value(&p.kind)
-                        .ok()
-                        .and_then(|v| v["kind"].as_str().map(String::from))
-                        .unwrap_or_default()
-                );
-            }
-            emit(
-                input.json,
-                json!({"column": l.name, "dt_s": dt, "resolution_hz": s.resolution_hz, "peaks": s.peaks}),
-                h,
-            );
+            let r = analyze::spectrum(&l.values, &l.name, dt, w, freq, min_peak).map_err(e)?;
+            report(&input, r)?;
         }
         Method::Poincare {
             input,
@@ -465,98 +401,16 @@ pub fn main(a: Args) -> Result<i32, String> {
                 .as_deref()
                 .map(|c| other_column(&l, &input, c))
                 .transpose()?;
-            if !(freq.is_finite() && freq > 0.0) {
-                return Err(format!("--freq {freq} must be a finite number > 0"));
-            }
-            let s =
-                poincare::section(&t, &l.values, v.as_deref(), 1.0 / freq, t0, tol).map_err(e)?;
-            let mut csv = String::from("t,z,z_dot,z_next\n");
-            for k in 0..s.z.len() {
-                let _ = writeln!(
-                    csv,
-                    "{},{},{},{}",
-                    s.t[k],
-                    s.z[k],
-                    s.z_dot[k],
-                    s.z.get(k + 1).map_or(String::new(), |z| z.to_string())
-                );
-            }
-            write_csv(&input.csv, csv)?;
-            plot(&input.plot, || {
-                Figure::new(
-                    &format!("Poincaré section at f = {freq} Hz"),
-                    &l.name,
-                    "velocity",
-                )
-                .scatter(
-                    "section",
-                    s.z.iter().cloned().zip(s.z_dot.iter().cloned()).collect(),
-                )
-            })?;
-            let return_map: Vec<[f64; 2]> = s.z.windows(2).map(|w| [w[0], w[1]]).collect();
-            let h = format!("Poincaré section of {} at T = 1/{freq} s: {} points; {:?}; interpolation error ≤ {:.2e}\n", l.name, s.z.len(), s.verdict, s.interpolation_error);
-            emit(
-                input.json,
-                json!({"column": l.name, "points": s.z.len(), "verdict": s.verdict, "interpolation_error": s.interpolation_error, "z": s.z, "z_dot": s.z_dot, "return_map": return_map}),
-                h,
-            );
+            let r = analyze::poincare(&t, &l.values, v.as_deref(), &l.name, freq, t0, tol)
+                .map_err(e)?;
+            report(&input, r)?;
         }
         Method::Embed { input, dim, delay } => {
             let l = load(&input)?;
-            let v = embed::delay_vectors(&l.values, dim, delay).map_err(e)?;
-            let mut csv = (0..dim)
-                .map(|k| format!("x{k}"))
-                .collect::<Vec<_>>()
-                .join(",")
-                + "\n";
-            for row in &v {
-                csv.push_str(
-                    &row.iter()
-                        .map(|x| x.to_string())
-                        .collect::<Vec<_>>()
-                        .join(","),
-                );
-                csv.push('\n');
-            }
-            write_csv(&input.csv, csv)?;
-            plot(&input.plot, || {
-                // 2-D: (x_n, x_{n+τ}); 3-D: an oblique projection of (x_n, x_{n+τ}, x_{n+2τ}).
-                let pts = v
-                    .iter()
-                    .map(|r| {
-                        if dim >= 3 {
-                            (r[0] + 0.5 * r[2], r[1] + 0.35 * r[2])
-                        } else if dim == 2 {
-                            (r[0], r[1])
-                        } else {
-                            (r[0], 0.0)
-                        }
-                    })
-                    .collect();
-                Figure::new(
-                    &format!("Delay embedding of {}, m = {dim}, τ = {delay}", l.name),
-                    if dim >= 3 {
-                        "x(n) + 0.5 x(n+2τ)"
-                    } else {
-                        "x(n)"
-                    },
-                    if dim >= 3 {
-                        "x(n+τ) + 0.35 x(n+2τ)"
-                    } else {
-                        "x(n+τ)"
-                    },
-                )
-                .line("attractor", pts)
-            })?;
-            emit(
-                input.json,
-                json!({"column": l.name, "dim": dim, "delay": delay, "vectors": v.len()}),
-                format!(
-                    "{} delay vectors of dimension {dim}, delay {delay} from {}\n",
-                    v.len(),
-                    l.name
-                ),
-            );
+            report(
+                &input,
+                analyze::embed(&l.values, &l.name, dim, delay).map_err(e)?,
+            )?;
         }
         Method::Mutual {
             input,
@@ -564,39 +418,8 @@ pub fn main(a: Args) -> Result<i32, String> {
             max_delay,
         } => {
             let l = load(&input)?;
-            let m = mutual::mutual(&l.values, bins, max_delay).map_err(e)?;
-            let mut rows = format!("#shannon= {:e}\n", m.shannon);
-            for (t, i) in m.curve.iter().enumerate() {
-                let _ = writeln!(rows, "{t} {i:e}");
-            }
-            write_csv(&input.csv, rows.clone())?;
-            plot(&input.plot, || {
-                Figure::new(
-                    &format!("Mutual information of {}", l.name),
-                    "delay τ (samples)",
-                    "I(τ) (nats)",
-                )
-                .line(
-                    "I(τ)",
-                    m.curve
-                        .iter()
-                        .enumerate()
-                        .map(|(t, i)| (t as f64, *i))
-                        .collect(),
-                )
-            })?;
-            let first = match m.first_minimum {
-                Some(t) => format!("first minimum at τ = {t}"),
-                None => format!("warning: no minimum up to τ = {max_delay}; raise -D"),
-            };
-            emit(
-                input.json,
-                json!({"column": l.name, "bins": bins, "shannon": m.shannon, "first_minimum": m.first_minimum, "curve": m.curve}),
-                format!(
-                    "mutual information of {} ({bins} boxes): {first}\n{rows}",
-                    l.name
-                ),
-            );
+            let r = analyze::mutual(&l.values, &l.name, bins, max_delay).map_err(e)?;
+            report(&input, r)?;
         }
         Method::Fnn {
             input,
@@ -623,41 +446,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                 threshold,
                 threads: threads.unwrap_or_else(all_cores),
             };
-            let f = fnn::false_nearest(&l.values, &p).map_err(e)?;
-            let mut rows = String::new();
-            for r in &f.fractions {
-                let _ = writeln!(
-                    rows,
-                    "{} {:e} {:e} {:e}",
-                    r.dim, r.fraction, r.mean_distance, r.rms_distance
-                );
-            }
-            write_csv(&input.csv, rows.clone())?;
-            plot(&input.plot, || {
-                Figure::new(
-                    &format!("False nearest neighbours of {}", l.name),
-                    "embedding dimension m",
-                    "fraction of false neighbours",
-                )
-                .line(
-                    &format!("R = {ratio}"),
-                    f.fractions
-                        .iter()
-                        .map(|r| (r.dim as f64, r.fraction))
-                        .collect(),
-                )
-                .line(
-                    &format!("R = {dim_ratio}"),
-                    f.dimension_fractions
-                        .iter()
-                        .map(|r| (r.dim as f64, r.fraction))
-                        .collect(),
-                )
-            })?;
-            let dimension = f
-                .dimension
-                .map_or("none found up to -M".into(), |d| d.to_string());
-            emit(input.json, json!({"column": l.name, "dimension": f.dimension, "rule": f.rule, "fractions": f.fractions, "dimension_fractions": f.dimension_fractions}), format!("false nearest neighbours of {} (τ = {delay}, R = {ratio}; m fraction <d> sqrt<d²>):\n{rows}embedding dimension: {dimension} ({})\n", l.name, f.rule));
+            report(&input, analyze::fnn(&l.values, &l.name, &p).map_err(e)?)?;
         }
         Method::Lyapunov {
             input,
@@ -687,68 +476,10 @@ pub fn main(a: Args) -> Result<i32, String> {
                 reference_points: reference,
                 threads: threads.unwrap_or_else(all_cores),
             };
-            let curves = lyapunov::kantz_curves(&l.values, &p).map_err(e)?;
-            let f = lyapunov::fit(&curves);
-            let mut blocks = String::new();
-            for c in &curves {
-                let _ = writeln!(blocks, "#epsilon= {:e}  dim= {}", c.eps, c.dim);
-                for (k, (s, n)) in c.s.iter().zip(&c.count).enumerate() {
-                    if *n > 0 {
-                        let _ = writeln!(blocks, "{k} {s:e} {n}");
-                    }
-                }
-                blocks.push('\n');
-            }
-            write_csv(&input.csv, blocks)?;
-            plot(&input.plot, || {
-                let mut fig = Figure::new(
-                    &format!("Kantz S(Δn) of {}", l.name),
-                    "Δn (samples)",
-                    "S(Δn)",
-                );
-                for c in &curves {
-                    fig = fig.line(
-                        &format!("ε={:.2e} m={}", c.eps, c.dim),
-                        c.s.iter()
-                            .enumerate()
-                            .map(|(k, s)| (k as f64, *s))
-                            .collect(),
-                    );
-                }
-                fig
-            })?;
-            let per_second = match (f.lambda_per_sample, dt_s) {
-                (Some(l), Some(d)) => Some(l / d),
-                _ => None,
-            };
-            let mut h = format!(
-                "Kantz exponent of {}: {} ({})\n",
-                l.name,
-                f.verdict.describe(),
-                f.reason
-            );
-            if let (Some(lam), Some(u)) = (f.lambda_per_sample, f.uncertainty_per_sample) {
-                let _ = writeln!(
-                    h,
-                    "  λ = {lam:.5} ± {u:.5} per sample{}",
-                    per_second.map_or(String::new(), |s| format!(
-                        " = {s:.4} ± {:.4} per second",
-                        u / dt_s.unwrap_or(1.0)
-                    ))
-                );
-            }
-            for c in &f.curves {
-                let _ = writeln!(
-                    h,
-                    "  ε = {:.3e} m = {}: region {:?}, slope {:.5}/sample, rise {:.2} nats",
-                    c.eps, c.dim, c.region, c.slope_per_sample, c.rise
-                );
-            }
-            emit(
-                input.json,
-                json!({"column": l.name, "verdict": f.verdict, "reason": f.reason, "lambda_per_sample": f.lambda_per_sample, "lambda_per_second": per_second, "uncertainty_per_sample": f.uncertainty_per_sample, "curves": f.curves}),
-                h,
-            );
+            report(
+                &input,
+                analyze::lyapunov(&l.values, &l.name, &p, dt_s).map_err(e)?,
+            )?;
         }
         Method::FrfFit {
             input,
@@ -774,61 +505,10 @@ pub fn main(a: Args) -> Result<i32, String> {
             } else {
                 frf::Weighting::Absolute
             };
-            let one = frf::fit(&f, &l.values, &model, frf::FitMode::MassOnly, w).map_err(e)?;
-            let two = frf::fit(&f, &l.values, &model, frf::FitMode::MassAndDamping, w);
-            plot(&input.plot, || {
-                let lo = f.iter().cloned().fold(f64::INFINITY, f64::min);
-                let hi = f.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-                let grid: Vec<f64> = (0..400)
-                    .map(|k| lo + (hi - lo) * k as f64 / 399.0)
-                    .collect();
-                let curve = |m: f64, c: f64| {
-                    grid.iter()
-                        .map(|&fi| {
-                            (
-                                fi,
-                                frf::response(&model, m, c, 2.0 * std::f64::consts::PI * fi),
-                            )
-                        })
-                        .collect()
-                };
-                let mut fig =
-                    Figure::new("Frequency response: data and eq. 4 fits", "f (Hz)", "X (m)")
-                        .scatter(
-                            "data",
-                            f.iter().cloned().zip(l.values.iter().cloned()).collect(),
-                        )
-                        .line(
-                            &format!("M_eff = {:.4} kg (C fixed)", one.m_eff),
-                            curve(one.m_eff, damping),
-                        );
-                if let Ok(t) = &two {
-                    fig = fig.line(
-                        &format!("M_eff = {:.4}, C_eff = {:.3}", t.m_eff, t.c_eff),
-                        curve(t.m_eff, t.c_eff),
-                    );
-                }
-                fig.log_y = true;
-                fig
-            })?;
-            let mut h = format!("FRF fit of eq. 4 to {} points ({weighting} residuals):\n  M_eff = {:.5} ± {:.5} kg with K = {stiffness}, U = {base_amplitude}, C = {damping} fixed (rms residual {:.3e})\n", f.len(), one.m_eff, one.m_eff_se, one.residual_rms);
-            match &two {
-                Ok(t) => {
-                    let _ = writeln!(h, "  M_eff = {:.5} ± {:.5} kg, C_eff = {:.4} ± {:.4} N s/m jointly (rms residual {:.3e}, condition {:.1e})", t.m_eff, t.m_eff_se, t.c_eff, t.c_eff_se, t.residual_rms, t.condition);
-                }
-                Err(err) => {
-                    let _ = writeln!(h, "  (M_eff, C_eff) jointly: {err}");
-                }
-            }
-            let two_json = match &two {
-                Ok(t) => json!(t),
-                Err(err) => json!({"error": err.to_string()}),
-            };
-            emit(
-                input.json,
-                json!({"m_eff": one.m_eff, "m_eff_se": one.m_eff_se, "mass_only": one, "c_eff": two.as_ref().ok().map(|t| t.c_eff), "c_eff_se": two.as_ref().ok().map(|t| t.c_eff_se), "mass_and_damping": two_json}),
-                h,
-            );
+            report(
+                &input,
+                analyze::frf_fit(&f, &l.values, &model, w).map_err(e)?,
+            )?;
         }
         Method::Amplitude {
             input,
@@ -837,12 +517,52 @@ pub fn main(a: Args) -> Result<i32, String> {
         } => {
             let l = load(&input)?;
             let t = other_column(&l, &input, &time_column)?;
-            let a = amplitude::amplitude(&t, &l.values, 2.0 * std::f64::consts::PI * freq)
-                .map_err(e)?;
-            emit(input.json, json!(a), format!("amplitude of {} at {freq} Hz: half peak-to-peak {:.6e}, first harmonic {:.6e} (phase {:.4} rad, mean {:.6e}, residual rms {:.3e})\n", l.name, a.half_peak_to_peak, a.first_harmonic, a.phase_rad, a.mean, a.residual_rms));
+            report(
+                &input,
+                analyze::amplitude(&t, &l.values, &l.name, freq).map_err(e)?,
+            )?;
         }
     }
     Ok(0)
+}
+
+/// `pdamp analyze windows`: each run's table.
+fn window_tables(
+    runs: &[PathBuf],
+    window: f64,
+    transient: f64,
+    band: &str,
+    peaks: usize,
+) -> Result<(), String> {
+    let band = Band::parse(band).map_err(|e| format!("--band: {e}"))?;
+    for dir in runs {
+        let rec = crate::io::record::read(dir)?;
+        let rows = windows::windows(&rec, window, transient, &band, peaks)
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        let name = dir.display().to_string();
+        println!("{}", windows::windows_table(&name, &rec, &band, &rows));
+    }
+    Ok(())
+}
+
+/// `pdamp analyze states`: each run's windows and states.
+fn state_tables(
+    runs: &[PathBuf],
+    window: f64,
+    transient: f64,
+    rule: &windows::StateRule,
+) -> Result<(), String> {
+    for dir in runs {
+        let rec = crate::io::record::read(dir)?;
+        let (ws, means) = windows::states(&rec, window, transient, rule)
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        let name = format!("{} (f = {} Hz)", dir.display(), rec.frequency_hz);
+        println!(
+            "{}",
+            windows::states_table(&name, rule, transient, &ws, &means)
+        );
+    }
+    Ok(())
 }
 
 /// The default of `--threads`: every core this process may use.

@@ -14,6 +14,7 @@
 //! assert_eq!((f.len(), f[0], f[59]), (60, 0.5, 30.0));
 //! ```
 
+pub mod analyze;
 pub mod auto;
 pub mod bed;
 pub mod chart;
