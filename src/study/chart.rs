@@ -236,15 +236,69 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
         report: bed_report,
         from_cache: true,
     };
-    let mut failure: BTreeMap<Variant, (f64, String)> = BTreeMap::new();
+    let mut failure = Failures::new();
 
-    // Costs first, alone on the machine's pdamp side: one core, nothing else of ours running.
+    let costs = costs(o, &plan, &base, &bed.state, &dts, interrupt, &mut failure)?;
+
+    let mut points = Vec::new();
+    collision_points(o, scene, &dts, interrupt, &mut failure, &mut points)?;
+    drift_points(o, scene, &plan, &dts, interrupt, &mut failure, &mut points)?;
+
+    let mut tasks = long_tasks(o, &plan, &dts);
+    // Cheapest first within a kind is not needed; the most expensive first keeps both cores
+    // busy to the end.
+    tasks.sort_by(|a, b| b.cost().total_cmp(&a.cost()));
+    say(
+        o,
+        &format!(
+            "{} runs (settling, driven, regime), {} at a time …",
+            tasks.len(),
+            o.jobs
+        ),
+    );
+    let results = run_tasks(&tasks, &base, &bed, &plan, o, interrupt)?;
+
+    settled_points(&results, &plan, &base, &mut failure, &mut points);
+    driven_points(&results, &plan, &mut failure, &mut points);
+    regime_points(&results, &plan, &mut points);
+
+    let instability = instabilities(o, &dts, &failure, &report);
+    let orders = orders_of(&points);
+    let mut c = Chart {
+        quick: o.quick,
+        grains: plan.grains,
+        points,
+        costs,
+        instability,
+        orders,
+        choices: vec![],
+        wall_s: 0.0,
+    };
+    c.choices = choices(&c, &dts);
+    c.wall_s = started.elapsed().as_secs_f64();
+    Ok(c)
+}
+
+/// Per variant, the smallest δt it failed at and how.
+type Failures = BTreeMap<Variant, (f64, String)>;
+
+/// The cost of every variant on the ladder, and what the physics switches save, on the
+/// shaken bed; one core, nothing else of ours running.
+fn costs(
+    o: &ChartOptions,
+    plan: &Plan7,
+    base: &Scene,
+    bed: &State,
+    dts: &[f64],
+    interrupt: &AtomicBool,
+    failure: &mut Failures,
+) -> Result<Vec<Cost>, String> {
     say(o, "cost on the shaken bed (one core) …");
     let mut costs = Vec::new();
     for v in o.variants.iter().copied() {
-        for &dt in &dts {
+        for &dt in dts {
             check(interrupt)?;
-            match probe(&v.apply(&base), &bed.state, dt, plan.probe_s) {
+            match probe(&v.apply(base), bed, dt, plan.probe_s) {
                 Ok((wall, ps)) => costs.push(Cost {
                     variant: v,
                     physics: "all".into(),
@@ -253,7 +307,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                     particle_steps_per_s: ps,
                 }),
                 Err(e) => {
-                    note_failure(v, dt, &format!("shaken bed: {e}"), &mut failure);
+                    note_failure(v, dt, &format!("shaken bed: {e}"), failure);
                     break;
                 }
             }
@@ -262,11 +316,11 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
     // What the physics switches save (SPEC: the engine does not pay for what is off).
     for (name, friction, rotation) in [("no rotation", true, false), ("no friction", false, false)]
     {
-        let mut s = Variant::VerletPredicted.apply(&base);
+        let mut s = Variant::VerletPredicted.apply(base);
         s.physics.friction = friction;
         s.physics.rotation = rotation;
         for dt in [PAPER_DT_S, 4.0 * PAPER_DT_S] {
-            if let Ok((wall, ps)) = probe(&s, &bed.state, dt, plan.probe_s) {
+            if let Ok((wall, ps)) = probe(&s, bed, dt, plan.probe_s) {
                 costs.push(Cost {
                     variant: Variant::VerletPredicted,
                     physics: name.into(),
@@ -278,7 +332,18 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
         }
     }
 
-    let mut points = Vec::new();
+    Ok(costs)
+}
+
+/// The pair and wall collisions of every variant on the ladder against the ODE reference.
+fn collision_points(
+    o: &ChartOptions,
+    scene: &Scene,
+    dts: &[f64],
+    interrupt: &AtomicBool,
+    failure: &mut Failures,
+    points: &mut Vec<Point>,
+) -> Result<(), String> {
     say(o, "collisions against the ODE reference …");
     for v in o.variants.iter().copied() {
         let s = v.apply(scene);
@@ -286,7 +351,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
             let tag = if pair == Pair::Pp { "pp" } else { "pw" };
             for speed in SPEEDS {
                 let want = ode::reference_for(&s, pair == Pair::Pw, true, speed);
-                for &dt in &dts {
+                for &dt in dts {
                     check(interrupt)?;
                     let (e_name, t_name) = (
                         format!("e {tag} {speed} m/s"),
@@ -308,13 +373,13 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                         Ok(_) => {
                             let why = format!("{tag} {speed} m/s: no separation");
                             points.push(failed("collision e", &e_name, v, dt, &why));
-                            note_failure(v, dt, &why, &mut failure);
+                            note_failure(v, dt, &why, failure);
                             break;
                         }
                         Err(e) => {
                             let why = format!("{tag} {speed} m/s: {e}");
                             points.push(failed("collision e", &e_name, v, dt, &why));
-                            note_failure(v, dt, &why, &mut failure);
+                            note_failure(v, dt, &why, failure);
                             break;
                         }
                     }
@@ -323,10 +388,23 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
         }
     }
 
+    Ok(())
+}
+
+/// The energy drift of the undriven, frictionless, undamped box, every variant on the ladder.
+fn drift_points(
+    o: &ChartOptions,
+    scene: &Scene,
+    plan: &Plan7,
+    dts: &[f64],
+    interrupt: &AtomicBool,
+    failure: &mut Failures,
+    points: &mut Vec<Point>,
+) -> Result<(), String> {
     say(o, "undriven, frictionless, undamped box: energy drift …");
     for v in o.variants.iter().copied() {
         let (s, state) = undriven_box(&v.apply(scene), plan.drift_grains);
-        for &dt in &dts {
+        for &dt in dts {
             check(interrupt)?;
             let name = "energy drift, undriven box (1/s)";
             match drift(&s, &state, dt, plan.drift_s) {
@@ -336,20 +414,24 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                 Ok((_, growth)) => {
                     let why = format!("undriven box: energy grew by {:.1} %", 100.0 * growth);
                     points.push(failed("energy drift", name, v, dt, &why));
-                    note_failure(v, dt, &why, &mut failure);
+                    note_failure(v, dt, &why, failure);
                     break;
                 }
                 Err(e) => {
                     let why = format!("undriven box: {e}");
                     points.push(failed("energy drift", name, v, dt, &why));
-                    note_failure(v, dt, &why, &mut failure);
+                    note_failure(v, dt, &why, failure);
                     break;
                 }
             }
         }
     }
 
-    // The runs that take time, `jobs` at a time.
+    Ok(())
+}
+
+/// The runs that take time (settling, driven, regime), run `jobs` at a time.
+fn long_tasks(o: &ChartOptions, plan: &Plan7, dts: &[f64]) -> Vec<Task> {
     let mut tasks: Vec<Task> = Vec::new();
     for v in o.variants.iter().copied() {
         for &dt in &plan.settle_dts {
@@ -392,20 +474,18 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
             tasks.push(Task::Regime { dt, f });
         }
     }
-    // Cheapest first within a kind is not needed; the most expensive first keeps both cores
-    // busy to the end.
-    tasks.sort_by(|a, b| b.cost().total_cmp(&a.cost()));
-    say(
-        o,
-        &format!(
-            "{} runs (settling, driven, regime), {} at a time …",
-            tasks.len(),
-            o.jobs
-        ),
-    );
-    let results = run_tasks(&tasks, &base, &bed, &plan, o, interrupt)?;
+    tasks
+}
 
-    // Settled bed.
+/// The settled beds' height (against the finest δt, with the spread of other packings) and
+/// floor force (against the weight).
+fn settled_points(
+    results: &[TaskResult],
+    plan: &Plan7,
+    base: &Scene,
+    failure: &mut Failures,
+    points: &mut Vec<Point>,
+) {
     let weight = plan.grains as f64 * base.particle_mass() * base.physics.gravity_m_s2;
     let settled = |seed: u64| {
         results.iter().find_map(|(t, r)| match (t, r) {
@@ -431,7 +511,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
         .filter_map(settled)
         .map(|h| err(h, finest_height, true))
         .fold(None, |a: Option<f64>, e| Some(a.map_or(e, |a| a.max(e))));
-    for (t, r) in &results {
+    for (t, r) in results {
         if let Task::Settle {
             variant,
             dt,
@@ -467,13 +547,21 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                 Ok(_) => {}
                 Err(e) => {
                     points.push(failed("settled bed", "bed height", *variant, *dt, e));
-                    note_failure(*variant, *dt, &format!("settling: {e}"), &mut failure);
+                    note_failure(*variant, *dt, &format!("settling: {e}"), failure);
                 }
             }
         }
     }
+}
 
-    // Driven runs, against the finest δt of the default variant, with the measured spread.
+/// The driven runs' X, grain power and ledger residual against the finest δt of the default
+/// variant, with the spread measured by perturbed starts.
+fn driven_points(
+    results: &[TaskResult],
+    plan: &Plan7,
+    failure: &mut Failures,
+    points: &mut Vec<Point>,
+) {
     for &f in &plan.driven_hz {
         let get = |v: Variant, dt: f64, k: usize| {
             results.iter().find_map(|(t, r)| match (t, r) {
@@ -503,7 +591,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
             ("grain power", |m| m.power_w, true),
             ("ledger residual", |m| m.residual_rel, false),
         ];
-        for (t, r) in &results {
+        for (t, r) in results {
             let Task::Driven {
                 variant,
                 dt,
@@ -536,14 +624,16 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                     Ok(_) => {}
                     Err(e) => {
                         points.push(failed("driven", &obs, *variant, *dt, e));
-                        note_failure(*variant, *dt, &format!("driven {f} Hz: {e}"), &mut failure);
+                        note_failure(*variant, *dt, &format!("driven {f} Hz: {e}"), failure);
                     }
                 }
             }
         }
     }
+}
 
-    // Regime verdicts against the finest δt.
+/// The regime verdicts against the finest δt's.
+fn regime_points(results: &[TaskResult], plan: &Plan7, points: &mut Vec<Point>) {
     for &f in &plan.regime_hz {
         let verdict = |dt: f64| {
             results.iter().find_map(|(t, r)| match (t, r) {
@@ -579,9 +669,16 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
             }
         }
     }
+}
 
-    let instability = o
-        .variants
+/// Where each variant failed on the ladder, beside the bound of SPEC §3.
+fn instabilities(
+    o: &ChartOptions,
+    dts: &[f64],
+    failure: &Failures,
+    report: &stability::StabilityReport,
+) -> Vec<Instability> {
+    o.variants
         .iter()
         .map(|&v| {
             let failed = failure.get(&v).cloned();
@@ -600,8 +697,12 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
                 allowed_dt_s: report.allowed_dt_s,
             }
         })
-        .collect();
+        .collect()
+}
 
+/// The measured order per (observable, variant) where three or more points lie above the
+/// round-off floor.
+fn orders_of(points: &[Point]) -> Vec<(String, Variant, f64)> {
     let mut orders = Vec::new();
     let mut keys: Vec<(String, Variant)> = points
         .iter()
@@ -620,19 +721,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
             orders.push((obs, v, q));
         }
     }
-    let mut c = Chart {
-        quick: o.quick,
-        grains: plan.grains,
-        points,
-        costs,
-        instability,
-        orders,
-        choices: vec![],
-        wall_s: 0.0,
-    };
-    c.choices = choices(&c, &dts);
-    c.wall_s = started.elapsed().as_secs_f64();
-    Ok(c)
+    orders
 }
 
 /// For each variant, the largest rung up to which every driven and regime point meets the

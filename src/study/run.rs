@@ -391,6 +391,72 @@ fn new_summary(
     }
 }
 
+/// The last of a whole run's record: its last period, its tail and its header.
+fn finish_record(
+    scene: &Scene,
+    driver: &mut Driver,
+    out: &mut Outputs,
+    out_dir: &Path,
+) -> Result<(), String> {
+    if let (Some(rec), Some(files)) = (driver.recorder.take(), out.record.as_mut()) {
+        let (f_hz, h, stride, quiet) = (
+            rec.frequency_hz,
+            rec.output_interval_s,
+            rec.stride,
+            rec.quiet,
+        );
+        let mut failed = None;
+        let tail = rec.finish(&mut |e| {
+            if failed.is_none() {
+                failed = emit(files, e).err();
+            }
+        });
+        return match failed {
+            Some(e) => Err(format!("cannot write the record: {e}")),
+            None => files
+                .0
+                .flush()
+                .and_then(|_| files.1.flush())
+                .map_err(|e| format!("cannot write the record: {e}"))
+                .and_then(|_| count_rows(out_dir))
+                .and_then(|(periods, resampled)| {
+                    record::finish(
+                        out_dir,
+                        &record::header(
+                            &scene.hash(),
+                            f_hz,
+                            h,
+                            stride,
+                            quiet,
+                            periods,
+                            resampled,
+                            tail.len(),
+                        ),
+                        &tail,
+                    )
+                }),
+        };
+    }
+    Ok(())
+}
+
+/// After a failed write (a full disk, a file-size limit) that can leave half a row: the
+/// run's files cut back to whole rows, so that what was written stays readable (issue 8,
+/// item 3).
+fn trim_to_whole_rows_in(out_dir: &Path) {
+    for path in [
+        out_dir.join("series.csv"),
+        out_dir.join(record::PERIODS_FILE),
+        out_dir.join(record::RESAMPLED_FILE),
+    ] {
+        if path.exists() {
+            if let Err(e) = trim_to_whole_rows(&path) {
+                eprintln!("pdamp: {}: {e}", path.display());
+            }
+        }
+    }
+}
+
 /// The step loop of a fresh or a resumed run.
 #[allow(clippy::too_many_arguments)]
 fn drive(
@@ -498,73 +564,20 @@ fn drive(
         progress.finish();
     }
     if stop.is_none() {
-        // The run is whole: the record's last period, its tail and its header.
-        if let (Some(rec), Some(files)) = (driver.recorder.take(), out.record.as_mut()) {
-            let (f_hz, h, stride, quiet) = (
-                rec.frequency_hz,
-                rec.output_interval_s,
-                rec.stride,
-                rec.quiet,
-            );
-            let mut failed = None;
-            let tail = rec.finish(&mut |e| {
-                if failed.is_none() {
-                    failed = emit(files, e).err();
-                }
-            });
-            let done = match failed {
-                Some(e) => Err(format!("cannot write the record: {e}")),
-                None => files
-                    .0
-                    .flush()
-                    .and_then(|_| files.1.flush())
-                    .map_err(|e| format!("cannot write the record: {e}"))
-                    .and_then(|_| count_rows(&opts.out_dir))
-                    .and_then(|(periods, resampled)| {
-                        record::finish(
-                            &opts.out_dir,
-                            &record::header(
-                                &scene.hash(),
-                                f_hz,
-                                h,
-                                stride,
-                                quiet,
-                                periods,
-                                resampled,
-                                tail.len(),
-                            ),
-                            &tail,
-                        )
-                    }),
-            };
-            if let Err(e) = done {
-                stop = Some(e);
-            }
+        if let Err(e) = finish_record(scene, &mut driver, &mut out, &opts.out_dir) {
+            stop = Some(e);
         }
     }
     if let Err(e) = out.flush() {
         stop.get_or_insert(format!("cannot write the run's files: {e}"));
     }
     // Closed here, before any trim: a later drop would try the unwritten rows again.
-    let series_path = opts.out_dir.join("series.csv");
     drop(out);
     if stop
         .as_deref()
         .is_some_and(|s| s.starts_with("cannot write"))
     {
-        // A full disk or a file-size limit can leave half a row: cut back to whole rows, so
-        // what was written stays readable (issue 8, item 3).
-        for path in [
-            series_path.clone(),
-            opts.out_dir.join(record::PERIODS_FILE),
-            opts.out_dir.join(record::RESAMPLED_FILE),
-        ] {
-            if path.exists() {
-                if let Err(e) = trim_to_whole_rows(&path) {
-                    eprintln!("pdamp: {}: {e}", path.display());
-                }
-            }
-        }
+        trim_to_whole_rows_in(&opts.out_dir);
     }
     let wall = started.elapsed().as_secs_f64();
     let last = engine.sample(&driver.start);
