@@ -9,7 +9,7 @@
 
 use pdamp::dem::observe::SecondHalf;
 use pdamp::dem::DemEngine;
-use pdamp::dem::{prepare, Engine};
+use pdamp::dem::{prepare, ReferenceEngine};
 use pdamp::scene::Scene;
 use std::path::Path;
 
@@ -31,8 +31,8 @@ fn main() -> Result<(), String> {
 
     let cache = pdamp::io::cache::default_dir();
     let (bed, _report, _from_cache) = pdamp::study::bed::settled(&scene, &cache, |_, _| true)?;
-    let mut engine =
-        Engine::new(&scene, prepare::lumped_start(&scene, &bed)).map_err(|e| e.to_string())?;
+    let mut engine = ReferenceEngine::new(&scene, prepare::lumped_start(&scene, &bed))
+        .map_err(|e| e.to_string())?;
     let at_start = engine.energies();
     // X as the run driver measures it: half peak-to-peak of z over the second half.
     let mut second_half = SecondHalf::new(steps / 2);

@@ -95,7 +95,7 @@ impl Integrator {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum EngineKind {
-    /// `dem::integrator::Engine`: the deliberately simple engine every reference file rests on.
+    /// `dem::reference::ReferenceEngine`: the deliberately simple engine every reference file rests on.
     #[default]
     Reference,
     /// `dem::fast::FastEngine`: a row per grain in cell order, a 4-lane pair kernel,

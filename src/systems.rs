@@ -246,7 +246,7 @@ pub const VDP_TORUS: Flow = Flow {
 
 /// How the twins of a [`Flow`] are run.
 #[derive(Clone, Copy, Debug)]
-pub struct TwinPlan {
+pub struct KnownTwinPlan {
     /// Pairs, each started from the reference trajectory `spacing` periods after the last.
     pub pairs: usize,
     pub spacing: f64,
@@ -263,10 +263,10 @@ pub struct TwinPlan {
     pub seed: u64,
 }
 
-/// The separations of [`TwinPlan::pairs`] twin pairs of `flow`, each normalised per observed
+/// The separations of [`KnownTwinPlan::pairs`] twin pairs of `flow`, each normalised per observed
 /// variable by its spread along the reference trajectory and combined as an RMS; with the
 /// sample interval (time units). Deterministic in `plan.seed`.
-pub fn twin_separations(flow: &Flow, plan: &TwinPlan) -> (Vec<Vec<f64>>, f64) {
+pub fn twin_separations(flow: &Flow, plan: &KnownTwinPlan) -> (Vec<Vec<f64>>, f64) {
     let dt = flow.period / plan.per_period as f64;
     let sub = 20;
     let h = dt / sub as f64;

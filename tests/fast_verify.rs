@@ -57,12 +57,12 @@ fn the_fast_engine_passes_every_collision_case() {
 #[test]
 #[ignore = "2 × 0.6 s of the paper scene: cargo test --release --test fast_verify -- --ignored"]
 fn the_fast_engine_passes_both_driven_cases() {
-    use pdamp::study::sweep::{self, Bed, Outcome, Plan};
+    use pdamp::study::sweep::{self, Outcome, Plan, SettledBed};
     use std::sync::atomic::AtomicBool;
     let base = Scene::paper();
     let cache = pdamp::io::cache::default_dir();
     let (state, report, _) = pdamp::study::bed::settled(&base, &cache, |_, _| true).unwrap();
-    let bed = Bed {
+    let bed = SettledBed {
         state,
         report,
         from_cache: true,
@@ -110,7 +110,7 @@ fn the_fast_engine_passes_both_driven_cases() {
 #[test]
 #[ignore = "≈ 15 core-minutes: cargo test --release --test fast_verify -- --ignored"]
 fn steady_statistics_agree_within_the_chaotic_spread() {
-    use pdamp::study::sweep::{self, Bed, Outcome, Plan};
+    use pdamp::study::sweep::{self, Outcome, Plan, SettledBed};
     use std::sync::atomic::AtomicBool;
     let base = Scene::paper();
     let cache = pdamp::io::cache::default_dir();
@@ -120,7 +120,7 @@ fn steady_statistics_agree_within_the_chaotic_spread() {
         s.primary.motion = pdamp::scene::Motion::Coupled;
         s.run.dt_s = 1.75e-7;
         s.run.duration_s = 3.0;
-        let mut bed = Bed {
+        let mut bed = SettledBed {
             state: state.clone(),
             report,
             from_cache: true,

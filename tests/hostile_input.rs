@@ -81,7 +81,7 @@ proptest! {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("case.csv");
         std::fs::write(&p, &text).unwrap();
-        let _ = pdamp::liggghts::reference::parse(&p);
+        let _ = pdamp::liggghts::committed::parse(&p);
     }
 }
 
@@ -232,7 +232,7 @@ fn fuzz_seeds_read_and_regressions_are_answered() {
             "liggghts_dump" => {
                 pdamp::liggghts::cases::parse_dump(text, "f", 2, 8.75e-8).map(|_| ())
             }
-            "liggghts_reference" => pdamp::liggghts::reference::parse_text(text, "f").map(|_| ()),
+            "liggghts_reference" => pdamp::liggghts::committed::parse_text(text, "f").map(|_| ()),
             "checkpoint" => pdamp::io::checkpoint::parse(text, "f").map(|_| ()),
             other => panic!("no reader for fuzz target {other}"),
         }

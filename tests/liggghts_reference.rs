@@ -1,7 +1,7 @@
 //! Invariant: pdamp agrees with LIGGGHTS 3.8 on the same enclosure, contact law, time step and
 //! initial state, using the reference data committed in reference/liggghts/ (made by
 //! `pdamp liggghts regen` from decks pdamp writes): to round-off with LIGGGHTS' conventions,
-//! and within the explained convention differences with pdamp's (src/liggghts/reference.rs).
+//! and within the explained convention differences with pdamp's (src/liggghts/committed.rs).
 //! The reference inputs are re-hashed from pdamp's own setup, so stale data is reported, not
 //! compared. The shaken and the coupled box (chaotic) are compared by steady-state statistics
 //! of three-run ensembles within their measured spread (in full with `--ignored`); by default
@@ -14,7 +14,7 @@
 use pdamp::dem::collide::{collide, Pair};
 use pdamp::dem::{DemEngine, State};
 use pdamp::liggghts::cases::{self, Kind};
-use pdamp::liggghts::{reference, steady};
+use pdamp::liggghts::{committed, steady};
 use pdamp::scene::{DampingVelocity, Scene};
 use std::path::Path;
 use std::sync::OnceLock;
@@ -55,13 +55,13 @@ fn check(name: &str) {
     let case = cases::find(name).unwrap();
     let bed = case.kind.needs_settled_bed().then(bed);
     let setups = cases::ensemble(&case, &scene, bed).unwrap();
-    let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
+    let r = committed::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
     assert!(
         r.liggghts_version.contains("3.8.0"),
         "{}",
         r.liggghts_version
     );
-    let rows = reference::compare(&case, &setups, &r).unwrap();
+    let rows = committed::compare(&case, &setups, &r).unwrap();
     assert!(!rows.is_empty());
     for row in &rows {
         assert!(
@@ -134,8 +134,8 @@ fn shaken_box_references_are_fresh() {
 fn fresh_ensemble(name: &str) -> Vec<Vec<(String, f64)>> {
     let case = cases::find(name).unwrap();
     let setups = cases::ensemble(&case, &Scene::paper(), Some(bed())).unwrap();
-    let r = reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
-    reference::check_fresh(&case, &setups, &r).unwrap();
+    let r = committed::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
+    committed::check_fresh(&case, &setups, &r).unwrap();
     let runs = steady::runs_of(&r.values).unwrap();
     assert_eq!(runs.len(), steady::ENSEMBLE, "{name}");
     runs
@@ -172,7 +172,7 @@ fn coupled_box_reference_is_fresh_and_the_grains_damp_it() {
     let runs = fresh_ensemble("coupled-15");
     let x_of = |values: &[(String, f64)]| values.iter().find(|(q, _)| q == "x_m").unwrap().1;
     let empty = x_of(
-        &reference::parse(Path::new("reference/liggghts/coupled-empty-15.csv"))
+        &committed::parse(Path::new("reference/liggghts/coupled-empty-15.csv"))
             .unwrap()
             .values,
     );
@@ -234,7 +234,7 @@ fn live_liggghts_reproduces_the_committed_reference() {
         pdamp::liggghts::runner::run(pdamp::liggghts::Peer::Liggghts, &dir, "in.case").unwrap();
         let live = cases::evaluate(&case, &setup, &cases::read(&setup, &dir).unwrap()).unwrap();
         let committed =
-            reference::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
+            committed::parse(Path::new(&format!("reference/liggghts/{name}.csv"))).unwrap();
         assert_eq!(
             live, committed.values,
             "{name}: live LIGGGHTS differs from the committed reference"
@@ -290,7 +290,7 @@ fn live_liggghts_coupled_proxy_has_no_lag() {
         &setup.scene,
         pdamp::liggghts::setup::Conventions::Liggghts,
     );
-    let mut engine = pdamp::dem::Engine::new(&scene, setup.state.clone()).unwrap();
+    let mut engine = pdamp::dem::ReferenceEngine::new(&scene, setup.state.clone()).unwrap();
     let mut gap = vec![0.0];
     for z in &liggghts {
         engine.step().unwrap();
@@ -336,7 +336,7 @@ fn live_liggghts_mpi_reproduces_the_settled_bed() {
         "LIGGGHTS did not report two processes:\n{log}"
     );
     let live = cases::evaluate(&case, &setup, &cases::read(&setup, &dir).unwrap()).unwrap();
-    let committed = reference::parse(Path::new("reference/liggghts/settled-bed.csv")).unwrap();
+    let committed = committed::parse(Path::new("reference/liggghts/settled-bed.csv")).unwrap();
     for ((q, l), (_, c)) in live.iter().zip(&committed.values) {
         assert!(
             (l - c).abs() <= 0.01 * c.abs(),

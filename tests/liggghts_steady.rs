@@ -6,15 +6,15 @@
 //! accepts garbage, an ensemble whose runs are merged or reordered.
 
 use pdamp::liggghts::setup::Shake;
-use pdamp::liggghts::steady::{self, Record};
+use pdamp::liggghts::steady::{self, SteadyTrace};
 use proptest::prelude::*;
 
 /// A record of a bed whose centre rises and falls as c + b sin ωt on a box at rest, with a
 /// constant force and power, sampled every δt·EVERY.
-fn synthetic(shake: &Shake, c: f64, b: f64, force: f64, power: f64) -> Record {
+fn synthetic(shake: &Shake, c: f64, b: f64, force: f64, power: f64) -> SteadyTrace {
     let step = 8.75e-8 * pdamp::liggghts::setup::EVERY as f64;
     let n = ((shake.transient_s + shake.window_s) / step).round() as usize;
-    let mut r = Record::default();
+    let mut r = SteadyTrace::default();
     for k in 1..=n {
         let t = k as f64 * step;
         r.t.push(t);

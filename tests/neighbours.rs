@@ -44,7 +44,7 @@ proptest! {
         prop_assert_eq!(p.len(), list.pairs().len());
         // Move everything by less than skin/2 (norm ≤ 0.49 skin): the old list must still hold every contact.
         let moved: Vec<Vec3> = x.iter().zip(&moves).map(|(p, m)| p + Vec3::new(m.0, m.1, m.2) * (0.49 * skin / 3f64.sqrt())).collect();
-        prop_assert!(matches!(list.update(&moved, &walls, 0.0), pdamp::dem::neighbours::Check::Valid));
+        prop_assert!(matches!(list.update(&moved, &walls, 0.0), pdamp::dem::neighbours::ListStatus::Valid));
         prop_assert_eq!(contacts(&moved, list.pairs()), contacts(&moved, &brute_force_pairs(&moved, 2.0 * R)));
     }
 }

@@ -10,7 +10,9 @@
 //! two processes interleaving rows in one series.csv.
 
 use pdamp::analysis::poincare::SectionVerdict;
-use pdamp::study::sweep::{collect, open, parse_frequencies, run_local, Bed, Outcome, Plan, Start};
+use pdamp::study::sweep::{
+    collect, open, parse_frequencies, run_local, Outcome, Plan, SettledBed, Start,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
@@ -50,9 +52,9 @@ fn small_scene_file(dir: &Path) -> PathBuf {
     path
 }
 
-fn bed(scene: &pdamp::scene::Scene) -> Bed {
+fn bed(scene: &pdamp::scene::Scene) -> SettledBed {
     let (state, report) = pdamp::dem::prepare::settle(scene, |_, _| true).unwrap();
-    Bed {
+    SettledBed {
         state,
         report,
         from_cache: false,

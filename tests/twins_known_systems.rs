@@ -17,12 +17,12 @@
 
 use pdamp::analysis::fsle::{fsle, growth_law, still_growing, GrowthLaw, Reading};
 use pdamp::systems::{
-    twin_separations, Flow, TwinPlan, FORCED_CYCLE, LORENZ, ROSSLER, UEDA, VDP_TORUS,
+    twin_separations, Flow, KnownTwinPlan, FORCED_CYCLE, LORENZ, ROSSLER, UEDA, VDP_TORUS,
 };
 
 /// The growth law of 64 twin pairs of `flow`, followed for `horizon` periods.
 fn read(flow: &Flow, horizon: f64, noise: f64) -> Reading {
-    let plan = TwinPlan {
+    let plan = KnownTwinPlan {
         pairs: 64,
         spacing: 3.0,
         horizon,

@@ -7,7 +7,7 @@
 //! windows or the record reader that moves a committed number, and a README sentence that
 //! no longer says what the records give.
 
-use pdamp::study::windows::{self, Band, State, StateRule, WindowReading};
+use pdamp::study::windows::{self, Band, StateRule, WindowReading, WindowState};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -163,7 +163,7 @@ fn the_readme_quotes_the_states_of_the_13_hz_records() {
     };
     let runs = ["../f-013.000Hz", "seed2/f-013.000Hz", "seed3/f-013.000Hz"];
     let read3: Vec<_> = runs.iter().map(|r| read(r)).collect();
-    let means = |s: State, which: &[usize]| {
+    let means = |s: WindowState, which: &[usize]| {
         which
             .iter()
             .filter_map(|&k| read3[k].1.iter().find(|m| m.state == s).cloned())
@@ -171,7 +171,7 @@ fn the_readme_quotes_the_states_of_the_13_hz_records() {
     };
     // A over seeds 2 and 3: seed 1's one A window after the transient (15–20 s) holds its
     // switch to B, as its f/3 amplitude says (the README says so too).
-    let a = means(State::A, &[1, 2]);
+    let a = means(WindowState::A, &[1, 2]);
     says(&text, &format!(
         "≈ {} mm at f/3 and ≈ {} mm at f/2; {} floor and {} ceiling impacts a period; z_com rises to ≈ {} mm; the box moves {} mm half peak-to-peak",
         range(a.iter().map(|m| 1e3 * m.band_amplitude_m), 0),
@@ -181,12 +181,12 @@ fn the_readme_quotes_the_states_of_the_13_hz_records() {
         range(a.iter().map(|m| 1e3 * m.z_com_max_m), 0),
         range(a.iter().map(|m| 1e3 * m.box_half_peak_to_peak_m), 1),
     ));
-    let seed1_a = means(State::A, &[0]);
+    let seed1_a = means(WindowState::A, &[0]);
     says(&text, &format!(
         "seed 1's one A window after the transient (15–20 s), with {:.1} mm at f/3, holds its switch to B",
         1e3 * seed1_a[0].band_amplitude_m
     ));
-    let b = means(State::B, &[0, 1, 2]);
+    let b = means(WindowState::B, &[0, 1, 2]);
     says(
         &text,
         &format!(
@@ -197,7 +197,7 @@ fn the_readme_quotes_the_states_of_the_13_hz_records() {
             range(b.iter().map(|m| 1e3 * m.box_half_peak_to_peak_m), 2),
         ),
     );
-    let after_in = |k: usize, s: State| {
+    let after_in = |k: usize, s: WindowState| {
         read3[k]
             .0
             .iter()
@@ -209,19 +209,19 @@ fn the_readme_quotes_the_states_of_the_13_hz_records() {
         &text,
         &format!(
             "{} of its {} windows after the transient",
-            after_in(2, State::A),
+            after_in(2, WindowState::A),
             after(2)
         ),
     );
     // The start from rest: B in every window; the paper's δt: B in every window after 10 s.
     let (rest, _) = read("rest/f-013.000Hz");
-    assert!(rest.iter().all(|w| w.state == State::B));
+    assert!(rest.iter().all(|w| w.state == WindowState::B));
     says(
         &text,
         &format!("is in B in every one of its {} 5-s windows", rest.len()),
     );
     let (paper, _) = read("paper-dt/f-013.000Hz");
     let paper_after: Vec<_> = paper.iter().filter(|w| w.after_transient).collect();
-    assert!(paper_after.iter().all(|w| w.state == State::B));
+    assert!(paper_after.iter().all(|w| w.state == WindowState::B));
     says(&text, &format!("in B in all {} after", paper_after.len()));
 }

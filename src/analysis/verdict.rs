@@ -61,7 +61,7 @@ pub const GROWING: f64 = 0.1;
 pub const MAP_STRETCHES: f64 = 0.1;
 pub const MAP_EXPLAINS: f64 = 0.5;
 
-/// What the paper, reading the section by eye, would have called a [`Regime::GrainNoise`]
+/// What the paper, reading the section by eye, would have called a [`DecidedRegime::GrainNoise`]
 /// motion whose section spreads over `section_spread` of the motion: a tight cloud periodic,
 /// a broad one chaotic.
 pub fn paper_reading(section_spread: f64) -> &'static str {
@@ -96,7 +96,7 @@ pub struct WitnessEvidence {
 
 /// The decided regime.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Regime {
+pub enum DecidedRegime {
     Periodic,
     QuasiPeriodic,
     /// Periodic or quasi-periodic: the witnesses alone cannot say which.
@@ -106,15 +106,15 @@ pub enum Regime {
     Undecided,
 }
 
-impl Regime {
+impl DecidedRegime {
     pub fn name(&self) -> &'static str {
         match self {
-            Regime::Periodic => "periodic",
-            Regime::QuasiPeriodic => "quasi-periodic",
-            Regime::Regular => "regular",
-            Regime::Chaotic => "chaotic",
-            Regime::GrainNoise => "grain noise",
-            Regime::Undecided => "undecided",
+            DecidedRegime::Periodic => "periodic",
+            DecidedRegime::QuasiPeriodic => "quasi-periodic",
+            DecidedRegime::Regular => "regular",
+            DecidedRegime::Chaotic => "chaotic",
+            DecidedRegime::GrainNoise => "grain noise",
+            DecidedRegime::Undecided => "undecided",
         }
     }
 }
@@ -122,11 +122,11 @@ impl Regime {
 /// A regime and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decision {
-    pub regime: Regime,
+    pub regime: DecidedRegime,
     pub reason: String,
 }
 
-fn decided(regime: Regime, reason: impl Into<String>) -> Decision {
+fn decided(regime: DecidedRegime, reason: impl Into<String>) -> Decision {
     Decision {
         regime,
         reason: reason.into(),
@@ -141,7 +141,7 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
             // The record says regular: the twins' growth may be the transient crossings of a
             // separation that oscillates along a torus or a cycle (fsle's failure modes).
             (Some(true), Some(k)) if k < 0.2 => decided(
-                Regime::Undecided,
+                DecidedRegime::Undecided,
                 format!(
                     "twins grow exponentially ({lambda:.2} ± {stderr:.2} 1/s) but the section is \
                      deterministic and regular (K = {k:.2}{})",
@@ -150,14 +150,14 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
                 ),
             ),
             (Some(false), _) => decided(
-                Regime::Undecided,
+                DecidedRegime::Undecided,
                 format!(
                     "twins grow exponentially ({lambda:.2} ± {stderr:.2} 1/s) but the section \
                      shows no determinism"
                 ),
             ),
             _ => decided(
-                Regime::Chaotic,
+                DecidedRegime::Chaotic,
                 format!("collective exponent {lambda:.2} ± {stderr:.2} 1/s; section deterministic"),
             ),
         },
@@ -167,7 +167,7 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
         {
             let alone = from_witnesses(w, constant);
             decided(
-                Regime::Undecided,
+                DecidedRegime::Undecided,
                 format!(
                     "twins saturate at {level:.3} of the spread but the section is \
                      deterministic and not regular; the record alone: {} ({})",
@@ -179,7 +179,7 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
         // The collective orbit returns to itself, held at the noise level: periodic, whatever
         // the blur of its section is made of (the surrogates then only say it is noise).
         Some(GrowthLaw::Saturating { level }) => decided(
-            Regime::Periodic,
+            DecidedRegime::Periodic,
             format!(
                 "twins saturate at {level:.3} of the spread; section {}",
                 match (constant, w.deterministic) {
@@ -194,15 +194,15 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
         ),
         Some(GrowthLaw::Diffusive { slope }) => match (w.deterministic, w.k) {
             (Some(false), _) => decided(
-                Regime::GrainNoise,
+                DecidedRegime::GrainNoise,
                 format!("twins diffuse (λ ∝ δ^{slope:.1}); the section shows no determinism"),
             ),
             (Some(true), Some(k)) if k < 0.5 => decided(
-                Regime::QuasiPeriodic,
+                DecidedRegime::QuasiPeriodic,
                 format!("twins diffuse (λ ∝ δ^{slope:.1}); section deterministic, K = {k:.2}"),
             ),
             _ => decided(
-                Regime::Undecided,
+                DecidedRegime::Undecided,
                 format!(
                     "twins diffuse (λ ∝ δ^{slope:.1}) but the section is not regular (K = {})",
                     w.k.map_or("—".into(), |k| format!("{k:.2}"))
@@ -221,13 +221,13 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
 fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
     if constant {
         return decided(
-            Regime::Periodic,
+            DecidedRegime::Periodic,
             "the section is a fixed point to round-off",
         );
     }
     match (w.deterministic, w.k) {
         (Some(false), _) => decided(
-            Regime::GrainNoise,
+            DecidedRegime::GrainNoise,
             format!(
                 "no determinism in the section (spread {:.1e} of the motion)",
                 w.section_spread
@@ -235,17 +235,17 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
         ),
         (Some(true), Some(k)) if k < 0.2 => match w.dimension {
             Some((d2, _)) if d2 < POINTS_BELOW => decided(
-                Regime::Periodic,
+                DecidedRegime::Periodic,
                 format!("section deterministic, K = {k:.2}, a set of points (D2 = {d2:.2})"),
             ),
             Some((d2, spread)) if (d2 - 1.0).abs() < CURVE_WITHIN && spread < FLAT_PLATEAU => {
                 decided(
-                    Regime::QuasiPeriodic,
+                    DecidedRegime::QuasiPeriodic,
                     format!("section deterministic, K = {k:.2}, a closed curve (D2 = {d2:.2})"),
                 )
             }
             _ => decided(
-                Regime::Regular,
+                DecidedRegime::Regular,
                 format!(
                     "section deterministic, K = {k:.2}; D2 {} neither points nor a curve",
                     w.dimension
@@ -258,7 +258,7 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
                 if data > MAP_STRETCHES && iterated > MAP_STRETCHES && cv < MAP_EXPLAINS =>
             {
                 decided(
-                    Regime::Chaotic,
+                    DecidedRegime::Chaotic,
                     format!(
                         "section deterministic, K = {k:.2}, a thin arc whose return map \
                          stretches ({data:.2} along the data, {iterated:.2} iterated, a period; \
@@ -267,14 +267,14 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
                 )
             }
             (_, Some((e1, Some(g)))) if g > GROWING && e1 < 0.5 => decided(
-                Regime::Chaotic,
+                DecidedRegime::Chaotic,
                 format!(
                     "section deterministic, K = {k:.2}, its prediction error grows {g:.2} a \
                      period from e(1) = {e1:.2} (no twins)"
                 ),
             ),
             _ => decided(
-                Regime::Undecided,
+                DecidedRegime::Undecided,
                 format!(
                     "section deterministic and not regular (K = {k:.2}) but its prediction \
                      error does not grow ({}) and no stretching return map: neither chaos nor \
@@ -287,7 +287,10 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
                 ),
             ),
         },
-        _ => decided(Regime::Undecided, "the witnesses could not be computed"),
+        _ => decided(
+            DecidedRegime::Undecided,
+            "the witnesses could not be computed",
+        ),
     }
 }
 
@@ -342,43 +345,43 @@ mod tests {
             ..DET
         };
         for (law, w, want) in [
-            (Some(&exp), chaotic_w, Regime::Chaotic),
+            (Some(&exp), chaotic_w, DecidedRegime::Chaotic),
             // Exponential twins against a regular section: a conflict, named.
-            (Some(&exp), DET, Regime::Undecided),
-            (Some(&exp), NOISE, Regime::Undecided),
-            (Some(&sat), DET, Regime::Periodic),
-            (Some(&sat), NOISE, Regime::Periodic),
+            (Some(&exp), DET, DecidedRegime::Undecided),
+            (Some(&exp), NOISE, DecidedRegime::Undecided),
+            (Some(&sat), DET, DecidedRegime::Periodic),
+            (Some(&sat), NOISE, DecidedRegime::Periodic),
             // Saturating twins against a section that forgets or stretches: a conflict, named.
-            (Some(&sat), forgetting, Regime::Undecided),
+            (Some(&sat), forgetting, DecidedRegime::Undecided),
             (
                 Some(&sat),
                 WitnessEvidence {
                     return_map: Some((0.6, 0.55, 0.1)),
                     ..chaotic_w
                 },
-                Regime::Undecided,
+                DecidedRegime::Undecided,
             ),
             // A deterministic, irregular section conflicts with held twins even without chaos.
-            (Some(&sat), chaotic_w, Regime::Undecided),
+            (Some(&sat), chaotic_w, DecidedRegime::Undecided),
             // A regular deterministic section (K < 0.2, D2 points or not) agrees with them.
-            (Some(&sat), points, Regime::Periodic),
-            (Some(&dif), DET, Regime::QuasiPeriodic),
-            (Some(&dif), NOISE, Regime::GrainNoise),
-            (Some(&dif), chaotic_w, Regime::Undecided),
-            (None, DET, Regime::Regular),
-            (None, NOISE, Regime::GrainNoise),
-            (None, chaotic_w, Regime::Undecided),
-            (None, forgetting, Regime::Chaotic),
-            (None, curve, Regime::QuasiPeriodic),
-            (None, thick_curve, Regime::Regular),
-            (None, points, Regime::Periodic),
+            (Some(&sat), points, DecidedRegime::Periodic),
+            (Some(&dif), DET, DecidedRegime::QuasiPeriodic),
+            (Some(&dif), NOISE, DecidedRegime::GrainNoise),
+            (Some(&dif), chaotic_w, DecidedRegime::Undecided),
+            (None, DET, DecidedRegime::Regular),
+            (None, NOISE, DecidedRegime::GrainNoise),
+            (None, chaotic_w, DecidedRegime::Undecided),
+            (None, forgetting, DecidedRegime::Chaotic),
+            (None, curve, DecidedRegime::QuasiPeriodic),
+            (None, thick_curve, DecidedRegime::Regular),
+            (None, points, DecidedRegime::Periodic),
             (
                 None,
                 WitnessEvidence {
                     return_map: Some((0.6, 0.55, 0.1)),
                     ..chaotic_w
                 },
-                Regime::Chaotic,
+                DecidedRegime::Chaotic,
             ),
             // A map that explains nothing (noise spreading the points) decides nothing.
             (
@@ -387,7 +390,7 @@ mod tests {
                     return_map: Some((0.6, 0.55, 0.9)),
                     ..chaotic_w
                 },
-                Regime::Undecided,
+                DecidedRegime::Undecided,
             ),
             (
                 None,
@@ -395,7 +398,7 @@ mod tests {
                     return_map: Some((-0.7, -0.7, 0.1)),
                     ..chaotic_w
                 },
-                Regime::Undecided,
+                DecidedRegime::Undecided,
             ),
             // A growing prediction error in a regular (K < 0.2) section does not make chaos.
             (
@@ -404,14 +407,14 @@ mod tests {
                     prediction: Some((0.2, Some(0.3))),
                     ..DET
                 },
-                Regime::Regular,
+                DecidedRegime::Regular,
             ),
             (
                 Some(&GrowthLaw::Undecided {
                     reason: "few thresholds".into(),
                 }),
                 forgetting,
-                Regime::Chaotic,
+                DecidedRegime::Chaotic,
             ),
         ] {
             assert_eq!(decide(law, &w).regime, want, "{law:?} with {w:?}");
@@ -424,7 +427,7 @@ mod tests {
             prediction: None,
             return_map: None,
         };
-        assert_eq!(decide(None, &fixed).regime, Regime::Periodic);
-        assert_eq!(decide(Some(&sat), &fixed).regime, Regime::Periodic);
+        assert_eq!(decide(None, &fixed).regime, DecidedRegime::Periodic);
+        assert_eq!(decide(Some(&sat), &fixed).regime, DecidedRegime::Periodic);
     }
 }

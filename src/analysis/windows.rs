@@ -54,7 +54,7 @@ pub fn band_amplitude(segment: &[f64], lo_hz: f64, hi_hz: f64, step_hz: f64, dt_
 
 /// A local maximum of the amplitude on the grid.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Peak {
+pub struct BandPeak {
     pub frequency_hz: f64,
     /// One-sided amplitude, the signal's unit.
     pub amplitude: f64,
@@ -70,15 +70,15 @@ pub fn largest_peaks(
     step_hz: f64,
     dt_s: f64,
     count: usize,
-) -> Vec<Peak> {
+) -> Vec<BandPeak> {
     let g = grid(lo_hz, hi_hz, step_hz);
     let a: Vec<f64> = g
         .iter()
         .map(|&f| hann_amplitude(segment, f, dt_s))
         .collect();
-    let mut local: Vec<Peak> = (1..a.len().saturating_sub(1))
+    let mut local: Vec<BandPeak> = (1..a.len().saturating_sub(1))
         .filter(|&i| a[i] >= a[i - 1] && a[i] >= a[i + 1])
-        .map(|i| Peak {
+        .map(|i| BandPeak {
             frequency_hz: g[i],
             amplitude: a[i],
         })

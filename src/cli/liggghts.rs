@@ -3,7 +3,7 @@
 use crate::dem::State;
 use crate::liggghts::cases::{self, Case};
 use crate::liggghts::setup::Setup;
-use crate::liggghts::{reference, runner, steady, Peer};
+use crate::liggghts::{committed, runner, steady, Peer};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -221,8 +221,8 @@ pub fn main(a: Args) -> Result<i32, String> {
                     missing.push(c.name.clone());
                     continue;
                 }
-                let r = reference::parse(&path)?;
-                rows.extend(reference::compare(&c, &setups(&c, &scene)?, &r)?);
+                let r = committed::parse(&path)?;
+                rows.extend(committed::compare(&c, &setups(&c, &scene)?, &r)?);
             }
             let mut table = table(&rows);
             if !missing.is_empty() {
@@ -276,13 +276,13 @@ fn regen_one(c: &Case, scene: &Scene, refdir: &Path) -> Result<PathBuf, String> 
     let path = refdir.join(format!("{}.csv", c.name));
     crate::io::write_atomic(
         &path,
-        reference::format(c, &runs, &runner::version(&logs[0]), &values).as_bytes(),
+        committed::format(c, &runs, &runner::version(&logs[0]), &values).as_bytes(),
     )
     .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(path)
 }
 
-fn table(rows: &[reference::Row]) -> String {
+fn table(rows: &[committed::Comparison]) -> String {
     let mut s = String::from("| case | quantity | pdamp conventions | pdamp | LIGGGHTS | difference | tolerance | pass |\n|---|---|---|---|---|---|---|---|\n");
     // A steady case's value is its ensemble mean ± the sample standard deviation of one run.
     let value = |v: f64, spread: f64| {

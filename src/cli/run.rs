@@ -2,7 +2,7 @@ use crate::dem::prepare;
 use crate::dem::stability;
 use crate::io::cache;
 use crate::models::Model;
-use crate::study::run as driver;
+use crate::study;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Default)]
@@ -72,12 +72,12 @@ pub enum RecordMode {
 
 pub fn main(a: Args) -> Result<i32, String> {
     if let Some(dir) = &a.resume {
-        let opts = driver::RunOptions {
+        let opts = study::run::RunOptions {
             show_progress: true,
             ..Default::default()
         };
         eprintln!("pdamp: resuming {} from its checkpoint", dir.display());
-        let s = driver::resume(dir, &opts, &super::INTERRUPTED)?;
+        let s = study::run::resume(dir, &opts, &super::INTERRUPTED)?;
         print_summary(&s, a.json, dir, None);
         return Ok(if s.complete { 0 } else { 1 });
     }
@@ -172,7 +172,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     let start = prepare::start_state(&scene, &settled);
-    let opts = driver::RunOptions {
+    let opts = study::run::RunOptions {
         out_dir: out.clone(),
         snapshot_interval_s: a.snapshots,
         show_progress: true,
@@ -180,7 +180,7 @@ pub fn main(a: Args) -> Result<i32, String> {
         step_counter: None,
         record_only: a.record == RecordMode::Analysis,
     };
-    let s = driver::run(
+    let s = study::run::run(
         &scene,
         start,
         Some((report, cached)),
@@ -191,7 +191,12 @@ pub fn main(a: Args) -> Result<i32, String> {
     Ok(if s.complete { 0 } else { 1 })
 }
 
-fn print_summary(s: &driver::RunSummary, json: bool, out: &std::path::Path, bed_m: Option<f64>) {
+fn print_summary(
+    s: &study::run::RunSummary,
+    json: bool,
+    out: &std::path::Path,
+    bed_m: Option<f64>,
+) {
     if json {
         println!("{}", serde_json::to_string_pretty(s).expect("serialises"));
         return;

@@ -1,7 +1,7 @@
 //! `pdamp sweep`: the paper's frequency sweep, local or as a Slurm job array, and `collect`.
 
 use crate::io::shell::path_arg;
-use crate::study::sweep::{self, Event, Outcome, Plan};
+use crate::study::sweep::{self, Outcome, Plan, SweepEvent};
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 
@@ -228,14 +228,14 @@ pub fn main(a: Args) -> Result<i32, String> {
         jobs,
         &super::INTERRUPTED,
         |ev| match ev {
-            Event::Progress { fraction, running } => {
+            SweepEvent::Progress { fraction, running } => {
                 let running: Vec<_> = running
                     .iter()
                     .map(|r| r.map(|(f, done)| (format!("{f:.3} Hz"), done)))
                     .collect();
                 bar.update(fraction, &running)
             }
-            Event::Finished { f_hz, outcome } => bar.println(&report(f_hz, outcome)),
+            SweepEvent::Finished { f_hz, outcome } => bar.println(&report(f_hz, outcome)),
         },
     );
     bar.finish();
@@ -377,7 +377,7 @@ fn estimate(
     Ok(0)
 }
 
-fn settle(plan: &Plan, cache_dir: &std::path::Path) -> Result<sweep::Bed, String> {
+fn settle(plan: &Plan, cache_dir: &std::path::Path) -> Result<sweep::SettledBed, String> {
     let scene = plan.scene()?;
     let mut bar = crate::io::progress::Progress::new("settling");
     let max = scene.prepare.settle_max_s;

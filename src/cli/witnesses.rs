@@ -96,9 +96,9 @@ pub fn main(a: Args) -> Result<i32, String> {
             "f (Hz)", "regime", "paper's eye"
         );
         for (f, (d, law)) in decisions {
-            use crate::analysis::verdict::{paper_reading, Regime};
+            use crate::analysis::verdict::{paper_reading, DecidedRegime};
             let eye = match d.regime {
-                Regime::GrainNoise => paper_reading(law),
+                DecidedRegime::GrainNoise => paper_reading(law),
                 _ => "",
             };
             println!("{f:>8}  {:<14}  {eye:<14}  {}", d.regime.name(), d.reason);

@@ -2,7 +2,7 @@
 //! tangential force of Schäfer et al. (paper eqs. 1–2, SPEC §2).
 //!
 //! This is a pure function of one contact's geometry and kinematics; the loop over contacts
-//! lives in [`crate::dem::integrator`]. No contact history is kept (there is no tangential
+//! lives in [`crate::dem::reference`]. No contact history is kept (there is no tangential
 //! spring), so the law needs nothing but the current overlap and velocities.
 
 use crate::dem::Vec3;

@@ -1,5 +1,5 @@
 //! What every DEM engine of pdamp offers its drivers (issue 18): the reference
-//! ([`crate::dem::integrator::Engine`]) and the fast engine ([`crate::dem::fast::FastEngine`])
+//! ([`crate::dem::reference::ReferenceEngine`]) and the fast engine ([`crate::dem::fast::FastEngine`])
 //! both implement [`DemEngine`], so the run driver, the sweep, the bench, the chart and the
 //! conformance suite (README, "Two engines and the conformance suite") are written once, over
 //! the trait.

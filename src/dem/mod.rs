@@ -1,5 +1,6 @@
-//! The DEM core: contact law, neighbour list, walls, integrator, energy ledger, preparation
-//! and stability bounds. No I/O happens here.
+//! The DEM core: contact law, neighbour list, walls, the two engines (the reference engine,
+//! [`mod@reference`], and the fast one, [`fast`], which the reference checks), energy ledger,
+//! preparation and stability bounds. No I/O happens here.
 //!
 //! ```
 //! // A sphere dropped on the floor at 0.1 m/s rebounds with the restitution of eq. 1's law.
@@ -13,12 +14,12 @@ pub mod collide;
 pub mod contact;
 pub mod engine;
 pub mod fast;
-pub mod integrator;
 pub mod ledger;
 pub mod neighbours;
 pub mod observe;
 pub mod pool;
 pub mod prepare;
+pub mod reference;
 pub mod rng;
 pub mod select;
 pub mod stability;
@@ -34,4 +35,4 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 
 pub use engine::DemEngine;
 pub use engine::{State, StepError};
-pub use integrator::Engine;
+pub use reference::ReferenceEngine;

@@ -32,7 +32,7 @@ pub struct NeighbourList {
 const EMPTY: u32 = u32::MAX;
 
 /// What the displacement check found.
-pub enum Check {
+pub enum ListStatus {
     Valid,
     Rebuilt,
     /// Particle index whose position is not finite.
@@ -71,7 +71,7 @@ impl NeighbourList {
     /// Rebuild the list if any sphere moved more than skin/2 since the last build, in the lab
     /// frame (pairs) or relative to the box (walls). A non-finite position is reported
     /// instead (the likely cause of a blow-up).
-    pub fn update(&mut self, x: &[Vec3], walls: &BoxWalls, floor_z: f64) -> Check {
+    pub fn update(&mut self, x: &[Vec3], walls: &BoxWalls, floor_z: f64) -> ListStatus {
         let t2 = self.trigger * self.trigger;
         let box_shift = Vec3::new(0.0, 0.0, floor_z - self.reference_floor);
         let mut stale = self.builds == 0;
@@ -79,15 +79,15 @@ impl NeighbourList {
             let d = p - r;
             let lab = d.norm_squared();
             if !lab.is_finite() {
-                return Check::NonFinite(i);
+                return ListStatus::NonFinite(i);
             }
             stale |= lab > t2 || (d - box_shift).norm_squared() > t2;
         }
         if stale {
             self.rebuild(x, walls, floor_z);
-            Check::Rebuilt
+            ListStatus::Rebuilt
         } else {
-            Check::Valid
+            ListStatus::Valid
         }
     }
 

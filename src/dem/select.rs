@@ -7,7 +7,9 @@ use crate::scene::{EngineKind, Scene};
 /// The engine the scene asks for (`run.engine`), started from `state` with its forces evaluated.
 pub fn build(scene: &Scene, state: State) -> Result<Box<dyn DemEngine>, StepError> {
     Ok(match scene.run.engine {
-        EngineKind::Reference => Box::new(crate::dem::integrator::Engine::new(scene, state)?),
+        EngineKind::Reference => {
+            Box::new(crate::dem::reference::ReferenceEngine::new(scene, state)?)
+        }
         EngineKind::Fast => Box::new(crate::dem::fast::FastEngine::new(scene, state)?),
     })
 }
@@ -15,9 +17,9 @@ pub fn build(scene: &Scene, state: State) -> Result<Box<dyn DemEngine>, StepErro
 /// The engine the scene asks for, continuing from a checkpointed state and carry.
 pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<Box<dyn DemEngine>, String> {
     Ok(match scene.run.engine {
-        EngineKind::Reference => {
-            Box::new(crate::dem::integrator::Engine::resume(scene, state, carry)?)
-        }
+        EngineKind::Reference => Box::new(crate::dem::reference::ReferenceEngine::resume(
+            scene, state, carry,
+        )?),
         EngineKind::Fast => Box::new(crate::dem::fast::FastEngine::resume(scene, state, carry)?),
     })
 }

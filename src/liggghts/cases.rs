@@ -9,7 +9,7 @@
 
 use crate::dem::collide::{self, Pair};
 use crate::dem::DemEngine;
-use crate::dem::{Engine, State, Vec3};
+use crate::dem::{ReferenceEngine, State, Vec3};
 use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
 use crate::liggghts::steady;
 use crate::scene::{Motion, Scene};
@@ -302,9 +302,9 @@ pub struct Trajectory {
 /// Run the case with pdamp, recording as the LIGGGHTS deck dumps.
 pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Trajectory, String> {
     let scene = with_conventions(&setup.scene, conventions);
-    let mut e = Engine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
+    let mut e = ReferenceEngine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
     let mut tr = Trajectory::default();
-    let record = |e: &Engine, tr: &mut Trajectory, force: f64| {
+    let record = |e: &ReferenceEngine, tr: &mut Trajectory, force: f64| {
         tr.t.push(e.time());
         tr.x.push(e.state.positions.clone());
         tr.v.push(e.state.velocities.clone());
@@ -382,7 +382,7 @@ pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(Stri
         }
         Kind::Shaken { .. } | Kind::Coupled { .. } => {
             return Err(format!(
-                "{} is a steady case: its statistics are steady::statistics of a Record",
+                "{} is a steady case: its statistics are steady::statistics of a SteadyTrace",
                 case.name
             ))
         }

@@ -13,9 +13,9 @@
 
 pub mod bench;
 pub mod cases;
+pub mod committed;
 pub mod deck;
 pub mod mapping;
-pub mod reference;
 pub mod runner;
 pub mod setup;
 pub mod steady;

@@ -88,7 +88,7 @@ pub struct Setup {
     pub every: u64,
     /// Whether the box walls exist (pp collisions have none to touch; no mesh is written).
     pub walls: bool,
-    /// The prescribed box motion of a steady case (its outputs are a [`crate::liggghts::steady::Record`]).
+    /// The prescribed box motion of a steady case (its outputs are a [`crate::liggghts::steady::SteadyTrace`]).
     pub shake: Option<Shake>,
 }
 

@@ -11,7 +11,7 @@
 //! z-force on the box F and of the power the box puts into the grains, −F ż_box.
 
 use crate::dem::DemEngine;
-use crate::dem::{Engine, State};
+use crate::dem::{ReferenceEngine, State};
 use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
 use std::fmt::Write as _;
 
@@ -28,7 +28,7 @@ pub fn perturbed(state: &State, k: usize) -> State {
 /// A steady run's record: at each record time t, the box height, the grains' centre-of-mass
 /// height above the floor, and the block means of the force and the power.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Record {
+pub struct SteadyTrace {
     pub t: Vec<f64>,
     pub box_z_m: Vec<f64>,
     pub z_com_m: Vec<f64>,
@@ -122,8 +122,13 @@ fix follow all move/mesh mesh box linear/variable v_zero v_zero v_vzb\n",
 }
 
 /// Parse LIGGGHTS' `record.txt`; `name` names the file in errors.
-pub fn parse_record(text: &str, name: &str, shake: &Shake, dt_s: f64) -> Result<Record, String> {
-    let mut r = Record::default();
+pub fn parse_record(
+    text: &str,
+    name: &str,
+    shake: &Shake,
+    dt_s: f64,
+) -> Result<SteadyTrace, String> {
+    let mut r = SteadyTrace::default();
     for (k, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -158,7 +163,7 @@ pub fn parse_record(text: &str, name: &str, shake: &Shake, dt_s: f64) -> Result<
 }
 
 /// Read a finished LIGGGHTS steady run from `dir`.
-pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<Record, String> {
+pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<SteadyTrace, String> {
     let path = dir.join("record.txt");
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
@@ -180,10 +185,10 @@ pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<Recor
 }
 
 /// Run a steady case with pdamp, recording as the LIGGGHTS deck does.
-pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Record, String> {
+pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<SteadyTrace, String> {
     let scene = with_conventions(&setup.scene, conventions);
-    let mut e = Engine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
-    let mut r = Record::default();
+    let mut e = ReferenceEngine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
+    let mut r = SteadyTrace::default();
     let n = setup.state.positions.len().max(1) as f64;
     let (mut force, mut power) = (0.0, 0.0);
     for k in 1..=setup.steps {
@@ -215,7 +220,7 @@ pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Record, Stri
 /// periods of the window); the mean power into the grains (their dissipation, in steady state);
 /// in coupled mode, the box amplitude X (first harmonic, `analysis::amplitude`). The empty
 /// coupled box has X only.
-pub fn statistics(r: &Record, shake: &Shake) -> Result<Vec<(String, f64)>, String> {
+pub fn statistics(r: &SteadyTrace, shake: &Shake) -> Result<Vec<(String, f64)>, String> {
     let from = r.t.partition_point(|&t| t <= shake.transient_s + 1e-12);
     let idx: Vec<usize> = (from..r.t.len()).collect();
     if idx.len() < 10 {

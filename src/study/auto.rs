@@ -30,7 +30,7 @@ pub const PROOF_X_TOLERANCE: f64 = 1e-3;
 
 /// The model chosen for one frequency and why, in words for `sweep.csv`'s `model_reason`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Choice {
+pub struct ModelChoice {
     /// [`Model::Lumped`] or [`Model::Dem`].
     pub model: Model,
     pub reason: String,
@@ -41,13 +41,13 @@ pub struct Choice {
 }
 
 /// Choose the model for `scene` (at its frequency) whose settled bed is `bed`.
-pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Choice, String> {
+pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<ModelChoice, String> {
     let omega = scene.omega();
     let grains = scene.particles.count as f64 * scene.particle_mass();
     let primary = scene.primary_system();
     let x_lumped = lumped_amplitude(&primary, grains, omega);
     let a_g = lumped_acceleration_over_g(&primary, grains, omega, scene.physics.gravity_m_s2);
-    let dem = |reason: String, steps: u64| Choice {
+    let dem = |reason: String, steps: u64| ModelChoice {
         model: Model::Dem,
         reason,
         x_lumped_m: x_lumped,
@@ -96,7 +96,7 @@ pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Choi
             particle_steps,
         ));
     }
-    Ok(Choice {
+    Ok(ModelChoice {
         model: Model::Lumped,
         reason: format!(
             "bed at rest on the floor: lumped box acceleration {a_g:.3} g < {MARGIN} g; proof: {PROOF_PERIODS} periods of DEM with floor contact at every step, X within {off:.1e} of X_lumped"

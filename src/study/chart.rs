@@ -18,7 +18,7 @@ use crate::dem::stability;
 use crate::dem::{State, Vec3};
 use crate::io::plot::{save_panels, Figure};
 use crate::scene::{Motion, Scene};
-use crate::study::sweep::{self, Bed, Outcome, Plan};
+use crate::study::sweep::{self, Outcome, Plan, SettledBed};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -167,12 +167,12 @@ pub struct Chart {
     /// floor (round-off or spread).
     pub orders: Vec<(String, Variant, f64)>,
     /// Per variant, the largest δt that meets the sweep's accuracy at every smaller rung too.
-    pub choices: Vec<Choice>,
+    pub choices: Vec<DtChoice>,
     pub wall_s: f64,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Choice {
+pub struct DtChoice {
     pub variant: Variant,
     pub dt_s: f64,
     pub wall_s_per_sim_s: f64,
@@ -231,7 +231,7 @@ pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<
     let (bed_state, bed_report, _) = crate::study::bed::settled(&base, &o.cache_dir, |_, _| {
         !interrupt.load(Ordering::SeqCst)
     })?;
-    let bed = Bed {
+    let bed = SettledBed {
         state: bed_state,
         report: bed_report,
         from_cache: true,
@@ -726,7 +726,7 @@ fn orders_of(points: &[Point]) -> Vec<(String, Variant, f64)> {
 
 /// For each variant, the largest rung up to which every driven and regime point meets the
 /// sweep's accuracy, with its measured cost.
-fn choices(c: &Chart, dts: &[f64]) -> Vec<Choice> {
+fn choices(c: &Chart, dts: &[f64]) -> Vec<DtChoice> {
     let paper = c
         .cost(Variant::VerletPredicted, PAPER_DT_S)
         .map_or(f64::NAN, |k| k.wall_s_per_sim_s);
@@ -752,7 +752,7 @@ fn choices(c: &Chart, dts: &[f64]) -> Vec<Choice> {
         }
         if let Some(dt) = best {
             if let Some(k) = c.cost(v, dt) {
-                out.push(Choice {
+                out.push(DtChoice {
                     variant: v,
                     dt_s: dt,
                     wall_s_per_sim_s: k.wall_s_per_sim_s,
@@ -975,7 +975,7 @@ enum Done {
 fn run_tasks(
     tasks: &[Task],
     base: &Scene,
-    bed: &Bed,
+    bed: &SettledBed,
     plan: &Plan7,
     o: &ChartOptions,
     interrupt: &AtomicBool,
@@ -1031,7 +1031,7 @@ fn run_tasks(
 fn run_task(
     task: &Task,
     base: &Scene,
-    bed: &Bed,
+    bed: &SettledBed,
     plan: &Plan7,
     o: &ChartOptions,
     interrupt: &AtomicBool,
@@ -1069,7 +1069,7 @@ fn run_task(
             s.run.dt_s = dt;
             s.run.duration_s = plan.driven_s;
             s.run.output_interval_s = output_interval(dt);
-            let mut start = Bed {
+            let mut start = SettledBed {
                 state: bed.state.clone(),
                 report: bed.report,
                 from_cache: bed.from_cache,
@@ -1114,7 +1114,7 @@ fn driven(
     scene: &Scene,
     f: f64,
     transient: f64,
-    bed: &Bed,
+    bed: &SettledBed,
     dir: &Path,
     interrupt: &AtomicBool,
 ) -> Result<(Measured, crate::analysis::regime::Regime), String> {

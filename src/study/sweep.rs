@@ -17,7 +17,7 @@ use crate::io::lock;
 use crate::io::series::{Column, Table};
 use crate::models::Model;
 use crate::scene::{fnv1a, Scene};
-use crate::study::run::{self as driver, RunOptions};
+use crate::study::run::{self, RunOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -305,7 +305,7 @@ pub enum Outcome {
 }
 
 /// The settled bed every frequency starts from.
-pub struct Bed {
+pub struct SettledBed {
     pub state: State,
     pub report: SettleReport,
     pub from_cache: bool,
@@ -324,7 +324,7 @@ pub const FAILED_FILE: &str = "failed.txt";
 pub fn run_frequency(
     plan: &Plan,
     f_hz: f64,
-    bed: &Bed,
+    bed: &SettledBed,
     out: &Path,
     interrupt: &AtomicBool,
     steps: Option<Arc<AtomicU64>>,
@@ -348,7 +348,7 @@ pub fn run_frequency(
 fn attempt_frequency(
     plan: &Plan,
     f_hz: f64,
-    bed: &Bed,
+    bed: &SettledBed,
     out: &Path,
     interrupt: &AtomicBool,
     steps: Option<Arc<AtomicU64>>,
@@ -405,11 +405,11 @@ fn attempt_frequency(
     let resumable = plan.checkpoint_every_s.is_some()
         && crate::io::checkpoint::read(&partial).is_ok_and(|cp| cp.scene_hash == scene.hash());
     let summary = if resumable {
-        driver::resume(&partial, &opts, interrupt)
+        run::resume(&partial, &opts, interrupt)
     } else {
         let _ = std::fs::remove_dir_all(&partial);
         let start = plan.start.state(&scene, &bed.state);
-        driver::run(
+        run::run(
             &scene,
             start,
             Some((bed.report, bed.from_cache)),
@@ -460,7 +460,7 @@ fn finish_lumped(
     scene: &Scene,
     bed: &State,
     f_hz: f64,
-    choice: &crate::study::auto::Choice,
+    choice: &crate::study::auto::ModelChoice,
     partial: &Path,
     done: &Path,
 ) -> Outcome {
@@ -493,7 +493,7 @@ fn finish_lumped(
         })
         .and_then(|_| {
             let rows = crate::study::auto::lumped_rows(scene, bed)?;
-            let record = Record::compact(f_hz, driver::output_interval(scene), rows);
+            let record = Record::compact(f_hz, run::output_interval(scene), rows);
             crate::io::record::write(partial, &record, &scene.hash())
         })
         .and_then(|_| write_analysis(partial, &response));
@@ -555,13 +555,13 @@ pub fn compact_series(dir: &Path, scene: &Scene) -> Result<Record, String> {
     });
     Ok(Record::compact(
         scene.excitation.frequency_hz,
-        driver::output_interval(scene),
+        run::output_interval(scene),
         rows,
     ))
 }
 
 /// Progress of a whole sweep, reported to the caller as frequencies finish.
-pub enum Event<'a> {
+pub enum SweepEvent<'a> {
     Finished {
         f_hz: f64,
         outcome: &'a Outcome,
@@ -578,11 +578,11 @@ pub enum Event<'a> {
 pub fn run_local(
     plan: &Plan,
     frequencies: &[f64],
-    bed: &Bed,
+    bed: &SettledBed,
     out: &Path,
     jobs: usize,
     interrupt: &AtomicBool,
-    mut on_event: impl FnMut(Event),
+    mut on_event: impl FnMut(SweepEvent),
 ) -> Vec<(f64, Outcome)> {
     let scene = match plan.scene() {
         Ok(s) => s,
@@ -623,7 +623,7 @@ pub fn run_local(
                         &failed
                     }
                 };
-                on_event(Event::Finished {
+                on_event(SweepEvent::Finished {
                     f_hz: frequencies[index],
                     outcome,
                 });
@@ -638,7 +638,7 @@ pub fn run_local(
                     (!f.is_nan()).then(|| (f, s as f64 / steps_per_run.max(1) as f64))
                 })
                 .collect();
-            on_event(Event::Progress {
+            on_event(SweepEvent::Progress {
                 fraction: done as f64 / total as f64,
                 running,
             });
@@ -653,7 +653,7 @@ pub fn run_local(
 
 /// One finished frequency, as collected.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Row {
+pub struct FrequencyRow {
     pub response: Response,
     pub empty_box_amplitude_m: f64,
     pub balance_residual_rel: f64,
@@ -664,7 +664,7 @@ pub struct Row {
 #[derive(Clone, Debug, Serialize)]
 pub struct Collected {
     pub plan: Plan,
-    pub rows: Vec<Row>,
+    pub rows: Vec<FrequencyRow>,
     /// Frequencies of the plan with no finished directory, and what is known about each.
     pub missing: Vec<(f64, String)>,
     /// M_eff with K, U, C fixed (the paper), and (M_eff, C_eff); None with too few points.
@@ -679,7 +679,7 @@ pub fn read_collected(path: &Path) -> Result<Collected, String> {
     #[derive(Deserialize)]
     struct File {
         plan: Plan,
-        rows: Vec<Row>,
+        rows: Vec<FrequencyRow>,
         missing: Vec<(f64, String)>,
         fit_mass_only: Option<FrfFit>,
         fit_mass_and_damping: Option<FrfFit>,
@@ -757,7 +757,7 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         };
         let s: serde_json::Value = read_json(&dir.join("summary.json"))?;
         let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-        rows.push(Row {
+        rows.push(FrequencyRow {
             response,
             empty_box_amplitude_m: num("empty_box_amplitude_m"),
             balance_residual_rel: num("balance_residual_rel"),
@@ -1020,10 +1020,10 @@ pub fn bed(
     plan: &Plan,
     cache_dir: &Path,
     progress: impl FnMut(f64, f64) -> bool,
-) -> Result<Bed, String> {
+) -> Result<SettledBed, String> {
     let scene = plan.scene()?;
     let (state, report, from_cache) = crate::study::bed::settled(&scene, cache_dir, progress)?;
-    Ok(Bed {
+    Ok(SettledBed {
         state,
         report,
         from_cache,

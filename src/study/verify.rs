@@ -23,7 +23,7 @@ use std::path::Path;
 
 /// One checked value.
 #[derive(Clone, Debug, serde::Serialize)]
-pub struct Check {
+pub struct CheckedValue {
     pub observable: String,
     pub dt_s: f64,
     pub candidate: f64,
@@ -47,7 +47,12 @@ pub const CASES: [&str; 8] = [
 
 /// Check the candidate table `text` (from the file `name`) for `case`; `chart_dir` holds the
 /// committed chart (for the driven cases).
-pub fn verify(case: &str, text: &str, name: &str, chart_dir: &Path) -> Result<Vec<Check>, String> {
+pub fn verify(
+    case: &str,
+    text: &str,
+    name: &str,
+    chart_dir: &Path,
+) -> Result<Vec<CheckedValue>, String> {
     let table = Table::parse(text).map_err(|e| format!("{name}: {e}"))?;
     let col = |c: &str| {
         table
@@ -89,7 +94,7 @@ pub fn verify(case: &str, text: &str, name: &str, chart_dir: &Path) -> Result<Ve
                 let scale = if rel { reference.abs() } else { 1.0 };
                 let error = (cand - reference).abs() / scale;
                 let tolerance = (2.0 * (mine - reference).abs() / scale).max(1e-9);
-                out.push(Check {
+                out.push(CheckedValue {
                     observable: format!("{obs} {} m/s", case.replace('-', " ")),
                     dt_s: dts[k],
                     candidate: cand,
@@ -136,7 +141,7 @@ pub fn verify(case: &str, text: &str, name: &str, chart_dir: &Path) -> Result<Ve
         })?;
         for k in 0..dts.len() {
             let error = (values[k] - reference).abs() / reference.abs();
-            out.push(Check {
+            out.push(CheckedValue {
                 observable: obs.clone(),
                 dt_s: dts[k],
                 candidate: values[k],

@@ -20,7 +20,7 @@
 //! nothing at another frequency.
 
 use crate::analysis::record::{Period, Record};
-use crate::analysis::windows::{band_amplitude, demeaned, largest_peaks, Peak};
+use crate::analysis::windows::{band_amplitude, demeaned, largest_peaks, BandPeak};
 use std::fmt::{self, Write as _};
 
 /// The grid step of the peaks and bands, Hz: a 5-s window resolves 0.4 Hz, a 10-s one 0.2,
@@ -173,7 +173,7 @@ fn box_half_peak_to_peak(p: &Period) -> f64 {
 pub struct WindowReading {
     pub start_s: f64,
     /// The largest peaks of z_com in the band, largest first, m.
-    pub peaks: Vec<Peak>,
+    pub peaks: Vec<BandPeak>,
     /// The box's half peak-to-peak, m, a period's, averaged over the periods that begin here.
     pub box_half_peak_to_peak_m: f64,
     /// Floor impacts a period, averaged likewise.
@@ -242,19 +242,19 @@ pub struct StateRule {
 
 /// A window's state under a [`StateRule`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum State {
+pub enum WindowState {
     A,
     B,
     /// Between the levels: a switch inside the window.
     Between,
 }
 
-impl State {
+impl WindowState {
     fn letter(self) -> char {
         match self {
-            State::A => 'A',
-            State::B => 'B',
-            State::Between => '?',
+            WindowState::A => 'A',
+            WindowState::B => 'B',
+            WindowState::Between => '?',
         }
     }
 }
@@ -264,7 +264,7 @@ impl State {
 pub struct StateWindow {
     pub start_s: f64,
     pub after_transient: bool,
-    pub state: State,
+    pub state: WindowState,
     /// The largest amplitude in the rule's band and in its other band, m.
     pub band_amplitude_m: f64,
     pub other_amplitude_m: f64,
@@ -273,7 +273,7 @@ pub struct StateWindow {
 /// The periods after the transient that begin in windows of one state, averaged.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct StateMeans {
-    pub state: State,
+    pub state: WindowState,
     pub periods: usize,
     /// The windows' amplitudes in the two bands, averaged over the state's windows after the
     /// transient, m.
@@ -314,18 +314,18 @@ pub fn states(
                 start_s: w.start_s,
                 after_transient: w.after_transient,
                 state: if a > rule.above {
-                    State::A
+                    WindowState::A
                 } else if a < rule.below {
-                    State::B
+                    WindowState::B
                 } else {
-                    State::Between
+                    WindowState::Between
                 },
                 band_amplitude_m: a,
                 other_amplitude_m: band_amplitude(&z, olo, ohi, GRID_STEP_HZ, dt),
             }
         })
         .collect();
-    let means = [State::A, State::B]
+    let means = [WindowState::A, WindowState::B]
         .into_iter()
         .filter_map(|s| {
             let mut windows: Vec<&StateWindow> = Vec::new();
@@ -366,7 +366,7 @@ pub fn states_table(
     means: &[StateMeans],
 ) -> String {
     let after: Vec<&StateWindow> = windows.iter().filter(|w| w.after_transient).collect();
-    let in_a = after.iter().filter(|w| w.state == State::A).count();
+    let in_a = after.iter().filter(|w| w.state == WindowState::A).count();
     let mut t = format!(
         "{name}: {in_a} of {} windows after {transient_s} s in A (the largest amplitude in {} \
          above {} mm; B below {} mm)\n",

@@ -1,5 +1,5 @@
 //! The fast engine (issue 18): the reference's physics (paper eqs. 1–3, SPEC §2–3) and
-//! velocity Verlet step, laid out for speed. The reference ([`crate::dem::Engine`]) stays the
+//! velocity Verlet step, laid out for speed. The reference ([`crate::dem::ReferenceEngine`]) stays the
 //! simple one; this one is held to the same claims by the conformance suite
 //! (every test over `support::engines()`) and to the reference's trajectories by
 //! `tests/fast_engine.rs`.
@@ -240,7 +240,7 @@ pub struct FastEngine {
 
 impl FastEngine {
     /// Build the engine and evaluate the forces of the initial state, as
-    /// [`crate::dem::Engine::new`].
+    /// [`crate::dem::ReferenceEngine::new`].
     pub fn new(scene: &Scene, state: State) -> Result<FastEngine, StepError> {
         let n = state.positions.len();
         let rows = |v: &[Vec3]| Rows::from_vecs(v.iter().copied());
@@ -267,7 +267,7 @@ impl FastEngine {
         Ok(e)
     }
 
-    /// Continue a run from a state and its carry, as [`crate::dem::Engine::resume`]; the carry's
+    /// Continue a run from a state and its carry, as [`crate::dem::ReferenceEngine::resume`]; the carry's
     /// slot order (absent in a reference engine's carry: then the scene's numbering) is restored.
     pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<FastEngine, String> {
         let n = state.positions.len();

@@ -20,7 +20,7 @@ pub fn input_hash(setups: &[Setup]) -> String {
     format!("{:016x}", fnv1a(text.as_bytes()))
 }
 
-pub struct Reference {
+pub struct Committed {
     pub input_hash: String,
     pub liggghts_version: String,
     pub values: Vec<(String, f64)>,
@@ -37,15 +37,15 @@ pub fn format(case: &Case, setups: &[Setup], version: &str, values: &[(String, f
     s
 }
 
-pub fn parse(path: &Path) -> Result<Reference, String> {
+pub fn parse(path: &Path) -> Result<Committed, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     parse_text(&text, &path.display().to_string())
 }
 
 /// A reference file from its text; `name` names the file in the error.
-pub fn parse_text(text: &str, name: &str) -> Result<Reference, String> {
-    let mut r = Reference {
+pub fn parse_text(text: &str, name: &str) -> Result<Committed, String> {
+    let mut r = Committed {
         input_hash: String::new(),
         liggghts_version: String::new(),
         values: vec![],
@@ -78,7 +78,7 @@ pub fn parse_text(text: &str, name: &str) -> Result<Reference, String> {
 
 /// One row of the comparison table.
 #[derive(Clone, Debug, serde::Serialize)]
-pub struct Row {
+pub struct Comparison {
     pub case: String,
     pub quantity: String,
     pub conventions: String,
@@ -132,7 +132,7 @@ pub fn tolerance(case: &Case, quantity: &str, value: f64, c: Conventions) -> f64
 }
 
 /// Refuse a reference made from other inputs than pdamp writes now.
-pub fn check_fresh(case: &Case, setups: &[Setup], reference: &Reference) -> Result<(), String> {
+pub fn check_fresh(case: &Case, setups: &[Setup], reference: &Committed) -> Result<(), String> {
     let hash = input_hash(setups);
     if hash != reference.input_hash {
         return Err(format!(
@@ -145,7 +145,11 @@ pub fn check_fresh(case: &Case, setups: &[Setup], reference: &Reference) -> Resu
 
 /// Compare pdamp with the committed reference of `case`: a deterministic case run once with
 /// each convention, a steady case by the statistics of both ensembles.
-pub fn compare(case: &Case, setups: &[Setup], reference: &Reference) -> Result<Vec<Row>, String> {
+pub fn compare(
+    case: &Case,
+    setups: &[Setup],
+    reference: &Committed,
+) -> Result<Vec<Comparison>, String> {
     check_fresh(case, setups, reference)?;
     match setups[0].shake {
         Some(s) if s.grains => {
@@ -177,7 +181,7 @@ pub fn compare(case: &Case, setups: &[Setup], reference: &Reference) -> Result<V
             }
             let tol = tolerance(case, q, *l, c);
             let d = p - l;
-            rows.push(Row {
+            rows.push(Comparison {
                 case: case.name.clone(),
                 quantity: q.clone(),
                 conventions: format!("{c:?}").to_lowercase(),
@@ -210,7 +214,7 @@ pub fn compare_steady(
     case: &Case,
     ours: &[Vec<(String, f64)>],
     theirs: &[Vec<(String, f64)>],
-) -> Result<Vec<Row>, String> {
+) -> Result<Vec<Comparison>, String> {
     let names = |runs: &[Vec<(String, f64)>]| -> Vec<String> {
         runs.first()
             .map(|r| r.iter().map(|(q, _)| q.clone()).collect())
@@ -235,7 +239,7 @@ pub fn compare_steady(
             let (p, sp) = steady::mean_and_spread(&column(ours));
             let (l, sl) = steady::mean_and_spread(&column(theirs));
             let tol = steady::tolerance(l, sp, sl);
-            Row {
+            Comparison {
                 case: case.name.clone(),
                 quantity: q.clone(),
                 conventions: "pdamp".into(),
@@ -256,8 +260,8 @@ fn compare_empty(
     case: &Case,
     setup: &Setup,
     shake: &Shake,
-    reference: &Reference,
-) -> Result<Vec<Row>, String> {
+    reference: &Committed,
+) -> Result<Vec<Comparison>, String> {
     let ours = steady::statistics(&steady::run_pdamp(setup, Conventions::Pdamp)?, shake)?;
     let theirs = reference
         .values
@@ -268,7 +272,7 @@ fn compare_empty(
     let eq4 = setup.scene.primary_system().empty_amplitude();
     let row = |conventions: &str, p: f64| {
         let tol = tolerance(case, "x_m", theirs, Conventions::Pdamp);
-        Row {
+        Comparison {
             case: case.name.clone(),
             quantity: "x_m".into(),
             conventions: conventions.into(),

@@ -1,21 +1,16 @@
-//! The step: velocity Verlet (kick–drift–kick) for the grains' translation and rotation and
-//! for the primary mass, all in one step (SPEC §3); or, when the scene asks for it, Gear's
-//! predictor–corrector ([`Integrator::Gear`]), the higher-order scheme of the DEM literature
-//! that the speed–accuracy chart (issue 7) sets against Verlet.
-//!
-//! Forces that depend on velocity (normal damping, friction, the damper C) need a velocity at
-//! the force evaluation at t(n+1), where Verlet only has v(n+½). The scene chooses
-//! ([`DampingVelocity`]): `predicted` uses v(n+½) + ½δt a(n), which makes the damped primary
-//! system second order (SPEC §3); `half-step` uses v(n+½) as LIGGGHTS does.
-//!
-//! Time is n·δt, never an accumulated sum (SPEC §3). The step loop does not allocate.
+//! The reference engine ([`ReferenceEngine`]): the deliberately simple DEM engine every
+//! committed reference number rests on, and the oracle the fast engine (`dem::fast`) is
+//! checked against. Its step: velocity Verlet (kick–drift–kick) for the grains' translation and
+//! rotation and for the primary mass, all in one step (SPEC §3); or, when the scene asks for
+//! it, Gear's predictor–corrector ([`Integrator::Gear`]), the higher-order scheme of the DEM
+//! literature that the speed–accuracy chart (issue 7) sets against Verlet.
 
 use crate::dem::contact::ContactKinematics;
 use crate::dem::engine::{Bed, DemEngine};
 use crate::dem::engine::{Carry, Contacts, GearHistory, Other, Params, State, StepError};
 use crate::dem::ledger::{Energies, Flows};
 use crate::dem::neighbours::SKIN_FRACTION;
-use crate::dem::neighbours::{Check, NeighbourList};
+use crate::dem::neighbours::{ListStatus, NeighbourList};
 use crate::dem::walls::Wall;
 use crate::dem::Vec3;
 use crate::scene::{DampingVelocity, EngineKind, Integrator, Motion, Scene};
@@ -76,8 +71,8 @@ impl Gear {
     }
 }
 
-/// The DEM engine: parameters, state, and the buffers the step reuses.
-pub struct Engine {
+/// The reference engine: parameters, state, and the buffers the step reuses.
+pub struct ReferenceEngine {
     pub params: Params,
     pub state: State,
     force: Vec<Vec3>,
@@ -97,12 +92,12 @@ pub struct Engine {
     gear: Option<Gear>,
 }
 
-impl Engine {
+impl ReferenceEngine {
     /// Build the engine and evaluate the forces of the initial state.
-    pub fn new(scene: &Scene, state: State) -> Result<Engine, StepError> {
+    pub fn new(scene: &Scene, state: State) -> Result<ReferenceEngine, StepError> {
         let params = Params::from_scene(scene);
         let n = state.positions.len();
-        let mut engine = Engine {
+        let mut engine = ReferenceEngine {
             neighbours: NeighbourList::new(params.radius, SKIN_FRACTION * params.radius, n),
             params,
             state,
@@ -142,7 +137,7 @@ impl Engine {
     }
 
     /// Continue a run from a state and its carry, without re-evaluating the forces.
-    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<Engine, String> {
+    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<ReferenceEngine, String> {
         let n = state.positions.len();
         if carry.force.len() != n || carry.torque.len() != n {
             return Err(format!(
@@ -163,7 +158,7 @@ impl Engine {
         };
         let params = Params::from_scene(scene);
         let vec = |a: &[f64; 3]| Vec3::new(a[0], a[1], a[2]);
-        Ok(Engine {
+        Ok(ReferenceEngine {
             gear,
             neighbours: NeighbourList::new(params.radius, SKIN_FRACTION * params.radius, n),
             params,
@@ -327,13 +322,13 @@ impl Engine {
             .neighbours
             .update(&self.state.positions, &self.params.walls, self.state.box_z)
         {
-            Check::NonFinite(particle) => {
+            ListStatus::NonFinite(particle) => {
                 return Err(StepError::NonFinite {
                     time_s: t,
                     particle,
                 })
             }
-            Check::Valid | Check::Rebuilt => {}
+            ListStatus::Valid | ListStatus::Rebuilt => {}
         }
         if !(self.state.box_z.is_finite() && box_v_eval.is_finite()) {
             return Err(StepError::NonFinite {
@@ -494,7 +489,7 @@ impl Engine {
     }
 }
 
-impl DemEngine for Engine {
+impl DemEngine for ReferenceEngine {
     fn kind(&self) -> EngineKind {
         EngineKind::Reference
     }
