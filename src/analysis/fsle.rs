@@ -36,6 +36,13 @@
 //!   falls at a slope between the plateau's and diffusion's, and the fit can find λ_c > 0
 //!   (the DEM at 8 Hz: 15 of 16 pairs crossed 0.1 of the spread while their median ended at
 //!   0.008; `analysis::verdict` names the conflict with a regular section);
+//! - a microscopic growth slower than the floor's window (the DEM at 18.5 Hz: the pairs took two
+//!   forcing periods to climb from 1e-10 to 1e-2 of the spread, where at 18 and 19 Hz they
+//!   reach 0.02 within the first) leaves [`noise_floor`] below the true floor (3e-4 there):
+//!   the range then starts inside the grains' own divergence, and λ_c (204 1/s at 18.5 Hz)
+//!   is the grains' rate, not the collective one (λ(δ) = 15–40 1/s above 0.02, as at 18 and
+//!   19 Hz). Not yet caught by the rule (issue 35): a floor read where λ(δ) leaves the
+//!   microscopic rate would be, once shown on the known systems;
 //! - pairs that do not reach a threshold within the horizon are left out of its mean, which
 //!   biases λ up at the largest δ: the count of pairs per threshold is reported, and a threshold
 //!   reached by fewer than half of the pairs is not used.
