@@ -4,7 +4,7 @@
 //! tried re-sealed with the checksum of its payload, to reach the checks behind it.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use pdamp::dem::Engine;
+use pdamp::dem::ReferenceEngine;
 use pdamp::io::checkpoint::{parse, Checkpoint};
 use pdamp::scene::{fnv1a, Scene};
 
@@ -12,7 +12,7 @@ fn check(text: &str) {
     match parse(text, "checkpoint.json") {
         Ok(cp) => {
             let scene = Scene::from_toml(&cp.scene_toml).expect("parse checked the scene");
-            Engine::resume(&scene, cp.state(), cp.carry.clone()).expect("counts were checked");
+            ReferenceEngine::resume(&scene, cp.state(), cp.carry.clone()).expect("counts were checked");
         }
         Err(e) => assert!(e.starts_with("checkpoint.json"), "error does not name the file: {e}"),
     }

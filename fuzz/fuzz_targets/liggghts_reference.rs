@@ -2,7 +2,7 @@
 //! values, or gives an error naming the file; never a panic or a hang.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use pdamp::liggghts::reference::parse_text;
+use pdamp::liggghts::committed::parse_text;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
