@@ -224,7 +224,11 @@ fn every_cut_and_every_flip_of_a_checkpoint_is_caught() {
     for k in 0..16 {
         let cut = &text[..text.len() * k / 16];
         let e = pdamp::io::checkpoint::parse(cut, "cp.json").unwrap_err();
-        assert!(e.starts_with("cp.json"), "cut at {k}/16: {e}");
+        assert!(
+            matches!(e, pdamp::io::checkpoint::CheckpointError::Damaged { .. }),
+            "cut at {k}/16: {e:?}"
+        );
+        assert!(e.to_string().starts_with("cp.json"), "cut at {k}/16: {e}");
     }
     let (mut refused, mut same_value) = (0, 0);
     for k in 0..64 {
@@ -236,7 +240,7 @@ fn every_cut_and_every_flip_of_a_checkpoint_is_caught() {
         };
         match pdamp::io::checkpoint::parse(&flipped, "cp.json") {
             Err(e) => {
-                assert!(e.starts_with("cp.json"), "flip at {at}: {e}");
+                assert!(e.to_string().starts_with("cp.json"), "flip at {at}: {e}");
                 refused += 1;
             }
             Ok(cp) => {

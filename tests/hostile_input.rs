@@ -134,7 +134,7 @@ proptest! {
     #[test]
     fn checkpoint_reader_never_panics(text in "\\PC{0,400}", cut in 0usize..4000) {
         if let Err(e) = pdamp::io::checkpoint::parse(&text, "checkpoint.json") {
-            prop_assert!(e.starts_with("checkpoint.json"), "{}", e);
+            prop_assert!(e.to_string().starts_with("checkpoint.json"), "{}", e);
         }
         let cut = CHECKPOINT.floor_char_boundary(cut.min(CHECKPOINT.len()));
         if cut < CHECKPOINT.len() {
@@ -233,7 +233,9 @@ fn fuzz_seeds_read_and_regressions_are_answered() {
                 pdamp::liggghts::cases::parse_dump(text, "f", 2, 8.75e-8).map(|_| ())
             }
             "liggghts_reference" => pdamp::liggghts::committed::parse_text(text, "f").map(|_| ()),
-            "checkpoint" => pdamp::io::checkpoint::parse(text, "f").map(|_| ()),
+            "checkpoint" => pdamp::io::checkpoint::parse(text, "f")
+                .map(|_| ())
+                .map_err(String::from),
             other => panic!("no reader for fuzz target {other}"),
         }
     };

@@ -213,7 +213,17 @@ fn a_format_2_record_upgraded_reads_and_resumes_to_the_same_bytes() {
     let json = std::fs::read_to_string(&header).unwrap();
     std::fs::write(&header, json.replace("pdamp-record 3", "pdamp-record 2")).unwrap();
     let e = record::read(&old).unwrap_err();
-    assert!(e.contains("pdamp upgrade"), "{e}");
+    assert!(
+        matches!(
+            e,
+            record::RecordError::OldFormat {
+                resuming: false,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("pdamp upgrade"), "{e}");
     assert_eq!(record::upgrade(&old).unwrap(), Upgraded::Finished);
     assert!(files(&whole) == files(&old), "the upgraded record differs");
     assert_eq!(record::upgrade(&old).unwrap(), Upgraded::Current);
@@ -253,12 +263,29 @@ fn a_damaged_record_is_an_error_naming_the_file_and_line() {
     let text = std::fs::read_to_string(&path).unwrap();
     let cut = text.rfind(',').unwrap();
     std::fs::write(&path, &text[..cut]).unwrap();
+    // The kind names the file and the line (typed, issue 36 item 3), and so does the message.
     let e = record::read(&d).unwrap_err();
     assert!(
-        e.contains(record::PERIODS_FILE) && e.contains("line"),
-        "{e}"
+        matches!(&e, record::RecordError::Malformed { path: p, line: Some(_), column: None, .. }
+            if p.ends_with(record::PERIODS_FILE)),
+        "{e:?}"
+    );
+    let m = e.to_string();
+    assert!(
+        m.contains(record::PERIODS_FILE) && m.contains("line"),
+        "{m}"
     );
     std::fs::write(&path, text.replacen(",0,", ",zero,", 1)).unwrap();
     let e = record::read(&d).unwrap_err();
-    assert!(e.contains("not a number"), "{e}");
+    assert!(
+        matches!(
+            &e,
+            record::RecordError::Malformed {
+                column: Some(_),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("not a number"), "{e}");
 }

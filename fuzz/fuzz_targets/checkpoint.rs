@@ -14,7 +14,10 @@ fn check(text: &str) {
             let scene = Scene::from_toml(&cp.scene_toml).expect("parse checked the scene");
             ReferenceEngine::resume(&scene, cp.state(), cp.carry.clone()).expect("counts were checked");
         }
-        Err(e) => assert!(e.starts_with("checkpoint.json"), "error does not name the file: {e}"),
+        Err(e) => assert!(
+            e.to_string().starts_with("checkpoint.json"),
+            "error does not name the file: {e}"
+        ),
     }
 }
 

@@ -87,7 +87,8 @@ pub fn main(a: Args) -> Result<i32, String> {
             "{:>8} {:>7} {:>10.2e} {:>8} {:>10} {:>10} {:>14}  {dim:>17}  {pred:>20}  {map:>27}",
             w.frequency_hz, w.points, w.section_spread, k, e, s, d
         );
-        decisions.push((w.frequency_hz, decision(&a, &w)?));
+        let decided = crate::study::witnesses::decide(&w, a.twins.as_deref())?;
+        decisions.push((w.frequency_hz, (decided, w.section_spread)));
     }
     if a.twins.is_some() {
         println!();
@@ -105,45 +106,4 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
     }
     Ok(0)
-}
-
-/// The regime of one record from its witnesses and, with `--twins`, its twins (with the
-/// section spread, for the paper's reading).
-fn decision(
-    a: &Args,
-    w: &crate::study::witnesses::Witnesses,
-) -> Result<(crate::analysis::verdict::Decision, f64), String> {
-    use crate::analysis::verdict::{decide, WitnessEvidence};
-    let evidence = WitnessEvidence {
-        deterministic: w.surrogates.as_ref().ok().map(|r| r.deterministic),
-        k: w.k.as_ref().ok().copied(),
-        section_spread: w.section_spread,
-        dimension: w
-            .dimension
-            .as_ref()
-            .ok()
-            .and_then(|p| p.as_ref().map(|p| (p.dimension, p.spread))),
-        prediction: w
-            .prediction
-            .as_ref()
-            .ok()
-            .map(|e| (e[0], crate::analysis::predictability::growth(e))),
-        return_map: w
-            .return_map
-            .as_ref()
-            .ok()
-            .map(|r| (r.exponent_data, r.exponent_iterated, r.cv_error)),
-    };
-    let law = match &a.twins {
-        Some(root) => {
-            let dir = root.join(format!("f-{}", w.frequency_hz));
-            if dir.join("twins.json").exists() {
-                Some(crate::study::twins::read_growth_law(&dir)?)
-            } else {
-                None
-            }
-        }
-        None => None,
-    };
-    Ok((decide(law.as_ref(), &evidence), w.section_spread))
 }

@@ -108,65 +108,143 @@ pub fn path_in(dir: &Path) -> PathBuf {
     dir.join(FILE_NAME)
 }
 
-pub fn write(dir: &Path, cp: &Checkpoint) -> Result<(), String> {
+/// Why a checkpoint could not be read or written (issue 36, item 3). Each kind names its
+/// file; the message ([`std::fmt::Display`]) is what `pdamp` prints, starting with the name.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CheckpointError {
+    /// No checkpoint in the run directory.
+    Missing { path: PathBuf },
+    /// The file could not be read (`writing` false) or written.
+    Io {
+        path: PathBuf,
+        writing: bool,
+        message: String,
+    },
+    /// Not a whole, unedited checkpoint (it does not parse, or its checksum fails).
+    Damaged { name: String, what: String },
+    /// Written by another pdamp or engine revision: a resume would not be bit-identical.
+    OtherVersion {
+        name: String,
+        version: String,
+        engine_revision: u32,
+    },
+    /// A payload that does not hang together (another format, a scene that does not parse,
+    /// counts that disagree, a non-finite number).
+    Inconsistent { name: String, what: String },
+}
+
+impl std::fmt::Display for CheckpointError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CheckpointError::Missing { path } => write!(
+                f,
+                "{}: no checkpoint (was the run started with --checkpoint-every?)",
+                path.display()
+            ),
+            CheckpointError::Io {
+                path,
+                writing: true,
+                message,
+            } => write!(f, "cannot write {}: {message}", path.display()),
+            CheckpointError::Io { path, message, .. } => {
+                write!(f, "{}: {message}", path.display())
+            }
+            // parse_checked's message already starts with the name.
+            CheckpointError::Damaged { what, .. } => write!(f, "{what}"),
+            CheckpointError::OtherVersion {
+                name,
+                version,
+                engine_revision,
+            } => write!(
+                f,
+                "{name}: written by pdamp {version} (engine revision {engine_revision}), this is \
+                 {} (revision {}); a resumed run would not be bit-identical",
+                env!("CARGO_PKG_VERSION"),
+                crate::dem::ENGINE_REVISION
+            ),
+            CheckpointError::Inconsistent { name, what } => write!(f, "{name}: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for CheckpointError {}
+
+impl From<CheckpointError> for String {
+    fn from(e: CheckpointError) -> String {
+        e.to_string()
+    }
+}
+
+pub fn write(dir: &Path, cp: &Checkpoint) -> Result<(), CheckpointError> {
     let text = crate::io::checked_json(cp);
     let path = path_in(dir);
-    crate::io::write_atomic(&path, text.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::io::write_atomic(&path, text.as_bytes()).map_err(|e| CheckpointError::Io {
+        path: path.clone(),
+        writing: true,
+        message: e.to_string(),
+    })
 }
 
 /// The checkpoint in `dir`; `Err` names the file and what is wrong with it.
-pub fn read(dir: &Path) -> Result<Checkpoint, String> {
+pub fn read(dir: &Path) -> Result<Checkpoint, CheckpointError> {
     let path = path_in(dir);
     if !path.exists() {
-        return Err(format!(
-            "{}: no checkpoint (was the run started with --checkpoint-every?)",
-            path.display()
-        ));
+        return Err(CheckpointError::Missing { path });
     }
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| CheckpointError::Io {
+        path: path.clone(),
+        writing: false,
+        message: e.to_string(),
+    })?;
     parse(&text, &path.display().to_string())
 }
 
 /// A checkpoint from its text; `name` names the file in the error. Refuses a damaged file
 /// (checksum), another format or engine revision, and a payload that does not hang together
 /// (a scene that does not parse, counts that disagree, a non-finite number).
-pub fn parse(text: &str, name: &str) -> Result<Checkpoint, String> {
-    let cp: Checkpoint = crate::io::parse_checked(text, name, "a pdamp checkpoint")?;
+pub fn parse(text: &str, name: &str) -> Result<Checkpoint, CheckpointError> {
+    let inconsistent = |what: String| CheckpointError::Inconsistent {
+        name: name.to_string(),
+        what,
+    };
+    let cp: Checkpoint =
+        crate::io::parse_checked(text, name, "a pdamp checkpoint").map_err(|what| {
+            CheckpointError::Damaged {
+                name: name.to_string(),
+                what,
+            }
+        })?;
     if cp.format != FORMAT {
-        return Err(format!(
-            "{name}: format {:?}, this pdamp reads {FORMAT:?}",
+        return Err(inconsistent(format!(
+            "format {:?}, this pdamp reads {FORMAT:?}",
             cp.format
-        ));
+        )));
     }
     if cp.pdamp_version != env!("CARGO_PKG_VERSION")
         || cp.engine_revision != crate::dem::ENGINE_REVISION
     {
-        return Err(format!(
-            "{name}: written by pdamp {} (engine revision {}), this is {} (revision {}); a \
-             resumed run would not be bit-identical",
-            cp.pdamp_version,
-            cp.engine_revision,
-            env!("CARGO_PKG_VERSION"),
-            crate::dem::ENGINE_REVISION
-        ));
+        return Err(CheckpointError::OtherVersion {
+            name: name.to_string(),
+            version: cp.pdamp_version.clone(),
+            engine_revision: cp.engine_revision,
+        });
     }
     let scene = crate::scene::Scene::from_toml(&cp.scene_toml)
-        .map_err(|e| format!("{name}: its scene does not parse: {e}"))?;
+        .map_err(|e| inconsistent(format!("its scene does not parse: {e}")))?;
     let n = cp.particles.len();
     if n != scene.particles.count || cp.carry.force.len() != n || cp.carry.torque.len() != n {
-        return Err(format!(
-            "{name}: {n} particle rows, {} forces and {} torques for a scene of {} particles",
+        return Err(inconsistent(format!(
+            "{n} particle rows, {} forces and {} torques for a scene of {} particles",
             cp.carry.force.len(),
             cp.carry.torque.len(),
             scene.particles.count
-        ));
+        )));
     }
     let finite = cp.particles.iter().flatten().all(|x| x.is_finite())
         && cp.box_z.is_finite()
         && cp.box_v.is_finite();
     if !finite {
-        return Err(format!("{name}: a non-finite position or velocity"));
+        return Err(inconsistent("a non-finite position or velocity".into()));
     }
     Ok(cp)
 }

@@ -13,8 +13,9 @@
 
 use crate::analysis::record::{Period, Record, Row};
 use serde::{Deserialize, Serialize};
+use std::fmt;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 pub const PERIODS_FILE: &str = "record-periods.csv";
 pub const RESAMPLED_FILE: &str = "record-resampled.csv";
@@ -27,6 +28,116 @@ const FORMAT_2: &str = "pdamp-record 2";
 /// The column line of `record-resampled.csv`, and that of format 2.
 const RESAMPLED_COLUMN: &str = "z_com";
 const RESAMPLED_COLUMNS_2: &str = "z,z_com";
+
+/// Why a record could not be read, written or upgraded (issue 36, item 3). Each kind names
+/// its file, and where a line or a cell is wrong, which; the message ([`fmt::Display`]) is
+/// what `pdamp` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RecordError {
+    /// The file could not be read (`writing` false) or written.
+    Io {
+        path: PathBuf,
+        writing: bool,
+        message: String,
+    },
+    /// The file is not what pdamp writes: at `line` (1-based) and, for one cell, `column`
+    /// (1-based, with its name), or as a whole.
+    Malformed {
+        path: PathBuf,
+        line: Option<usize>,
+        column: Option<(usize, String)>,
+        what: String,
+    },
+    /// Written by an older pdamp in format 2; `pdamp upgrade` converts it. `resuming`: the run
+    /// in progress would append rows of the new format to it.
+    OldFormat {
+        path: PathBuf,
+        dir: PathBuf,
+        resuming: bool,
+    },
+    /// The run's checkpoint, read or written beside the record by [`upgrade`].
+    Checkpoint(crate::io::checkpoint::CheckpointError),
+}
+
+impl fmt::Display for RecordError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RecordError::Io {
+                path,
+                writing: true,
+                message,
+            } => write!(f, "cannot write {}: {message}", path.display()),
+            RecordError::Io { path, message, .. } => write!(f, "{}: {message}", path.display()),
+            RecordError::Malformed {
+                path,
+                line,
+                column,
+                what,
+            } => {
+                write!(f, "{}", path.display())?;
+                if let Some(l) = line {
+                    write!(f, " line {l}")?;
+                }
+                if let Some((c, name)) = column {
+                    write!(f, " column {c} ({name})")?;
+                }
+                write!(f, ": {what}")
+            }
+            RecordError::OldFormat {
+                path,
+                dir,
+                resuming: false,
+            } => write!(
+                f,
+                "{}: format {FORMAT_2:?}, written by an older pdamp; `pdamp upgrade {}` converts \
+                 it to {FORMAT:?}",
+                path.display(),
+                crate::io::shell::path_arg(dir)
+            ),
+            RecordError::OldFormat { path, dir, .. } => write!(
+                f,
+                "{}: record format 2 (columns z,z_com), written by an older pdamp; `pdamp \
+                 upgrade {}` converts it, and the run then resumes",
+                path.display(),
+                crate::io::shell::path_arg(dir)
+            ),
+            RecordError::Checkpoint(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for RecordError {}
+
+impl From<RecordError> for String {
+    fn from(e: RecordError) -> String {
+        e.to_string()
+    }
+}
+
+fn reading(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError + '_ {
+    move |e| RecordError::Io {
+        path: path.to_path_buf(),
+        writing: false,
+        message: e.to_string(),
+    }
+}
+
+fn writing(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError + '_ {
+    move |e| RecordError::Io {
+        path: path.to_path_buf(),
+        writing: true,
+        message: e.to_string(),
+    }
+}
+
+fn malformed(path: &Path, line: Option<usize>, what: String) -> RecordError {
+    RecordError::Malformed {
+        path: path.to_path_buf(),
+        line,
+        column: None,
+        what,
+    }
+}
 
 /// `record.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,7 +214,7 @@ pub fn write_resampled(out: &mut impl Write, z_com: f64) -> std::io::Result<()> 
 }
 
 /// Write the tail and the header: the end of a run's record.
-pub fn finish(dir: &Path, header: &Header, tail: &[Row]) -> Result<(), String> {
+pub fn finish(dir: &Path, header: &Header, tail: &[Row]) -> Result<(), RecordError> {
     let mut text = Vec::new();
     comment(
         &mut text,
@@ -117,8 +228,8 @@ pub fn finish(dir: &Path, header: &Header, tail: &[Row]) -> Result<(), String> {
         write_values(&mut text, &r.values()).expect("writes to memory");
     }
     let write = |name: &str, bytes: &[u8]| {
-        crate::io::write_atomic(&dir.join(name), bytes)
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+        let path = dir.join(name);
+        crate::io::write_atomic(&path, bytes).map_err(writing(&path))
     };
     write(TAIL_FILE, &text)?;
     let json = serde_json::to_string_pretty(header).expect("serialises");
@@ -127,7 +238,7 @@ pub fn finish(dir: &Path, header: &Header, tail: &[Row]) -> Result<(), String> {
 
 /// A whole record written at once (a run that is not stepped: the lumped model's,
 /// `study::auto::lumped_rows`), in the files and bytes a run writes as it goes.
-pub fn write(dir: &Path, rec: &Record, scene_hash: &str) -> Result<(), String> {
+pub fn write(dir: &Path, rec: &Record, scene_hash: &str) -> Result<(), RecordError> {
     let f = rec.frequency_hz;
     let mut periods = Vec::new();
     let mut resampled = Vec::new();
@@ -147,8 +258,8 @@ pub fn write(dir: &Path, rec: &Record, scene_hash: &str) -> Result<(), String> {
         })
         .expect("writes to memory");
     for (name, bytes) in [(PERIODS_FILE, &periods), (RESAMPLED_FILE, &resampled)] {
-        crate::io::write_atomic(&dir.join(name), bytes)
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))?;
+        let path = dir.join(name);
+        crate::io::write_atomic(&path, bytes).map_err(writing(&path))?;
     }
     let h = header(
         scene_hash,
@@ -192,8 +303,8 @@ pub fn header(
 /// The rows of a record file: '#' lines skipped, the header line checked against `columns`,
 /// every cell a number (NaN allowed: a section point after the run's end). Errors name the
 /// file, the line and the column.
-fn rows(path: &Path, columns: &[String]) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn rows(path: &Path, columns: &[String]) -> Result<Vec<Vec<f64>>, RecordError> {
+    let text = std::fs::read_to_string(path).map_err(reading(path))?;
     let mut lines = text
         .lines()
         .enumerate()
@@ -201,38 +312,39 @@ fn rows(path: &Path, columns: &[String]) -> Result<Vec<Vec<f64>>, String> {
     match lines.next() {
         Some((_, h)) if h.split(',').eq(columns.iter().map(|c| c.as_str())) => {}
         Some((k, _)) => {
-            return Err(format!(
-                "{} line {}: not the header of a pdamp record ({} columns expected: {}…)",
-                path.display(),
-                k + 1,
-                columns.len(),
-                columns[..3.min(columns.len())].join(",")
+            return Err(malformed(
+                path,
+                Some(k + 1),
+                format!(
+                    "not the header of a pdamp record ({} columns expected: {}…)",
+                    columns.len(),
+                    columns[..3.min(columns.len())].join(",")
+                ),
             ))
         }
-        None => return Err(format!("{}: empty", path.display())),
+        None => return Err(malformed(path, None, "empty".into())),
     }
     let mut out = Vec::new();
     for (k, line) in lines {
         let cells: Vec<&str> = line.split(',').collect();
         if cells.len() != columns.len() {
-            return Err(format!(
-                "{} line {}: {} columns, a record row has {} (a file cut short?)",
-                path.display(),
-                k + 1,
-                cells.len(),
-                columns.len()
+            return Err(malformed(
+                path,
+                Some(k + 1),
+                format!(
+                    "{} columns, a record row has {} (a file cut short?)",
+                    cells.len(),
+                    columns.len()
+                ),
             ));
         }
         let mut v = Vec::with_capacity(cells.len());
         for (j, c) in cells.iter().enumerate() {
-            v.push(c.parse::<f64>().map_err(|_| {
-                format!(
-                    "{} line {} column {} ({}): {c:?} is not a number",
-                    path.display(),
-                    k + 1,
-                    j + 1,
-                    columns[j]
-                )
+            v.push(c.parse::<f64>().map_err(|_| RecordError::Malformed {
+                path: path.to_path_buf(),
+                line: Some(k + 1),
+                column: Some((j + 1, columns[j].clone())),
+                what: format!("{c:?} is not a number"),
             })?);
         }
         out.push(v);
@@ -241,30 +353,26 @@ fn rows(path: &Path, columns: &[String]) -> Result<Vec<Vec<f64>>, String> {
 }
 
 /// `record.json` of `dir`, as it stands (any format).
-fn read_header(dir: &Path) -> Result<Header, String> {
+fn read_header(dir: &Path) -> Result<Header, RecordError> {
     let hp = dir.join(HEADER_FILE);
-    let text = std::fs::read_to_string(&hp).map_err(|e| format!("{}: {e}", hp.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", hp.display()))
+    let text = std::fs::read_to_string(&hp).map_err(reading(&hp))?;
+    serde_json::from_str(&text).map_err(|e| malformed(&hp, None, e.to_string()))
 }
 
 /// The record in `dir` (written by a finished run).
-pub fn read(dir: &Path) -> Result<Record, String> {
+pub fn read(dir: &Path) -> Result<Record, RecordError> {
     let hp = dir.join(HEADER_FILE);
     let h = read_header(dir)?;
     if h.format == FORMAT_2 {
-        return Err(format!(
-            "{}: format {FORMAT_2:?}, written by an older pdamp; `pdamp upgrade {}` converts it \
-             to {FORMAT:?}",
-            hp.display(),
-            crate::io::shell::path_arg(dir)
-        ));
+        return Err(RecordError::OldFormat {
+            path: hp,
+            dir: dir.to_path_buf(),
+            resuming: false,
+        });
     }
     if h.format != FORMAT {
-        return Err(format!(
-            "{}: format {:?}, this pdamp reads {FORMAT:?}",
-            hp.display(),
-            h.format
-        ));
+        let what = format!("format {:?}, this pdamp reads {FORMAT:?}", h.format);
+        return Err(malformed(&hp, None, what));
     }
     let strings = |c: &[&str]| c.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let periods: Vec<Period> = rows(&dir.join(PERIODS_FILE), &Period::columns())?
@@ -281,17 +389,12 @@ pub fn read(dir: &Path) -> Result<Record, String> {
         .collect();
     let counts = (periods.len(), z_com_resampled.len(), tail.len());
     if counts != (h.periods, h.resampled, h.tail) {
-        return Err(format!(
-            "{}: the header counts {} periods, {} resampled and {} tail rows, the files hold {}, \
+        let what = format!(
+            "the header counts {} periods, {} resampled and {} tail rows, the files hold {}, \
              {} and {}",
-            hp.display(),
-            h.periods,
-            h.resampled,
-            h.tail,
-            counts.0,
-            counts.1,
-            counts.2
-        ));
+            h.periods, h.resampled, h.tail, counts.0, counts.1, counts.2
+        );
+        return Err(malformed(&hp, None, what));
     }
     Ok(Record {
         frequency_hz: h.frequency_hz,
@@ -315,31 +418,33 @@ enum ResampledFormat {
 
 /// The format of a resampled file's text, told by its column line (its first line that is not
 /// a comment); an error naming `path` if it is neither.
-fn resampled_format(text: &str, path: &Path) -> Result<ResampledFormat, String> {
+fn resampled_format(text: &str, path: &Path) -> Result<ResampledFormat, RecordError> {
     match text.lines().find(|l| !l.starts_with('#')) {
         Some(RESAMPLED_COLUMN) => Ok(ResampledFormat::Current),
         Some(RESAMPLED_COLUMNS_2) => Ok(ResampledFormat::Two),
-        _ => Err(format!(
-            "{}: its column line is neither {RESAMPLED_COLUMN:?} (record format 3) nor \
-             {RESAMPLED_COLUMNS_2:?} (format 2); not a pdamp record",
-            path.display()
+        _ => Err(malformed(
+            path,
+            None,
+            format!(
+                "its column line is neither {RESAMPLED_COLUMN:?} (record format 3) nor \
+                 {RESAMPLED_COLUMNS_2:?} (format 2); not a pdamp record"
+            ),
         )),
     }
 }
 
 /// Refuse to continue a run whose `record-resampled.csv` is in format 2: the rows this pdamp
 /// appends would not match it.
-pub fn check_resumable(dir: &Path) -> Result<(), String> {
+pub fn check_resumable(dir: &Path) -> Result<(), RecordError> {
     let path = dir.join(RESAMPLED_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(reading(&path))?;
     match resampled_format(&text, &path)? {
         ResampledFormat::Current => Ok(()),
-        ResampledFormat::Two => Err(format!(
-            "{}: record format 2 (columns z,z_com), written by an older pdamp; `pdamp upgrade {}` \
-             converts it, and the run then resumes",
-            path.display(),
-            crate::io::shell::path_arg(dir)
-        )),
+        ResampledFormat::Two => Err(RecordError::OldFormat {
+            path,
+            dir: dir.to_path_buf(),
+            resuming: true,
+        }),
     }
 }
 
@@ -362,15 +467,14 @@ pub enum Upgraded {
 /// (`tests/record.rs`). The checkpoint's length is derived from its recorder's count of
 /// resampled rows, not from the old length, so an upgrade interrupted between its two writes
 /// is finished by running it again.
-pub fn upgrade(dir: &Path) -> Result<Upgraded, String> {
+pub fn upgrade(dir: &Path) -> Result<Upgraded, RecordError> {
     let path = dir.join(RESAMPLED_FILE);
-    let old = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let old = std::fs::read_to_string(&path).map_err(reading(&path))?;
     let (text, converted) = match resampled_format(&old, &path)? {
         ResampledFormat::Current => (old, false),
         ResampledFormat::Two => {
             let new = drop_z(&old, &path)?;
-            crate::io::write_atomic(&path, new.as_bytes())
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            crate::io::write_atomic(&path, new.as_bytes()).map_err(writing(&path))?;
             (new, true)
         }
     };
@@ -382,35 +486,30 @@ pub fn upgrade(dir: &Path) -> Result<Upgraded, String> {
         }
         h.format = FORMAT.into();
         let json = serde_json::to_string_pretty(&h).expect("serialises");
-        crate::io::write_atomic(&header_path, json.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", header_path.display()))?;
+        crate::io::write_atomic(&header_path, json.as_bytes()).map_err(writing(&header_path))?;
         return Ok(Upgraded::Finished);
     }
-    let mut cp = crate::io::checkpoint::read(dir)?;
+    let mut cp = crate::io::checkpoint::read(dir).map_err(RecordError::Checkpoint)?;
     let Some(recorder) = &cp.driver.recorder else {
-        return Err(format!(
-            "{}: a compact record, but the checkpoint has no recorder",
-            dir.display()
-        ));
+        let what = "a compact record, but the checkpoint has no recorder".to_string();
+        return Err(malformed(dir, None, what));
     };
     let rows = recorder.resampled_rows();
     let bytes = offset_after_row(&text, rows).ok_or_else(|| {
-        format!(
-            "{}: fewer rows than the {rows} the checkpoint wrote",
-            path.display()
-        )
+        let what = format!("fewer rows than the {rows} the checkpoint wrote");
+        malformed(&path, None, what)
     })?;
     if !converted && cp.driver.record_bytes.1 == bytes {
         return Ok(Upgraded::Current);
     }
     cp.driver.record_bytes.1 = bytes;
-    crate::io::checkpoint::write(dir, &cp)?;
+    crate::io::checkpoint::write(dir, &cp).map_err(RecordError::Checkpoint)?;
     Ok(Upgraded::Partial)
 }
 
 /// A format-2 resampled file's text in the current format. A last line cut short (a run killed
 /// while writing it, past its checkpoint) is dropped.
-fn drop_z(text: &str, path: &Path) -> Result<String, String> {
+fn drop_z(text: &str, path: &Path) -> Result<String, RecordError> {
     let mut out = String::with_capacity(text.len() / 2);
     let mut columns_seen = false;
     for (k, line) in text.split_inclusive('\n').enumerate() {
@@ -425,11 +524,8 @@ fn drop_z(text: &str, path: &Path) -> Result<String, String> {
                 out.push_str(z_com);
             }
         } else if line.ends_with('\n') {
-            return Err(format!(
-                "{} line {}: {line:?} is not a format-2 row (z,z_com)",
-                path.display(),
-                k + 1
-            ));
+            let what = format!("{line:?} is not a format-2 row (z,z_com)");
+            return Err(malformed(path, Some(k + 1), what));
         }
     }
     Ok(out)

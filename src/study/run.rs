@@ -434,6 +434,7 @@ fn finish_record(
                         ),
                         &tail,
                     )
+                    .map_err(String::from)
                 }),
         };
     }
@@ -500,7 +501,7 @@ fn drive(
                 engine.carry(),
                 driver.clone(),
             );
-            checkpoint::write(&opts.out_dir, &cp)
+            checkpoint::write(&opts.out_dir, &cp).map_err(String::from)
         };
     while stop.is_none() && engine.steps() < total_steps {
         if let Err(e) = engine.step() {

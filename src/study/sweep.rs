@@ -494,7 +494,7 @@ fn finish_lumped(
         .and_then(|_| {
             let rows = crate::study::auto::lumped_rows(scene, bed)?;
             let record = Record::compact(f_hz, run::output_interval(scene), rows);
-            crate::io::record::write(partial, &record, &scene.hash())
+            crate::io::record::write(partial, &record, &scene.hash()).map_err(String::from)
         })
         .and_then(|_| write_analysis(partial, &response));
     if let Err(e) = written {
@@ -520,7 +520,7 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
 /// compacted (the same record: `tests/record.rs`).
 pub fn read_record(dir: &Path, scene: &Scene) -> Result<Record, String> {
     if crate::io::record::exists(dir) {
-        return crate::io::record::read(dir);
+        return Ok(crate::io::record::read(dir)?);
     }
     if !dir.join("series.csv").exists() {
         return Err(format!(

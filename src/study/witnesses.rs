@@ -90,3 +90,47 @@ fn std_dev(x: &[f64]) -> f64 {
     let m = x.iter().sum::<f64>() / n;
     (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt()
 }
+
+impl Witnesses {
+    /// What [`crate::analysis::verdict::decide`] reads of the witnesses.
+    pub fn evidence(&self) -> crate::analysis::verdict::WitnessEvidence {
+        crate::analysis::verdict::WitnessEvidence {
+            deterministic: self.surrogates.as_ref().ok().map(|r| r.deterministic),
+            k: self.k.as_ref().ok().copied(),
+            section_spread: self.section_spread,
+            dimension: self
+                .dimension
+                .as_ref()
+                .ok()
+                .and_then(|p| p.as_ref().map(|p| (p.dimension, p.spread))),
+            prediction: self
+                .prediction
+                .as_ref()
+                .ok()
+                .map(|e| (e[0], crate::analysis::predictability::growth(e))),
+            return_map: self
+                .return_map
+                .as_ref()
+                .ok()
+                .map(|r| (r.exponent_data, r.exponent_iterated, r.cv_error)),
+        }
+    }
+}
+
+/// The regime of a record from its witnesses `w` and, when `twins_root` holds a finished
+/// `pdamp twins` result for its frequency (`f-FREQ/twins.json`), its twins' growth law.
+pub fn decide(
+    w: &Witnesses,
+    twins_root: Option<&Path>,
+) -> Result<crate::analysis::verdict::Decision, String> {
+    let law = match twins_root.map(|root| root.join(format!("f-{}", w.frequency_hz))) {
+        Some(dir) if dir.join("twins.json").exists() => {
+            Some(crate::study::twins::read_growth_law(&dir)?)
+        }
+        _ => None,
+    };
+    Ok(crate::analysis::verdict::decide(
+        law.as_ref(),
+        &w.evidence(),
+    ))
+}

@@ -422,14 +422,8 @@ pub(super) unsafe fn pair_range<const FRICTION: bool, const ROTATION: bool>(
         }
         let mut tail = (0.0, 0.0, 0.0, 0u64);
         let scalar = LawLanes::of(pl, |v| v);
-        for k in full..ii.len() {
-            let (i, j) = (ii[k] as usize, jj[k] as usize);
-            let o = pair_force::<FRICTION, ROTATION>(&scalar, i, j, g);
-            scatter_one::<ROTATION>(&o, i, j, f, t);
-            tail.0 += o.elastic;
-            tail.1 += o.normal;
-            tail.2 += o.friction;
-            tail.3 += o.violation as u64;
+        for (&i, &j) in ii[full..].iter().zip(&jj[full..]) {
+            one_contact::<FRICTION, ROTATION>(&scalar, i as usize, j as usize, g, f, t, &mut tail);
         }
         lane_total(&lanes_sum, tail)
     }

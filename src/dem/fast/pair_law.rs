@@ -168,20 +168,35 @@ pub(super) fn portable_pair_range<const FRICTION: bool, const ROTATION: bool>(
     let full = ii.len() / LANES * LANES;
     let mut tail = (0.0, 0.0, 0.0, 0u64);
     for (k, (&i, &j)) in ii.iter().zip(jj).enumerate() {
-        let (i, j) = (i as usize, j as usize);
-        let o = pair_force::<FRICTION, ROTATION>(&c, i, j, g);
-        scatter_one::<ROTATION>(&o, i, j, f, t);
         let acc = if k < full {
             &mut lanes[k % LANES]
         } else {
             &mut tail
         };
-        acc.0 += o.elastic;
-        acc.1 += o.normal;
-        acc.2 += o.friction;
-        acc.3 += o.violation as u64;
+        one_contact::<FRICTION, ROTATION>(&c, i as usize, j as usize, g, f, t, acc);
     }
     lane_total(&lanes, tail)
+}
+
+/// One touching pair (i, j) by the law on `f64`: its force and torque scattered to both
+/// grains ([`scatter_one`]) and its energy, powers and violation added to `acc`. The portable
+/// kernel's every contact and the AVX2 kernel's tail, so that the two cannot drift apart.
+#[inline(always)]
+pub(super) fn one_contact<const FRICTION: bool, const ROTATION: bool>(
+    c: &LawLanes<f64>,
+    i: usize,
+    j: usize,
+    g: &Grains,
+    f: &mut Rows,
+    t: &mut Rows,
+    acc: &mut (f64, f64, f64, u64),
+) {
+    let o = pair_force::<FRICTION, ROTATION>(c, i, j, g);
+    scatter_one::<ROTATION>(&o, i, j, f, t);
+    acc.0 += o.elastic;
+    acc.1 += o.normal;
+    acc.2 += o.friction;
+    acc.3 += o.violation as u64;
 }
 
 /// The sums of the lanes in lane order, then the tail.
@@ -330,8 +345,7 @@ pub(super) fn law<L: Lane, const FRICTION: bool, const ROTATION: bool>(
     o
 }
 
-/// [`law`] for one touching pair (i, j) of `g`, on `f64`: the portable kernel's contact and
-/// the AVX2 kernel's tail.
+/// [`law`] for one touching pair (i, j) of `g`, on `f64` ([`one_contact`]'s force).
 #[inline(always)]
 pub(super) fn pair_force<const FRICTION: bool, const ROTATION: bool>(
     c: &LawLanes<f64>,
