@@ -260,6 +260,15 @@ pub struct KnownTwinPlan {
     /// fraction of each observed variable's spread once a period (the grains' microscopic
     /// randomness, felt by the collective motion about once a forcing period).
     pub noise: f64,
+    /// How the two members' kicks come apart. 0: independent from the first kick. Above 0:
+    /// each member reads its kicks from a chaotic micro state of its own (a logistic map,
+    /// x ← 4x(1 − x), per observed variable), which the twins share at the start but for
+    /// `delta0`, iterated often enough between kicks to separate by this many e-foldings a
+    /// period (rounded to whole doublings). The twins' kicks are then alike at first and
+    /// independent only after ≈ ln(1/delta0)/micro_rate periods: the grains' own chaos,
+    /// which in the DEM takes one forcing period or more to make the twins' microscopic
+    /// randomness independent (at 18.5 Hz two; reference/paper/README.md).
+    pub micro_rate: f64,
     pub seed: u64,
 }
 
@@ -313,20 +322,43 @@ pub fn twin_separations(flow: &Flow, plan: &KnownTwinPlan) -> (Vec<Vec<f64>>, f6
         let (u1, u2) = (rng.uniform().max(1e-300), rng.uniform());
         (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
     };
+    // The logistic map at 4 separates nearby states by a factor 2 an iteration (λ = ln 2);
+    // its values have mean ½ and variance ⅛, so √8 (x − ½) kicks with unit variance.
+    let doublings = (plan.micro_rate / std::f64::consts::LN_2).round().max(1.0) as usize;
+    let logistic = |x: &mut f64| {
+        for _ in 0..doublings {
+            *x = 4.0 * *x * (1.0 - *x);
+        }
+        8f64.sqrt() * (*x - 0.5)
+    };
     let curves = starts
         .iter()
         .map(|&y0| {
             let mut a = y0;
             let mut b = y0;
             b[0] += plan.delta0 * sigma[0];
+            // Drawn only for a micro state, so that the independent kicks' draws stay as
+            // they were.
+            let mut micro_a = [0.5; 3];
+            if plan.micro_rate > 0.0 {
+                for x in micro_a.iter_mut() {
+                    *x = 0.1 + 0.8 * (0.5 + 0.2 * gauss()).clamp(0.0, 1.0);
+                }
+            }
+            let mut micro_b = micro_a.map(|x| x + plan.delta0);
             let mut d = Vec::with_capacity(steps);
             for k in 1..=steps {
                 rk4(&mut a);
                 rk4(&mut b);
                 if plan.noise > 0.0 && k % plan.per_period == 0 {
                     for i in 0..flow.observed {
-                        a[i] += plan.noise * sigma[i] * gauss();
-                        b[i] += plan.noise * sigma[i] * gauss();
+                        let (ka, kb) = if plan.micro_rate > 0.0 {
+                            (logistic(&mut micro_a[i]), logistic(&mut micro_b[i]))
+                        } else {
+                            (gauss(), gauss())
+                        };
+                        a[i] += plan.noise * sigma[i] * ka;
+                        b[i] += plan.noise * sigma[i] * kb;
                     }
                 }
                 let ss: f64 = (0..flow.observed)

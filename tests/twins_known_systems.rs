@@ -15,13 +15,19 @@
 //! Analysis", 2003, table A.1); Rössler (a = b = 0.2, c = 5.7) λ = 0.0714 (ibid.); Ueda
 //! (k = 0.05, B = 7.5) λ ≈ 0.1 per time unit (systems.rs, Ueda 1979).
 
-use pdamp::analysis::fsle::{fsle, growth_law, still_growing, GrowthLaw, Reading};
+use pdamp::analysis::fsle::{fsle, growth_law, noise_floor, still_growing, GrowthLaw, Reading};
 use pdamp::systems::{
     twin_separations, Flow, KnownTwinPlan, FORCED_CYCLE, LORENZ, ROSSLER, UEDA, VDP_TORUS,
 };
 
 /// The growth law of 64 twin pairs of `flow`, followed for `horizon` periods.
 fn read(flow: &Flow, horizon: f64, noise: f64) -> Reading {
+    read_micro(flow, horizon, noise, 0.0)
+}
+
+/// As [`read`], the kicks drawn from micro states that separate at `micro_rate` e-foldings a
+/// period (0: independent kicks).
+fn read_micro(flow: &Flow, horizon: f64, noise: f64, micro_rate: f64) -> Reading {
     let plan = KnownTwinPlan {
         pairs: 64,
         spacing: 3.0,
@@ -29,6 +35,7 @@ fn read(flow: &Flow, horizon: f64, noise: f64) -> Reading {
         per_period: 20,
         delta0: 1e-9,
         noise,
+        micro_rate,
         seed: 7,
     };
     let (curves, dt) = twin_separations(flow, &plan);
@@ -293,4 +300,88 @@ proptest::proptest! {
             }
         }
     }
+}
+
+/// The grains' own chaos, slow: twins whose kicks come apart only over a few periods (micro
+/// states separating at 7 or 14 e-foldings a period from 1e-9: ≈ 3 or 1.5 periods; the DEM
+/// at 18.5 Hz took two in most pairs). Each system keeps the answer it has with independent
+/// kicks, also when half of the pairs come apart fast and half slowly (as the DEM's pairs
+/// did: their floors spread over two decades). Measured with the floor of the first period
+/// alone, the rule before: the torus read exponential (λ_c = 12.6 and 5.3 at rates 7 and 14),
+/// Lorenz 26 and 19 (known 0.906), Ueda 7.6 and 2.8 (known 0.1) — the grains' rate taken for
+/// the collective one. Below MICRO_GROWTH (rate 3, 4 doublings a period) the rule still
+/// fails so, as its module doc says: the torus reads exponential.
+#[test]
+fn slow_microscopic_chaos_is_not_read_as_collective() {
+    let noise = 0.02;
+    let plan = |micro_rate: f64, seed: u64, horizon: f64| KnownTwinPlan {
+        pairs: 32,
+        spacing: 3.0,
+        horizon,
+        per_period: 20,
+        delta0: 1e-9,
+        noise,
+        micro_rate,
+        seed,
+    };
+    let ensemble = |flow: &Flow, horizon: f64, rates: [f64; 2]| -> (Vec<Vec<f64>>, f64) {
+        let (mut a, dt) = twin_separations(flow, &plan(rates[0], 7, horizon));
+        let (b, _) = twin_separations(flow, &plan(rates[1], 8, horizon));
+        a.extend(b);
+        (a, dt)
+    };
+    for rates in [[7.0, 7.0], [14.0, 14.0], [7.0, 30.0]] {
+        // The first period's largest separation is far below the noise: the kicks were still
+        // alike in it. The floor is at the noise's level.
+        let (curves, dt) = ensemble(&VDP_TORUS, 2000.0, rates);
+        let first_period: Vec<Vec<f64>> = curves.iter().map(|d| d[..20].to_vec()).collect();
+        if rates[1] == 7.0 {
+            assert!(noise_floor(&first_period, 20) < 1e-6, "{rates:?}");
+        }
+        let floor = noise_floor(&curves, 20);
+        assert!(
+            floor > 0.5 * noise && floor < 3.0 * noise,
+            "{rates:?}: floor {floor}"
+        );
+        let r = read_curves(&curves, dt, 20);
+        assert!(
+            matches!(r.law, GrowthLaw::Diffusive { .. }),
+            "torus, micro rates {rates:?}: {:?}",
+            r.law
+        );
+        let (curves, dt) = ensemble(&FORCED_CYCLE, 40.0, rates);
+        let r = read_curves(&curves, dt, 20);
+        assert!(
+            matches!(r.law, GrowthLaw::Saturating { level } if level < 3.0 * noise),
+            "forced cycle, micro rates {rates:?}: {:?}",
+            r.law
+        );
+        let (curves, dt) = ensemble(&LORENZ, 40.0, rates);
+        let l = exponent(
+            &format!("Lorenz, micro rates {rates:?}"),
+            &read_curves(&curves, dt, 20),
+        );
+        assert!(
+            l > 0.5 * 0.906 && l < 3.0 * 0.906,
+            "Lorenz, micro rates {rates:?}: λ = {l}"
+        );
+        let (curves, dt) = ensemble(&UEDA, 60.0, rates);
+        match read_curves(&curves, dt, 20).law {
+            GrowthLaw::Exponential { lambda, .. } => assert!(
+                lambda > 0.05 && lambda < 0.3,
+                "Ueda, micro rates {rates:?}: λ = {lambda}"
+            ),
+            // Three thresholds where four are needed at rate 7: not a wrong answer.
+            GrowthLaw::Undecided { .. } => {}
+            ref other => panic!("Ueda, micro rates {rates:?}: {other:?}"),
+        }
+    }
+    let (curves, dt) = ensemble(&VDP_TORUS, 2000.0, [3.0, 3.0]);
+    assert!(
+        matches!(
+            read_curves(&curves, dt, 20).law,
+            GrowthLaw::Exponential { .. }
+        ),
+        "the failure below MICRO_GROWTH is gone: update analysis::fsle's doc"
+    );
 }

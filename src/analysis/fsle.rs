@@ -10,7 +10,12 @@
 //! crossing of δ_n to its first crossing of δ_{n+1} (crossings interpolated in ln d between
 //! samples), and λ(δ_n) = ln r / ⟨τ_r(δ_n)⟩ over the pairs that cross both within the horizon.
 //!
-//! The growth law ([`growth_law`]), read only between the noise floor and the saturation:
+//! The growth law ([`growth_law`]), read only between the noise floor and the saturation. The
+//! floor is where the microscopic noise alone holds the twins apart: each pair's largest
+//! separation over its microscopic growth ([`pair_floors`]: its first period and any
+//! following period over which it grew by more than [`MICRO_GROWTH`] e-foldings), the noise
+//! floor their median; λ(δ) is then read over the pairs past their own floor at each δ
+//! ([`fsle_above_floors`]), since the pairs' floors spread over up to two decades.
 //! - **saturating**: the pairs stay below [`SATURATED_BELOW`] of the attractor's scale √2
 //!   at the end of the horizon and have stopped separating ([`still_growing`]: no significant
 //!   majority of pairs further apart in the horizon's last quarter than in its second): a
@@ -36,13 +41,16 @@
 //!   falls at a slope between the plateau's and diffusion's, and the fit can find λ_c > 0
 //!   (the DEM at 8 Hz: 15 of 16 pairs crossed 0.1 of the spread while their median ended at
 //!   0.008; `analysis::verdict` names the conflict with a regular section);
-//! - a microscopic growth slower than the floor's window (the DEM at 18.5 Hz: the pairs took two
-//!   forcing periods to climb from 1e-10 to 1e-2 of the spread, where at 18 and 19 Hz they
-//!   reach 0.02 within the first) leaves [`noise_floor`] below the true floor (3e-4 there):
-//!   the range then starts inside the grains' own divergence, and λ_c (204 1/s at 18.5 Hz)
-//!   is the grains' rate, not the collective one (λ(δ) = 15–40 1/s above 0.02, as at 18 and
-//!   19 Hz). Not yet caught by the rule (issue 35): a floor read where λ(δ) leaves the
-//!   microscopic rate would be, once shown on the known systems;
+//! - a microscopic growth that outlasts the first period (the DEM at 18.5 Hz: 11 of 16 pairs
+//!   grew by more than 4 e-foldings from their first period to their second, their floors
+//!   1e-3 to 0.25 of the spread) is caught by [`pair_floors`] when it exceeds [`MICRO_GROWTH`]
+//!   e-foldings a period. The floor of the first period alone, the rule before, read the
+//!   grains' rate as the collective one (λ_c = 204 1/s at 18.5 Hz, where λ(δ) is 15–40 1/s
+//!   above 0.02; on the known systems a torus read exponential and Lorenz 20–30× its
+//!   exponent). A microscopic growth slower than that, or a collective one faster (more
+//!   than 4 e-foldings a period), is not told apart: the known torus with micro states
+//!   separating at 3 e-foldings a period still reads exponential (tests/twins_known_systems.rs);
+//!   the DEM's collective rates are at most 2.2 e-foldings a period (18 Hz);
 //! - pairs that do not reach a threshold within the horizon are left out of its mean, which
 //!   biases λ up at the largest δ: the count of pairs per threshold is reported, and a threshold
 //!   reached by fewer than half of the pairs is not used.
@@ -61,12 +69,21 @@ pub const TOP_OF_RANGE: f64 = 0.5;
 pub const ABOVE_FLOOR: f64 = 2.0;
 /// Standard errors a fitted coefficient must exceed to count as non-zero.
 pub const SIGNIFICANT: f64 = 2.0;
+/// A period over which a pair's largest separation grows by more than this many e-foldings
+/// is still the microscopic growth ([`pair_floors`]). The collective motion grows by at most
+/// 2.2 a forcing period in the DEM (18 Hz, λ ≈ 40 1/s) and by 0.9, 0.6 and 0.4 a period in
+/// Lorenz, Ueda and Rössler; the grains' growth from the first period to the second at
+/// 18.5 Hz was 2.2 to 28 e-foldings by pair, above 4 in 11 of 16: the pairs below stay at
+/// their first period's floor, and the median takes the floor from the majority.
+pub const MICRO_GROWTH: f64 = 4.0;
 /// Thresholds needed in the range to read a slope.
 pub const MIN_THRESHOLDS: usize = 4;
 
 /// λ(δ) of an ensemble.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fsle {
+    /// Sample interval of the separations (time unit of λ).
+    pub dt: f64,
     /// Ratio between consecutive thresholds.
     pub r: f64,
     /// The thresholds δ_n (normalised units).
@@ -98,7 +115,7 @@ fn first_crossing(d: &[f64], dt: f64, level: f64) -> Option<f64> {
 }
 
 /// λ(δ) of the ensemble `separations` (one curve a pair, sampled every `dt`), at thresholds
-/// `delta_first`·rⁿ up to `delta_last`.
+/// `delta_first`·rⁿ up to `delta_last`, every pair counted at every threshold it crosses.
 pub fn fsle(
     separations: &[Vec<f64>],
     dt: f64,
@@ -106,6 +123,27 @@ pub fn fsle(
     delta_last: f64,
     r: f64,
 ) -> Result<Fsle, AnalysisError> {
+    fsle_above_floors(separations, &[], dt, delta_first, delta_last, r)
+}
+
+/// As [`fsle`], each pair counted only at the thresholds above its own floor (`floors[p]`,
+/// [`pair_floors`]; an empty slice counts every pair everywhere): its crossings below are its
+/// microscopic growth, which is not the collective motion's, however fast.
+pub fn fsle_above_floors(
+    separations: &[Vec<f64>],
+    floors: &[f64],
+    dt: f64,
+    delta_first: f64,
+    delta_last: f64,
+    r: f64,
+) -> Result<Fsle, AnalysisError> {
+    if !floors.is_empty() && floors.len() != separations.len() {
+        return Err(AnalysisError::Input(format!(
+            "fsle: {} floors for {} pairs",
+            floors.len(),
+            separations.len()
+        )));
+    }
     if separations.len() < 2 {
         return Err(AnalysisError::TooShort {
             needed: 2,
@@ -134,7 +172,9 @@ pub fn fsle(
     for &level in &delta {
         let taus: Vec<f64> = separations
             .iter()
-            .filter_map(|d| {
+            .enumerate()
+            .filter(|&(p, _)| floors.get(p).is_none_or(|&floor| level > floor))
+            .filter_map(|(_, d)| {
                 let t0 = first_crossing(d, dt, level)?;
                 let t1 = first_crossing(d, dt, level * r)?;
                 Some((t1 - t0).max(0.0))
@@ -154,6 +194,7 @@ pub fn fsle(
         stderr.push(l * (var / m as f64).sqrt() / mean);
     }
     Ok(Fsle {
+        dt,
         r,
         delta,
         lambda,
@@ -163,16 +204,37 @@ pub fn fsle(
     })
 }
 
-/// The noise floor of an ensemble: the median over pairs of the largest separation within the
-/// first `window` samples (the scale the microscopic noise alone sets before any collective
-/// growth; for the DEM, the first forcing period).
-pub fn noise_floor(separations: &[Vec<f64>], window: usize) -> f64 {
-    median(
-        separations
-            .iter()
-            .map(|d| d.iter().take(window.max(1)).cloned().fold(0.0, f64::max))
-            .collect(),
-    )
+/// Each pair's floor: its largest separation over its microscopic growth, which spans its
+/// first period (`per_period` samples; for the DEM, a forcing period) and every following
+/// period whose largest separation exceeds the one before by more than [`MICRO_GROWTH`]
+/// e-foldings. The grains make the twins' microscopic randomness independent within one
+/// forcing period at most frequencies, and then a pair's floor is its first period's largest
+/// separation; at 18.5 Hz most pairs took two (module doc).
+pub fn pair_floors(separations: &[Vec<f64>], per_period: usize) -> Vec<f64> {
+    let growth = MICRO_GROWTH.exp();
+    separations
+        .iter()
+        .map(|d| {
+            let mut maxima = d
+                .chunks(per_period.max(1))
+                .map(|p| p.iter().cloned().fold(0.0, f64::max));
+            let mut floor = maxima.next().unwrap_or(0.0);
+            for m in maxima {
+                if m > growth * floor {
+                    floor = m;
+                } else {
+                    break;
+                }
+            }
+            floor
+        })
+        .collect()
+}
+
+/// The noise floor of an ensemble: the median of its [`pair_floors`] (the scale the
+/// microscopic noise alone sets before any collective growth).
+pub fn noise_floor(separations: &[Vec<f64>], per_period: usize) -> f64 {
+    median(pair_floors(separations, per_period))
 }
 
 /// The pairs' final separation: the median over pairs of their mean over the last quarter of
@@ -282,6 +344,9 @@ pub struct Reading {
     pub used: Vec<usize>,
     /// The fit λ(δ) = λ_c + D/δ² over them (None when saturating or too few thresholds).
     pub fit: Option<Fit>,
+    /// λ(δ) over the pairs past their own microscopic growth ([`fsle_above_floors`]): what
+    /// the range and the fit read.
+    pub above_floors: Fsle,
 }
 
 /// λ(δ) = λ_c + D/δ² fitted over the range: the exponent of the collective motion and the
@@ -296,12 +361,44 @@ pub struct Fit {
     pub slope: f64,
 }
 
-/// The growth law of `f` (made from `separations`) between the noise floor (the first
-/// `floor_window` samples) and saturation; see the module's doc for the rule and its limits.
-pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Reading {
-    let floor = noise_floor(separations, floor_window);
+/// The growth law of `f` (made from `separations`) between the noise floor (the end of the
+/// microscopic growth, `per_period` samples a period) and saturation; see the module's doc
+/// for the rule and its limits.
+pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], per_period: usize) -> Reading {
+    let floors = pair_floors(separations, per_period);
+    let floor = median(floors.clone());
     let last = final_separation(separations);
     let scale = std::f64::consts::SQRT_2;
+    // λ(δ) over the pairs past their own microscopic growth at each δ: the pairs' floors
+    // spread over two decades (18.5 Hz: 1e-3 to 0.25), so a cut at the median floor alone
+    // would leave half of the pairs' microscopic crossings in the range.
+    let above = f
+        .delta
+        .last()
+        .ok_or_else(|| "no thresholds".to_string())
+        .and_then(|&last_delta| {
+            // Half a step past the last threshold, so that rounding in the count of steps
+            // cannot lose it: the same thresholds as `f`'s.
+            let past_last = last_delta * f.r.sqrt();
+            fsle_above_floors(separations, &floors, f.dt, f.delta[0], past_last, f.r)
+                .map_err(|e| e.to_string())
+        });
+    let above = match above {
+        Ok(a) => a,
+        Err(e) => {
+            return Reading {
+                law: GrowthLaw::Undecided {
+                    reason: format!("λ(δ) above the pairs' floors: {e}"),
+                },
+                noise_floor: floor,
+                final_separation: last,
+                range: (f64::NAN, f64::NAN),
+                used: vec![],
+                fit: None,
+                above_floors: f.clone(),
+            }
+        }
+    };
     let mut reading = Reading {
         law: GrowthLaw::Saturating { level: last },
         noise_floor: floor,
@@ -309,7 +406,9 @@ pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], floor_window: usize) -> Re
         range: (ABOVE_FLOOR * floor, TOP_OF_RANGE * last),
         used: vec![],
         fit: None,
+        above_floors: above.clone(),
     };
+    let f = &above;
     let growing = still_growing(separations);
     if last < SATURATED_BELOW * scale && !growing {
         reading.range = (f64::NAN, f64::NAN);
@@ -430,6 +529,34 @@ mod tests {
         // Too short a curve to have quarters is not counted.
         assert_eq!(growing_pairs(&[vec![1.0, 2.0, 3.0]]), (0, 0));
         assert!(!still_growing(&[vec![1.0, 2.0, 3.0]]));
+    }
+
+    /// A pair's floor extends over the periods it grows through by more than MICRO_GROWTH
+    /// e-foldings and stops at the first it does not; a pair is counted only at the
+    /// thresholds above its floor.
+    #[test]
+    fn the_floor_follows_the_microscopic_growth() {
+        let fast = vec![1e-9, 1e-8, 1e-4, 1e-3, 2e-3, 1e-3, 1.0, 1.0];
+        let slow = vec![1e-3, 2e-3, 3e-3, 5e-3, 1e-2, 2e-2, 4e-2, 8e-2];
+        assert_eq!(
+            pair_floors(&[fast.clone(), slow.clone()], 2),
+            vec![1e-3, 2e-3]
+        );
+        assert_eq!(noise_floor(&[fast.clone(), slow.clone()], 2), 1.5e-3);
+        let curves = [fast, slow.clone(), slow];
+        let all = fsle(&curves, 1.0, 1e-9, 0.5, 2.0).unwrap();
+        let above = fsle_above_floors(&curves, &[1e-3, 2e-3, 2e-3], 1.0, 1e-9, 0.5, 2.0).unwrap();
+        assert_eq!(all.delta, above.delta);
+        for k in 0..all.delta.len() {
+            let expected = (all.delta[k] > 1e-3) as usize + 2 * (all.delta[k] > 2e-3) as usize;
+            let crossing = all.pairs[k];
+            assert!(
+                above.pairs[k] == expected.min(crossing),
+                "δ = {}",
+                all.delta[k]
+            );
+        }
+        assert!(fsle_above_floors(&curves, &[0.0], 1.0, 1e-9, 0.5, 2.0).is_err());
     }
 
     /// Pure exponential growth at rate 0.5 from 1e-6: λ(δ) = 0.5 at every threshold.

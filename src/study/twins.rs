@@ -528,8 +528,11 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
         .collect();
     let dt_s = 1.0 / (f * per as f64);
     let (fsle, reading) = read_separations(&separations, dt_s, per)?;
-    crate::io::write_atomic(&dir.join("fsle.csv"), fsle_table(f, &fsle).as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", dir.join("fsle.csv").display()))?;
+    crate::io::write_atomic(
+        &dir.join("fsle.csv"),
+        fsle_table(f, &fsle, &reading.above_floors).as_bytes(),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", dir.join("fsle.csv").display()))?;
     for (k, v) in reading_fields(&reading) {
         j[k] = v;
     }
@@ -543,17 +546,26 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
     Ok(reading)
 }
 
-/// `fsle.csv`'s text: λ(δ) of every threshold.
-fn fsle_table(f: f64, fsle: &Fsle) -> String {
+/// `fsle.csv`'s text: λ(δ) of every threshold, over every pair and over the pairs past their
+/// own microscopic growth (what the growth law reads; same thresholds).
+fn fsle_table(f: f64, fsle: &Fsle, above: &Fsle) -> String {
     let mut text = format!(
         "# pdamp twins at {f} Hz: finite-size Lyapunov exponent of the collective motion \
-         (box z, z_com, v_com normalised by their spreads), r = sqrt 2; 1/s\n\
-         delta,lambda_per_s,stderr_per_s,pairs\n"
+         (box z, z_com, v_com normalised by their spreads), r = sqrt 2; 1/s; *_above_floor: \
+         each pair counted only above its own noise floor\n\
+         delta,lambda_per_s,stderr_per_s,pairs,lambda_above_floor_per_s,\
+         stderr_above_floor_per_s,pairs_above_floor\n"
     );
     for k in 0..fsle.delta.len() {
         text.push_str(&format!(
-            "{:e},{:e},{:e},{}\n",
-            fsle.delta[k], fsle.lambda[k], fsle.stderr[k], fsle.pairs[k]
+            "{:e},{:e},{:e},{},{:e},{:e},{}\n",
+            fsle.delta[k],
+            fsle.lambda[k],
+            fsle.stderr[k],
+            fsle.pairs[k],
+            above.lambda[k],
+            above.stderr[k],
+            above.pairs[k]
         ));
     }
     text
@@ -598,7 +610,7 @@ fn spread(samples: &[Collective]) -> Collective {
 /// `fsle.csv` (λ(δ)), `separations.csv` (every pair's curve, for plots) and `twins.json`.
 fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Result<(), String> {
     let f = scene.excitation.frequency_hz;
-    let text = fsle_table(f, &t.fsle);
+    let text = fsle_table(f, &t.fsle, &t.reading.above_floors);
     let w = |name: &str, text: &str| {
         let p = out.join(name);
         crate::io::write_atomic(&p, text.as_bytes())
