@@ -245,13 +245,17 @@ impl Model {
 
 /// The sphere–wall restitution of `scene`'s contact law at 13 speeds from 1 mm/s to 1 m/s,
 /// each one collision through the engine at min(δt, 1e-7 s).
-pub fn restitution_of(scene: &crate::scene::Scene) -> Result<Restitution, String> {
+pub fn restitution_of(scene: &crate::scene::Scene) -> Result<Restitution, ModelError> {
     use crate::dem::collide::{collide, Pair};
     let mut table = Vec::new();
     for k in 0..13 {
         let v = 1e-3 * 10f64.powf(k as f64 / 4.0);
-        let hit = collide(scene, Pair::Pw, v, scene.run.dt_s.min(1e-7))
-            .map_err(|e| format!("restitution at {v} m/s: {e}"))?;
+        let hit = collide(scene, Pair::Pw, v, scene.run.dt_s.min(1e-7)).map_err(|error| {
+            ModelError::Collision {
+                speed_m_s: v,
+                error,
+            }
+        })?;
         table.push((v, hit.e));
     }
     Ok(Restitution { table })
@@ -283,14 +287,17 @@ pub fn impact_response(
     duration_s: f64,
     transient_s: f64,
     h: f64,
-) -> Result<(f64, ImpactRecord), String> {
+) -> Result<(f64, ImpactRecord), ModelError> {
     let omega = d.primary.omega_rad_s;
     let f = omega / (2.0 * std::f64::consts::PI);
     let rec = d.run(duration_s, h, 1.0 / (f * 64.0));
     let from = rec.t.iter().position(|&t| t >= transient_s).unwrap_or(0);
     let x = crate::analysis::amplitude::amplitude(&rec.t[from..], &rec.z[from..], omega)
         .map(|a| a.first_harmonic)
-        .map_err(|e| format!("impact model at {f} Hz: {e}"))?;
+        .map_err(|error| ModelError::Amplitude {
+            frequency_hz: f,
+            error,
+        })?;
     Ok((x, rec))
 }
 
@@ -303,7 +310,7 @@ pub fn model_amplitude(
     omega: f64,
     transient_s: f64,
     h: f64,
-) -> Result<f64, String> {
+) -> Result<f64, ModelError> {
     match model {
         Model::Lumped => {
             let mut primary = scene.primary_system();
@@ -312,12 +319,59 @@ pub fn model_amplitude(
             Ok(lumped_amplitude(&primary, m, omega))
         }
         Model::Impact => {
-            let d = impact.ok_or("the impact model needs the settled bed")?;
+            let d = impact.ok_or(ModelError::NeedsBed)?;
             impact_response(d, scene.run.duration_s, transient_s, h).map(|r| r.0)
         }
-        Model::Dem | Model::Auto => {
-            Err("model_amplitude is for the cheap models; dem runs the engine".into())
+        Model::Dem | Model::Auto => Err(ModelError::NotCheap(model)),
+    }
+}
+
+/// Why a cheap model gave no amplitude (issue 36, item 3); the message ([`std::fmt::Display`])
+/// is what `pdamp` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelError {
+    /// The collision that measures the restitution at `speed_m_s` could not be stepped.
+    Collision {
+        speed_m_s: f64,
+        error: crate::dem::StepError,
+    },
+    /// The first harmonic of the impact model's record at `frequency_hz` could not be fitted.
+    Amplitude {
+        frequency_hz: f64,
+        error: crate::analysis::AnalysisError,
+    },
+    /// The impact model was asked for without the settled bed it starts from.
+    NeedsBed,
+    /// `dem` or `auto`, which run the engine, asked of the cheap models.
+    NotCheap(Model),
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelError::Collision { speed_m_s, error } => {
+                write!(f, "restitution at {speed_m_s} m/s: {error}")
+            }
+            ModelError::Amplitude {
+                frequency_hz,
+                error,
+            } => write!(f, "impact model at {frequency_hz} Hz: {error}"),
+            ModelError::NeedsBed => write!(f, "the impact model needs the settled bed"),
+            ModelError::NotCheap(_) => {
+                write!(
+                    f,
+                    "model_amplitude is for the cheap models; dem runs the engine"
+                )
+            }
         }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<ModelError> for String {
+    fn from(e: ModelError) -> String {
+        e.to_string()
     }
 }
 

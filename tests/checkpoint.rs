@@ -7,6 +7,8 @@
 
 mod support;
 
+use pdamp::io::checkpoint::CheckpointError;
+use pdamp::study::error::Error;
 use pdamp::study::run::{resume, run, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -126,10 +128,15 @@ fn a_damaged_checkpoint_is_refused() {
     let mut bytes = text.into_bytes();
     bytes[at] = if bytes[at] == b'1' { b'2' } else { b'1' };
     std::fs::write(&path, &bytes).unwrap();
-    let e = resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    // Each refusal is of its kind, and its message says why.
+    let damaged = |e: Error| match e {
+        Error::Checkpoint(CheckpointError::Damaged { what, .. }) => what,
+        other => panic!("{other:?}"),
+    };
+    let e = damaged(resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err());
     assert!(e.contains("checksum"), "{e}");
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-    let e = resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
+    let e = damaged(resume(&d, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err());
     assert!(e.contains("not a pdamp checkpoint"), "{e}");
     let e = resume(
         &temp("none"),
@@ -137,7 +144,11 @@ fn a_damaged_checkpoint_is_refused() {
         &AtomicBool::new(false),
     )
     .unwrap_err();
-    assert!(e.contains("--checkpoint-every"), "{e}");
+    assert!(
+        matches!(e, Error::Checkpoint(CheckpointError::Missing { .. })),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("--checkpoint-every"), "{e}");
 }
 
 /// SIGKILL between checkpoints: the rows after the last checkpoint are lost and redone.

@@ -51,6 +51,11 @@ fn an_unknown_extension_is_refused_with_its_name() {
     let fig = Figure::new("t", "x", "y").line("a", vec![(0.0, 0.0), (1.0, 1.0)]);
     let e = fig.save(std::path::Path::new("figure.jpeg")).unwrap_err();
     assert!(
+        matches!(&e, pdamp::io::plot::PlotError::Extension { got, .. } if got == "jpeg"),
+        "{e:?}"
+    );
+    let e = e.to_string();
+    assert!(
         e.contains("figure.jpeg") && e.contains(".svg or .png"),
         "{e}"
     );

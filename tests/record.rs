@@ -238,7 +238,17 @@ fn a_format_2_record_upgraded_reads_and_resumes_to_the_same_bytes() {
     checkpoint::write(&here, &cp).unwrap();
     std::fs::write(&path, as_format_2(&text)).unwrap();
     let e = resume(&here, &RunOptions::default(), &AtomicBool::new(false)).unwrap_err();
-    assert!(e.contains("pdamp upgrade"), "{e}");
+    assert!(
+        matches!(
+            e,
+            pdamp::study::error::Error::Record(record::RecordError::OldFormat {
+                resuming: true,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("pdamp upgrade"), "{e}");
     assert_eq!(record::upgrade(&here).unwrap(), Upgraded::Partial);
     assert_eq!(record::upgrade(&here).unwrap(), Upgraded::Current);
     let r = resume(&here, &RunOptions::default(), &AtomicBool::new(false)).unwrap();

@@ -251,7 +251,7 @@ fn an_analysis_written_before_the_model_fields_reads_back() {
         "{{\"checksum\":\"{:016x}\",\"payload\":{body}}}",
         pdamp::scene::fnv1a(body.as_bytes())
     );
-    let back: Response = pdamp::io::parse_checked(&file, "analysis.json", "an analysis").unwrap();
+    let back: Response = pdamp::io::parse_checked(&file, "an analysis").unwrap();
     assert_eq!(
         (back.model.as_str(), back.model_reason.as_str()),
         ("dem", "")

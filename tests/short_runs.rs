@@ -73,6 +73,10 @@ proptest! {
             prop_assert!(r.is_ok(), "accepted f = {f}, duration {duration}, transient \
                 {transient}, h {h}, but the analysis failed: {:?}", r.err());
         } else if let Err(e) = check_window(f, duration, transient, h) {
+            let e = match e {
+                pdamp::analysis::AnalysisError::Input(m) => m,
+                other => panic!("{other:?}"),
+            };
             prop_assert!(e.contains("--duration") && e.contains("--transient"), "{e}");
         }
     }

@@ -10,6 +10,7 @@
 //! two processes interleaving rows in one series.csv.
 
 use pdamp::analysis::poincare::SectionVerdict;
+use pdamp::study::error::Error;
 use pdamp::study::sweep::{
     collect, open, parse_frequencies, run_local, Outcome, Plan, SettledBed, Start,
 };
@@ -80,8 +81,14 @@ fn frequency_lists_are_exact_and_bad_ones_are_named() {
         ("-3", "> 0"),
         ("nan", "> 0"),
     ] {
-        let e = parse_frequencies(bad).unwrap_err();
-        assert!(e.contains(says), "{bad:?}: {e}");
+        // The kind names the option; its message says what is wrong with the value.
+        match parse_frequencies(bad).unwrap_err() {
+            Error::Option { option, message } => {
+                assert_eq!(option, "--freqs");
+                assert!(message.contains(says), "{bad:?}: {message}");
+            }
+            other => panic!("{bad:?}: {other:?}"),
+        }
     }
 }
 
@@ -190,13 +197,19 @@ fn another_scene_in_the_same_directory_is_refused() {
     open(&out, &Plan::new(&scene, vec![10.0], 0.02, None).unwrap()).unwrap();
     let mut other = scene.clone();
     other.enclosure.lz_m = 0.1;
-    let e = open(&out, &Plan::new(&other, vec![10.0], 0.02, None).unwrap()).unwrap_err();
+    // A conflict is an error of --out (another directory is the way out), whose message names
+    // what differs.
+    let conflict = |plan: &Plan| match open(&out, plan).unwrap_err() {
+        Error::Option { option, message } if option == "--out" => message,
+        other => panic!("{other:?}"),
+    };
+    let e = conflict(&Plan::new(&other, vec![10.0], 0.02, None).unwrap());
     assert!(e.contains("another scene"), "{e}");
-    let e = open(&out, &Plan::new(&scene, vec![10.0], 0.03, None).unwrap()).unwrap_err();
+    let e = conflict(&Plan::new(&scene, vec![10.0], 0.03, None).unwrap());
     assert!(e.contains("--transient"), "{e}");
     let mut at_rest = Plan::new(&scene, vec![10.0], 0.02, None).unwrap();
     at_rest.start = Start::Rest;
-    let e = open(&out, &at_rest).unwrap_err();
+    let e = conflict(&at_rest);
     assert!(e.contains("--start"), "{e}");
     // Same scene, more frequencies: the plan grows.
     let p = open(&out, &Plan::new(&scene, vec![12.0], 0.02, None).unwrap()).unwrap();

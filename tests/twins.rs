@@ -8,6 +8,7 @@
 //! resume that is not bit-identical, results that depend on thread scheduling, a rerun that
 //! mixes two plans.
 
+use pdamp::study::error::Error;
 use pdamp::study::twins::{run, TwinPlan};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -101,8 +102,12 @@ fn null_twins_stay_identical_and_moved_grains_separate() {
     assert!(files(&one) == files(&two), "a rerun changed the results");
 
     // Another plan in the same directory is refused.
-    let err = run(&s, &bed, &plan(2e-9), &one, 1, &stop, |_| {}).unwrap_err();
-    assert!(err.contains("another plan"), "{err}");
+    match run(&s, &bed, &plan(2e-9), &one, 1, &stop, |_| {}).unwrap_err() {
+        Error::Option { option, message } if option == "--out" => {
+            assert!(message.contains("another plan"), "{message}")
+        }
+        other => panic!("{other:?}"),
+    }
     for d in [null, one, two] {
         let _ = std::fs::remove_dir_all(d);
     }
@@ -156,8 +161,16 @@ fn plans_that_cannot_make_an_ensemble_are_refused_by_option() {
             "--per-period",
         ),
     ] {
-        let err = p.check().unwrap_err();
-        assert!(err.starts_with(option), "{option}: {err}");
+        match p.check().unwrap_err() {
+            Error::Option {
+                option: named,
+                message,
+            } => {
+                assert_eq!(named, option);
+                assert!(message.starts_with(option), "{option}: {message}");
+            }
+            other => panic!("{option}: {other:?}"),
+        }
     }
 }
 
@@ -267,8 +280,9 @@ fn several_frequencies_make_an_exponent_table_and_its_figure() {
     );
     let err = pdamp::study::twins::figures(&out, Some(&scene_path)).unwrap_err();
     assert!(
-        err.starts_with("--frf") && err.contains("x_half_pp_m"),
-        "{err}"
+        matches!(&err, Error::Option { option, message }
+            if option == "--frf" && message.starts_with("--frf") && message.contains("x_half_pp_m")),
+        "{err:?}"
     );
     let _ = std::fs::remove_dir_all(root);
 }

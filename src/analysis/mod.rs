@@ -66,6 +66,12 @@ impl fmt::Display for AnalysisError {
 
 impl std::error::Error for AnalysisError {}
 
+impl From<AnalysisError> for String {
+    fn from(e: AnalysisError) -> String {
+        e.to_string()
+    }
+}
+
 /// Relative variation at or below which a series is constant: differences at this fraction of
 /// its values are round-off digits, not motion (a period-1 orbit's section, 5.5 Hz, varies by
 /// 7e-12 of the motion).

@@ -276,7 +276,7 @@ pub fn check_window(
     duration_s: f64,
     transient_s: f64,
     output_interval_s: f64,
-) -> Result<(), String> {
+) -> Result<(), AnalysisError> {
     let period = 1.0 / frequency_hz;
     let start = first_period(transient_s, frequency_hz) as f64 * period;
     let window = duration_s - start;
@@ -284,26 +284,26 @@ pub fn check_window(
     let samples = (window / output_interval_s).floor();
     // The record's analysis also refuses a run whose last sample comes before the transient.
     if transient_s > duration_s - output_interval_s {
-        return Err(format!(
+        return Err(AnalysisError::Input(format!(
             "--transient {transient_s} s is not before the last output sample of a \
              --duration {duration_s} s run (one run.output_interval_s = {output_interval_s} s \
              before its end): the analysis would have no steady window; shorten --transient or \
              lengthen --duration"
-        ));
+        )));
     }
     // The spectrum reads z_com resampled at SAMPLES_PER_PERIOD a period and needs 8 points:
     // a fifth of a period, which a fast output interval can hold in 64 samples.
     let min_window = ((MIN_WINDOW_SAMPLES as f64 + 1.0) * output_interval_s)
         .max(9.0 / (record::SAMPLES_PER_PERIOD * frequency_hz));
     if samples < MIN_WINDOW_SAMPLES as f64 + 1.0 || window < min_window {
-        return Err(format!(
+        return Err(AnalysisError::Input(format!(
             "--duration {duration_s} s with --transient {transient_s} s leaves a steady window of \
              {:.4} s at {frequency_hz} Hz (it starts at the period boundary {start:.4} s): the \
              analysis needs {min_window:.4} s ({MIN_WINDOW_SAMPLES} output samples at \
              run.output_interval_s = {output_interval_s} s, and a fifth of a period for the \
              spectrum); lengthen --duration or shorten --transient",
             window.max(0.0),
-        ));
+        )));
     }
     Ok(())
 }

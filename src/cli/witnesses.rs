@@ -52,7 +52,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                 ),
                 if r.deterministic { "yes (5 %)" } else { "no" }.to_string(),
             ),
-            Err(why) => ("—".into(), "—".into(), why.clone()),
+            Err(why) => ("—".into(), "—".into(), why.to_string()),
         };
         let dim = match &w.dimension {
             Ok(Some(p)) => format!(
@@ -80,7 +80,7 @@ pub fn main(a: Args) -> Result<i32, String> {
                 "{:+.2}/{:+.2}, {:.2}",
                 r.exponent_data, r.exponent_iterated, r.cv_error
             ),
-            Err(e) if e.contains("not a thin arc") => "not a thin arc".into(),
+            Err(e) if e.to_string().contains("not a thin arc") => "not a thin arc".into(),
             Err(_) => "—".into(),
         };
         println!(

@@ -56,6 +56,27 @@ pub enum Other {
     Wall(Wall),
 }
 
+/// A checkpoint's carry that does not fit the state, or the scene, it is resumed with; `what`
+/// says which count or option disagrees.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResumeError {
+    pub what: String,
+}
+
+impl fmt::Display for ResumeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.what)
+    }
+}
+
+impl std::error::Error for ResumeError {}
+
+impl From<ResumeError> for String {
+    fn from(e: ResumeError) -> String {
+        e.to_string()
+    }
+}
+
 /// Why a step could not be taken. Each says when, who, and the likely cause.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {

@@ -7,7 +7,9 @@
 
 use crate::dem::contact::ContactKinematics;
 use crate::dem::engine::{Bed, DemEngine};
-use crate::dem::engine::{Carry, Contacts, GearHistory, Other, Params, State, StepError};
+use crate::dem::engine::{
+    Carry, Contacts, GearHistory, Other, Params, ResumeError, State, StepError,
+};
 use crate::dem::ledger::{Energies, Flows};
 use crate::dem::neighbours::SKIN_FRACTION;
 use crate::dem::neighbours::{ListStatus, NeighbourList};
@@ -58,9 +60,11 @@ impl Gear {
         }
     }
 
-    fn from_history(g: &GearHistory, n: usize) -> Result<Gear, String> {
+    fn from_history(g: &GearHistory, n: usize) -> Result<Gear, ResumeError> {
         if g.x.iter().chain(&g.w).any(|v| v.len() != n) {
-            return Err(format!("the Gear history does not hold {n} grains"));
+            return Err(ResumeError {
+                what: format!("the Gear history does not hold {n} grains"),
+            });
         }
         let vec = |v: &Vec<[f64; 3]>| v.iter().map(|a| Vec3::new(a[0], a[1], a[2])).collect();
         Ok(Gear {
@@ -137,23 +141,31 @@ impl ReferenceEngine {
     }
 
     /// Continue a run from a state and its carry, without re-evaluating the forces.
-    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<ReferenceEngine, String> {
+    pub fn resume(
+        scene: &Scene,
+        state: State,
+        carry: Carry,
+    ) -> Result<ReferenceEngine, ResumeError> {
         let n = state.positions.len();
         if carry.force.len() != n || carry.torque.len() != n {
-            return Err(format!(
-                "the carry holds forces for {} and torques for {} grains, the state {n}",
-                carry.force.len(),
-                carry.torque.len()
-            ));
+            return Err(ResumeError {
+                what: format!(
+                    "the carry holds forces for {} and torques for {} grains, the state {n}",
+                    carry.force.len(),
+                    carry.torque.len()
+                ),
+            });
         }
         let gear = match (&carry.gear, scene.run.integrator) {
             (Some(g), Integrator::Gear) => Some(Gear::from_history(g, n)?),
             (None, Integrator::Verlet) => None,
             _ => {
-                return Err(format!(
-                    "the carry does not match the scene's integrator {:?}",
-                    scene.run.integrator
-                ))
+                return Err(ResumeError {
+                    what: format!(
+                        "the carry does not match the scene's integrator {:?}",
+                        scene.run.integrator
+                    ),
+                })
             }
         };
         let params = Params::from_scene(scene);

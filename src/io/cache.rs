@@ -4,6 +4,7 @@
 
 use crate::dem::prepare::SettleReport;
 use crate::dem::{State, Vec3};
+use crate::io::FileError;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -47,17 +48,19 @@ fn encode(state: &State, report: &SettleReport, scene: &Scene) -> String {
 }
 
 /// Read a cached bed; `Err` says why it cannot be used.
-pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), String> {
+pub fn read(path: &Path, scene: &Scene) -> Result<(State, SettleReport), FileError> {
     let p: Payload = crate::io::read_checked(path, "a settled-state file")?;
     if p.preparation_hash != crate::dem::prepare::preparation_hash(scene) {
-        return Err(format!("{}: prepared for another scene", path.display()));
+        return Err(FileError::malformed(path, "prepared for another scene"));
     }
     if p.particles.len() != scene.particles.count {
-        return Err(format!(
-            "{}: holds {} particles, the scene {}",
-            path.display(),
-            p.particles.len(),
-            scene.particles.count
+        return Err(FileError::malformed(
+            path,
+            format!(
+                "holds {} particles, the scene {}",
+                p.particles.len(),
+                scene.particles.count
+            ),
         ));
     }
     let mut s = state_from_rows(&p.particles);
@@ -90,11 +93,10 @@ pub fn write(
     state: &State,
     report: &SettleReport,
     scene: &Scene,
-) -> Result<(), String> {
+) -> Result<(), FileError> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create cache {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(FileError::io("cannot create cache", dir))?;
     }
     crate::io::write_atomic(path, encode(state, report, scene).as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(FileError::io("cannot write", path))
 }

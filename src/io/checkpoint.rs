@@ -149,8 +149,7 @@ impl std::fmt::Display for CheckpointError {
             CheckpointError::Io { path, message, .. } => {
                 write!(f, "{}: {message}", path.display())
             }
-            // parse_checked's message already starts with the name.
-            CheckpointError::Damaged { what, .. } => write!(f, "{what}"),
+            CheckpointError::Damaged { name, what } => write!(f, "{name}: {what}"),
             CheckpointError::OtherVersion {
                 name,
                 version,
@@ -207,13 +206,12 @@ pub fn parse(text: &str, name: &str) -> Result<Checkpoint, CheckpointError> {
         name: name.to_string(),
         what,
     };
-    let cp: Checkpoint =
-        crate::io::parse_checked(text, name, "a pdamp checkpoint").map_err(|what| {
-            CheckpointError::Damaged {
-                name: name.to_string(),
-                what,
-            }
-        })?;
+    let cp: Checkpoint = crate::io::parse_checked(text, "a pdamp checkpoint").map_err(|what| {
+        CheckpointError::Damaged {
+            name: name.to_string(),
+            what,
+        }
+    })?;
     if cp.format != FORMAT {
         return Err(inconsistent(format!(
             "format {:?}, this pdamp reads {FORMAT:?}",

@@ -10,6 +10,7 @@
 //!
 //! The lock is released when the [`Lock`] is dropped, whatever the outcome of the run.
 
+use crate::io::FileError;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -81,7 +82,7 @@ pub enum Attempt {
 }
 
 /// Lock `path` for this process.
-pub fn acquire(path: &Path) -> Result<Attempt, String> {
+pub fn acquire(path: &Path) -> Result<Attempt, FileError> {
     let mut took_over = None;
     // Two rounds: the second after removing a dead holder's lock (another process may have
     // taken it in between; then it is busy).
@@ -95,7 +96,7 @@ pub fn acquire(path: &Path) -> Result<Attempt, String> {
                 let me = serde_json::to_string(&Holder::me()).expect("serialises");
                 f.write_all(me.as_bytes())
                     .and_then(|_| f.sync_all())
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                    .map_err(FileError::io("cannot write", path))?;
                 return Ok(Attempt::Taken {
                     lock: Lock {
                         path: path.to_path_buf(),
@@ -117,18 +118,19 @@ pub fn acquire(path: &Path) -> Result<Attempt, String> {
                 match std::fs::remove_file(path) {
                     Ok(()) => {}
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                    Err(e) => return Err(format!("cannot remove stale {}: {e}", path.display())),
+                    Err(e) => return Err(FileError::io("cannot remove stale", path)(e)),
                 }
             }
-            Err(e) => return Err(format!("cannot create {}: {e}", path.display())),
+            Err(e) => return Err(FileError::io("cannot create", path)(e)),
         }
     }
     match read(path) {
         Some(h) => Ok(Attempt::Busy(h)),
-        None => Err(format!(
-            "{}: another process keeps taking this lock; try again",
-            path.display()
-        )),
+        None => Err(FileError::Io {
+            action: "",
+            path: path.to_path_buf(),
+            message: "another process keeps taking this lock; try again".into(),
+        }),
     }
 }
 

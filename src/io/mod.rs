@@ -21,7 +21,73 @@ pub mod snapshot;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A file or directory that could not be used (issue 36, item 3): the error of this layer's
+/// formats that have no error of their own (the cache, the locks, the checksummed JSON), and
+/// the file kinds of [`crate::study::error::Error`]. The message ([`std::fmt::Display`]) is
+/// what `pdamp` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FileError {
+    /// It could not be read (`action` empty), or made, opened, written, removed (`action`
+    /// says which: "cannot create", "cannot write").
+    Io {
+        action: &'static str,
+        path: PathBuf,
+        message: String,
+    },
+    /// It is not what pdamp writes there (`what` says how), or not for this scene.
+    Malformed { path: PathBuf, what: String },
+}
+
+impl FileError {
+    /// An I/O failure on `path`, for `map_err`.
+    pub fn io(
+        action: &'static str,
+        path: impl AsRef<Path>,
+    ) -> impl FnOnce(std::io::Error) -> FileError {
+        let path = path.as_ref().to_path_buf();
+        move |e| FileError::Io {
+            action,
+            path,
+            message: e.to_string(),
+        }
+    }
+
+    /// A file that is not what pdamp writes there.
+    pub fn malformed(path: impl AsRef<Path>, what: impl Into<String>) -> FileError {
+        FileError::Malformed {
+            path: path.as_ref().to_path_buf(),
+            what: what.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for FileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FileError::Io {
+                action: "",
+                path,
+                message,
+            } => write!(f, "{}: {message}", path.display()),
+            FileError::Io {
+                action,
+                path,
+                message,
+            } => write!(f, "{action} {}: {message}", path.display()),
+            FileError::Malformed { path, what } => write!(f, "{}: {what}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for FileError {}
+
+impl From<FileError> for String {
+    fn from(e: FileError) -> String {
+        e.to_string()
+    }
+}
 
 /// JSON of `payload` wrapped with an FNV-1a checksum of its serialisation (the settled-bed
 /// cache and the checkpoints): a file cut short or edited is refused by [`read_checked`].
@@ -49,16 +115,15 @@ pub(crate) fn checked_json_pretty<T: serde::Serialize>(payload: &T) -> String {
 pub(crate) fn read_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
     path: &Path,
     what: &str,
-) -> Result<T, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse_checked(&text, &path.display().to_string(), what)
+) -> Result<T, FileError> {
+    let text = std::fs::read_to_string(path).map_err(FileError::io("", path))?;
+    parse_checked(&text, what).map_err(|why| FileError::malformed(path, why))
 }
 
-/// The payload of the text of a checksummed JSON file (`checked_json`) named `name` (for the
-/// error).
+/// The payload of the text of a checksummed JSON file (`checked_json`) holding `what`; the
+/// error says why it is not one (the caller names the file).
 pub fn parse_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
     text: &str,
-    name: &str,
     what: &str,
 ) -> Result<T, String> {
     #[derive(serde::Deserialize)]
@@ -66,14 +131,10 @@ pub fn parse_checked<T: serde::de::DeserializeOwned + serde::Serialize>(
         checksum: String,
         payload: T,
     }
-    let file: Checked<T> =
-        serde_json::from_str(text).map_err(|e| format!("{name}: not {what} ({e})"))?;
-    let body =
-        serde_json::to_string(&file.payload).map_err(|e| format!("{name}: not {what} ({e})"))?;
+    let file: Checked<T> = serde_json::from_str(text).map_err(|e| format!("not {what} ({e})"))?;
+    let body = serde_json::to_string(&file.payload).map_err(|e| format!("not {what} ({e})"))?;
     if format!("{:016x}", crate::scene::fnv1a(body.as_bytes())) != file.checksum {
-        return Err(format!(
-            "{name}: checksum mismatch (file corrupted or edited)"
-        ));
+        return Err("checksum mismatch (file corrupted or edited)".into());
     }
     Ok(file.payload)
 }

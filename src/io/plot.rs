@@ -19,6 +19,7 @@
 //! assert!(svg.starts_with("<svg") && svg.contains("a parabola"));
 //! ```
 
+use crate::io::FileError;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -182,26 +183,24 @@ impl Figure {
     }
 
     /// The figure as SVG text.
-    pub fn svg(&self) -> Result<String, String> {
+    pub fn svg(&self) -> Result<String, PlotError> {
         panels_svg(std::slice::from_ref(self), 1)
     }
 
     /// Write as SVG or PNG, by the extension; any other is refused with a message naming it.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
+    pub fn save(&self, path: &Path) -> Result<(), PlotError> {
         match path.extension().and_then(|e| e.to_str()) {
             Some("svg") => save_panels(std::slice::from_ref(self), 1, path, false),
             Some("png") => {
                 register_font();
                 let root = BitMapBackend::new(path, self.pixels()).into_drawing_area();
-                draw_panels(&root, std::slice::from_ref(self), 1)?;
-                root.present()
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))
+                draw_panels(&root, std::slice::from_ref(self), 1).map_err(PlotError::Draw)?;
+                root.present().map_err(|e| written(path, e))
             }
-            other => Err(format!(
-                "--plot {}: use .svg or .png (got {:?})",
-                path.display(),
-                other.unwrap_or("no extension")
-            )),
+            other => Err(PlotError::Extension {
+                path: path.to_path_buf(),
+                got: other.unwrap_or("no extension").to_string(),
+            }),
         }
     }
 
@@ -268,14 +267,14 @@ impl Figure {
 }
 
 /// Panels side by side (`columns` per row) as one SVG text.
-pub fn panels_svg(panels: &[Figure], columns: usize) -> Result<String, String> {
+pub fn panels_svg(panels: &[Figure], columns: usize) -> Result<String, PlotError> {
     register_font();
     let mut text = String::new();
     {
         let root =
             SVGBackend::with_string(&mut text, grid_size(panels, columns)).into_drawing_area();
-        draw_panels(&root, panels, columns)?;
-        root.present().map_err(|e| e.to_string())?;
+        draw_panels(&root, panels, columns).map_err(PlotError::Draw)?;
+        root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
     }
     Ok(text)
 }
@@ -286,17 +285,64 @@ pub fn save_panels(
     columns: usize,
     path: &Path,
     png: bool,
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     let svg = panels_svg(panels, columns)?;
-    std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    std::fs::write(path, svg)
+        .map_err(|e| PlotError::File(FileError::io("cannot write", path)(e)))?;
     if png {
         let out = path.with_extension("png");
         let root = BitMapBackend::new(&out, grid_size(panels, columns)).into_drawing_area();
-        draw_panels(&root, panels, columns)?;
-        root.present()
-            .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        draw_panels(&root, panels, columns).map_err(PlotError::Draw)?;
+        root.present().map_err(|e| written(&out, e))?;
     }
     Ok(())
+}
+
+/// Why a figure could not be drawn or saved (issue 36, item 3).
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlotError {
+    /// The plotting library refused to draw (its message).
+    Draw(String),
+    /// The file could not be written.
+    File(FileError),
+    /// A file name whose extension is neither .svg nor .png.
+    Extension {
+        path: std::path::PathBuf,
+        got: String,
+    },
+}
+
+impl std::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlotError::Draw(m) => write!(f, "{m}"),
+            PlotError::File(e) => write!(f, "{e}"),
+            PlotError::Extension { path, got } => {
+                write!(
+                    f,
+                    "--plot {}: use .svg or .png (got {got:?})",
+                    path.display()
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for PlotError {}
+
+impl From<PlotError> for String {
+    fn from(e: PlotError) -> String {
+        e.to_string()
+    }
+}
+
+/// A PNG that plotters could not write to `path`.
+fn written(path: &Path, e: impl std::fmt::Display) -> PlotError {
+    PlotError::File(FileError::Io {
+        action: "cannot write",
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 fn grid_size(panels: &[Figure], columns: usize) -> (u32, u32) {

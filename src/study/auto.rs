@@ -19,6 +19,7 @@ use crate::dem::prepare::lumped_start;
 use crate::dem::State;
 use crate::models::{lumped_acceleration_over_g, lumped_amplitude, Model};
 use crate::scene::Scene;
+use crate::study::error::Error;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The lumped model is tried only below this fraction of g (module doc).
@@ -41,7 +42,7 @@ pub struct ModelChoice {
 }
 
 /// Choose the model for `scene` (at its frequency) whose settled bed is `bed`.
-pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<ModelChoice, String> {
+pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<ModelChoice, Error> {
     let omega = scene.omega();
     let grains = scene.particles.count as f64 * scene.particle_mass();
     let primary = scene.primary_system();
@@ -61,14 +62,15 @@ pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Mode
     }
     let dt = scene.run.dt_s;
     let steps = (PROOF_PERIODS / scene.excitation.frequency_hz / dt).ceil() as u64;
-    let mut engine =
-        crate::dem::select::build(scene, lumped_start(scene, bed)).map_err(|e| e.to_string())?;
+    let mut engine = crate::dem::select::build(scene, lumped_start(scene, bed))?;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 1..=steps {
         if k % 100_000 == 0 && interrupt.load(Ordering::SeqCst) {
-            return Err("interrupted in the proof run of --model auto".into());
+            return Err(Error::Interrupted(
+                "interrupted in the proof run of --model auto".into(),
+            ));
         }
-        engine.step().map_err(|e| e.to_string())?;
+        engine.step()?;
         let floor = engine.contacts().floor;
         let pressing = engine.particle_force_on_box() < 0.0;
         if floor == 0 || !pressing {
@@ -113,9 +115,8 @@ pub fn choose(scene: &Scene, bed: &State, interrupt: &AtomicBool) -> Result<Mode
 /// v_com is ż, the grains' force on the box is −N m (g + z̈) with z̈ = −ω² z, the contacts
 /// stay those of the resting bed and the grains dissipate nothing. Sampled at the steps a DEM
 /// run of the scene samples at ([`crate::study::run::sample_steps`]).
-pub fn lumped_rows(scene: &Scene, bed: &State) -> Result<impl Iterator<Item = Row>, String> {
-    let engine =
-        crate::dem::select::build(scene, lumped_start(scene, bed)).map_err(|e| e.to_string())?;
+pub fn lumped_rows(scene: &Scene, bed: &State) -> Result<impl Iterator<Item = Row>, Error> {
+    let engine = crate::dem::select::build(scene, lumped_start(scene, bed))?;
     let rest = engine.sample(&engine.energies());
     let grains = scene.particles.count as f64 * scene.particle_mass();
     let mut lumped = scene.primary_system();

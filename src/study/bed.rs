@@ -5,6 +5,7 @@ use crate::dem::prepare::{self, SettleReport};
 use crate::dem::State;
 use crate::io::cache;
 use crate::scene::Scene;
+use crate::study::error::Error;
 use std::path::Path;
 
 /// The settled bed of `scene`: from the cache in `dir` if a valid entry exists, else settled
@@ -13,7 +14,7 @@ pub fn settled(
     scene: &Scene,
     dir: &Path,
     progress: impl FnMut(f64, f64) -> bool,
-) -> Result<(State, SettleReport, bool), String> {
+) -> Result<(State, SettleReport, bool), Error> {
     let path = cache::path_for(dir, scene);
     if path.exists() {
         match cache::read(&path, scene) {
@@ -21,7 +22,7 @@ pub fn settled(
             Err(why) => eprintln!("pdamp: ignoring cached bed: {why}; settling again"),
         }
     }
-    let (state, report) = prepare::settle(scene, progress).map_err(|e| e.to_string())?;
+    let (state, report) = prepare::settle(scene, progress)?;
     cache::write(&path, &state, &report, scene)?;
     Ok((state, report, false))
 }

@@ -1122,7 +1122,8 @@ fn driven(
     let response = match sweep::run_frequency(&plan, f, bed, dir, interrupt, None) {
         Outcome::Done(r) => *r,
         Outcome::Skipped => sweep::read_analysis(&sweep::finished_dir(dir, f))?,
-        Outcome::Failed(e) | Outcome::Interrupted(e) | Outcome::Busy(e) => return Err(e),
+        Outcome::Failed(e) => return Err(e.to_string()),
+        Outcome::Interrupted(e) | Outcome::Busy(e) => return Err(e),
     };
     let summary_path = sweep::finished_dir(dir, f).join("summary.json");
     let summary: serde_json::Value = serde_json::from_str(
@@ -1412,5 +1413,5 @@ pub fn write(c: &Chart, dir: &Path) -> Result<(), String> {
         "chart.json",
         &serde_json::to_string_pretty(c).expect("serialises"),
     )?;
-    save_panels(&figure(c), 3, &dir.join("chart.svg"), true)
+    Ok(save_panels(&figure(c), 3, &dir.join("chart.svg"), true)?)
 }

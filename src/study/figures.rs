@@ -9,6 +9,7 @@ use crate::analysis::regime::Regime;
 use crate::analysis::response::{window, SECTION_TOLERANCE};
 use crate::analysis::spectrum::{spectrum, Window};
 use crate::io::plot::{save_panels, Figure};
+use crate::study::error::Error;
 use crate::study::sweep::{self, Collected};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -19,9 +20,9 @@ pub const DETAIL_HZ: [f64; 9] = [5.5, 7.5, 8.0, 10.0, 10.5, 11.0, 13.0, 14.5, 21
 pub const ATTRACTOR_HZ: [f64; 4] = [5.5, 13.0, 14.5, 21.0];
 
 /// Fig. 2 alone from a collected sweep's `sweep.json` (the committed sweeps keep no series).
-pub fn draw_frf(collected_json: &Path, out: &Path, png: bool) -> Result<PathBuf, String> {
+pub fn draw_frf(collected_json: &Path, out: &Path, png: bool) -> Result<PathBuf, Error> {
     let c = sweep::read_collected(collected_json)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(Error::io("cannot create", out))?;
     let p = out.join("fig2-frf.svg");
     save_panels(&[frf_figure(&c)?], 1, &p, png)?;
     Ok(p)
@@ -30,9 +31,9 @@ pub fn draw_frf(collected_json: &Path, out: &Path, png: bool) -> Result<PathBuf,
 /// Draw every figure the sweep in `dir` has data for into `out`; returns the files written
 /// and the detail frequencies not in the sweep. A frequency the lumped model ran is drawn
 /// from the record of its rigid motion (`study::auto::lumped_rows`).
-pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>), String> {
+pub fn draw(dir: &Path, out: &Path, png: bool) -> Result<(Vec<PathBuf>, Vec<f64>), Error> {
     let c = sweep::collect(dir, false)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(Error::io("cannot create", out))?;
     let mut written = Vec::new();
     let mut absent = Vec::new();
     let p = out.join("fig2-frf.svg");
@@ -82,7 +83,7 @@ fn shade(r: &Regime) -> f64 {
     }
 }
 
-fn frf_figure(c: &Collected) -> Result<Figure, String> {
+fn frf_figure(c: &Collected) -> Result<Figure, Error> {
     let scene = c.plan.scene()?;
     let f: Vec<f64> = c.rows.iter().map(|r| r.response.frequency_hz).collect();
     let (lo, hi) = (
@@ -173,7 +174,7 @@ struct Run {
 
 impl Run {
     /// The run at `f`, None if the sweep has no finished run there.
-    fn load(dir: &Path, c: &Collected, f: f64) -> Result<Option<Run>, String> {
+    fn load(dir: &Path, c: &Collected, f: f64) -> Result<Option<Run>, Error> {
         let Some(row) = c
             .rows
             .iter()
@@ -183,7 +184,7 @@ impl Run {
         };
         let scene = c.plan.scene_at(f)?;
         let rec = sweep::read_record(&sweep::finished_dir(dir, f), &scene)?;
-        let win = window(&rec, c.plan.transient_s).map_err(|e| e.to_string())?;
+        let win = window(&rec, c.plan.transient_s)?;
         let y = rec.z_com_from(win[0].first_sample);
         let dt_y = rec.resampled_interval_s();
         let q = ((row.response.section_phase * SECTION_PHASES as f64).round() as usize)

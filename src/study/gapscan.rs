@@ -7,6 +7,7 @@
 use crate::analysis::response::Response;
 use crate::io::plot::{save_panels, Figure};
 use crate::scene::Scene;
+use crate::study::error::Error;
 use crate::study::sweep::{self, Outcome, Plan};
 use serde::Serialize;
 use std::path::Path;
@@ -21,9 +22,10 @@ pub struct GapRow {
 }
 
 /// "0.06:0.2:8": N heights from FROM to TO, both included.
-pub fn parse_heights(spec: &str) -> Result<Vec<f64>, String> {
+pub fn parse_heights(spec: &str) -> Result<Vec<f64>, Error> {
     let f: Vec<&str> = spec.split(':').collect();
-    let bad = || format!("--lz {spec:?}: expected FROM:TO:N, e.g. 0.06:0.2:8 (m, m, count)");
+    let message = || format!("--lz {spec:?}: expected FROM:TO:N, e.g. 0.06:0.2:8 (m, m, count)");
+    let bad = || Error::option("--lz", message());
     if f.len() != 3 {
         return Err(bad());
     }
@@ -31,7 +33,10 @@ pub fn parse_heights(spec: &str) -> Result<Vec<f64>, String> {
     let b: f64 = f[1].trim().parse().map_err(|_| bad())?;
     let n: usize = f[2].trim().parse().map_err(|_| bad())?;
     if !(a.is_finite() && b.is_finite() && a > 0.0 && b >= a) || n == 0 || n > 1000 {
-        return Err(format!("{}; need 0 < FROM ≤ TO and 1 ≤ N ≤ 1000", bad()));
+        return Err(Error::option(
+            "--lz",
+            format!("{}; need 0 < FROM ≤ TO and 1 ≤ N ≤ 1000", message()),
+        ));
     }
     Ok(if n == 1 {
         vec![a]
@@ -54,8 +59,8 @@ pub fn run(
     out: &Path,
     cache_dir: &Path,
     interrupt: &AtomicBool,
-    mut report: impl FnMut(f64, &Result<GapRow, String>, f64),
-) -> Vec<Result<GapRow, String>> {
+    mut report: impl FnMut(f64, &Result<GapRow, Error>, f64),
+) -> Vec<Result<GapRow, Error>> {
     let mut finished = 0;
     let rows = crate::parallel::map(
         heights,
@@ -78,14 +83,14 @@ pub fn run(
                 let fraction = finished as f64 / heights.len() as f64;
                 match result {
                     Ok(r) => report(heights[index], r, fraction),
-                    Err(p) => report(heights[index], &Err(p.to_string()), fraction),
+                    Err(p) => report(heights[index], &Err(Error::Bug(p.to_string())), fraction),
                 }
             }
         },
     );
     rows.into_iter()
         .flatten()
-        .map(|r| r.unwrap_or_else(|p| Err(p.to_string())))
+        .map(|r| r.unwrap_or_else(|p| Err(Error::Bug(p.to_string()))))
         .collect()
 }
 
@@ -97,20 +102,21 @@ fn one(
     out: &Path,
     cache_dir: &Path,
     interrupt: &AtomicBool,
-) -> Result<GapRow, String> {
+) -> Result<GapRow, Error> {
+    let at = |e: Error| e.context(format!("Lz = {lz} m"));
     let mut s = scene.clone();
     s.enclosure.lz_m = lz;
     s.excitation.frequency_hz = f_hz;
-    s.validate().map_err(|e| format!("Lz = {lz} m: {e}"))?;
+    s.validate().map_err(|e| at(e.into()))?;
     let dir = out.join(format!("lz-{lz:.5}m"));
     let plan = sweep::open(&dir, &Plan::new(&s, vec![f_hz], transient_s, None)?)?;
     let bed = sweep::bed(&plan, cache_dir, |_, _| !interrupt.load(Ordering::SeqCst))?;
     let response = match sweep::run_frequency(&plan, f_hz, &bed, &dir, interrupt, None) {
         Outcome::Done(r) => *r,
         Outcome::Skipped => sweep::read_analysis(&sweep::finished_dir(&dir, f_hz))?,
-        Outcome::Failed(e) | Outcome::Interrupted(e) | Outcome::Busy(e) => {
-            return Err(format!("Lz = {lz} m: {e}"))
-        }
+        Outcome::Failed(e) => return Err(at(e)),
+        Outcome::Interrupted(e) => return Err(at(Error::Interrupted(e))),
+        Outcome::Busy(e) => return Err(at(Error::Unavailable(e))),
     };
     Ok(GapRow {
         lz_m: lz,
@@ -126,7 +132,7 @@ pub fn write(
     f_hz: f64,
     rows: &[GapRow],
     png: bool,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "lz_m",
@@ -168,8 +174,9 @@ pub fn write(
         scene.hash()
     );
     let body = String::from_utf8(w.into_inner().expect("in memory")).expect("utf-8");
-    crate::io::write_atomic(&out.join("gap-scan.csv"), (head + &body).as_bytes())
-        .map_err(|e| format!("cannot write gap-scan.csv: {e}"))?;
+    let csv = out.join("gap-scan.csv");
+    crate::io::write_atomic(&csv, (head + &body).as_bytes())
+        .map_err(Error::io("cannot write", &csv))?;
     let best = rows.iter().min_by(|a, b| {
         a.response
             .x_first_harmonic_m
@@ -181,33 +188,39 @@ pub fn write(
         "optimum_lz_m": best.map(|b| b.lz_m),
         "rows": rows,
     });
+    let json_file = out.join("gap-scan.json");
     crate::io::write_atomic(
-        &out.join("gap-scan.json"),
+        &json_file,
         serde_json::to_string_pretty(&json)
             .expect("serialises")
             .as_bytes(),
     )
-    .map_err(|e| format!("cannot write gap-scan.json: {e}"))?;
-    save_panels(&figure(rows, f_hz), 3, &out.join("gap-scan.svg"), png)
+    .map_err(Error::io("cannot write", &json_file))?;
+    Ok(save_panels(
+        &figure(rows, f_hz),
+        3,
+        &out.join("gap-scan.svg"),
+        png,
+    )?)
 }
 
 /// Redraw `gap-scan.svg` (and `.png`) in `dir` from the `gap-scan.json` a scan wrote there.
-pub fn replot(dir: &Path, png: bool) -> Result<(), String> {
+pub fn replot(dir: &Path, png: bool) -> Result<(), Error> {
     #[derive(serde::Deserialize)]
     struct File {
         frequency_hz: f64,
         rows: Vec<GapRow>,
     }
     let path = dir.join("gap-scan.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(Error::io("", &path))?;
     let f: File = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a pdamp gap scan ({e})", path.display()))?;
-    save_panels(
+        .map_err(|e| Error::malformed(&path, format!("not a pdamp gap scan ({e})")))?;
+    Ok(save_panels(
         &figure(&f.rows, f.frequency_hz),
         3,
         &dir.join("gap-scan.svg"),
         png,
-    )
+    )?)
 }
 
 /// The gap scan's three panels: X, the grains' power, their effective mass, against the gap.

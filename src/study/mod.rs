@@ -18,6 +18,7 @@ pub mod analyze;
 pub mod auto;
 pub mod bed;
 pub mod chart;
+pub mod error;
 pub mod estimate;
 pub mod figures;
 pub mod gapscan;

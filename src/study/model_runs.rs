@@ -5,6 +5,7 @@
 
 use crate::models::{impact_damper, impact_response, model_amplitude, restitution_of, Model};
 use crate::scene::Scene;
+use crate::study::error::Error;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -25,7 +26,7 @@ pub struct ModelPoint {
 }
 
 /// The top of the settled bed, m (the impact model's gap is measured from it).
-fn bed_top(scene: &Scene, cache_dir: &Path) -> Result<f64, String> {
+fn bed_top(scene: &Scene, cache_dir: &Path) -> Result<f64, Error> {
     Ok(crate::study::bed::settled(scene, cache_dir, |_, _| true)?
         .1
         .top_m)
@@ -40,8 +41,8 @@ pub fn run(
     transient_s: f64,
     out: &Path,
     cache_dir: &Path,
-) -> Result<ModelPoint, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+) -> Result<ModelPoint, Error> {
+    std::fs::create_dir_all(out).map_err(Error::io("cannot create", out))?;
     let omega = scene.omega();
     let t0 = Instant::now();
     let interval = scene.run.output_interval_s;
@@ -97,12 +98,15 @@ pub fn run(
             }
         }
         Model::Dem | Model::Auto => {
-            return Err("the dem and auto models run the engine (`pdamp run`)".into())
+            return Err(Error::option(
+                "--model",
+                "the dem and auto models run the engine (`pdamp run`)",
+            ))
         }
     };
     let put = |name: &str, text: &str| {
-        crate::io::write_atomic(&out.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", out.join(name).display()))
+        let path = out.join(name);
+        crate::io::write_atomic(&path, text.as_bytes()).map_err(Error::io("cannot write", &path))
     };
     put("model.csv", &csv)?;
     put(
@@ -120,8 +124,8 @@ pub fn sweep(
     transient_s: f64,
     out: &Path,
     cache_dir: &Path,
-) -> Result<Vec<ModelPoint>, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+) -> Result<Vec<ModelPoint>, Error> {
+    std::fs::create_dir_all(out).map_err(Error::io("cannot create", out))?;
     let (top, restitution) = match model {
         Model::Impact => (
             Some(bed_top(scene, cache_dir)?),
@@ -177,7 +181,6 @@ pub fn sweep(
         points.push(p);
     }
     let path = out.join(format!("sweep-{name}.csv"));
-    crate::io::write_atomic(&path, csv.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    crate::io::write_atomic(&path, csv.as_bytes()).map_err(Error::io("cannot write", &path))?;
     Ok(points)
 }

@@ -12,6 +12,7 @@ use crate::io::progress::Progress;
 use crate::io::record;
 use crate::io::snapshot;
 use crate::scene::Scene;
+use crate::study::error::Error;
 use serde::Serialize;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
@@ -76,17 +77,16 @@ pub fn run(
     settled: Option<(SettleReport, bool)>,
     opts: &RunOptions,
     interrupt: &AtomicBool,
-) -> Result<RunSummary, String> {
-    std::fs::create_dir_all(&opts.out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", opts.out_dir.display()))?;
+) -> Result<RunSummary, Error> {
+    std::fs::create_dir_all(&opts.out_dir).map_err(Error::io("cannot create", &opts.out_dir))?;
     let total_steps = total_steps(scene);
     let driven = scene.excitation.frequency_hz > 0.0;
     if opts.record_only && !driven {
-        return Err(
+        return Err(Error::option(
+            "--record",
             "--record analysis needs a driven scene (excitation.frequency_hz > 0): the record \
-             is kept per forcing period"
-                .into(),
-        );
+             is kept per forcing period",
+        ));
     }
     let mut files: Vec<String> = vec!["summary.json".into(), "scene.toml".into()];
     if !opts.record_only {
@@ -108,19 +108,14 @@ pub fn run(
     let mut summary = new_summary(scene, state.positions.len(), settled, files.clone());
     summary.stopped_because = Some("still running, or killed".into());
     write_summary(&opts.out_dir, &summary);
-    crate::io::write_atomic(&opts.out_dir.join("scene.toml"), scene.to_toml().as_bytes()).map_err(
-        |e| {
-            format!(
-                "cannot write {}: {e}",
-                opts.out_dir.join("scene.toml").display()
-            )
-        },
-    )?;
-    let create = |name: &str| -> Result<Counting, String> {
+    let scene_file = opts.out_dir.join("scene.toml");
+    crate::io::write_atomic(&scene_file, scene.to_toml().as_bytes())
+        .map_err(Error::io("cannot write", &scene_file))?;
+    let create = |name: &str| -> Result<Counting, Error> {
         let path = opts.out_dir.join(name);
         File::create(&path)
             .map(Counting::new)
-            .map_err(|e| format!("cannot create {}: {e}", path.display()))
+            .map_err(Error::io("cannot create", &path))
     };
     let mut out = Outputs {
         series: if opts.record_only {
@@ -277,41 +272,39 @@ fn record_row(s: &Sample) -> Row {
 
 /// Continue the run in `dir` from its checkpoint. The rows series.csv holds beyond the
 /// checkpoint are cut first, so the file ends up bit-identical to an uninterrupted run's.
-pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<RunSummary, String> {
+pub fn resume(dir: &Path, opts: &RunOptions, interrupt: &AtomicBool) -> Result<RunSummary, Error> {
     let cp = checkpoint::read(dir)?;
+    let cp_path = checkpoint::path_in(dir);
     let scene = Scene::from_toml(&cp.scene_toml)
-        .map_err(|e| format!("{}: its scene: {e}", checkpoint::path_in(dir).display()))?;
+        .map_err(|e| Error::from(e).context(format!("{}: its scene", cp_path.display())))?;
     if scene.hash() != cp.scene_hash {
-        return Err(format!(
-            "{}: its scene does not hash to the recorded {}",
-            checkpoint::path_in(dir).display(),
-            cp.scene_hash
+        return Err(Error::malformed(
+            &cp_path,
+            format!("its scene does not hash to the recorded {}", cp.scene_hash),
         ));
     }
     // Each file the run appends to is cut back to its length at the checkpoint.
-    let reopen = |name: &str, bytes: u64| -> Result<Counting, String> {
+    let reopen = |name: &str, bytes: u64| -> Result<Counting, Error> {
         let path = dir.join(name);
         let file = OpenOptions::new()
             .read(true)
             .write(true)
             .open(&path)
-            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-        let len = file
-            .metadata()
-            .map_err(|e| format!("{}: {e}", path.display()))?
-            .len();
+            .map_err(Error::io("cannot open", &path))?;
+        let len = file.metadata().map_err(Error::io("", &path))?.len();
         if len < bytes {
-            return Err(format!(
-                "{} holds {len} bytes, fewer than the {bytes} the checkpoint wrote; it cannot \
-                 be continued",
-                path.display()
+            return Err(Error::malformed(
+                &path,
+                format!(
+                    "holds {len} bytes, fewer than the {bytes} the checkpoint wrote; it cannot \
+                     be continued"
+                ),
             ));
         }
         file.set_len(bytes)
-            .map_err(|e| format!("cannot truncate {}: {e}", path.display()))?;
+            .map_err(Error::io("cannot truncate", &path))?;
         let mut out = Counting::new(file);
-        out.seek_end()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        out.seek_end().map_err(Error::io("", &path))?;
         Ok(out)
     };
     let d = &cp.driver;

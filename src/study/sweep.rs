@@ -15,8 +15,10 @@ use crate::dem::prepare::{self, SettleReport};
 use crate::dem::State;
 use crate::io::lock;
 use crate::io::series::{Column, Table};
+use crate::io::FileError;
 use crate::models::Model;
 use crate::scene::{fnv1a, Scene};
+use crate::study::error::Error;
 use crate::study::run::{self, RunOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -92,14 +94,17 @@ impl Plan {
         frequencies_hz: Vec<f64>,
         transient_s: f64,
         checkpoint_every_s: Option<f64>,
-    ) -> Result<Plan, String> {
+    ) -> Result<Plan, Error> {
         if frequencies_hz.is_empty() {
-            return Err("--freqs: no frequencies".into());
+            return Err(Error::option("--freqs", "--freqs: no frequencies"));
         }
         if !(transient_s >= 0.0 && transient_s < scene.run.duration_s) {
-            return Err(format!(
-                "--transient {transient_s} s must be ≥ 0 and shorter than the run ({} s)",
-                scene.run.duration_s
+            return Err(Error::option(
+                "--transient",
+                format!(
+                    "--transient {transient_s} s must be ≥ 0 and shorter than the run ({} s)",
+                    scene.run.duration_s
+                ),
             ));
         }
         for &f in &frequencies_hz {
@@ -128,23 +133,24 @@ impl Plan {
     }
 
     /// The same plan run with `model` (`dem` or `auto`).
-    pub fn with_model(mut self, model: Model) -> Result<Plan, String> {
+    pub fn with_model(mut self, model: Model) -> Result<Plan, Error> {
         if !matches!(model, Model::Dem | Model::Auto) {
-            return Err(format!(
-                "a DEM sweep runs --model dem or auto, not {}",
-                model.name()
+            return Err(Error::option(
+                "--model",
+                format!("a DEM sweep runs --model dem or auto, not {}", model.name()),
             ));
         }
         self.model = model;
         Ok(self)
     }
 
-    pub fn scene(&self) -> Result<Scene, String> {
-        Scene::from_toml(&self.scene_toml).map_err(|e| format!("{PLAN_FILE}: its scene: {e}"))
+    pub fn scene(&self) -> Result<Scene, Error> {
+        Scene::from_toml(&self.scene_toml)
+            .map_err(|e| Error::from(e).context(format!("{PLAN_FILE}: its scene")))
     }
 
     /// The scene of one frequency of the sweep.
-    pub fn scene_at(&self, f_hz: f64) -> Result<Scene, String> {
+    pub fn scene_at(&self, f_hz: f64) -> Result<Scene, Error> {
         let mut s = self.scene()?;
         s.excitation.frequency_hz = f_hz;
         Ok(s)
@@ -192,16 +198,17 @@ impl Plan {
 
 /// "0.5:30:0.5" (from:to:step, both ends included), "5.5,14.5", or both: "1:30:1,5.5,10.5".
 /// Sorted, duplicates (within 1 µHz) removed.
-pub fn parse_frequencies(spec: &str) -> Result<Vec<f64>, String> {
-    let num = |s: &str| -> Result<f64, String> {
+pub fn parse_frequencies(spec: &str) -> Result<Vec<f64>, Error> {
+    let bad = |message: String| Error::option("--freqs", message);
+    let num = |s: &str| -> Result<f64, Error> {
         let v: f64 = s
             .trim()
             .parse()
-            .map_err(|_| format!("--freqs: {s:?} is not a number"))?;
+            .map_err(|_| bad(format!("--freqs: {s:?} is not a number")))?;
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(format!("--freqs: {s:?} must be a frequency > 0 Hz"))
+            Err(bad(format!("--freqs: {s:?} must be a frequency > 0 Hz")))
         }
     };
     let mut out = Vec::new();
@@ -212,26 +219,26 @@ pub fn parse_frequencies(spec: &str) -> Result<Vec<f64>, String> {
             [a, b, step] => {
                 let (a, b, step) = (num(a)?, num(b)?, num(step)?);
                 if b < a {
-                    return Err(format!("--freqs: {part:?} runs backwards"));
+                    return Err(bad(format!("--freqs: {part:?} runs backwards")));
                 }
                 let n = ((b - a) / step + 1e-9).floor() as usize;
                 if n > 100_000 {
-                    return Err(format!("--freqs: {part:?} gives {n} frequencies"));
+                    return Err(bad(format!("--freqs: {part:?} gives {n} frequencies")));
                 }
                 // f = a + k·step, not an accumulated sum, so 0.5:30:0.5 gives 30 exactly.
                 out.extend((0..=n).map(|k| a + k as f64 * step));
             }
             _ => {
-                return Err(format!(
+                return Err(bad(format!(
                     "--freqs: {part:?} is neither a frequency nor from:to:step"
-                ))
+                )))
             }
         }
     }
     out.sort_by(|a, b| a.total_cmp(b));
     out.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
     if out.is_empty() {
-        return Err("--freqs: no frequencies".into());
+        return Err(bad("--freqs: no frequencies".into()));
     }
     Ok(out)
 }
@@ -243,15 +250,18 @@ pub fn dir_name(f_hz: f64) -> String {
 
 /// Create `out` with `plan.json`, or check that the plan already there is the same sweep.
 /// A plan with more (or other) frequencies but the same key is merged: the list grows.
-pub fn open(out: &Path, plan: &Plan) -> Result<Plan, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+pub fn open(out: &Path, plan: &Plan) -> Result<Plan, Error> {
+    std::fs::create_dir_all(out).map_err(Error::io("cannot create", out))?;
     let path = out.join(PLAN_FILE);
     let merged = match read_plan(out) {
         Ok(old) => {
             if let Some(why) = plan.conflict(&old) {
-                return Err(format!(
-                    "{} holds a sweep of {why}; use another --out, or remove it",
-                    out.display()
+                return Err(Error::option(
+                    "--out",
+                    format!(
+                        "{} holds a sweep of {why}; use another --out, or remove it",
+                        out.display()
+                    ),
                 ));
             }
             let mut m = old.clone();
@@ -271,20 +281,19 @@ pub fn open(out: &Path, plan: &Plan) -> Result<Plan, String> {
             .expect("serialises")
             .as_bytes(),
     )
-    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    .map_err(Error::io("cannot write", &path))?;
     Ok(merged)
 }
 
-pub fn read_plan(out: &Path) -> Result<Plan, String> {
+pub fn read_plan(out: &Path) -> Result<Plan, Error> {
     let path = out.join(PLAN_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(Error::io("", &path))?;
     let plan: Plan = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not a pdamp sweep plan ({e})", path.display()))?;
+        .map_err(|e| Error::malformed(&path, format!("not a pdamp sweep plan ({e})")))?;
     if plan.format != FORMAT {
-        return Err(format!(
-            "{}: format {:?}, expected {FORMAT:?}",
-            path.display(),
-            plan.format
+        return Err(Error::malformed(
+            &path,
+            format!("format {:?}, expected {FORMAT:?}", plan.format),
         ));
     }
     Ok(plan)
@@ -297,7 +306,7 @@ pub enum Outcome {
     Skipped,
     Done(Box<Response>),
     /// The run or its analysis failed; the partial directory is kept.
-    Failed(String),
+    Failed(Error),
     /// Stopped by a signal; resumable if checkpoints were on.
     Interrupted(String),
     /// Another live process is running this frequency (its lock says who); left to it.
@@ -374,7 +383,7 @@ fn attempt_frequency(
         Ok(lock::Attempt::Busy(holder)) => {
             return Outcome::Busy(format!("running in {}", holder.describe()))
         }
-        Err(e) => return Outcome::Failed(e),
+        Err(e) => return Outcome::Failed(e.into()),
     };
     // The holder before us may have finished it meanwhile.
     if read_analysis(&done).is_ok() {
@@ -391,7 +400,9 @@ fn attempt_frequency(
                 return finish_lumped(&scene, &bed.state, f_hz, &c, &partial, &done);
             }
             Ok(c) => model_reason = c.reason,
-            Err(e) if interrupt.load(Ordering::SeqCst) => return Outcome::Interrupted(e),
+            Err(e) if interrupt.load(Ordering::SeqCst) => {
+                return Outcome::Interrupted(e.to_string())
+            }
             Err(e) => return Outcome::Failed(e),
         }
     }
@@ -426,12 +437,12 @@ fn attempt_frequency(
         return if interrupt.load(Ordering::SeqCst) {
             Outcome::Interrupted(why)
         } else {
-            Outcome::Failed(why)
+            Outcome::Failed(Error::Stopped(why))
         };
     }
     let mut response = match analyse_dir(&partial, plan, f_hz) {
         Ok(r) => r,
-        Err(e) => return Outcome::Failed(format!("analysis: {e}")),
+        Err(e) => return Outcome::Failed(e.context("analysis")),
     };
     response.model_reason = model_reason;
     if let Err(e) = write_analysis(&partial, &response) {
@@ -444,11 +455,9 @@ fn attempt_frequency(
 fn promote(partial: &Path, done: &Path, response: Response) -> Outcome {
     let _ = std::fs::remove_dir_all(done);
     if let Err(e) = std::fs::rename(partial, done) {
-        return Outcome::Failed(format!(
-            "cannot rename {} to {}: {e}",
-            partial.display(),
-            done.display()
-        ));
+        return Outcome::Failed(
+            Error::io("cannot rename", partial)(e).context(format!("to {}", done.display())),
+        );
     }
     Outcome::Done(Box::new(response))
 }
@@ -480,21 +489,22 @@ fn finish_lumped(
         "complete": true,
     });
     let _ = std::fs::remove_dir_all(partial);
+    let summary_file = partial.join("summary.json");
     let written = std::fs::create_dir_all(partial)
-        .map_err(|e| format!("cannot create {}: {e}", partial.display()))
+        .map_err(Error::io("cannot create", partial))
         .and_then(|_| {
             crate::io::write_atomic(
-                &partial.join("summary.json"),
+                &summary_file,
                 serde_json::to_string_pretty(&summary)
                     .expect("serialises")
                     .as_bytes(),
             )
-            .map_err(|e| format!("cannot write summary.json: {e}"))
+            .map_err(Error::io("cannot write", &summary_file))
         })
         .and_then(|_| {
             let rows = crate::study::auto::lumped_rows(scene, bed)?;
             let record = Record::compact(f_hz, run::output_interval(scene), rows);
-            crate::io::record::write(partial, &record, &scene.hash()).map_err(String::from)
+            Ok(crate::io::record::write(partial, &record, &scene.hash())?)
         })
         .and_then(|_| write_analysis(partial, &response));
     if let Err(e) = written {
@@ -505,7 +515,7 @@ fn finish_lumped(
 
 /// The steady-state analysis of the run in `dir` (issue 6, item 3) from its compact record,
 /// or, in a directory written before the record existed, from its series compacted here.
-pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, String> {
+pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Error> {
     let scene = plan.scene_at(f_hz)?;
     let record = read_record(dir, &scene)?;
     let setting = Setting {
@@ -513,34 +523,34 @@ pub fn analyse_dir(dir: &Path, plan: &Plan, f_hz: f64) -> Result<Response, Strin
         transient_s: plan.transient_s,
         stiffness_n_m: scene.primary.stiffness_n_m,
     };
-    response::analyse_record(&record, &setting).map_err(|e| e.to_string())
+    Ok(response::analyse_record(&record, &setting)?)
 }
 
 /// The compact record of the run of `scene` in `dir`: its record files, or its series.csv
 /// compacted (the same record: `tests/record.rs`).
-pub fn read_record(dir: &Path, scene: &Scene) -> Result<Record, String> {
+pub fn read_record(dir: &Path, scene: &Scene) -> Result<Record, Error> {
     if crate::io::record::exists(dir) {
         return Ok(crate::io::record::read(dir)?);
     }
     if !dir.join("series.csv").exists() {
-        return Err(format!(
-            "{}: neither a compact record nor a series.csv (a frequency the lumped model ran \
+        return Err(Error::malformed(
+            dir,
+            "neither a compact record nor a series.csv (a frequency the lumped model ran \
              before pdamp kept its record: remove the directory and rerun `pdamp sweep` for it)",
-            dir.display()
         ));
     }
     compact_series(dir, scene)
 }
 
 /// The compact record of the series.csv in `dir`, a run of `scene`.
-pub fn compact_series(dir: &Path, scene: &Scene) -> Result<Record, String> {
+pub fn compact_series(dir: &Path, scene: &Scene) -> Result<Record, Error> {
     let path = dir.join("series.csv");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let table = Table::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(Error::io("", &path))?;
+    let table = Table::parse(&text).map_err(|e| Error::malformed(&path, e.to_string()))?;
     let col = |name: &str| {
         table
             .column(&Column::Name(name.into()))
-            .map_err(|e| format!("{}: {e}", path.display()))
+            .map_err(|e| Error::malformed(&path, e.to_string()))
     };
     // The record's columns are the series' of the same names, but for the grains'
     // dissipation, which the series keeps as its normal and friction parts.
@@ -619,7 +629,7 @@ pub fn run_local(
                 let outcome = match result {
                     Ok(o) => o,
                     Err(p) => {
-                        failed = Outcome::Failed(p.to_string());
+                        failed = Outcome::Failed(Error::Bug(p.to_string()));
                         &failed
                     }
                 };
@@ -647,7 +657,14 @@ pub fn run_local(
     frequencies
         .iter()
         .zip(results)
-        .filter_map(|(&f, r)| r.map(|r| (f, r.unwrap_or_else(|p| Outcome::Failed(p.to_string())))))
+        .filter_map(|(&f, r)| {
+            r.map(|r| {
+                (
+                    f,
+                    r.unwrap_or_else(|p| Outcome::Failed(Error::Bug(p.to_string()))),
+                )
+            })
+        })
         .collect()
 }
 
@@ -675,7 +692,7 @@ pub struct Collected {
 
 /// A collected sweep read back from its `sweep.json` (what [`collect`] wrote): the committed
 /// sweeps' figures are redrawn from it without their run directories.
-pub fn read_collected(path: &Path) -> Result<Collected, String> {
+pub fn read_collected(path: &Path) -> Result<Collected, Error> {
     #[derive(Deserialize)]
     struct File {
         plan: Plan,
@@ -698,7 +715,7 @@ pub fn read_collected(path: &Path) -> Result<Collected, String> {
 
 /// Merge the finished frequencies in `out` into `sweep.csv` and `sweep.json`; with
 /// `reanalyse`, redo each analysis from its series first.
-pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
+pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, Error> {
     let plan = read_plan(out)?;
     let scene = plan.scene()?;
     let mut rows = Vec::new();
@@ -743,7 +760,7 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
             // A lumped run's analysis is the model's closed form (`finish_lumped`): there is
             // no record to redo it from.
             Ok(old) if !reanalyse || old.model == "lumped" => old,
-            Err(e) if !reanalyse => return Err(e),
+            Err(e) if !reanalyse => return Err(e.into()),
             old => {
                 let mut r = analyse_dir(&dir, &plan, f)?;
                 // The model was chosen when the run started (`--model auto`); the analysis does
@@ -802,8 +819,9 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         fit_mass_damping,
         fit_error,
     };
-    crate::io::write_atomic(&out.join("sweep.csv"), csv_text(&c).as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.csv").display()))?;
+    let csv = out.join("sweep.csv");
+    crate::io::write_atomic(&csv, csv_text(&c).as_bytes())
+        .map_err(Error::io("cannot write", &csv))?;
     let json = serde_json::json!({
         "provenance": {
             "pdamp_version": env!("CARGO_PKG_VERSION"),
@@ -824,13 +842,14 @@ pub fn collect(out: &Path, reanalyse: bool) -> Result<Collected, String> {
         "fit_error": c.fit_error,
         "rows": c.rows,
     });
+    let json_file = out.join("sweep.json");
     crate::io::write_atomic(
-        &out.join("sweep.json"),
+        &json_file,
         serde_json::to_string_pretty(&json)
             .expect("serialises")
             .as_bytes(),
     )
-    .map_err(|e| format!("cannot write {}: {e}", out.join("sweep.json").display()))?;
+    .map_err(Error::io("cannot write", &json_file))?;
     Ok(c)
 }
 
@@ -845,20 +864,20 @@ pub fn relative_name(dir: &Path) -> String {
 pub const ANALYSIS_FILE: &str = "analysis.json";
 
 /// Write a frequency's analysis with a checksum, so that a damaged file is never collected.
-fn write_analysis(dir: &Path, r: &Response) -> Result<(), String> {
+fn write_analysis(dir: &Path, r: &Response) -> Result<(), Error> {
     let path = dir.join(ANALYSIS_FILE);
     crate::io::write_atomic(&path, crate::io::checked_json_pretty(r).as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(Error::io("cannot write", &path))
 }
 
 /// The analysis of the finished frequency in `dir`; `Err` names the file and the damage.
-pub fn read_analysis(dir: &Path) -> Result<Response, String> {
+pub fn read_analysis(dir: &Path) -> Result<Response, FileError> {
     crate::io::read_checked(&dir.join(ANALYSIS_FILE), "a pdamp frequency analysis")
 }
 
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
+    let text = std::fs::read_to_string(path).map_err(Error::io("", path))?;
+    serde_json::from_str(&text).map_err(|e| Error::malformed(path, e.to_string()))
 }
 
 /// Columns of sweep.csv: physics only (no wall times), so that the same plan gives the same
@@ -984,14 +1003,17 @@ fn peak_kind(k: &crate::analysis::spectrum::PeakKind) -> String {
 /// binary on the plan; a resubmitted array skips the finished tasks. Every path in it is
 /// quoted for the shell and for Slurm (`io::shell`, issue 40); `Err` names a path that no
 /// script can carry, so the caller refuses before writing anything.
-pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> Result<String, String> {
-    use crate::io::shell::{path_arg, script_path, slurm_output};
+pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> Result<String, Error> {
+    use crate::io::shell::path_arg;
+    let emit = |e: String| Error::option("--emit", e);
+    let script_path = |p: &Path, what: &str| crate::io::shell::script_path(p, what).map_err(emit);
+    let slurm_output = |p: &Path, what: &str| crate::io::shell::slurm_output(p, what).map_err(emit);
     let n = plan.frequencies_hz.len();
     // Absolute, so that a task finds the plan wherever Slurm starts it; not canonicalised:
     // the path is checked before the directory exists, and a symlink's target is not ours
     // to print.
-    let out =
-        std::path::absolute(out).map_err(|e| format!("--emit directory {}: {e}", out.display()))?;
+    let out = std::path::absolute(out)
+        .map_err(|e| emit(format!("--emit directory {}: {e}", out.display())))?;
     let dir = script_path(&out, "--emit directory")?;
     let log = slurm_output(&out, "slurm-%A_%a.log")?;
     let bin = script_path(binary, "this binary's path")?;
@@ -1020,7 +1042,7 @@ pub fn bed(
     plan: &Plan,
     cache_dir: &Path,
     progress: impl FnMut(f64, f64) -> bool,
-) -> Result<SettledBed, String> {
+) -> Result<SettledBed, Error> {
     let scene = plan.scene()?;
     let (state, report, from_cache) = crate::study::bed::settled(&scene, cache_dir, progress)?;
     Ok(SettledBed {

@@ -25,6 +25,7 @@ use crate::dem::engine::{Carry, DemEngine};
 use crate::dem::State;
 use crate::io::cache::{particle_rows, state_from_rows};
 use crate::scene::Scene;
+use crate::study::error::Error;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -71,8 +72,10 @@ impl TwinPlan {
     }
 
     /// Refuse a plan whose numbers cannot make an ensemble, naming the option.
-    pub fn check(&self) -> Result<(), String> {
-        let bad = |what: &str, v: f64, why: &str| Err(format!("{what} = {v}: {why}"));
+    pub fn check(&self) -> Result<(), Error> {
+        let bad = |what: &str, v: f64, why: &str| {
+            Err(Error::option(what, format!("{what} = {v}: {why}")))
+        };
         if self.pairs < 2 {
             return bad("--pairs", self.pairs as f64, "an ensemble needs at least 2");
         }
@@ -170,14 +173,14 @@ fn follow(
     engine: &mut dyn DemEngine,
     steps: &[u64],
     interrupt: &AtomicBool,
-) -> Result<Vec<Collective>, String> {
+) -> Result<Vec<Collective>, Error> {
     let mut out = Vec::with_capacity(steps.len());
     for &s in steps {
         while engine.steps() < s {
-            engine.step().map_err(|e| e.to_string())?;
+            engine.step()?;
         }
         if interrupt.load(Ordering::SeqCst) {
-            return Err("interrupted".into());
+            return Err(Error::Interrupted("interrupted".into()));
         }
         out.push(collective(engine));
     }
@@ -192,17 +195,16 @@ fn pair_file(out: &Path, k: usize) -> PathBuf {
     out.join("pairs").join(format!("pair-{k:03}.csv"))
 }
 
-fn write_samples(path: &Path, header: &str, rows: &[Collective]) -> Result<(), String> {
+fn write_samples(path: &Path, header: &str, rows: &[Collective]) -> Result<(), Error> {
     let mut text = String::from(header);
     for r in rows {
         text.push_str(&format!("{:e},{:e},{:e}\n", r[0], r[1], r[2]));
     }
-    crate::io::write_atomic(path, text.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::io::write_atomic(path, text.as_bytes()).map_err(Error::io("cannot write", &path))
 }
 
-fn read_samples(path: &Path) -> Result<Vec<Collective>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn read_samples(path: &Path) -> Result<Vec<Collective>, Error> {
+    let text = std::fs::read_to_string(path).map_err(Error::io("", path))?;
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("box_z"))
         .enumerate()
@@ -211,10 +213,9 @@ fn read_samples(path: &Path) -> Result<Vec<Collective>, String> {
             if v.len() == 3 {
                 Ok([v[0], v[1], v[2]])
             } else {
-                Err(format!(
-                    "{} line {}: not three numbers",
-                    path.display(),
-                    i + 1
+                Err(Error::malformed(
+                    path,
+                    format!("line {}: not three numbers", i + 1),
                 ))
             }
         })
@@ -231,7 +232,7 @@ fn reference(
     out: &Path,
     interrupt: &AtomicBool,
     say: &mut impl FnMut(&str),
-) -> Result<(Vec<Collective>, Vec<Start>), String> {
+) -> Result<(Vec<Collective>, Vec<Start>), Error> {
     let samples_path = out.join("reference.csv");
     let start_path = |k: usize| starts_dir(out).join(format!("start-{k:03}.json"));
     if samples_path.exists() && (0..plan.pairs).all(|k| start_path(k).exists()) {
@@ -242,10 +243,10 @@ fn reference(
         say("pdamp twins: the reference member and its starts read from the last run");
         return Ok((samples, starts));
     }
-    std::fs::create_dir_all(starts_dir(out)).map_err(|e| format!("{}: {e}", out.display()))?;
+    std::fs::create_dir_all(starts_dir(out)).map_err(Error::io("", out))?;
     let dt = scene.run.dt_s;
     let state = crate::dem::prepare::lumped_start(scene, bed);
-    let mut engine = crate::dem::select::build(scene, state).map_err(|e| e.to_string())?;
+    let mut engine = crate::dem::select::build(scene, state)?;
     let first = (plan.transient_s / dt).round() as u64;
     say(&format!(
         "pdamp twins: reference member, transient {} s ({first} steps)",
@@ -254,9 +255,11 @@ fn reference(
     let each_second = (1.0 / dt).round().max(1.0) as u64;
     while engine.steps() < first {
         if engine.steps() % 100_000 == 0 && interrupt.load(Ordering::SeqCst) {
-            return Err("interrupted during the transient".into());
+            return Err(Error::Interrupted(
+                "interrupted during the transient".into(),
+            ));
         }
-        engine.step().map_err(|e| e.to_string())?;
+        engine.step()?;
         if engine.steps() % each_second == 0 {
             say(&format!(
                 "pdamp twins: transient at t = {:.0} of {} s",
@@ -272,10 +275,12 @@ fn reference(
     let mut samples = Vec::with_capacity(total);
     for (k, &s) in steps.iter().enumerate() {
         while engine.steps() < s {
-            engine.step().map_err(|e| e.to_string())?;
+            engine.step()?;
         }
         if interrupt.load(Ordering::SeqCst) {
-            return Err("interrupted in the reference member".into());
+            return Err(Error::Interrupted(
+                "interrupted in the reference member".into(),
+            ));
         }
         samples.push(collective(&*engine));
         if (k + 1) % spacing == 0 && starts.len() < plan.pairs {
@@ -291,7 +296,7 @@ fn reference(
     }
     for (k, s) in starts.iter().enumerate() {
         crate::io::write_atomic(&start_path(k), crate::io::checked_json(s).as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", start_path(k).display()))?;
+            .map_err(Error::io("cannot write", &start_path(k)))?;
     }
     write_samples(
         &samples_path,
@@ -331,47 +336,51 @@ pub fn run(
     jobs: usize,
     interrupt: &AtomicBool,
     mut say: impl FnMut(&str),
-) -> Result<Twins, String> {
+) -> Result<Twins, Error> {
     plan.check()?;
-    std::fs::create_dir_all(out.join("pairs")).map_err(|e| format!("{}: {e}", out.display()))?;
+    std::fs::create_dir_all(out.join("pairs")).map_err(Error::io("", out))?;
     // One writer a directory: two twins runs on one --out would write the same pair files.
     let _lock = match crate::io::lock::acquire(&out.join("twins.lock"))? {
         crate::io::lock::Attempt::Taken { lock, .. } => lock,
         crate::io::lock::Attempt::Busy(holder) => {
-            return Err(format!(
+            return Err(Error::Unavailable(format!(
                 "{} is being run by {}; wait for it or choose another --out",
                 out.display(),
                 holder.describe()
-            ))
+            )))
         }
     };
     let plan_path = out.join("twins-plan.json");
     let key = plan_key(scene, plan);
     if plan_path.exists() {
         let old: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(&plan_path)
-                .map_err(|e| format!("{}: {e}", plan_path.display()))?,
+            &std::fs::read_to_string(&plan_path).map_err(Error::io("", &plan_path))?,
         )
-        .map_err(|e| format!("{}: {e}", plan_path.display()))?;
+        .map_err(|e| Error::malformed(&plan_path, e.to_string()))?;
         if old != key {
-            return Err(format!(
-                "{} holds twins of another plan or scene; choose another --out",
-                out.display()
+            return Err(Error::option(
+                "--out",
+                format!(
+                    "{} holds twins of another plan or scene; choose another --out",
+                    out.display()
+                ),
             ));
         }
     } else {
         crate::io::write_atomic(&plan_path, key.to_string().as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", plan_path.display()))?;
+            .map_err(Error::io("cannot write", &plan_path))?;
     }
     let f = scene.excitation.frequency_hz;
     let steps = plan.sample_steps(f, scene.run.dt_s);
     let (reference, starts) = reference(scene, bed, plan, &steps, out, interrupt, &mut say)?;
     if reference.len() != steps.len() {
-        return Err(format!(
-            "{}: {} samples, the plan makes {}",
-            out.join("reference.csv").display(),
-            reference.len(),
-            steps.len()
+        return Err(Error::malformed(
+            out.join("reference.csv"),
+            format!(
+                "{} samples, the plan makes {}",
+                reference.len(),
+                steps.len()
+            ),
         ));
     }
     let per = plan.per_period;
@@ -385,7 +394,7 @@ pub fn run(
         &pairs,
         jobs,
         interrupt,
-        |task| -> Result<Vec<Collective>, String> {
+        |task| -> Result<Vec<Collective>, Error> {
             let k = *task.item;
             let path = pair_file(out, k);
             if path.exists() {
@@ -421,9 +430,13 @@ pub fn run(
     for (k, r) in results.into_iter().enumerate() {
         let samples = match r {
             Some(Ok(Ok(s))) => s,
-            Some(Ok(Err(e))) => return Err(format!("pair {k}: {e}")),
-            Some(Err(p)) => return Err(format!("pair {k}: {p}")),
-            None => return Err(format!("interrupted before pair {k}; rerun to continue")),
+            Some(Ok(Err(e))) => return Err(e.context(format!("pair {k}"))),
+            Some(Err(p)) => return Err(Error::Bug(format!("pair {k}: {p}"))),
+            None => {
+                return Err(Error::Interrupted(format!(
+                    "interrupted before pair {k}; rerun to continue"
+                )))
+            }
         };
         let base = &reference[k * spacing..k * spacing + horizon];
         separations.push(
@@ -468,7 +481,7 @@ fn read_separations(
     separations: &[Vec<f64>],
     dt_s: f64,
     per: usize,
-) -> Result<(Fsle, Reading), String> {
+) -> Result<(Fsle, Reading), Error> {
     let delta_first = separations
         .iter()
         .filter_map(|d| d.first().copied())
@@ -481,8 +494,7 @@ fn read_separations(
         delta_first,
         1.4,
         std::f64::consts::SQRT_2,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let reading = fsle::growth_law(&fsle, separations, per);
     Ok((fsle, reading))
 }
@@ -492,24 +504,19 @@ fn read_separations(
 /// reads since 2026-12-24; runs before read the full values, so their λ(δ) may differ in the
 /// last digits), rewriting `fsle.csv` and the reading's fields of `twins.json`; the run's
 /// plan, spreads and command stay.
-pub fn reread(dir: &Path) -> Result<Reading, String> {
+pub fn reread(dir: &Path) -> Result<Reading, Error> {
     let path = dir.join("twins.json");
-    let mut j: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?,
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).map_err(Error::io("", &path))?)
+            .map_err(|e| Error::malformed(&path, e.to_string()))?;
     let f = j["frequency_hz"]
         .as_f64()
-        .ok_or_else(|| format!("{}: frequency_hz is not a number", path.display()))?;
+        .ok_or_else(|| Error::malformed(&path, "frequency_hz is not a number"))?;
     let per = j["plan"]["per_period"]
         .as_u64()
         .filter(|&p| p > 0)
-        .ok_or_else(|| {
-            format!(
-                "{}: plan.per_period is not a positive integer",
-                path.display()
-            )
-        })? as usize;
+        .ok_or_else(|| Error::malformed(&path, "plan.per_period is not a positive integer"))?
+        as usize;
     let sep_path = dir.join("separations.csv");
     let rows = numbers(&sep_path)?;
     let pairs = rows.first().map_or(0, |r| r.len().saturating_sub(1));
@@ -518,9 +525,9 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
             .iter()
             .any(|r| r.len() != pairs + 1 || r.iter().any(|v| !v.is_finite()))
     {
-        return Err(format!(
-            "{}: not a table of t_s and one finite column a pair",
-            sep_path.display()
+        return Err(Error::malformed(
+            &sep_path,
+            "not a table of t_s and one finite column a pair",
         ));
     }
     let separations: Vec<Vec<f64>> = (1..=pairs)
@@ -532,7 +539,7 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
         &dir.join("fsle.csv"),
         fsle_table(f, &fsle, &reading.above_floors).as_bytes(),
     )
-    .map_err(|e| format!("cannot write {}: {e}", dir.join("fsle.csv").display()))?;
+    .map_err(Error::io("cannot write", &dir.join("fsle.csv")))?;
     for (k, v) in reading_fields(&reading) {
         j[k] = v;
     }
@@ -542,7 +549,7 @@ pub fn reread(dir: &Path) -> Result<Reading, String> {
             .expect("serialises")
             .as_bytes(),
     )
-    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    .map_err(Error::io("cannot write", &path))?;
     Ok(reading)
 }
 
@@ -608,13 +615,12 @@ fn spread(samples: &[Collective]) -> Collective {
 }
 
 /// `fsle.csv` (λ(δ)), `separations.csv` (every pair's curve, for plots) and `twins.json`.
-fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Result<(), String> {
+fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Result<(), Error> {
     let f = scene.excitation.frequency_hz;
     let text = fsle_table(f, &t.fsle, &t.reading.above_floors);
     let w = |name: &str, text: &str| {
         let p = out.join(name);
-        crate::io::write_atomic(&p, text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", p.display()))
+        crate::io::write_atomic(&p, text.as_bytes()).map_err(Error::io("cannot write", &p))
     };
     w("fsle.csv", &text)?;
     let mut sep = String::from("# pdamp twins: each pair's separation (normalised), SI time\nt_s");
@@ -692,15 +698,15 @@ pub fn describe(r: &Reading) -> String {
 }
 
 /// The growth law written in `dir/twins.json` by [`run`].
-pub fn read_growth_law(dir: &Path) -> Result<crate::analysis::fsle::GrowthLaw, String> {
+pub fn read_growth_law(dir: &Path) -> Result<crate::analysis::fsle::GrowthLaw, Error> {
     use crate::analysis::fsle::GrowthLaw;
     let path = dir.join("twins.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(Error::io("", &path))?;
     let j: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| Error::malformed(&path, e.to_string()))?;
     let num = |v: &serde_json::Value, what: &str| {
         v.as_f64()
-            .ok_or_else(|| format!("{}: {what} is not a number", path.display()))
+            .ok_or_else(|| Error::malformed(&path, format!("{what} is not a number")))
     };
     let fit = &j["fit"];
     Ok(match j["growth_law"].as_str() {
@@ -722,7 +728,7 @@ pub fn read_growth_law(dir: &Path) -> Result<crate::analysis::fsle::GrowthLaw, S
                 .trim_start_matches("undecided: ")
                 .to_string(),
         },
-        other => return Err(format!("{}: growth_law {other:?}", path.display())),
+        other => return Err(Error::malformed(&path, format!("growth_law {other:?}"))),
     })
 }
 
@@ -735,14 +741,13 @@ pub fn frequency_dir(f_hz: f64) -> String {
 /// One frequency's collective exponent, as [`exponent_table`] writes it: the growth law and,
 /// when exponential, λ_c with its standard error (1/s); the noise floor and the final
 /// separation (of the spread).
-fn exponent_row(f_hz: f64, dir: &Path) -> Result<String, String> {
+fn exponent_row(f_hz: f64, dir: &Path) -> Result<String, Error> {
     use crate::analysis::fsle::GrowthLaw::*;
     let law = read_growth_law(dir)?;
     let path = dir.join("twins.json");
-    let j: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?,
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).map_err(Error::io("", &path))?)
+            .map_err(|e| Error::malformed(&path, e.to_string()))?;
     let (name, lambda, stderr) = match &law {
         Exponential { lambda, stderr, .. } => {
             ("exponential", format!("{lambda:e}"), format!("{stderr:e}"))
@@ -762,7 +767,7 @@ fn exponent_row(f_hz: f64, dir: &Path) -> Result<String, String> {
 
 /// Write `root/exponent.csv`: a row per `f-FREQ/twins.json` under `root`, sorted by
 /// frequency (issue 35, item 7: the paper's Fig. 2, its MLE against f, decided).
-pub fn exponent_table(root: &Path) -> Result<PathBuf, String> {
+pub fn exponent_table(root: &Path) -> Result<PathBuf, Error> {
     let mut text = String::from(
         "# pdamp twins: the collective exponent against frequency (growth law of the twins' \
          separation above the noise floor); rows from `pdamp twins --freqs ... --out DIR`\n\
@@ -777,19 +782,21 @@ pub fn exponent_table(root: &Path) -> Result<PathBuf, String> {
         }
     }
     if rows == 0 {
-        return Err(format!("{}: no f-FREQ/twins.json under it", root.display()));
+        return Err(Error::Unavailable(format!(
+            "{}: no f-FREQ/twins.json under it",
+            root.display()
+        )));
     }
     let path = root.join("exponent.csv");
-    crate::io::write_atomic(&path, text.as_bytes())
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    crate::io::write_atomic(&path, text.as_bytes()).map_err(Error::io("cannot write", &path))?;
     Ok(path)
 }
 
 /// The twin results under `root` (one `f-FREQ` directory a frequency with `fsle.csv` and
 /// `separations.csv`), sorted by frequency.
-fn results_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
+fn results_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, Error> {
     let mut v: Vec<(f64, PathBuf)> = std::fs::read_dir(root)
-        .map_err(|e| format!("{}: {e}", root.display()))?
+        .map_err(Error::io("", root))?
         .flatten()
         .filter_map(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
@@ -799,30 +806,33 @@ fn results_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
         .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     if v.is_empty() {
-        return Err(format!("{}: no f-FREQ/fsle.csv under it", root.display()));
+        return Err(Error::Unavailable(format!(
+            "{}: no f-FREQ/fsle.csv under it",
+            root.display()
+        )));
     }
     Ok(v)
 }
 
 /// The finished twin directories under `root` (an `f-FREQ` with `twins.json`), sorted by
 /// frequency.
-pub fn finished_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, String> {
+pub fn finished_under(root: &Path) -> Result<Vec<(f64, PathBuf)>, Error> {
     let v: Vec<(f64, PathBuf)> = results_under(root)?
         .into_iter()
         .filter(|(_, d)| d.join("twins.json").exists() && d.join("separations.csv").exists())
         .collect();
     if v.is_empty() {
-        return Err(format!(
+        return Err(Error::Unavailable(format!(
             "{}: no finished f-FREQ/twins.json under it",
             root.display()
-        ));
+        )));
     }
     Ok(v)
 }
 
 /// Rows of numbers of a CSV written here (comment and header lines skipped).
-fn numbers(path: &Path) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn numbers(path: &Path) -> Result<Vec<Vec<f64>>, Error> {
+    let text = std::fs::read_to_string(path).map_err(Error::io("", path))?;
     Ok(text
         .lines()
         .filter(|l| l.starts_with(|c: char| c.is_ascii_digit() || c == '-'))
@@ -841,14 +851,13 @@ fn numbers(path: &Path) -> Result<Vec<Vec<f64>>, String> {
 /// `exponent-vs-f` (when two or more frequencies have results): the collective exponent of
 /// each exponential frequency with its standard error, the others at 0 by their law, and, when
 /// `frf` names a sweep's `sweep.csv`, its response amplitude on the right-hand axis.
-pub fn figures(root: &Path, frf: Option<&Path>) -> Result<Vec<PathBuf>, String> {
+pub fn figures(root: &Path, frf: Option<&Path>) -> Result<Vec<PathBuf>, Error> {
     use crate::io::plot::Figure;
     let runs = results_under(root)?;
     let mut written = vec![];
     if runs.len() >= 2 {
         let table = exponent_table(root)?;
-        let rows =
-            std::fs::read_to_string(&table).map_err(|e| format!("{}: {e}", table.display()))?;
+        let rows = std::fs::read_to_string(&table).map_err(Error::io("", &table))?;
         let mut by_law: Vec<(&str, Vec<(f64, f64)>)> =
             ["exponential", "saturating", "diffusive", "undecided"]
                 .map(|l| (l, vec![]))
@@ -893,16 +902,19 @@ pub fn figures(root: &Path, frf: Option<&Path>) -> Result<Vec<PathBuf>, String> 
         let (f_lo, f_hi) = (runs[0].0, runs[runs.len() - 1].0);
         if let Some(sweep) = frf {
             let text = std::fs::read_to_string(sweep)
-                .map_err(|e| format!("--frf {}: {e}", sweep.display()))?;
+                .map_err(|e| Error::option("--frf", format!("--frf {}: {e}", sweep.display())))?;
             let mut lines = text.lines().filter(|l| !l.starts_with('#'));
             let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
             let col = header
                 .iter()
                 .position(|h| *h == "x_half_pp_m")
                 .ok_or_else(|| {
-                    format!(
-                        "--frf {}: no x_half_pp_m column (a sweep.csv of `pdamp sweep`)",
-                        sweep.display()
+                    Error::option(
+                        "--frf",
+                        format!(
+                            "--frf {}: no x_half_pp_m column (a sweep.csv of `pdamp sweep`)",
+                            sweep.display()
+                        ),
                     )
                 })?;
             let pts: Vec<(f64, f64)> = lines

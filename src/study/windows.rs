@@ -21,6 +21,7 @@
 
 use crate::analysis::record::{Period, Record};
 use crate::analysis::windows::{band_amplitude, demeaned, largest_peaks, BandPeak};
+use crate::study::error::Error;
 use std::fmt::{self, Write as _};
 
 /// The grid step of the peaks and bands, Hz: a 5-s window resolves 0.4 Hz, a 10-s one 0.2,
@@ -61,20 +62,21 @@ pub struct Band {
 
 impl Band {
     /// `LO,HI` in Hz (`4.0,4.7`) or as multiples of the forcing frequency (`0.3f,0.7f`).
-    pub fn parse(s: &str) -> Result<Band, String> {
-        let edge = |e: &str| -> Result<Edge, String> {
+    pub fn parse(s: &str) -> Result<Band, Error> {
+        let bad = |m: String| Error::option("band", m);
+        let edge = |e: &str| -> Result<Edge, Error> {
             let e = e.trim();
             let (number, of_f) = match e.strip_suffix('f') {
                 Some(m) => (m, true),
                 None => (e, false),
             };
             let v: f64 = number.parse().map_err(|_| {
-                format!(
+                bad(format!(
                     "band edge {e:?} is neither a frequency in Hz (4.0) nor a multiple of f (0.3f)"
-                )
+                ))
             })?;
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("band edge {e:?} must be finite and ≥ 0"));
+                return Err(bad(format!("band edge {e:?} must be finite and ≥ 0")));
             }
             Ok(if of_f {
                 Edge::OfForcing(v)
@@ -82,9 +84,11 @@ impl Band {
                 Edge::Hz(v)
             })
         };
-        let (lo, hi) = s
-            .split_once(',')
-            .ok_or_else(|| format!("band {s:?} is not LO,HI (e.g. 4.0,4.7 or 0.3f,0.7f)"))?;
+        let (lo, hi) = s.split_once(',').ok_or_else(|| {
+            bad(format!(
+                "band {s:?} is not LO,HI (e.g. 4.0,4.7 or 0.3f,0.7f)"
+            ))
+        })?;
         Ok(Band {
             lo: edge(lo)?,
             hi: edge(hi)?,
@@ -92,11 +96,12 @@ impl Band {
     }
 
     /// The band's edges at forcing frequency `forcing_hz`; an error if it is empty.
-    pub fn hz(&self, forcing_hz: f64) -> Result<(f64, f64), String> {
+    pub fn hz(&self, forcing_hz: f64) -> Result<(f64, f64), Error> {
         let (lo, hi) = (self.lo.hz(forcing_hz), self.hi.hz(forcing_hz));
         if lo >= hi {
-            return Err(format!(
-                "band {self} is {lo}–{hi} Hz at f = {forcing_hz} Hz: empty"
+            return Err(Error::option(
+                "band",
+                format!("band {self} is {lo}–{hi} Hz at f = {forcing_hz} Hz: empty"),
             ));
         }
         Ok((lo, hi))
@@ -122,20 +127,25 @@ struct Window<'a> {
 }
 
 /// The whole windows of `rec`, `window_s` long, aligned at its first sample.
-fn cut(rec: &Record, window_s: f64, transient_s: f64) -> Result<Vec<Window<'_>>, String> {
+fn cut(rec: &Record, window_s: f64, transient_s: f64) -> Result<Vec<Window<'_>>, Error> {
     let dt = rec.resampled_interval_s();
     if !(window_s.is_finite() && window_s > 0.0) {
-        return Err(format!("--window {window_s} must be a duration > 0 s"));
+        return Err(Error::option(
+            "--window",
+            format!("--window {window_s} must be a duration > 0 s"),
+        ));
     }
     if !(transient_s.is_finite() && transient_s >= 0.0) {
-        return Err(format!(
-            "--transient {transient_s} must be a duration ≥ 0 s"
+        return Err(Error::option(
+            "--transient",
+            format!("--transient {transient_s} must be a duration ≥ 0 s"),
         ));
     }
     let w = (window_s / dt).round() as usize;
     if w < 2 {
-        return Err(format!(
-            "--window {window_s} s holds {w} samples of the record (one every {dt:.3e} s)"
+        return Err(Error::option(
+            "--window",
+            format!("--window {window_s} s holds {w} samples of the record (one every {dt:.3e} s)"),
         ));
     }
     let first_after = (transient_s / dt).round() as usize;
@@ -188,7 +198,7 @@ pub fn windows(
     transient_s: f64,
     band: &Band,
     count: usize,
-) -> Result<Vec<WindowReading>, String> {
+) -> Result<Vec<WindowReading>, Error> {
     let (lo, hi) = band.hz(rec.frequency_hz)?;
     let dt = rec.resampled_interval_s();
     Ok(cut(rec, window_s, transient_s)?
@@ -294,11 +304,14 @@ pub fn states(
     window_s: f64,
     transient_s: f64,
     rule: &StateRule,
-) -> Result<(Vec<StateWindow>, Vec<StateMeans>), String> {
+) -> Result<(Vec<StateWindow>, Vec<StateMeans>), Error> {
     if !(rule.below <= rule.above) {
-        return Err(format!(
-            "the level of B ({}) is above that of A ({})",
-            rule.below, rule.above
+        return Err(Error::option(
+            "--below",
+            format!(
+                "the level of B ({}) is above that of A ({})",
+                rule.below, rule.above
+            ),
         ));
     }
     let f = rec.frequency_hz;

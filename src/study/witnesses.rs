@@ -11,6 +11,8 @@ use crate::analysis::predictability::error_curve;
 use crate::analysis::return_map::{return_map, ReturnMap};
 use crate::analysis::surrogate::{surrogate_test, SurrogateResult, SurrogateTest};
 use crate::analysis::zero_one::zero_one_k;
+use crate::analysis::AnalysisError;
+use crate::study::error::Error;
 use std::path::Path;
 
 /// Values of c the 0-1 test takes the median over.
@@ -33,39 +35,42 @@ pub struct Witnesses {
     /// tests say of the blur; ~ 1: the section fills the motion's range.
     pub section_spread: f64,
     /// K of the 0-1 test (Err: why it could not be computed, e.g. a constant section).
-    pub k: Result<f64, String>,
-    pub surrogates: Result<SurrogateResult, String>,
+    pub k: Result<f64, AnalysisError>,
+    pub surrogates: Result<SurrogateResult, AnalysisError>,
     /// The correlation dimension's plateau on the section (None: no flat window).
-    pub dimension: Result<Option<Plateau>, String>,
+    pub dimension: Result<Option<Plateau>, AnalysisError>,
     /// The prediction error e(h) of the section at h = 1..=[`HORIZONS`] periods.
-    pub prediction: Result<Vec<f64>, String>,
+    pub prediction: Result<Vec<f64>, AnalysisError>,
     /// The return map along the section (z_com, v_com), where it is a thin arc.
-    pub return_map: Result<ReturnMap, String>,
+    pub return_map: Result<ReturnMap, AnalysisError>,
 }
 
 /// The stroboscopic z_com of the record in `dir`, from `transient_s` on.
-pub fn section_series(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>), String> {
+pub fn section_series(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>), Error> {
     let (f, z, _) = section(dir, transient_s)?;
     Ok((f, z))
 }
 
 /// The section (z_com, v_com) at phase 0 of the record in `dir`, from `transient_s` on.
-pub fn section(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>, Vec<f64>), String> {
+pub fn section(dir: &Path, transient_s: f64) -> Result<(f64, Vec<f64>, Vec<f64>), Error> {
     let rec = crate::io::record::read(dir)?;
     let (z, v) = crate::analysis::record::section_points(&rec.periods, 0, 1);
     let first = (transient_s * rec.frequency_hz).ceil() as usize;
     if z.len() <= first {
-        return Err(format!(
-            "{}: {} section points, none after the transient {transient_s} s",
-            dir.display(),
-            z.len()
+        return Err(Error::option(
+            "--transient",
+            format!(
+                "{}: {} section points, none after the transient {transient_s} s",
+                dir.display(),
+                z.len()
+            ),
         ));
     }
     Ok((rec.frequency_hz, z[first..].to_vec(), v[first..].to_vec()))
 }
 
 /// Both witnesses on the record in `dir`.
-pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, String> {
+pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, Error> {
     let (f, z, v) = section(dir, transient_s)?;
     let rec = crate::io::record::read(dir)?;
     let dt = rec.output_interval_s * rec.stride as f64;
@@ -75,13 +80,11 @@ pub fn of_record(dir: &Path, transient_s: f64) -> Result<Witnesses, String> {
         frequency_hz: f,
         points: z.len(),
         section_spread: std_dev(&z) / std_dev(whole),
-        k: zero_one_k(&z, ZERO_ONE_CS, 1).map_err(|e| e.to_string()),
-        surrogates: surrogate_test(&z, &SurrogateTest::default()).map_err(|e| e.to_string()),
-        dimension: local_slopes(&z, SECTION_M, 1, 0, 10)
-            .map(|s| plateau(&s))
-            .map_err(|e| e.to_string()),
-        prediction: error_curve(&z, SECTION_M, 1, 5, HORIZONS).map_err(|e| e.to_string()),
-        return_map: return_map(&z, &v).map_err(|e| e.to_string()),
+        k: zero_one_k(&z, ZERO_ONE_CS, 1),
+        surrogates: surrogate_test(&z, &SurrogateTest::default()),
+        dimension: local_slopes(&z, SECTION_M, 1, 0, 10).map(|s| plateau(&s)),
+        prediction: error_curve(&z, SECTION_M, 1, 5, HORIZONS),
+        return_map: return_map(&z, &v),
     })
 }
 
@@ -122,7 +125,7 @@ impl Witnesses {
 pub fn decide(
     w: &Witnesses,
     twins_root: Option<&Path>,
-) -> Result<crate::analysis::verdict::Decision, String> {
+) -> Result<crate::analysis::verdict::Decision, Error> {
     let law = match twins_root.map(|root| root.join(format!("f-{}", w.frequency_hz))) {
         Some(dir) if dir.join("twins.json").exists() => {
             Some(crate::study::twins::read_growth_law(&dir)?)

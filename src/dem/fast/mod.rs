@@ -58,7 +58,7 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 use crate::dem::contact::ContactLaw;
-use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params};
+use crate::dem::engine::{Bed, Carry, Contacts, DemEngine, Other, Params, ResumeError};
 use crate::dem::ledger::{Energies, Flows};
 use crate::dem::pool::Pool;
 use crate::dem::walls::{BoxWalls, Wall};
@@ -269,17 +269,21 @@ impl FastEngine {
 
     /// Continue a run from a state and its carry, as [`crate::dem::ReferenceEngine::resume`]; the carry's
     /// slot order (absent in a reference engine's carry: then the scene's numbering) is restored.
-    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<FastEngine, String> {
+    pub fn resume(scene: &Scene, state: State, carry: Carry) -> Result<FastEngine, ResumeError> {
         let n = state.positions.len();
         if carry.force.len() != n || carry.torque.len() != n {
-            return Err(format!(
-                "the carry holds forces for {} and torques for {} grains, the state {n}",
-                carry.force.len(),
-                carry.torque.len()
-            ));
+            return Err(ResumeError {
+                what: format!(
+                    "the carry holds forces for {} and torques for {} grains, the state {n}",
+                    carry.force.len(),
+                    carry.torque.len()
+                ),
+            });
         }
         if carry.gear.is_some() || scene.run.integrator != Integrator::Verlet {
-            return Err("the fast engine continues velocity Verlet runs only".into());
+            return Err(ResumeError {
+                what: "the fast engine continues velocity Verlet runs only".into(),
+            });
         }
         let id: Vec<u32> = match &carry.order {
             Some(o) => o.clone(),
@@ -290,17 +294,21 @@ impl FastEngine {
             match seen.get_mut(i as usize) {
                 Some(s) if !*s => *s = true,
                 _ => {
-                    return Err(format!(
-                        "the carry's slot order is not a permutation of the {n} grains"
-                    ))
+                    return Err(ResumeError {
+                        what: format!(
+                            "the carry's slot order is not a permutation of the {n} grains"
+                        ),
+                    })
                 }
             }
         }
         if id.len() != n {
-            return Err(format!(
-                "the carry's slot order holds {} grains, the state {n}",
-                id.len()
-            ));
+            return Err(ResumeError {
+                what: format!(
+                    "the carry's slot order holds {} grains, the state {n}",
+                    id.len()
+                ),
+            });
         }
         let by_slot = |v: &[Vec3]| Rows::from_vecs(id.iter().map(|&i| v[i as usize]));
         let by_slot_rows =
