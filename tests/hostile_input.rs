@@ -88,13 +88,19 @@ proptest! {
 const DUMP: &str = include_str!("../fuzz/seeds/liggghts_dump/two.dump");
 const CHECKPOINT: &str = include_str!("../fuzz/seeds/checkpoint/two-grains.json");
 
+/// A dump refused as the dump's output error, naming the file (and its line, where one is wrong).
+fn names_the_dump(e: &pdamp::liggghts::PeerError) -> bool {
+    matches!(e, pdamp::liggghts::PeerError::Output { name, .. } if name == "traj.dump")
+        && e.to_string().starts_with("traj.dump")
+}
+
 proptest! {
     #![proptest_config(support::proptest_config(256))]
 
     #[test]
     fn dump_reader_never_panics(text in "\\PC{0,400}") {
         if let Err(e) = pdamp::liggghts::cases::parse_dump(&text, "traj.dump", 2, 8.75e-8) {
-            prop_assert!(e.starts_with("traj.dump"), "{}", e);
+            prop_assert!(names_the_dump(&e), "{:?}", e);
         }
     }
 
@@ -126,7 +132,7 @@ proptest! {
                 "a harmless mutation changed the frames"),
             Err(e) => {
                 prop_assert!(how % 5 != 4, "CRLF refused: {}", e);
-                prop_assert!(e.starts_with("traj.dump"), "{}", e);
+                prop_assert!(names_the_dump(&e), "{:?}", e);
             }
         }
     }
@@ -211,7 +217,7 @@ fn truncated_dumps_are_refused() {
         let cut = dump.len() * k / 16;
         std::fs::write(dir.join("traj.dump"), &dump[..cut]).unwrap();
         let e = pdamp::liggghts::cases::read(&setup, &dir).unwrap_err();
-        assert!(e.contains("traj.dump"), "cut at {k}/16: {e}");
+        assert!(e.to_string().contains("traj.dump"), "cut at {k}/16: {e}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -229,10 +235,12 @@ fn fuzz_seeds_read_and_regressions_are_answered() {
                 .map(|_| ())
                 .map_err(|e| e.to_string()),
             "series" => Table::parse(text).map(|_| ()).map_err(|e| e.to_string()),
-            "liggghts_dump" => {
-                pdamp::liggghts::cases::parse_dump(text, "f", 2, 8.75e-8).map(|_| ())
-            }
-            "liggghts_reference" => pdamp::liggghts::committed::parse_text(text, "f").map(|_| ()),
+            "liggghts_dump" => pdamp::liggghts::cases::parse_dump(text, "f", 2, 8.75e-8)
+                .map(|_| ())
+                .map_err(String::from),
+            "liggghts_reference" => pdamp::liggghts::committed::parse_text(text, "f")
+                .map(|_| ())
+                .map_err(String::from),
             "checkpoint" => pdamp::io::checkpoint::parse(text, "f")
                 .map(|_| ())
                 .map_err(String::from),

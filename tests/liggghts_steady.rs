@@ -74,7 +74,11 @@ fn liggghts_record_is_read_exactly_and_garbage_is_named() {
     assert_eq!(r.z_com_m[1], 0.0202 - 4.9e-3 * (shake.omega() * t).sin());
     for bad in ["200 0.02 -87.4\n", "200 0.02 nan 1\n", "200 x -87.4 1\n"] {
         let e = steady::parse_record(bad, "record.txt", &shake, dt).unwrap_err();
-        assert!(e.starts_with("record.txt:1:"), "{e}");
+        assert!(
+            matches!(&e, pdamp::liggghts::PeerError::Output { name, line: Some(1), .. } if name == "record.txt"),
+            "{e:?}"
+        );
+        assert!(e.to_string().starts_with("record.txt:1:"), "{e}");
     }
 }
 

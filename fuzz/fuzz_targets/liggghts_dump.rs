@@ -13,6 +13,6 @@ fuzz_target!(|data: &[u8]| {
             assert!(tr.x.iter().all(|f| f.len() == 2));
             assert!(tr.x.iter().flatten().all(|p| p.iter().all(|c| c.is_finite())));
         }
-        Err(e) => assert!(e.starts_with("traj.dump"), "error does not name the file: {e}"),
+        Err(e) => assert!(e.to_string().starts_with("traj.dump"), "error does not name the file: {e}"),
     }
 });

@@ -13,6 +13,6 @@ fuzz_target!(|data: &[u8]| {
             assert!(!r.input_hash.is_empty());
             assert!(r.values.iter().all(|(_, v)| v.is_finite()));
         }
-        Err(e) => assert!(e.starts_with("case.csv"), "error does not name the file: {e}"),
+        Err(e) => assert!(e.to_string().starts_with("case.csv"), "error does not name the file: {e}"),
     }
 });

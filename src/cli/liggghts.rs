@@ -78,7 +78,7 @@ fn setups(case: &Case, scene: &Scene) -> Result<Vec<Setup>, String> {
     } else {
         None
     };
-    cases::ensemble(case, scene, bed.as_ref())
+    Ok(cases::ensemble(case, scene, bed.as_ref())?)
 }
 
 /// Where run `k` of a case is written inside the case directory: the directory itself for a
@@ -112,7 +112,7 @@ fn written_runs(dir: &Path) -> Result<Vec<PathBuf>, String> {
 
 /// Run LIGGGHTS in each directory: at once when serial (one process each), one after the
 /// other with `mpirun -np N`. Returns each run's log or its error.
-fn run_all(dirs: &[PathBuf], np: usize) -> Vec<Result<String, String>> {
+fn run_all(dirs: &[PathBuf], np: usize) -> Vec<Result<String, crate::liggghts::PeerError>> {
     if np > 1 {
         return dirs
             .iter()

@@ -58,21 +58,53 @@ pub fn path_arg(p: &Path) -> String {
 /// value in the error (an option, "this binary's path"). Refused: a path that is not UTF-8
 /// (the script is text; its bytes would not name the same file) and one with a line break
 /// (Slurm ends an `#SBATCH` line there, and a person reading the script could not tell).
-pub fn script_path(p: &Path, what: &str) -> Result<String, String> {
+pub fn script_path(p: &Path, what: &str) -> Result<String, Unscriptable> {
     let text = p.to_str().ok_or_else(|| {
-        format!(
-            "{what} {:?} is not valid UTF-8; a job script cannot name it: choose another name",
-            p.display()
+        Unscriptable::new(
+            what,
+            format!(
+                "{what} {:?} is not valid UTF-8; a job script cannot name it: choose another name",
+                p.display()
+            ),
         )
     })?;
     if let Some(c) = text.chars().find(|c| *c == '\n' || *c == '\r') {
-        return Err(format!(
-            "{what} {text:?} has a line break ({c:?}); a job script cannot carry it: choose \
-             another name"
+        return Err(Unscriptable::new(
+            what,
+            format!(
+                "{what} {text:?} has a line break ({c:?}); a job script cannot carry it: choose \
+                 another name"
+            ),
         ));
     }
     Ok(path_arg(p))
 }
+
+/// A path that no generated script can carry (issue 36, item 3): `what` names the value (an
+/// option, "this binary's path"); the message ([`std::fmt::Display`]) says why and is what
+/// `pdamp` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unscriptable {
+    pub what: String,
+    pub message: String,
+}
+
+impl Unscriptable {
+    fn new(what: &str, message: String) -> Unscriptable {
+        Unscriptable {
+            what: what.to_string(),
+            message,
+        }
+    }
+}
+
+impl std::fmt::Display for Unscriptable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for Unscriptable {}
 
 /// The value of `#SBATCH --output=` for the file `pattern` in directory `dir`, as Slurm's
 /// batch-script parser (`sbatch`, `_get_argument`) and its file-name patterns read it:
@@ -87,20 +119,26 @@ pub fn script_path(p: &Path, what: &str) -> Result<String, String> {
 /// - `hetjob` or `packjob` in any case: an `#SBATCH` line holding either word starts the
 ///   next component of a heterogeneous job, whatever else the line says;
 /// - what [`script_path`] refuses.
-pub fn slurm_output(dir: &Path, pattern: &str) -> Result<String, String> {
+pub fn slurm_output(dir: &Path, pattern: &str) -> Result<String, Unscriptable> {
     script_path(dir, "--emit directory")?;
     let text = dir.to_string_lossy();
     if text.contains('\\') {
-        return Err(format!(
-            "--emit directory {text:?} has a backslash, which makes Slurm ignore the %A_%a in \
-             the task logs' names (every task would write one log): choose another name"
+        return Err(Unscriptable::new(
+            "--emit directory",
+            format!(
+                "--emit directory {text:?} has a backslash, which makes Slurm ignore the %A_%a \
+                 in the task logs' names (every task would write one log): choose another name"
+            ),
         ));
     }
     let lower = text.to_ascii_lowercase();
     if let Some(word) = ["hetjob", "packjob"].iter().find(|w| lower.contains(*w)) {
-        return Err(format!(
-            "--emit directory {text:?} contains {word:?}, which Slurm reads on an #SBATCH line \
-             as the start of a heterogeneous job's next component: choose another name"
+        return Err(Unscriptable::new(
+            "--emit directory",
+            format!(
+                "--emit directory {text:?} contains {word:?}, which Slurm reads on an #SBATCH \
+                 line as the start of a heterogeneous job's next component: choose another name"
+            ),
         ));
     }
     let mut value = String::from("\"");

@@ -10,8 +10,10 @@
 use crate::dem::collide::{self, Pair};
 use crate::dem::DemEngine;
 use crate::dem::{ReferenceEngine, State, Vec3};
+use crate::io::FileError;
 use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
 use crate::liggghts::steady;
+use crate::liggghts::PeerError;
 use crate::scene::{Motion, Scene};
 use std::fmt::Write as _;
 
@@ -112,20 +114,20 @@ impl Kind {
     }
 }
 
-pub fn find(name: &str) -> Result<Case, String> {
+pub fn find(name: &str) -> Result<Case, PeerError> {
     all().into_iter().find(|c| c.name == name).ok_or_else(|| {
-        format!(
+        PeerError::Case(format!(
             "no case `{name}`; cases: {}",
             all()
                 .iter()
                 .map(|c| c.name.clone())
                 .collect::<Vec<_>>()
                 .join(", ")
-        )
+        ))
     })
 }
 
-pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup, String> {
+pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup, PeerError> {
     let dt = base.run.dt_s;
     Ok(match case.kind {
         Kind::HeadOn { pair, speed } => {
@@ -188,7 +190,9 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
             let mut scene = base.clone();
             scene.primary.motion = Motion::Fixed;
             let state = settled
-                .ok_or("the settled-bed case needs the settled bed")?
+                .ok_or_else(|| {
+                    PeerError::Case("the settled-bed case needs the settled bed".into())
+                })?
                 .clone();
             let state = crate::dem::prepare::start_state(&scene, &state);
             Setup {
@@ -210,7 +214,8 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
             scene.primary.prescribed_amplitude_m = amplitude_m;
             scene.primary.prescribed_phase_rad = -std::f64::consts::FRAC_PI_2;
             scene.excitation.frequency_hz = frequency_hz;
-            let bed = settled.ok_or("the shaken cases need the settled bed")?;
+            let bed = settled
+                .ok_or_else(|| PeerError::Case("the shaken cases need the settled bed".into()))?;
             let state = crate::dem::prepare::start_state(&scene, bed);
             steady_setup(scene, state, shake)
         }
@@ -223,7 +228,9 @@ pub fn setup(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Setup
             scene.primary.motion = Motion::Coupled;
             scene.excitation.frequency_hz = frequency_hz;
             let state = if grains {
-                let bed = settled.ok_or("the coupled case with grains needs the settled bed")?;
+                let bed = settled.ok_or_else(|| {
+                    PeerError::Case("the coupled case with grains needs the settled bed".into())
+                })?;
                 crate::dem::prepare::lumped_start(&scene, bed)
             } else {
                 // On eq. 4's steady state at t = 0: X is eq. 4's from the first period on.
@@ -272,7 +279,11 @@ pub fn data(setup: &Setup) -> String {
 
 /// The runs of a case: one, or for a steady case with grains the [`steady::ENSEMBLE`]
 /// perturbed starts.
-pub fn ensemble(case: &Case, base: &Scene, settled: Option<&State>) -> Result<Vec<Setup>, String> {
+pub fn ensemble(
+    case: &Case,
+    base: &Scene,
+    settled: Option<&State>,
+) -> Result<Vec<Setup>, PeerError> {
     let first = setup(case, base, settled)?;
     if first.shake.is_none_or(|s| !s.grains) {
         return Ok(vec![first]);
@@ -300,9 +311,9 @@ pub struct Trajectory {
 }
 
 /// Run the case with pdamp, recording as the LIGGGHTS deck dumps.
-pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Trajectory, String> {
+pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Trajectory, PeerError> {
     let scene = with_conventions(&setup.scene, conventions);
-    let mut e = ReferenceEngine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
+    let mut e = ReferenceEngine::new(&scene, setup.state.clone())?;
     let mut tr = Trajectory::default();
     let record = |e: &ReferenceEngine, tr: &mut Trajectory, force: f64| {
         tr.t.push(e.time());
@@ -314,7 +325,7 @@ pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Trajectory, 
     record(&e, &mut tr, f64::NAN);
     let mut block = 0.0;
     for k in 1..=setup.steps {
-        e.step().map_err(|e| e.to_string())?;
+        e.step()?;
         block += e.particle_force_on_box();
         if k % setup.every == 0 {
             record(&e, &mut tr, block / setup.every as f64);
@@ -325,9 +336,16 @@ pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<Trajectory, 
 }
 
 /// The compared quantities of a case, in a fixed order: (name, value, unit).
-pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(String, f64)>, String> {
+pub fn evaluate(
+    case: &Case,
+    setup: &Setup,
+    tr: &Trajectory,
+) -> Result<Vec<(String, f64)>, PeerError> {
     let r = setup.scene.particles.radius_m;
-    let last = tr.t.len().checked_sub(1).ok_or("empty trajectory")?;
+    let last =
+        tr.t.len()
+            .checked_sub(1)
+            .ok_or_else(|| PeerError::Case("empty trajectory".into()))?;
     Ok(match case.kind {
         Kind::HeadOn { pair, speed } => {
             let record: Vec<(f64, f64)> = (0..tr.t.len())
@@ -345,10 +363,10 @@ pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(Stri
                 collide::overlap_and_approach(pair, r, &tr.x[last], &tr.v[last]).1,
             );
             if !c.contact_time.is_finite() {
-                return Err(format!(
+                return Err(PeerError::Case(format!(
                     "{}: the spheres did not separate in {} steps",
                     case.name, setup.steps
-                ));
+                )));
             }
             vec![
                 ("e".into(), c.e),
@@ -381,10 +399,10 @@ pub fn evaluate(case: &Case, setup: &Setup, tr: &Trajectory) -> Result<Vec<(Stri
             ]
         }
         Kind::Shaken { .. } | Kind::Coupled { .. } => {
-            return Err(format!(
+            return Err(PeerError::Case(format!(
                 "{} is a steady case: its statistics are steady::statistics of a SteadyTrace",
                 case.name
-            ))
+            )))
         }
     })
 }
@@ -430,11 +448,11 @@ dump_modify traj sort id format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %
 }
 
 /// Write a case's deck, data file and mesh into `dir`.
-pub fn write(setup: &Setup, dir: &std::path::Path) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let w = |name: &str, text: String| {
-        std::fs::write(dir.join(name), text)
-            .map_err(|e| format!("cannot write {}/{name}: {e}", dir.display()))
+pub fn write(setup: &Setup, dir: &std::path::Path) -> Result<(), PeerError> {
+    std::fs::create_dir_all(dir).map_err(FileError::io("cannot create", dir))?;
+    let w = |name: &str, text: String| -> Result<(), PeerError> {
+        let path = dir.join(name);
+        Ok(std::fs::write(&path, text).map_err(FileError::io("cannot write", &path))?)
     };
     w("particles.data", data(setup))?;
     if setup.walls {
@@ -450,10 +468,15 @@ pub fn write(setup: &Setup, dir: &std::path::Path) -> Result<(), String> {
 /// The frames of a LIGGGHTS dump (`id x y z vx vy vz omegax omegay omegaz`, ids 1..=n_atoms,
 /// each exactly once per frame); `name` names the file in the error, `dt_s` turns steps into
 /// times. Wall forces are not in the dump and are left empty.
-pub fn parse_dump(text: &str, name: &str, n_atoms: usize, dt_s: f64) -> Result<Trajectory, String> {
+pub fn parse_dump(
+    text: &str,
+    name: &str,
+    n_atoms: usize,
+    dt_s: f64,
+) -> Result<Trajectory, PeerError> {
     let mut tr = Trajectory::default();
     let mut lines = text.lines().enumerate();
-    let bad = |k: usize, what: &str| format!("{name}:{}: {what}", k + 1);
+    let bad = |k: usize, what: &str| PeerError::at(name, k, what);
     while let Some((k, line)) = lines.next() {
         if line.trim() != "ITEM: TIMESTEP" {
             return Err(bad(
@@ -484,8 +507,9 @@ pub fn parse_dump(text: &str, name: &str, n_atoms: usize, dt_s: f64) -> Result<T
             }
         }
         if atoms != n_atoms {
-            return Err(format!(
-                "{name}: frame at step {step} has {atoms} atoms, the case {n_atoms}"
+            return Err(PeerError::output(
+                name,
+                format!("frame at step {step} has {atoms} atoms, the case {n_atoms}"),
             ));
         }
         let (mut x, mut v, mut w) = (
@@ -530,10 +554,9 @@ pub fn parse_dump(text: &str, name: &str, n_atoms: usize, dt_s: f64) -> Result<T
     Ok(tr)
 }
 
-pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> {
+pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, PeerError> {
     let path = dir.join("traj.dump");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(FileError::io("cannot read", &path))?;
     let mut tr = parse_dump(
         &text,
         &path.display().to_string(),
@@ -542,23 +565,24 @@ pub fn read(setup: &Setup, dir: &std::path::Path) -> Result<Trajectory, String> 
     )?;
     let expected = (setup.steps / setup.every + 1) as usize;
     if tr.t.len() != expected {
-        return Err(format!(
-            "{}: {} frames, expected {expected} (run incomplete?)",
+        return Err(PeerError::output(
             path.display(),
-            tr.t.len()
+            format!(
+                "{} frames, expected {expected} (run incomplete?)",
+                tr.t.len()
+            ),
         ));
     }
     if setup.walls {
         let p = dir.join("wall_force.txt");
-        let text =
-            std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+        let text = std::fs::read_to_string(&p).map_err(FileError::io("cannot read", &p))?;
         // One block mean per line, at steps every, 2·every, …
         let f: Vec<f64> = text
             .lines()
             .filter(|l| !l.trim().is_empty())
             .map(|l| l.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("{}: expected one number per line", p.display()))?;
+            .map_err(|_| PeerError::output(p.display(), "expected one number per line"))?;
         tr.wall_force_z = std::iter::once(f64::NAN).chain(f).collect();
         tr.wall_force_z.truncate(tr.t.len());
     } else {

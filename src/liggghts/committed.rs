@@ -5,9 +5,11 @@
 //! deck and the data file; the comparison recomputes it from pdamp's own setup and refuses
 //! stale data instead of comparing different runs.
 
+use crate::io::FileError;
 use crate::liggghts::cases::{self, Case, Kind};
 use crate::liggghts::setup::{Conventions, Setup, Shake};
 use crate::liggghts::steady;
+use crate::liggghts::PeerError;
 use crate::scene::fnv1a;
 use std::path::Path;
 
@@ -37,14 +39,13 @@ pub fn format(case: &Case, setups: &[Setup], version: &str, values: &[(String, f
     s
 }
 
-pub fn parse(path: &Path) -> Result<Committed, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+pub fn parse(path: &Path) -> Result<Committed, PeerError> {
+    let text = std::fs::read_to_string(path).map_err(FileError::io("cannot read", path))?;
     parse_text(&text, &path.display().to_string())
 }
 
 /// A reference file from its text; `name` names the file in the error.
-pub fn parse_text(text: &str, name: &str) -> Result<Committed, String> {
+pub fn parse_text(text: &str, name: &str) -> Result<Committed, PeerError> {
     let mut r = Committed {
         input_hash: String::new(),
         liggghts_version: String::new(),
@@ -60,18 +61,21 @@ pub fn parse_text(text: &str, name: &str) -> Result<Committed, String> {
         } else {
             let (q, v) = line
                 .split_once(',')
-                .ok_or_else(|| format!("{name}:{}: expected `quantity,value`", k + 1))?;
+                .ok_or_else(|| PeerError::at(name, k, "expected `quantity,value`"))?;
             let v: f64 = v
                 .trim()
                 .parse()
                 .ok()
                 .filter(|v: &f64| v.is_finite())
-                .ok_or_else(|| format!("{name}:{}: `{v}` is not a finite number", k + 1))?;
+                .ok_or_else(|| PeerError::at(name, k, format!("`{v}` is not a finite number")))?;
             r.values.push((q.to_string(), v));
         }
     }
     if r.input_hash.is_empty() {
-        return Err(format!("{name}: no `# input_hash:` provenance line"));
+        return Err(PeerError::output(
+            name,
+            "no `# input_hash:` provenance line",
+        ));
     }
     Ok(r)
 }
@@ -132,13 +136,13 @@ pub fn tolerance(case: &Case, quantity: &str, value: f64, c: Conventions) -> f64
 }
 
 /// Refuse a reference made from other inputs than pdamp writes now.
-pub fn check_fresh(case: &Case, setups: &[Setup], reference: &Committed) -> Result<(), String> {
+pub fn check_fresh(case: &Case, setups: &[Setup], reference: &Committed) -> Result<(), PeerError> {
     let hash = input_hash(setups);
     if hash != reference.input_hash {
-        return Err(format!(
+        return Err(PeerError::Reference(format!(
             "reference for `{}` is stale: it was made from inputs {} but pdamp now writes {hash}; run `pdamp liggghts regen --case {}`",
             case.name, reference.input_hash, case.name
-        ));
+        )));
     }
     Ok(())
 }
@@ -149,7 +153,7 @@ pub fn compare(
     case: &Case,
     setups: &[Setup],
     reference: &Committed,
-) -> Result<Vec<Comparison>, String> {
+) -> Result<Vec<Comparison>, PeerError> {
     check_fresh(case, setups, reference)?;
     match setups[0].shake {
         Some(s) if s.grains => {
@@ -171,10 +175,10 @@ pub fn compare(
         let ours = cases::evaluate(case, setup, &tr)?;
         for ((q, p), (rq, l)) in ours.iter().zip(&reference.values) {
             if q != rq {
-                return Err(format!(
+                return Err(PeerError::Reference(format!(
                     "reference for `{}` lists `{rq}` where pdamp computes `{q}`",
                     case.name
-                ));
+                )));
             }
             if q == "weight_n" || q == "max_overlap_m" {
                 continue;
@@ -199,9 +203,12 @@ pub fn compare(
 }
 
 /// pdamp's statistics of every run of a steady case, the runs in parallel (one thread each).
-pub fn steady_runs(setups: &[Setup]) -> Result<Vec<Vec<(String, f64)>>, String> {
+pub fn steady_runs(setups: &[Setup]) -> Result<Vec<Vec<(String, f64)>>, PeerError> {
     crate::liggghts::each_at_once(setups, |s| {
-        let shake = s.shake.as_ref().ok_or("not a steady case")?;
+        let shake = s
+            .shake
+            .as_ref()
+            .ok_or_else(|| PeerError::Case("not a steady case".into()))?;
         steady::statistics(&steady::run_pdamp(s, Conventions::Pdamp)?, shake)
     })
     .into_iter()
@@ -214,21 +221,21 @@ pub fn compare_steady(
     case: &Case,
     ours: &[Vec<(String, f64)>],
     theirs: &[Vec<(String, f64)>],
-) -> Result<Vec<Comparison>, String> {
+) -> Result<Vec<Comparison>, PeerError> {
     let names = |runs: &[Vec<(String, f64)>]| -> Vec<String> {
         runs.first()
             .map(|r| r.iter().map(|(q, _)| q.clone()).collect())
             .unwrap_or_default()
     };
     if names(ours) != names(theirs) || ours.len() < 2 || theirs.len() < 2 {
-        return Err(format!(
+        return Err(PeerError::Reference(format!(
             "reference for `{}` has quantities {:?} over {} runs; pdamp computes {:?} over {} runs",
             case.name,
             names(theirs),
             theirs.len(),
             names(ours),
             ours.len()
-        ));
+        )));
     }
     Ok(names(ours)
         .iter()
@@ -261,13 +268,13 @@ fn compare_empty(
     setup: &Setup,
     shake: &Shake,
     reference: &Committed,
-) -> Result<Vec<Comparison>, String> {
+) -> Result<Vec<Comparison>, PeerError> {
     let ours = steady::statistics(&steady::run_pdamp(setup, Conventions::Pdamp)?, shake)?;
     let theirs = reference
         .values
         .iter()
         .find(|(q, _)| q == "x_m")
-        .ok_or_else(|| format!("reference for `{}` has no x_m", case.name))?
+        .ok_or_else(|| PeerError::Reference(format!("reference for `{}` has no x_m", case.name)))?
         .1;
     let eq4 = setup.scene.primary_system().empty_amplitude();
     let row = |conventions: &str, p: f64| {

@@ -1,21 +1,21 @@
 //! Running a peer on a written case and reading its log.
 
-use crate::liggghts::Peer;
+use crate::io::FileError;
+use crate::liggghts::{Peer, PeerError};
 use std::path::Path;
 use std::process::Command;
 
 /// Run `peer` on `deck` (a file name inside `dir`), stdout to `log.txt` in `dir` (LIGGGHTS'
 /// `-screen none` crashes this build once a mesh is read: SPEC §4). Returns the log text, or
 /// an error quoting the peer's own ERROR lines.
-pub fn run(peer: Peer, dir: &Path, deck: &str) -> Result<String, String> {
+pub fn run(peer: Peer, dir: &Path, deck: &str) -> Result<String, PeerError> {
     run_np(peer, dir, deck, 1)
 }
 
 /// As [`run`], with `mpirun -np N` when N > 1 (`--allow-run-as-root`: this machine runs as root).
-pub fn run_np(peer: Peer, dir: &Path, deck: &str, np: usize) -> Result<String, String> {
+pub fn run_np(peer: Peer, dir: &Path, deck: &str, np: usize) -> Result<String, PeerError> {
     let log = dir.join("log.txt");
-    let out =
-        std::fs::File::create(&log).map_err(|e| format!("cannot create {}: {e}", log.display()))?;
+    let out = std::fs::File::create(&log).map_err(FileError::io("cannot create", &log))?;
     let mut cmd = if np > 1 {
         let mut c = Command::new("mpirun");
         c.args(["--allow-run-as-root", "-np", &np.to_string(), peer.binary()]);
@@ -32,19 +32,24 @@ pub fn run_np(peer: Peer, dir: &Path, deck: &str, np: usize) -> Result<String, S
     let status = match status {
         Ok(o) => o,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(format!(
+            return Err(PeerError::Start(format!(
                 "`{}` not found: install it with `apt-get install -y {}`",
                 peer.binary(),
                 peer_package(peer)
-            ))
+            )))
         }
-        Err(e) => return Err(format!("cannot start {}: {e}", peer.binary())),
+        Err(e) => {
+            return Err(PeerError::Start(format!(
+                "cannot start {}: {e}",
+                peer.binary()
+            )))
+        }
     };
     let text = std::fs::read_to_string(&log).unwrap_or_default();
     let errors: Vec<&str> = text.lines().filter(|l| l.contains("ERROR")).collect();
     if !status.status.success() || !errors.is_empty() {
         let stderr = String::from_utf8_lossy(&status.stderr);
-        return Err(format!(
+        return Err(PeerError::Run(format!(
             "{} failed ({}) in {}:\n{}{}",
             peer.binary(),
             status.status,
@@ -55,7 +60,7 @@ pub fn run_np(peer: Peer, dir: &Path, deck: &str, np: usize) -> Result<String, S
             } else {
                 String::new()
             }
-        ));
+        )));
     }
     Ok(text)
 }

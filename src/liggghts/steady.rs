@@ -12,7 +12,9 @@
 
 use crate::dem::DemEngine;
 use crate::dem::{ReferenceEngine, State};
+use crate::io::FileError;
 use crate::liggghts::setup::{with_conventions, Conventions, Setup, Shake, EVERY};
+use crate::liggghts::PeerError;
 use std::fmt::Write as _;
 
 /// Starts per code: the unperturbed state and two perturbed ones.
@@ -127,7 +129,7 @@ pub fn parse_record(
     name: &str,
     shake: &Shake,
     dt_s: f64,
-) -> Result<SteadyTrace, String> {
+) -> Result<SteadyTrace, PeerError> {
     let mut r = SteadyTrace::default();
     for (k, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
@@ -137,13 +139,16 @@ pub fn parse_record(
             .split_whitespace()
             .map(|c| c.parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("{name}:{}: non-numeric record `{line}`", k + 1))?;
+            .map_err(|_| PeerError::at(name, k, format!("non-numeric record `{line}`")))?;
         let columns = if shake.coupled { 5 } else { 4 };
         if f.len() != columns || f.iter().any(|x| !x.is_finite()) {
-            return Err(format!(
-                "{name}:{}: expected {columns} finite numbers (step z_com F P{}), found `{line}`",
-                k + 1,
-                if shake.coupled { " z_box" } else { "" }
+            return Err(PeerError::at(
+                name,
+                k,
+                format!(
+                    "expected {columns} finite numbers (step z_com F P{}), found `{line}`",
+                    if shake.coupled { " z_box" } else { "" }
+                ),
             ));
         }
         let t = f[0] * dt_s;
@@ -163,10 +168,9 @@ pub fn parse_record(
 }
 
 /// Read a finished LIGGGHTS steady run from `dir`.
-pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<SteadyTrace, String> {
+pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<SteadyTrace, PeerError> {
     let path = dir.join("record.txt");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(FileError::io("cannot read", &path))?;
     let r = parse_record(
         &text,
         &path.display().to_string(),
@@ -175,24 +179,26 @@ pub fn read(setup: &Setup, shake: &Shake, dir: &std::path::Path) -> Result<Stead
     )?;
     let expected = (setup.steps / EVERY) as usize;
     if r.t.len() != expected {
-        return Err(format!(
-            "{}: {} records, expected {expected} (run incomplete?)",
+        return Err(PeerError::output(
             path.display(),
-            r.t.len()
+            format!(
+                "{} records, expected {expected} (run incomplete?)",
+                r.t.len()
+            ),
         ));
     }
     Ok(r)
 }
 
 /// Run a steady case with pdamp, recording as the LIGGGHTS deck does.
-pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<SteadyTrace, String> {
+pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<SteadyTrace, PeerError> {
     let scene = with_conventions(&setup.scene, conventions);
-    let mut e = ReferenceEngine::new(&scene, setup.state.clone()).map_err(|e| e.to_string())?;
+    let mut e = ReferenceEngine::new(&scene, setup.state.clone())?;
     let mut r = SteadyTrace::default();
     let n = setup.state.positions.len().max(1) as f64;
     let (mut force, mut power) = (0.0, 0.0);
     for k in 1..=setup.steps {
-        e.step().map_err(|e| e.to_string())?;
+        e.step()?;
         let f = e.particle_force_on_box();
         force += f;
         power -= f * e.state.box_v;
@@ -220,15 +226,15 @@ pub fn run_pdamp(setup: &Setup, conventions: Conventions) -> Result<SteadyTrace,
 /// periods of the window); the mean power into the grains (their dissipation, in steady state);
 /// in coupled mode, the box amplitude X (first harmonic, `analysis::amplitude`). The empty
 /// coupled box has X only.
-pub fn statistics(r: &SteadyTrace, shake: &Shake) -> Result<Vec<(String, f64)>, String> {
+pub fn statistics(r: &SteadyTrace, shake: &Shake) -> Result<Vec<(String, f64)>, PeerError> {
     let from = r.t.partition_point(|&t| t <= shake.transient_s + 1e-12);
     let idx: Vec<usize> = (from..r.t.len()).collect();
     if idx.len() < 10 {
-        return Err(format!(
+        return Err(PeerError::Case(format!(
             "{} records after the transient of {} s; the run is too short",
             idx.len(),
             shake.transient_s
-        ));
+        )));
     }
     let mean = |v: &[f64]| idx.iter().map(|&k| v[k]).sum::<f64>() / idx.len() as f64;
     let rms = |v: &[f64], m: f64| {
@@ -252,7 +258,7 @@ pub fn statistics(r: &SteadyTrace, shake: &Shake) -> Result<Vec<(String, f64)>, 
         let t: Vec<f64> = idx.iter().map(|&k| r.t[k]).collect();
         let z: Vec<f64> = idx.iter().map(|&k| r.box_z_m[k]).collect();
         let a = crate::analysis::amplitude::amplitude(&t, &z, shake.omega())
-            .map_err(|e| format!("box amplitude: {e}"))?;
+            .map_err(|e| PeerError::Case(format!("box amplitude: {e}")))?;
         vec![("x_m".to_string(), a.first_harmonic)]
     } else {
         vec![]
@@ -308,20 +314,24 @@ pub fn ensemble_rows(runs: &[Vec<(String, f64)>]) -> Vec<(String, f64)> {
 }
 
 /// Split reference rows back into runs; errors name what is missing.
-pub fn runs_of(rows: &[(String, f64)]) -> Result<Vec<Vec<(String, f64)>>, String> {
+pub fn runs_of(rows: &[(String, f64)]) -> Result<Vec<Vec<(String, f64)>>, PeerError> {
     let mut runs: Vec<Vec<(String, f64)>> = Vec::new();
     for (q, v) in rows {
         let (run, quantity) = q
             .strip_prefix("run")
             .and_then(|r| r.split_once('.'))
-            .ok_or_else(|| format!("reference row `{q}` is not `run<k>.<quantity>`"))?;
-        let k: usize = run
-            .parse()
-            .map_err(|_| format!("reference row `{q}`: `{run}` is not a run number"))?;
+            .ok_or_else(|| {
+                PeerError::Reference(format!("reference row `{q}` is not `run<k>.<quantity>`"))
+            })?;
+        let k: usize = run.parse().map_err(|_| {
+            PeerError::Reference(format!("reference row `{q}`: `{run}` is not a run number"))
+        })?;
         if k == runs.len() {
             runs.push(Vec::new());
         } else if k + 1 != runs.len() {
-            return Err(format!("reference row `{q}` is out of order"));
+            return Err(PeerError::Reference(format!(
+                "reference row `{q}` is out of order"
+            )));
         }
         runs[k].push((quantity.to_string(), *v));
     }

@@ -18,6 +18,7 @@ use crate::dem::stability;
 use crate::dem::{State, Vec3};
 use crate::io::plot::{save_panels, Figure};
 use crate::scene::{Motion, Scene};
+use crate::study::error::Error;
 use crate::study::sweep::{self, Outcome, Plan, SettledBed};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
@@ -206,14 +207,15 @@ fn nan_from_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 }
 
 /// A chart written by [`write()`] (its chart.json), to draw and tabulate again.
-pub fn read(dir: &Path) -> Result<Chart, String> {
+pub fn read(dir: &Path) -> Result<Chart, Error> {
     let path = dir.join("chart.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: not a pdamp chart ({e})", path.display()))
+    let text = std::fs::read_to_string(&path).map_err(Error::io("", &path))?;
+    serde_json::from_str(&text)
+        .map_err(|e| Error::malformed(&path, format!("not a pdamp chart ({e})")))
 }
 
 /// Build the chart for `scene` (the paper scene, normally).
-pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<Chart, String> {
+pub fn chart(scene: &Scene, o: &ChartOptions, interrupt: &AtomicBool) -> Result<Chart, Error> {
     let started = Instant::now();
     let plan = Plan7::new(o.quick);
     let mut base = scene.clone();
@@ -292,7 +294,7 @@ fn costs(
     dts: &[f64],
     interrupt: &AtomicBool,
     failure: &mut Failures,
-) -> Result<Vec<Cost>, String> {
+) -> Result<Vec<Cost>, Error> {
     say(o, "cost on the shaken bed (one core) …");
     let mut costs = Vec::new();
     for v in o.variants.iter().copied() {
@@ -343,7 +345,7 @@ fn collision_points(
     interrupt: &AtomicBool,
     failure: &mut Failures,
     points: &mut Vec<Point>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     say(o, "collisions against the ODE reference …");
     for v in o.variants.iter().copied() {
         let s = v.apply(scene);
@@ -400,7 +402,7 @@ fn drift_points(
     interrupt: &AtomicBool,
     failure: &mut Failures,
     points: &mut Vec<Point>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     say(o, "undriven, frictionless, undamped box: energy drift …");
     for v in o.variants.iter().copied() {
         let (s, state) = undriven_box(&v.apply(scene), plan.drift_grains);
@@ -546,7 +548,13 @@ fn settled_points(
                 }
                 Ok(_) => {}
                 Err(e) => {
-                    points.push(failed("settled bed", "bed height", *variant, *dt, e));
+                    points.push(failed(
+                        "settled bed",
+                        "bed height",
+                        *variant,
+                        *dt,
+                        &e.to_string(),
+                    ));
                     note_failure(*variant, *dt, &format!("settling: {e}"), failure);
                 }
             }
@@ -623,7 +631,7 @@ fn driven_points(
                     }
                     Ok(_) => {}
                     Err(e) => {
-                        points.push(failed("driven", &obs, *variant, *dt, e));
+                        points.push(failed("driven", &obs, *variant, *dt, &e.to_string()));
                         note_failure(*variant, *dt, &format!("driven {f} Hz: {e}"), failure);
                     }
                 }
@@ -662,9 +670,13 @@ fn regime_points(results: &[TaskResult], plan: &Plan7, points: &mut Vec<Point>) 
                     p.note = format!("{r} (finest: {finest})");
                     points.push(p);
                 }
-                Some(Err(e)) => {
-                    points.push(failed("regime", &obs, Variant::VerletPredicted, dt, &e))
-                }
+                Some(Err(e)) => points.push(failed(
+                    "regime",
+                    &obs,
+                    Variant::VerletPredicted,
+                    dt,
+                    &e.to_string(),
+                )),
                 _ => {}
             }
         }
@@ -785,9 +797,9 @@ fn say(o: &ChartOptions, line: &str) {
     }
 }
 
-fn check(interrupt: &AtomicBool) -> Result<(), String> {
+fn check(interrupt: &AtomicBool) -> Result<(), Error> {
     if interrupt.load(Ordering::SeqCst) {
-        Err("interrupted".into())
+        Err(Error::Interrupted("interrupted".into()))
     } else {
         Ok(())
     }
@@ -842,17 +854,16 @@ fn failed(group: &str, obs: &str, v: Variant, dt: f64, why: &str) -> Point {
 
 /// Wall seconds per simulated second and particle-steps per second of `scene` at `dt`, coupled
 /// at 14.5 Hz from the lumped steady state on the settled bed, over `seconds` of simulated time.
-fn probe(scene: &Scene, bed: &State, dt: f64, seconds: f64) -> Result<(f64, f64), String> {
+fn probe(scene: &Scene, bed: &State, dt: f64, seconds: f64) -> Result<(f64, f64), Error> {
     let mut s = scene.clone();
     s.run.dt_s = dt;
     s.primary.motion = Motion::Coupled;
     s.excitation.frequency_hz = 14.5;
-    let mut engine =
-        crate::dem::select::build(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
+    let mut engine = crate::dem::select::build(&s, lumped_start(&s, bed))?;
     let steps = ((seconds / dt).round() as u64).max(20);
     let t0 = Instant::now();
     for _ in 0..steps {
-        engine.step().map_err(|e| e.to_string())?;
+        engine.step()?;
     }
     let wall = t0.elapsed().as_secs_f64();
     let n = engine.len() as f64;
@@ -882,17 +893,17 @@ pub fn undriven_box(scene: &Scene, grains: usize) -> (Scene, State) {
 /// the least-squares slope of (E(t) − E(0)) / E(0) against t, sampled every 10 µs (a slope, not
 /// the end point, because the energy mid-contact carries an O(δt²) fluctuation that is not
 /// drift); and the largest relative growth seen at any sample.
-pub fn drift(scene: &Scene, state: &State, dt: f64, seconds: f64) -> Result<(f64, f64), String> {
+pub fn drift(scene: &Scene, state: &State, dt: f64, seconds: f64) -> Result<(f64, f64), Error> {
     let mut s = scene.clone();
     s.run.dt_s = dt;
-    let mut engine = crate::dem::select::build(&s, state.clone()).map_err(|e| e.to_string())?;
+    let mut engine = crate::dem::select::build(&s, state.clone())?;
     let e0 = engine.energies().total();
     let steps = ((seconds / dt).round() as u64).max(20);
     let every = ((1e-5 / dt).round() as u64).max(1);
     let mut samples = vec![(0.0, 0.0)];
     let mut growth: f64 = 0.0;
     for k in 1..=steps {
-        engine.step().map_err(|e| e.to_string())?;
+        engine.step()?;
         if k % every == 0 || k == steps {
             let rel = (engine.energies().total() - e0) / e0;
             growth = growth.max(rel);
@@ -956,7 +967,7 @@ impl Task {
 type Observable = (&'static str, fn(&Measured) -> f64, bool);
 
 /// A task with what it gave.
-type TaskResult = (Task, Result<Done, String>);
+type TaskResult = (Task, Result<Done, Error>);
 
 #[derive(Clone, Copy, Debug)]
 struct Measured {
@@ -979,7 +990,7 @@ fn run_tasks(
     plan: &Plan7,
     o: &ChartOptions,
     interrupt: &AtomicBool,
-) -> Result<Vec<TaskResult>, String> {
+) -> Result<Vec<TaskResult>, Error> {
     let mut bar = o
         .show_progress
         .then(|| crate::io::progress::StudyProgress::new("chart", 0));
@@ -1024,7 +1035,14 @@ fn run_tasks(
     Ok(tasks
         .iter()
         .zip(results)
-        .filter_map(|(t, r)| r.map(|r| (t.clone(), r.unwrap_or_else(|p| Err(p.to_string())))))
+        .filter_map(|(t, r)| {
+            r.map(|r| {
+                (
+                    t.clone(),
+                    r.unwrap_or_else(|p| Err(Error::Bug(p.to_string()))),
+                )
+            })
+        })
         .collect())
 }
 
@@ -1035,22 +1053,20 @@ fn run_task(
     plan: &Plan7,
     o: &ChartOptions,
     interrupt: &AtomicBool,
-) -> Result<Done, String> {
+) -> Result<Done, Error> {
     match *task {
         Task::Settle { variant, dt, seed } => {
             let mut s = variant.apply(base);
             s.prepare.dt_s = dt;
             s.prepare.seed += seed;
-            let (state, report) = prepare::settle(&s, |_, _| !interrupt.load(Ordering::SeqCst))
-                .map_err(|e| e.to_string())?;
+            let (state, report) = prepare::settle(&s, |_, _| !interrupt.load(Ordering::SeqCst))?;
             // The force on the floor at one instant rings with the bed's elastic modes: its
             // mean over FLOOR_WINDOW_S is what must equal the weight.
-            let mut engine = crate::dem::select::build(&prepare::settling_scene(&s), state)
-                .map_err(|e| e.to_string())?;
+            let mut engine = crate::dem::select::build(&prepare::settling_scene(&s), state)?;
             let steps = (FLOOR_WINDOW_S / dt).round() as u64;
             let mut sum = 0.0;
             for _ in 0..steps {
-                engine.step().map_err(|e| e.to_string())?;
+                engine.step()?;
                 sum += engine.particle_force_on_box();
             }
             Ok(Done::Settled {
@@ -1117,20 +1133,20 @@ fn driven(
     bed: &SettledBed,
     dir: &Path,
     interrupt: &AtomicBool,
-) -> Result<(Measured, crate::analysis::regime::Regime), String> {
+) -> Result<(Measured, crate::analysis::regime::Regime), Error> {
     let plan = sweep::open(dir, &Plan::new(scene, vec![f], transient, None)?)?;
     let response = match sweep::run_frequency(&plan, f, bed, dir, interrupt, None) {
         Outcome::Done(r) => *r,
         Outcome::Skipped => sweep::read_analysis(&sweep::finished_dir(dir, f))?,
-        Outcome::Failed(e) => return Err(e.to_string()),
-        Outcome::Interrupted(e) | Outcome::Busy(e) => return Err(e),
+        Outcome::Failed(e) => return Err(e),
+        Outcome::Interrupted(e) => return Err(Error::Interrupted(e)),
+        Outcome::Busy(e) => return Err(Error::Unavailable(e)),
     };
     let summary_path = sweep::finished_dir(dir, f).join("summary.json");
     let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(&summary_path)
-            .map_err(|e| format!("{}: {e}", summary_path.display()))?,
+        &std::fs::read_to_string(&summary_path).map_err(Error::io("", &summary_path))?,
     )
-    .map_err(|e| format!("{}: {e}", summary_path.display()))?;
+    .map_err(|e| Error::malformed(&summary_path, e.to_string()))?;
     Ok((
         Measured {
             x_m: response.x_first_harmonic_m,
@@ -1399,11 +1415,11 @@ pub fn markdown(c: &Chart) -> String {
 }
 
 /// Write every file of the chart into `dir`.
-pub fn write(c: &Chart, dir: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+pub fn write(c: &Chart, dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(Error::io("cannot create", dir))?;
     let put = |name: &str, text: &str| {
         crate::io::write_atomic(&dir.join(name), text.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+            .map_err(Error::io("cannot write", dir.join(name)))
     };
     put("chart.csv", &points_csv(c))?;
     put("costs.csv", &costs_csv(c))?;

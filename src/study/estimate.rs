@@ -13,6 +13,7 @@ use crate::dem::State;
 use crate::models::{lumped_acceleration_over_g, Model};
 use crate::scene::Scene;
 use crate::study::auto::{MARGIN, PROOF_PERIODS};
+use crate::study::error::Error;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -99,14 +100,14 @@ pub fn estimate(
     jobs: usize,
     interrupt: &AtomicBool,
     mut progress: impl FnMut(usize, &FrequencyCost),
-) -> Result<Estimate, String> {
+) -> Result<Estimate, Error> {
     let grains = scene.particles.count as f64 * scene.particle_mass();
     let n = scene.particles.count as f64;
     let dt = scene.run.dt_s;
     let mut rows = Vec::new();
     for (k, &f) in frequencies.iter().enumerate() {
         if interrupt.load(Ordering::SeqCst) {
-            return Err("interrupted".into());
+            return Err(Error::Interrupted("interrupted".into()));
         }
         let mut s = scene.clone();
         s.excitation.frequency_hz = f;
@@ -119,18 +120,21 @@ pub fn estimate(
         let probe_s = (PROBE_PERIODS / f).clamp(PROBE_MIN_S, PROBE_MAX_S);
         let probe_steps = (probe_s / dt).ceil() as u64;
         let lumped = a_g < MARGIN;
-        let mut engine =
-            crate::dem::select::build(&s, lumped_start(&s, bed)).map_err(|e| e.to_string())?;
+        let mut engine = crate::dem::select::build(&s, lumped_start(&s, bed))?;
         // A bed that will leave the floor starts the lumped state dense, the slowest case, and
         // loosens within a few periods: time it after those (a resting bed is typical at once).
         if !lumped {
             for _ in 0..(WARMUP_PERIODS / f / dt).ceil() as u64 {
-                engine.step().map_err(|e| format!("{f} Hz probe: {e}"))?;
+                engine
+                    .step()
+                    .map_err(|e| Error::from(e).context(format!("{f} Hz probe")))?;
             }
         }
         let started = CoreClock::now();
         for _ in 0..probe_steps {
-            engine.step().map_err(|e| format!("{f} Hz probe: {e}"))?;
+            engine
+                .step()
+                .map_err(|e| Error::from(e).context(format!("{f} Hz probe")))?;
         }
         let rate = n * probe_steps as f64 / started.elapsed_s().max(1e-9);
         let particle_steps = n * (s.run.duration_s / dt).round();

@@ -8,10 +8,16 @@
 //! when to sample, checkpoint and stop, which is the work of a study; the files it writes are
 //! `io`'s formats ([`crate::io::checkpoint`], [`crate::io::snapshot`], [`crate::io::series`]).
 //!
+//! Every study returns its errors as [`error::Error`], whose kinds (a file, an option, a
+//! scene key, an analysis, a step, …) a caller matches; its message is what `pdamp` prints.
+//!
 //! ```
 //! // The paper's protocol as a sweep plan: 0.5–30 Hz by 0.5 Hz, both ends included.
 //! let f = pdamp::study::sweep::parse_frequencies("0.5:30:0.5").unwrap();
 //! assert_eq!((f.len(), f[0], f[59]), (60, 0.5, 30.0));
+//! // A bad list is an error of the option that gave it.
+//! let e = pdamp::study::sweep::parse_frequencies("5:1:1").unwrap_err();
+//! assert!(matches!(e, pdamp::study::error::Error::Option { ref option, .. } if option == "--freqs"));
 //! ```
 
 pub mod analyze;

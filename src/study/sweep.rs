@@ -1005,7 +1005,8 @@ fn peak_kind(k: &crate::analysis::spectrum::PeakKind) -> String {
 /// script can carry, so the caller refuses before writing anything.
 pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> Result<String, Error> {
     use crate::io::shell::path_arg;
-    let emit = |e: String| Error::option("--emit", e);
+    // The value the message names: the --emit directory, or this binary's path.
+    let emit = |e: crate::io::shell::Unscriptable| Error::option(e.what, e.message);
     let script_path = |p: &Path, what: &str| crate::io::shell::script_path(p, what).map_err(emit);
     let slurm_output = |p: &Path, what: &str| crate::io::shell::slurm_output(p, what).map_err(emit);
     let n = plan.frequencies_hz.len();
@@ -1013,7 +1014,7 @@ pub fn slurm_script(plan: &Plan, out: &Path, binary: &Path) -> Result<String, Er
     // the path is checked before the directory exists, and a symlink's target is not ours
     // to print.
     let out = std::path::absolute(out)
-        .map_err(|e| emit(format!("--emit directory {}: {e}", out.display())))?;
+        .map_err(|e| Error::option("--emit", format!("--emit directory {}: {e}", out.display())))?;
     let dir = script_path(&out, "--emit directory")?;
     let log = slurm_output(&out, "slurm-%A_%a.log")?;
     let bin = script_path(binary, "this binary's path")?;

@@ -19,6 +19,7 @@ use crate::accuracy::{
 use crate::dem::collide::{collide, Pair};
 use crate::io::series::{Column, Table};
 use crate::scene::Scene;
+use crate::study::error::Error;
 use std::path::Path;
 
 /// One checked value.
@@ -52,16 +53,19 @@ pub fn verify(
     text: &str,
     name: &str,
     chart_dir: &Path,
-) -> Result<Vec<CheckedValue>, String> {
-    let table = Table::parse(text).map_err(|e| format!("{name}: {e}"))?;
+) -> Result<Vec<CheckedValue>, Error> {
+    let table = Table::parse(text).map_err(|e| Error::malformed(name, e.to_string()))?;
     let col = |c: &str| {
         table
             .column(&Column::Name(c.into()))
-            .map_err(|e| format!("{name}: {e}"))
+            .map_err(|e| Error::malformed(name, e.to_string()))
     };
     let dts = col("dt_s")?;
     if let Some(bad) = dts.iter().find(|d| !(**d > 0.0)) {
-        return Err(format!("{name}: dt_s = {bad}: a time step must be > 0"));
+        return Err(Error::malformed(
+            name,
+            format!("dt_s = {bad}: a time step must be > 0"),
+        ));
     }
     if let Some((pair, speed)) = case.split_once('-').and_then(|(p, v)| {
         let pair = match p {
@@ -80,7 +84,9 @@ pub fn verify(
         let mut out = Vec::new();
         for k in 0..dts.len() {
             let ours = collide(&Variant::VerletPredicted.apply(&scene), pair, speed, dts[k])
-                .map_err(|err| format!("pdamp itself fails at dt_s = {}: {err}", dts[k]))?;
+                .map_err(|err| {
+                    Error::from(err).context(format!("pdamp itself fails at dt_s = {}", dts[k]))
+                })?;
             for (obs, cand, reference, mine, rel) in [
                 ("e", e[k], want.e, ours.e, false),
                 (
@@ -115,17 +121,23 @@ pub fn verify(
     let (x, p) = (col("x_m")?, col("grain_power_w")?);
     let chart_csv = chart_dir.join("chart.csv");
     let chart = std::fs::read_to_string(&chart_csv).map_err(|e| {
-        format!(
-            "{}: {e} (the driven cases compare against the committed chart; --chart DIR)",
-            chart_csv.display()
-        )
+        Error::File(crate::io::FileError::Io {
+            action: "",
+            path: chart_csv.clone(),
+            message: format!(
+                "{e} (the driven cases compare against the committed chart; --chart DIR)"
+            ),
+        })
     })?;
     if chart.lines().next().is_some_and(|l| l.contains("--quick")) {
-        return Err(format!(
-            "{}: written by `pdamp chart --quick` (60 grains, 0.1 s): the driven cases need the \
-             full chart's references (`pdamp chart --out {}`)",
-            chart_csv.display(),
-            chart_dir.display()
+        return Err(Error::option(
+            "--chart",
+            format!(
+                "{}: written by `pdamp chart --quick` (60 grains, 0.1 s): the driven cases need \
+                 the full chart's references (`pdamp chart --out {}`)",
+                chart_csv.display(),
+                chart_dir.display()
+            ),
         ));
     }
     let mut out = Vec::new();
@@ -134,10 +146,7 @@ pub fn verify(
         (format!("grain power {f} Hz"), &p, SWEEP_POWER_TOLERANCE),
     ] {
         let (reference, spread) = chart_reference(&chart, &obs).ok_or_else(|| {
-            format!(
-                "{}: no row for {obs} at the paper's δt",
-                chart_csv.display()
-            )
+            Error::malformed(&chart_csv, format!("no row for {obs} at the paper's δt"))
         })?;
         for k in 0..dts.len() {
             let error = (values[k] - reference).abs() / reference.abs();
@@ -155,8 +164,11 @@ pub fn verify(
     Ok(out)
 }
 
-fn unknown(case: &str) -> String {
-    format!("unknown case {case:?}; the cases are {}", CASES.join(", "))
+fn unknown(case: &str) -> Error {
+    Error::option(
+        "--case",
+        format!("unknown case {case:?}; the cases are {}", CASES.join(", ")),
+    )
 }
 
 /// The reference value and spread of `observable` in a chart.csv: the default variant's row at
