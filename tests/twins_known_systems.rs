@@ -5,11 +5,13 @@
 //! period (the grains' level) they still read exponential; a forced limit cycle saturates at
 //! the noise level; a torus, whose free phase the noise makes wander, reads diffusive
 //! (λ(δ) ∝ δ⁻²); independent noise with no dynamics saturates and a bare random walk
-//! diffuses: neither is called chaos. Any pure exponential, at any rate and start, gives its
-//! rate at every threshold (proptest).
+//! diffuses: neither is called chaos. Each keeps its answer when the twins' noise becomes
+//! independent only over 1.5–3 periods (micro states that separate at 7–14 e-foldings a
+//! period, as the grains' did at 18.5 Hz). Any pure exponential, at any rate and start, gives
+//! its rate at every threshold (proptest).
 //! Catches: a λ(δ) off by a factor (thresholds, crossing times, ln r), a rule that calls
 //! noise-driven separation chaos or a torus's phase diffusion exponential, a rule that calls
-//! a regular orbit anything but saturating.
+//! a regular orbit anything but saturating, a noise floor read inside the grains' own growth.
 //!
 //! Known values: Lorenz (σ = 10, ρ = 28, β = 8/3) λ = 0.906 (Sprott, "Chaos and Time-Series
 //! Analysis", 2003, table A.1); Rössler (a = b = 0.2, c = 5.7) λ = 0.0714 (ibid.); Ueda
@@ -20,24 +22,25 @@ use pdamp::systems::{
     twin_separations, Flow, KnownTwinPlan, FORCED_CYCLE, LORENZ, ROSSLER, UEDA, VDP_TORUS,
 };
 
-/// The growth law of 64 twin pairs of `flow`, followed for `horizon` periods.
-fn read(flow: &Flow, horizon: f64, noise: f64) -> Reading {
-    read_micro(flow, horizon, noise, 0.0)
-}
-
-/// As [`read`], the kicks drawn from micro states that separate at `micro_rate` e-foldings a
-/// period (0: independent kicks).
-fn read_micro(flow: &Flow, horizon: f64, noise: f64, micro_rate: f64) -> Reading {
-    let plan = KnownTwinPlan {
-        pairs: 64,
+/// The twins of a known system: `pairs` pairs followed for `horizon` periods, 20 samples a
+/// period, δ₀ = 1e-9, kicks of `noise` drawn independently (`micro_rate` 0) or from micro
+/// states that separate at `micro_rate` e-foldings a period.
+fn plan(pairs: usize, horizon: f64, noise: f64, micro_rate: f64, seed: u64) -> KnownTwinPlan {
+    KnownTwinPlan {
+        pairs,
         spacing: 3.0,
         horizon,
         per_period: 20,
         delta0: 1e-9,
         noise,
         micro_rate,
-        seed: 7,
-    };
+        seed,
+    }
+}
+
+/// The growth law of 64 twin pairs of `flow`, followed for `horizon` periods.
+fn read(flow: &Flow, horizon: f64, noise: f64) -> Reading {
+    let plan = plan(64, horizon, noise, 0.0, 7);
     let (curves, dt) = twin_separations(flow, &plan);
     read_curves(&curves, dt, plan.per_period)
 }
@@ -314,19 +317,9 @@ proptest::proptest! {
 #[test]
 fn slow_microscopic_chaos_is_not_read_as_collective() {
     let noise = 0.02;
-    let plan = |micro_rate: f64, seed: u64, horizon: f64| KnownTwinPlan {
-        pairs: 32,
-        spacing: 3.0,
-        horizon,
-        per_period: 20,
-        delta0: 1e-9,
-        noise,
-        micro_rate,
-        seed,
-    };
     let ensemble = |flow: &Flow, horizon: f64, rates: [f64; 2]| -> (Vec<Vec<f64>>, f64) {
-        let (mut a, dt) = twin_separations(flow, &plan(rates[0], 7, horizon));
-        let (b, _) = twin_separations(flow, &plan(rates[1], 8, horizon));
+        let (mut a, dt) = twin_separations(flow, &plan(32, horizon, noise, rates[0], 7));
+        let (b, _) = twin_separations(flow, &plan(32, horizon, noise, rates[1], 8));
         a.extend(b);
         (a, dt)
     };
