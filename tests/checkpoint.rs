@@ -6,12 +6,12 @@
 //! lost, a checkpoint half-written when the process died.
 
 mod support;
+use support::{pdamp, succeeds};
 
 use pdamp::io::checkpoint::CheckpointError;
 use pdamp::study::error::Error;
 use pdamp::study::run::{resume, run, RunOptions};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
 fn temp(name: &str) -> PathBuf {
@@ -163,7 +163,6 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
             .replace("output_interval_s = 2.5e-4", "output_interval_s = 1e-4"),
     )
     .unwrap();
-    let pdamp = || Command::new(env!("CARGO_BIN_EXE_pdamp"));
     let args = |out: &str| {
         let mut c = pdamp();
         c.args([
@@ -202,16 +201,7 @@ fn a_run_killed_with_sigkill_resumes_bit_identically() {
     );
     let summary = std::fs::read_to_string(d.join("killed/summary.json")).unwrap();
     assert!(summary.contains("\"complete\": false"), "{summary}");
-    let out = pdamp()
-        .args(["run", "--resume"])
-        .arg(d.join("killed"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeds(pdamp().args(["run", "--resume"]).arg(d.join("killed")));
     let a = std::fs::read(d.join("whole/series.csv")).unwrap();
     let b = std::fs::read(d.join("killed/series.csv")).unwrap();
     assert!(a == b, "the series resumed after SIGKILL differs");

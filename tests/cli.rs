@@ -3,12 +3,11 @@
 //! Catches: unwraps on user input, a guard that writes garbage instead of stopping, a summary
 //! that claims completion after a blow-up.
 
+mod support;
+use support::{pdamp, succeeds};
+
 use std::path::PathBuf;
 use std::process::Command;
-
-fn pdamp() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pdamp"))
-}
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("pdamp-cli-{}-{name}", std::process::id()));
@@ -141,16 +140,11 @@ fn analyze_reads_a_column_and_reports_json() {
         .status()
         .unwrap()
         .success());
-    let out = pdamp()
-        .args(["analyze", "mutual"])
-        .arg(&data)
-        .args(["-c", "x", "-D", "40", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        pdamp()
+            .args(["analyze", "mutual"])
+            .arg(&data)
+            .args(["-c", "x", "-D", "40", "--json"]),
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let tau = v["first_minimum"].as_u64().unwrap();
@@ -447,24 +441,19 @@ fn verify_driven_uses_the_committed_chart() {
 fn the_cheap_models_run_from_run_and_sweep() {
     let d = temp("models");
     let scene_path = small_scene_file(&d, 30);
-    let out = pdamp()
-        .args([
-            "run",
-            scene_path.to_str().unwrap(),
-            "--model",
-            "lumped",
-            "--freq",
-            "10",
-            "--json",
-        ])
-        .arg("--out")
-        .arg(d.join("lumped"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        pdamp()
+            .args([
+                "run",
+                scene_path.to_str().unwrap(),
+                "--model",
+                "lumped",
+                "--freq",
+                "10",
+                "--json",
+            ])
+            .arg("--out")
+            .arg(d.join("lumped")),
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let mut scene = pdamp::scene::Scene::load(&scene_path).unwrap();
@@ -476,27 +465,22 @@ fn the_cheap_models_run_from_run_and_sweep() {
     );
     assert_eq!(v["x_first_harmonic_m"].as_f64().unwrap(), want);
     assert!(d.join("lumped/model.csv").exists());
-    let out = pdamp()
-        .args([
-            "sweep",
-            scene_path.to_str().unwrap(),
-            "--model",
-            "impact",
-            "--freqs",
-            "5,20",
-            "--duration",
-            "1",
-        ])
-        .arg("--out")
-        .arg(d.join("impact"))
-        .arg("--cache")
-        .arg(d.join("cache"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        pdamp()
+            .args([
+                "sweep",
+                scene_path.to_str().unwrap(),
+                "--model",
+                "impact",
+                "--freqs",
+                "5,20",
+                "--duration",
+                "1",
+            ])
+            .arg("--out")
+            .arg(d.join("impact"))
+            .arg("--cache")
+            .arg(d.join("cache")),
     );
     let csv = std::fs::read_to_string(d.join("impact/sweep-impact.csv")).unwrap();
     let rows: Vec<&str> = csv

@@ -12,6 +12,9 @@
 //! Needs the Debian packages slurm-wlm and munge (`.ci/run` installs them and sets
 //! PDAMP_REQUIRE_SLURM=1, which turns their absence into a failure instead of a skip).
 
+mod support;
+use support::{pdamp, succeeds};
+
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -215,7 +218,6 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
             .replace("settle_min_s = 0.25", "settle_min_s = 0.1"),
     )
     .unwrap();
-    let pdamp = || Command::new(env!("CARGO_BIN_EXE_pdamp"));
     let common = [
         "--freqs",
         "9,14.5,21",
@@ -226,20 +228,15 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
     ];
 
     let local = d.join("local");
-    let out = pdamp()
-        .arg("sweep")
-        .arg(&scene)
-        .args(common)
-        .arg("--out")
-        .arg(&local)
-        .arg("--cache")
-        .arg(d.join("local-cache"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        pdamp()
+            .arg("sweep")
+            .arg(&scene)
+            .args(common)
+            .arg("--out")
+            .arg(&local)
+            .arg("--cache")
+            .arg(d.join("local-cache")),
     );
 
     let cluster = Cluster::start(&d.join("slurm"));
@@ -250,19 +247,14 @@ fn a_slurm_job_array_gives_the_local_sweep_bit_for_bit() {
         std::path::Path::new(&std::env::var("HOME").unwrap_or("/root".into())).join("pdamp-pwned");
     let _ = std::fs::remove_file(&pwned);
     let remote = d.join("remote 'q' \"dq\" $(cd;touch pdamp-pwned) 50%A #x");
-    let out = pdamp()
-        .arg("sweep")
-        .arg(&scene)
-        .args(common)
-        .arg("--emit")
-        .arg("slurm")
-        .arg(&remote)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        pdamp()
+            .arg("sweep")
+            .arg(&scene)
+            .args(common)
+            .arg("--emit")
+            .arg("slurm")
+            .arg(&remote),
     );
     let script = remote.join("sweep.slurm");
     cluster.run_array(&script);

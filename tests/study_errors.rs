@@ -114,3 +114,37 @@ fn the_command_line_prints_the_errors_message() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains(&e.to_string()), "{stderr} / {e}");
 }
+
+#[test]
+fn a_refused_scene_is_a_scene_error_naming_its_key_and_in_a_sweep_its_frequency() {
+    use pdamp::scene::SceneError;
+    use pdamp::study::admit::{admit, Checks};
+    let mut scene = pdamp::scene::Scene::paper();
+    scene.excitation.frequency_hz = 1e9;
+    let strict = Checks {
+        duration: true,
+        force: false,
+    };
+    // At its own frequency: the key, no frequency prefix.
+    match admit(&scene, None, strict).unwrap_err() {
+        Error::Scene(SceneError::Invalid { key, .. }) => assert_eq!(key, "excitation.frequency_hz"),
+        e => panic!("expected a scene error, got {e:?}"),
+    }
+    // In a sweep: the first frequency refused, named, with the same kind under it.
+    let e = admit(&scene, Some(&[10.0, 1e9]), strict).unwrap_err();
+    assert!(e.to_string().starts_with("1000000000 Hz: "), "{e}");
+    assert!(
+        matches!(e.root(), Error::Scene(SceneError::Invalid { key, .. }) if *key == "excitation.frequency_hz")
+    );
+    // --force turns each refusal into a warning; the duration check stays a refusal.
+    let forced = Checks {
+        duration: true,
+        force: true,
+    };
+    assert_eq!(admit(&scene, Some(&[10.0, 1e9]), forced).unwrap().len(), 1);
+    scene.run.duration_s = scene.run.dt_s / 2.0;
+    match admit(&scene, None, forced).unwrap_err() {
+        Error::Scene(SceneError::Invalid { key, .. }) => assert_eq!(key, "run.duration_s"),
+        e => panic!("expected the duration refused, got {e:?}"),
+    }
+}

@@ -9,6 +9,9 @@
 //! finished one, a rerun that silently mixes two scenes, frequency lists built by summation,
 //! two processes interleaving rows in one series.csv.
 
+mod support;
+use support::succeeds;
+
 use pdamp::analysis::poincare::SectionVerdict;
 use pdamp::study::error::Error;
 use pdamp::study::sweep::{
@@ -219,17 +222,6 @@ fn another_scene_in_the_same_directory_is_refused() {
 /// Whether two files hold the same bytes.
 fn same_bytes(a: &Path, b: &Path) -> bool {
     std::fs::read(a).unwrap() == std::fs::read(b).unwrap()
-}
-
-/// Run `c`, which must succeed (its stderr is the message if not); its output.
-fn succeeds(c: &mut Command) -> std::process::Output {
-    let out = c.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
 }
 
 /// Two processes' stderr, one after the other.

@@ -7,7 +7,9 @@
 //! verdict rule that moves a committed number or regime without the table and the README
 //! being redone.
 
-use std::process::Command;
+mod support;
+use support::succeeds;
+
 
 #[test]
 fn the_committed_witness_table_is_what_the_command_prints() {
@@ -32,17 +34,12 @@ fn the_committed_witness_table_is_what_the_command_prints() {
         .split_whitespace()
         .collect();
     assert!(options.contains(&"--twins"), "{command}");
-    let out = Command::new(env!("CARGO_BIN_EXE_pdamp"))
-        .arg("witnesses")
-        .args(&runs)
-        .args(&options)
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        support::pdamp()
+            .arg("witnesses")
+            .args(&runs)
+            .args(&options)
+            .current_dir(&dir),
     );
     let printed = String::from_utf8(out.stdout).unwrap();
     let table: Vec<&str> = lines.collect();

@@ -169,10 +169,13 @@ fn a_cloud_or_a_closed_curve_is_not_a_thin_arc() {
     let s: Vec<f64> = (0..N)
         .map(|k| (2.0 * std::f64::consts::PI * (5f64.sqrt() - 1.0) / 2.0 * k as f64).sin())
         .collect();
-    let err = return_map(&c, &s).unwrap_err().to_string();
-    assert!(err.contains("not a thin arc"), "{err}");
-    let err = return_map(&systems::noise(N, 1), &systems::noise(N, 2))
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("not a thin arc"), "{err}");
+    use pdamp::analysis::return_map::ReturnMapError;
+    for (z, v) in [(c, s), (systems::noise(N, 1), systems::noise(N, 2))] {
+        let err = return_map(&z, &v).unwrap_err();
+        assert!(
+            matches!(err, ReturnMapError::NotThinArc { relative_width } if relative_width > 0.05),
+            "{err}"
+        );
+        assert!(err.to_string().contains("not a thin arc"), "{err}");
+    }
 }

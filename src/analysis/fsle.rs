@@ -406,9 +406,10 @@ pub fn growth_law(f: &Fsle, separations: &[Vec<f64>], per_period: usize) -> Read
         range: (ABOVE_FLOOR * floor, TOP_OF_RANGE * last),
         used: vec![],
         fit: None,
-        above_floors: above.clone(),
+        above_floors: above,
     };
-    let f = &above;
+    // Disjoint from the fields set below.
+    let f = &reading.above_floors;
     let growing = still_growing(separations);
     if last < SATURATED_BELOW * scale && !growing {
         reading.range = (f64::NAN, f64::NAN);

@@ -41,6 +41,47 @@ pub const THIN: f64 = 0.05;
 /// Kernel bandwidths tried, as fractions of the arc's length.
 pub const BANDWIDTHS: [f64; 8] = [0.005, 0.01, 0.02, 0.03, 0.05, 0.08, 0.12, 0.2];
 
+/// Why a section has no return map: it is no thin arc (a cloud, a closed curve: a shape, not
+/// a failure, and a witness in itself), or the input could not be read.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReturnMapError {
+    /// The thinnest arc through the section is `relative_width` of its length wide, above
+    /// [`THIN`].
+    NotThinArc { relative_width: f64 },
+    /// The input is not usable (lengths, too few points, a non-finite value, a point).
+    Input(AnalysisError),
+}
+
+impl std::fmt::Display for ReturnMapError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReturnMapError::NotThinArc { relative_width } => write!(
+                f,
+                "return map: the section is not a thin arc (RMS width {relative_width:.3} of its \
+                 length, {THIN} allowed)"
+            ),
+            ReturnMapError::Input(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for ReturnMapError {}
+
+impl From<AnalysisError> for ReturnMapError {
+    fn from(e: AnalysisError) -> ReturnMapError {
+        ReturnMapError::Input(e)
+    }
+}
+
+impl From<ReturnMapError> for AnalysisError {
+    fn from(e: ReturnMapError) -> AnalysisError {
+        match e {
+            ReturnMapError::Input(e) => e,
+            e @ ReturnMapError::NotThinArc { .. } => AnalysisError::Degenerate(e.to_string()),
+        }
+    }
+}
+
 /// The return map of a thin arc.
 #[derive(Clone, PartialEq)]
 pub struct ReturnMap {
@@ -186,24 +227,26 @@ fn arc(a: &[f64], b: &[f64], theta: f64) -> (Vec<f64>, f64, f64) {
 }
 
 /// The return map of the section points (z, v) (see the module's doc).
-pub fn return_map(z: &[f64], v: &[f64]) -> Result<ReturnMap, AnalysisError> {
+pub fn return_map(z: &[f64], v: &[f64]) -> Result<ReturnMap, ReturnMapError> {
     let n = z.len();
     if v.len() != n {
         return Err(AnalysisError::Input(format!(
             "return map: {} z values and {} v values",
             n,
             v.len()
-        )));
+        ))
+        .into());
     }
     if n < 100 {
         return Err(AnalysisError::TooShort {
             needed: 100,
             got: n,
             what: "section points for a return map".into(),
-        });
+        }
+        .into());
     }
     if let Some(x) = z.iter().chain(v).find(|x| !x.is_finite()) {
-        return Err(AnalysisError::Input(format!("a value is {x}")));
+        return Err(AnalysisError::Input(format!("a value is {x}")).into());
     }
     let stats = |x: &[f64]| {
         let m = x.iter().sum::<f64>() / n as f64;
@@ -216,7 +259,8 @@ pub fn return_map(z: &[f64], v: &[f64]) -> Result<ReturnMap, AnalysisError> {
     if super::is_constant(z) {
         return Err(AnalysisError::Degenerate(
             "return map: the section is a point (z constant to 1e-9)".into(),
-        ));
+        )
+        .into());
     }
     // A section with no spread in v (or in z) is a segment along the other axis.
     let sv = if super::is_constant(v) { 1.0 } else { sv };
@@ -234,11 +278,9 @@ pub fn return_map(z: &[f64], v: &[f64]) -> Result<ReturnMap, AnalysisError> {
         }
     }
     if !(length > 0.0) || width > THIN * length {
-        return Err(AnalysisError::Degenerate(format!(
-            "return map: the section is not a thin arc (RMS width {:.3} of its length, {THIN} \
-             allowed)",
-            width / length.max(f64::MIN_POSITIVE)
-        )));
+        return Err(ReturnMapError::NotThinArc {
+            relative_width: width / length.max(f64::MIN_POSITIVE),
+        });
     }
     let (x, y) = (&s_of[..n - 1], &s_of[1..]);
     let (_, s_sd) = stats(&s_of);

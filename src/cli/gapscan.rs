@@ -54,12 +54,14 @@ pub fn main(a: Args) -> Result<i32, String> {
         scene.run.dt_s = dt;
     }
     scene.excitation.frequency_hz = a.freq;
-    scene
-        .validate()
-        .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    crate::dem::stability::check_duration(&scene).map_err(|e| e.to_string())?;
-    crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
-    crate::dem::stability::check_forcing(&scene).map_err(|e| e.to_string())?;
+    super::admit(
+        &scene,
+        None,
+        crate::study::admit::Checks {
+            duration: true,
+            force: false,
+        },
+    )?;
     let heights = crate::study::gapscan::parse_heights(&a.lz)?;
     let transient = a.transient.unwrap_or(scene.run.duration_s / 3.0);
     crate::analysis::response::check_window(

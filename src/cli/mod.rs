@@ -140,6 +140,22 @@ pub(crate) fn load_scene(path: Option<&Path>) -> Result<crate::scene::Scene, Str
     }
 }
 
+/// The scene after the command line's overrides: valid, and admitted by
+/// [`crate::study::admit`] (a warning for each check `--force` overrode).
+pub(crate) fn admit(
+    scene: &crate::scene::Scene,
+    sweep_hz: Option<&[f64]>,
+    checks: crate::study::admit::Checks,
+) -> Result<(), String> {
+    scene
+        .validate()
+        .map_err(|e| format!("{e} (after command-line overrides)"))?;
+    for e in crate::study::admit::admit(scene, sweep_hz, checks)? {
+        eprintln!("pdamp: warning (--force): {e}");
+    }
+    Ok(())
+}
+
 pub(crate) fn scene_label(path: Option<&PathBuf>) -> String {
     path.map(|p| p.display().to_string())
         .unwrap_or_else(|| "scenes/paper.toml (bundled)".into())

@@ -1,5 +1,4 @@
 use crate::dem::prepare;
-use crate::dem::stability;
 use crate::io::cache;
 use crate::models::Model;
 use crate::study;
@@ -101,21 +100,14 @@ pub fn main(a: Args) -> Result<i32, String> {
     if let Some(e) = a.engine {
         scene.run.engine = e;
     }
-    scene
-        .validate()
-        .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    stability::check_duration(&scene).map_err(|e| e.to_string())?;
-    for check in [
-        |s: &crate::scene::Scene| stability::check_time_step(s).map(|_| ()),
-        stability::check_forcing,
-    ] {
-        if let Err(e) = check(&scene) {
-            if !a.force {
-                return Err(e.to_string());
-            }
-            eprintln!("pdamp: warning (--force): {e}");
-        }
-    }
+    super::admit(
+        &scene,
+        None,
+        crate::study::admit::Checks {
+            duration: true,
+            force: a.force,
+        },
+    )?;
     let out = a.out.unwrap_or_else(|| {
         PathBuf::from(format!("pdamp-out/run-{}Hz", scene.excitation.frequency_hz))
     });

@@ -110,25 +110,14 @@ pub fn main(a: Args) -> Result<i32, String> {
     }
     let freqs = sweep::parse_frequencies(&a.freqs)?;
     scene.excitation.frequency_hz = freqs[0];
-    scene
-        .validate()
-        .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    crate::dem::stability::check_duration(&scene).map_err(|e| e.to_string())?;
-    // Each frequency: the impact speed, and so the time-step bound, peaks at resonance.
-    for &f in &freqs {
-        let mut at = scene.clone();
-        at.excitation.frequency_hz = f;
-        let checks = [
-            crate::dem::stability::check_time_step(&at).map(|_| ()),
-            crate::dem::stability::check_forcing(&at),
-        ];
-        for e in checks.into_iter().filter_map(Result::err) {
-            if !a.force {
-                return Err(format!("{f} Hz: {e}"));
-            }
-            eprintln!("pdamp: warning (--force): {f} Hz: {e}");
-        }
-    }
+    super::admit(
+        &scene,
+        Some(&freqs),
+        crate::study::admit::Checks {
+            duration: true,
+            force: a.force,
+        },
+    )?;
     if let Some(s) = a.checkpoint_every {
         if !(s.is_finite() && s > 0.0) {
             return Err(format!(

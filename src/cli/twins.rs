@@ -145,13 +145,14 @@ fn one(a: &Args, freq: f64, out: &std::path::Path) -> Result<f64, String> {
     scene.excitation.frequency_hz = freq;
     scene.run.dt_s = a.dt;
     scene.run.engine = a.engine;
-    scene
-        .validate()
-        .map_err(|e| format!("{e} (after command-line overrides)"))?;
-    if !a.force {
-        crate::dem::stability::check_time_step(&scene).map_err(|e| e.to_string())?;
-        crate::dem::stability::check_forcing(&scene).map_err(|e| e.to_string())?;
-    }
+    super::admit(
+        &scene,
+        None,
+        crate::study::admit::Checks {
+            duration: false,
+            force: a.force,
+        },
+    )?;
     let plan = TwinPlan {
         transient_s: a.transient,
         pairs: a.pairs,

@@ -80,7 +80,9 @@ pub fn main(a: Args) -> Result<i32, String> {
                 "{:+.2}/{:+.2}, {:.2}",
                 r.exponent_data, r.exponent_iterated, r.cv_error
             ),
-            Err(e) if e.to_string().contains("not a thin arc") => "not a thin arc".into(),
+            Err(crate::analysis::return_map::ReturnMapError::NotThinArc { .. }) => {
+                "not a thin arc".into()
+            }
             Err(_) => "—".into(),
         };
         println!(

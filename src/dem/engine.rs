@@ -198,9 +198,31 @@ impl Params {
         }
     }
 
+    /// The energies of the whole state, J: each grain's (speed², spin², z) in m²/s², 1/s², m,
+    /// summed in the order given (so each engine keeps its bits), the contacts' stored elastic
+    /// energy, and the primary system's at box state (z, ż) and time t.
+    pub fn energies(
+        &self,
+        grains: impl Iterator<Item = (f64, f64, f64)>,
+        elastic_j: f64,
+        box_z: f64,
+        box_v: f64,
+        t: f64,
+    ) -> Energies {
+        let mut e = Energies::default();
+        for (v2, w2, z) in grains {
+            e.kinetic_translational_j += 0.5 * self.mass * v2;
+            e.kinetic_rotational_j += 0.5 * self.inertia * w2;
+            e.gravitational_j += self.mass * self.gravity * z;
+        }
+        e.elastic_j = elastic_j;
+        self.add_primary_energies(&mut e, box_z, box_v, t);
+        e
+    }
+
     /// The primary system's kinetic and spring energies at box state (z, ż) and time t, J;
     /// zero unless the box is coupled (SPEC §2).
-    pub fn add_primary_energies(&self, e: &mut Energies, z: f64, z_dot: f64, t: f64) {
+    fn add_primary_energies(&self, e: &mut Energies, z: f64, z_dot: f64, t: f64) {
         if self.motion == Motion::Coupled {
             let (u, _) = self.primary.base(t);
             e.box_kinetic_j = 0.5 * self.primary.mass_kg * z_dot * z_dot;
@@ -324,14 +346,24 @@ pub struct Bed {
 }
 
 impl Bed {
-    /// From the sums of z and ż over `n` grains and their lowest and highest extent.
-    pub fn from_sums(n: usize, z_sum: f64, v_sum: f64, z_low: f64, z_high: f64) -> Bed {
+    /// Of grains of radius `radius_m`, from each grain's (z, ż) in m and m/s, summed in the
+    /// order given (the engines give their own order, so that each keeps its bits).
+    pub fn of(radius_m: f64, grains: impl Iterator<Item = (f64, f64)>) -> Bed {
+        let (mut n, mut z_sum, mut v_sum) = (0usize, 0.0, 0.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (z, v) in grains {
+            n += 1;
+            z_sum += z;
+            v_sum += v;
+            lo = lo.min(z - radius_m);
+            hi = hi.max(z + radius_m);
+        }
         let inv = if n > 0 { 1.0 / n as f64 } else { f64::NAN };
         Bed {
             z_com: z_sum * inv,
             v_com: v_sum * inv,
-            z_low: if n > 0 { z_low } else { f64::NAN },
-            z_high: if n > 0 { z_high } else { f64::NAN },
+            z_low: if n > 0 { lo } else { f64::NAN },
+            z_high: if n > 0 { hi } else { f64::NAN },
         }
     }
 }

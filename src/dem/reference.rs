@@ -550,17 +550,13 @@ impl DemEngine for ReferenceEngine {
     }
 
     fn energies(&self) -> Energies {
-        let p = &self.params;
         let s = &self.state;
-        let mut e = Energies::default();
-        for i in 0..s.positions.len() {
-            e.kinetic_translational_j += 0.5 * p.mass * s.velocities[i].norm_squared();
-            e.kinetic_rotational_j += 0.5 * p.inertia * s.spins[i].norm_squared();
-            e.gravitational_j += p.mass * p.gravity * s.positions[i].z;
-        }
-        e.elastic_j = self.elastic;
-        p.add_primary_energies(&mut e, s.box_z, s.box_v, self.time());
-        e
+        let grains = (0..s.positions.len()).map(|i| {
+            let (v, w) = (s.velocities[i].norm_squared(), s.spins[i].norm_squared());
+            (v, w, s.positions[i].z)
+        });
+        self.params
+            .energies(grains, self.elastic, s.box_z, s.box_v, self.time())
     }
 
     fn flows(&self) -> &Flows {
@@ -577,17 +573,8 @@ impl DemEngine for ReferenceEngine {
 
     fn bed(&self) -> Bed {
         let s = &self.state;
-        let r = self.params.radius;
-        let n = s.positions.len();
-        let (mut zc, mut vc) = (0.0, 0.0);
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..n {
-            zc += s.positions[i].z;
-            vc += s.velocities[i].z;
-            lo = lo.min(s.positions[i].z - r);
-            hi = hi.max(s.positions[i].z + r);
-        }
-        Bed::from_sums(n, zc, vc, lo, hi)
+        let grains = s.positions.iter().zip(&s.velocities);
+        Bed::of(self.params.radius, grains.map(|(x, v)| (x.z, v.z)))
     }
 
     fn neighbour_builds(&self) -> u64 {

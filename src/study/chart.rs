@@ -359,7 +359,7 @@ fn collision_points(
                         format!("e {tag} {speed} m/s"),
                         format!("contact time {tag} {speed} m/s"),
                     );
-                    match collide(&s, pair, speed, dt) {
+                    let why = match collide(&s, pair, speed, dt) {
                         Ok(c) if c.e.is_finite() && c.contact_time.is_finite() => {
                             points.push(point("collision e", &e_name, v, dt, c.e, want.e, false));
                             points.push(point(
@@ -371,20 +371,15 @@ fn collision_points(
                                 want.contact_time,
                                 true,
                             ));
+                            continue;
                         }
-                        Ok(_) => {
-                            let why = format!("{tag} {speed} m/s: no separation");
-                            points.push(failed("collision e", &e_name, v, dt, &why));
-                            note_failure(v, dt, &why, failure);
-                            break;
-                        }
-                        Err(e) => {
-                            let why = format!("{tag} {speed} m/s: {e}");
-                            points.push(failed("collision e", &e_name, v, dt, &why));
-                            note_failure(v, dt, &why, failure);
-                            break;
-                        }
-                    }
+                        Ok(_) => format!("{tag} {speed} m/s: no separation"),
+                        Err(e) => format!("{tag} {speed} m/s: {e}"),
+                    };
+                    // The first step that fails ends this speed's ladder: coarser fail too.
+                    points.push(failed("collision e", &e_name, v, dt, &why));
+                    note_failure(v, dt, &why, failure);
+                    break;
                 }
             }
         }
@@ -409,23 +404,18 @@ fn drift_points(
         for &dt in dts {
             check(interrupt)?;
             let name = "energy drift, undriven box (1/s)";
-            match drift(&s, &state, dt, plan.drift_s) {
+            let why = match drift(&s, &state, dt, plan.drift_s) {
                 Ok((rate, growth)) if growth <= ENERGY_GROWTH_LIMIT => {
                     points.push(point("energy drift", name, v, dt, rate, 0.0, false));
+                    continue;
                 }
-                Ok((_, growth)) => {
-                    let why = format!("undriven box: energy grew by {:.1} %", 100.0 * growth);
-                    points.push(failed("energy drift", name, v, dt, &why));
-                    note_failure(v, dt, &why, failure);
-                    break;
-                }
-                Err(e) => {
-                    let why = format!("undriven box: {e}");
-                    points.push(failed("energy drift", name, v, dt, &why));
-                    note_failure(v, dt, &why, failure);
-                    break;
-                }
-            }
+                Ok((_, growth)) => format!("undriven box: energy grew by {:.1} %", 100.0 * growth),
+                Err(e) => format!("undriven box: {e}"),
+            };
+            // The first step that fails ends this variant's ladder: coarser fail too.
+            points.push(failed("energy drift", name, v, dt, &why));
+            note_failure(v, dt, &why, failure);
+            break;
         }
     }
 

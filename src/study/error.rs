@@ -128,62 +128,26 @@ impl From<Error> for String {
     }
 }
 
-impl From<SceneError> for Error {
-    fn from(e: SceneError) -> Error {
-        Error::Scene(e)
-    }
+/// Each module's error as its kind of [`Error`], for `?`.
+macro_rules! kinds {
+    ($($source:ty => $kind:ident),* $(,)?) => {
+        $(impl From<$source> for Error {
+            fn from(e: $source) -> Error {
+                Error::$kind(e)
+            }
+        })*
+    };
 }
 
-impl From<RecordError> for Error {
-    fn from(e: RecordError) -> Error {
-        Error::Record(e)
-    }
-}
-
-impl From<CheckpointError> for Error {
-    fn from(e: CheckpointError) -> Error {
-        Error::Checkpoint(e)
-    }
-}
-
-impl From<AnalysisError> for Error {
-    fn from(e: AnalysisError) -> Error {
-        Error::Analysis(e)
-    }
-}
-
-impl From<StepError> for Error {
-    fn from(e: StepError) -> Error {
-        Error::Step(e)
-    }
-}
-
-impl From<SettleError> for Error {
-    fn from(e: SettleError) -> Error {
-        Error::Settle(e)
-    }
-}
-
-impl From<ResumeError> for Error {
-    fn from(e: ResumeError) -> Error {
-        Error::Resume(e)
-    }
-}
-
-impl From<FileError> for Error {
-    fn from(e: FileError) -> Error {
-        Error::File(e)
-    }
-}
-
-impl From<PlotError> for Error {
-    fn from(e: PlotError) -> Error {
-        Error::Plot(e)
-    }
-}
-
-impl From<ModelError> for Error {
-    fn from(e: ModelError) -> Error {
-        Error::Model(e)
-    }
+kinds! {
+    SceneError => Scene,
+    RecordError => Record,
+    CheckpointError => Checkpoint,
+    AnalysisError => Analysis,
+    StepError => Step,
+    SettleError => Settle,
+    ResumeError => Resume,
+    FileError => File,
+    PlotError => Plot,
+    ModelError => Model,
 }

@@ -20,6 +20,7 @@
 //! assert!(matches!(e, pdamp::study::error::Error::Option { ref option, .. } if option == "--freqs"));
 //! ```
 
+pub mod admit;
 pub mod analyze;
 pub mod auto;
 pub mod bed;

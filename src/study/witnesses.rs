@@ -8,7 +8,7 @@
 
 use crate::analysis::correlation::{local_slopes, plateau, Plateau};
 use crate::analysis::predictability::error_curve;
-use crate::analysis::return_map::{return_map, ReturnMap};
+use crate::analysis::return_map::{return_map, ReturnMap, ReturnMapError};
 use crate::analysis::surrogate::{surrogate_test, SurrogateResult, SurrogateTest};
 use crate::analysis::zero_one::zero_one_k;
 use crate::analysis::AnalysisError;
@@ -42,7 +42,7 @@ pub struct Witnesses {
     /// The prediction error e(h) of the section at h = 1..=[`HORIZONS`] periods.
     pub prediction: Result<Vec<f64>, AnalysisError>,
     /// The return map along the section (z_com, v_com), where it is a thin arc.
-    pub return_map: Result<ReturnMap, AnalysisError>,
+    pub return_map: Result<ReturnMap, ReturnMapError>,
 }
 
 /// The stroboscopic z_com of the record in `dir`, from `transient_s` on.

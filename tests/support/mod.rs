@@ -1,4 +1,5 @@
-//! Shared test support: scene builders and the proptest configuration. The independent
+//! Shared test support: scene builders, the proptest configuration, and running the `pdamp`
+//! binary. The independent
 //! contact reference is in the library, `pdamp::accuracy::ode`, shared with the chart.
 #![allow(dead_code)]
 
@@ -48,4 +49,20 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
         rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_da3b),
         ..Default::default()
     }
+}
+
+/// The `pdamp` binary this test crate was built with, as a command to add arguments to.
+pub fn pdamp() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_pdamp"))
+}
+
+/// Run `c`, which must succeed (its stderr is the message if not); its output.
+pub fn succeeds(c: &mut std::process::Command) -> std::process::Output {
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
 }

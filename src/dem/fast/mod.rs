@@ -925,17 +925,13 @@ impl DemEngine for FastEngine {
     }
 
     fn energies(&self) -> Energies {
-        let p = &self.params;
-        let mut e = Energies::default();
-        for k in 0..self.id.len() {
+        let grains = (0..self.id.len()).map(|k| {
             let [_, _, P4(v), P4(w)] = self.completed(k);
-            e.kinetic_translational_j += 0.5 * p.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            e.kinetic_rotational_j += 0.5 * p.inertia * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-            e.gravitational_j += p.mass * p.gravity * self.x.0[k].0[2];
-        }
-        e.elastic_j = self.elastic;
-        p.add_primary_energies(&mut e, self.box_z, self.box_v, self.time());
-        e
+            let squared = |a: [f64; 4]| a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+            (squared(v), squared(w), self.x.0[k].0[2])
+        });
+        self.params
+            .energies(grains, self.elastic, self.box_z, self.box_v, self.time())
     }
 
     fn flows(&self) -> &Flows {
@@ -951,17 +947,8 @@ impl DemEngine for FastEngine {
     }
 
     fn bed(&self) -> Bed {
-        let r = self.params.radius;
-        let (mut zc, mut vc) = (0.0, 0.0);
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (k, x) in self.x.0.iter().enumerate() {
-            let z = x.0[2];
-            zc += z;
-            vc += self.completed(k)[2].0[2];
-            lo = lo.min(z - r);
-            hi = hi.max(z + r);
-        }
-        Bed::from_sums(self.id.len(), zc, vc, lo, hi)
+        let grains = (0..self.id.len()).map(|k| (self.x.0[k].0[2], self.completed(k)[2].0[2]));
+        Bed::of(self.params.radius, grains)
     }
 
     fn neighbour_builds(&self) -> u64 {
