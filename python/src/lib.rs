@@ -1,0 +1,642 @@
+//! `pdamp._native`: the pdamp crate seen from Python (issue 38). A thin layer: it turns numpy
+//! arrays into slices (no copy; a clear `TypeError` or `ValueError` naming the argument when
+//! they are not contiguous 1-D float64 arrays of finite values), calls the functions the
+//! command line calls (`pdamp::study::analyze`, `pdamp::study::run`), and turns the library's
+//! typed errors into the exception classes of `pdamp/_errors.py`. Long calls release the GIL
+//! and answer Ctrl-C. The public API, its docstrings and its defaults are in `pdamp/__init__.py`.
+
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+use pdamp::analysis::AnalysisError;
+use pdamp::scene::{Scene, SceneError};
+use pdamp::study::analyze::{self, Report};
+use pdamp::study::error::Error;
+
+/// An exception of `pdamp._errors` (`class_name`) with `message`, and `attrs` set on it (the
+/// key, option, path, … the message names).
+fn exception(py: Python<'_>, class_name: &str, message: &str, attrs: &[(&str, PyObject)]) -> PyErr {
+    let made = (|| -> PyResult<PyErr> {
+        let class = py.import("pdamp._errors")?.getattr(class_name)?;
+        let e = class.call1((message,))?;
+        for (k, v) in attrs {
+            e.setattr(*k, v)?;
+        }
+        Ok(PyErr::from_value(e))
+    })();
+    made.unwrap_or_else(|e| e)
+}
+
+/// "line L, column C" in a TOML parser's message, when it names one.
+fn line_column(message: &str) -> Option<(usize, usize)> {
+    let at = message.find("line ")?;
+    let rest = &message[at + 5..];
+    let (line, rest) = rest.split_once(", column ")?;
+    let column: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+    Some((line.trim().parse().ok()?, column.parse().ok()?))
+}
+
+fn scene_error(py: Python<'_>, e: &SceneError) -> PyErr {
+    scene_error_saying(py, e, &e.to_string())
+}
+
+/// `e` as a `SceneError` whose message is `message` (`e`'s, or `e`'s in a context).
+fn scene_error_saying(py: Python<'_>, e: &SceneError, message: &str) -> PyErr {
+    let mut attrs: Vec<(&str, PyObject)> = Vec::new();
+    match e {
+        SceneError::Invalid { key, value, .. } => {
+            attrs.push(("key", key.into_pyobject(py).unwrap().into_any().unbind()));
+            attrs.push((
+                "value",
+                value.clone().into_pyobject(py).unwrap().into_any().unbind(),
+            ));
+        }
+        SceneError::Parse { message } => {
+            if let Some((l, c)) = line_column(message) {
+                attrs.push(("line", l.into_pyobject(py).unwrap().into_any().unbind()));
+                attrs.push(("column", c.into_pyobject(py).unwrap().into_any().unbind()));
+            }
+        }
+        SceneError::Io { path, .. } => {
+            attrs.push((
+                "path",
+                path.clone().into_pyobject(py).unwrap().into_any().unbind(),
+            ));
+        }
+    }
+    exception(py, "SceneError", message, &attrs)
+}
+
+fn analysis_error(py: Python<'_>, e: &AnalysisError) -> PyErr {
+    analysis_error_saying(py, e, &e.to_string())
+}
+
+fn analysis_error_saying(py: Python<'_>, e: &AnalysisError, message: &str) -> PyErr {
+    let mut attrs: Vec<(&str, PyObject)> = Vec::new();
+    if let AnalysisError::TooShort { needed, got, .. } = e {
+        attrs.push(("needed", needed.into_pyobject(py).unwrap().into_any().unbind()));
+        attrs.push(("got", got.into_pyobject(py).unwrap().into_any().unbind()));
+    }
+    exception(py, "AnalysisError", message, &attrs)
+}
+
+/// A study's error as the exception of its kind; the message is the one `pdamp` prints.
+fn study_error(py: Python<'_>, e: &Error) -> PyErr {
+    let message = e.to_string();
+    let obj = |s: String| s.into_pyobject(py).unwrap().into_any().unbind();
+    match e.root() {
+        Error::Scene(s) => scene_error_saying(py, s, &message),
+        Error::Analysis(a) => analysis_error_saying(py, a, &message),
+        Error::Option { option, .. } => {
+            exception(py, "OptionError", &message, &[("option", obj(option.clone()))])
+        }
+        Error::File(f) => {
+            let path = match f {
+                pdamp::io::FileError::Io { path, .. } => path,
+                pdamp::io::FileError::Malformed { path, .. } => path,
+            };
+            exception(
+                py,
+                "FileError",
+                &message,
+                &[("path", obj(path.display().to_string()))],
+            )
+        }
+        Error::Interrupted(_) => exception(py, "Interrupted", &message, &[]),
+        root => {
+            let kind = match root {
+                Error::Record(_) => "record",
+                Error::Checkpoint(_) => "checkpoint",
+                Error::Step(_) => "step",
+                Error::Settle(_) => "settle",
+                Error::Resume(_) => "resume",
+                Error::Model(_) => "model",
+                Error::Plot(_) => "plot",
+                Error::Unavailable(_) => "unavailable",
+                Error::Stopped(_) => "stopped",
+                Error::Bug(_) => "bug",
+                _ => "other",
+            };
+            exception(py, "RunError", &message, &[("kind", obj(kind.into()))])
+        }
+    }
+}
+
+/// `x` as a read-only view of a contiguous 1-D float64 array of finite values, or the
+/// exception that says what it is instead, naming the argument `name`.
+fn series<'py>(
+    name: &str,
+    x: &Bound<'py, PyAny>,
+) -> PyResult<numpy::PyReadonlyArray1<'py, f64>> {
+    if let Ok(a) = x.downcast::<PyArray1<f64>>() {
+        let view = a.readonly();
+        let Ok(values) = view.as_slice() else {
+            return Err(PyValueError::new_err(format!(
+                "{name}: the array is not contiguous (a strided view such as x[::2]); pass \
+                 numpy.ascontiguousarray({name})"
+            )));
+        };
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "{name}[{k}] is {}: every value must be finite",
+                values[k]
+            )));
+        }
+        return Ok(view);
+    }
+    if let Ok(u) = x.downcast::<PyUntypedArray>() {
+        if u.ndim() != 1 {
+            return Err(PyValueError::new_err(format!(
+                "{name}: a 1-D array is needed, got one of shape {:?}",
+                u.shape()
+            )));
+        }
+        return Err(PyTypeError::new_err(format!(
+            "{name}: a float64 array is needed, got dtype {}; convert with \
+             numpy.asarray({name}, dtype=float)",
+            u.dtype()
+        )));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{name}: a 1-D numpy float64 array is needed, got {}",
+        x.get_type().name()?
+    )))
+}
+
+/// A report as (summary text, JSON text, table text), as `pdamp analyze` prints, `--json`
+/// prints and `--csv` writes them.
+fn report(py: Python<'_>, r: Result<Report, AnalysisError>) -> PyResult<(String, String, String)> {
+    match r {
+        Ok(r) => Ok((
+            r.human,
+            serde_json::to_string(&r.json).expect("a report serialises"),
+            r.table,
+        )),
+        Err(e) => Err(analysis_error(py, &e)),
+    }
+}
+
+fn threads(n: Option<usize>) -> usize {
+    n.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+#[pyfunction]
+#[pyo3(signature = (x, name, dt, window, freq, min_peak))]
+fn spectrum(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    dt: f64,
+    window: &str,
+    freq: Option<f64>,
+    min_peak: f64,
+) -> PyResult<(String, String, String)> {
+    let x = series("x", x)?;
+    let w = match window {
+        "hann" => pdamp::analysis::spectrum::Window::Hann,
+        "rectangular" => pdamp::analysis::spectrum::Window::Rectangular,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "window: {other:?} is not one of \"hann\", \"rectangular\""
+            )))
+        }
+    };
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analyze::spectrum(x, name, dt, w, freq, min_peak));
+    report(py, r)
+}
+
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (t, z, v, name, freq, t0, tol))]
+fn poincare(
+    py: Python<'_>,
+    t: &Bound<'_, PyAny>,
+    z: &Bound<'_, PyAny>,
+    v: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    freq: f64,
+    t0: f64,
+    tol: f64,
+) -> PyResult<(String, String, String)> {
+    let (t, z) = (series("t", t)?, series("z", z)?);
+    let v = v.map(|v| series("v", v)).transpose()?;
+    let (t, z) = (t.as_slice()?, z.as_slice()?);
+    let v = match &v {
+        Some(v) => Some(v.as_slice()?),
+        None => None,
+    };
+    let r = py.allow_threads(|| analyze::poincare(t, z, v, name, freq, t0, tol));
+    report(py, r)
+}
+
+#[pyfunction]
+fn embed(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    dim: usize,
+    delay: usize,
+) -> PyResult<(String, String, String)> {
+    let x = series("x", x)?;
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analyze::embed(x, name, dim, delay));
+    report(py, r)
+}
+
+#[pyfunction]
+fn mutual(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    bins: usize,
+    max_delay: usize,
+) -> PyResult<(String, String, String)> {
+    let x = series("x", x)?;
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analyze::mutual(x, name, bins, max_delay));
+    report(py, r)
+}
+
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (x, name, dim, max_dim, delay, ratio, theiler, dim_ratio, threshold, kennel, threads=None))]
+fn fnn(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    dim: usize,
+    max_dim: usize,
+    delay: usize,
+    ratio: f64,
+    theiler: usize,
+    dim_ratio: f64,
+    threshold: f64,
+    kennel: bool,
+    threads: Option<usize>,
+) -> PyResult<(String, String, String)> {
+    let x = series("x", x)?;
+    let p = pdamp::analysis::fnn::FnnParams {
+        min_dim: dim,
+        max_dim,
+        delay,
+        ratio,
+        theiler,
+        kennel_second: kennel,
+        attractor_ratio: 2.0,
+        dimension_ratio: dim_ratio,
+        threshold,
+        threads: self::threads(threads),
+    };
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analyze::fnn(x, name, &p));
+    report(py, r)
+}
+
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (x, name, dim, max_dim, delay, eps_min, eps_max, eps_count, steps, theiler, reference, dt, threads=None))]
+fn lyapunov(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    dim: usize,
+    max_dim: usize,
+    delay: usize,
+    eps_min: Option<f64>,
+    eps_max: Option<f64>,
+    eps_count: usize,
+    steps: usize,
+    theiler: usize,
+    reference: Option<usize>,
+    dt: Option<f64>,
+    threads: Option<usize>,
+) -> PyResult<(String, String, String)> {
+    let x = series("x", x)?;
+    let p = pdamp::analysis::lyapunov::KantzParams {
+        min_dim: dim,
+        max_dim,
+        delay,
+        eps_min,
+        eps_max,
+        eps_count,
+        steps,
+        theiler,
+        reference_points: reference,
+        threads: self::threads(threads),
+    };
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analyze::lyapunov(x, name, &p, dt));
+    report(py, r)
+}
+
+#[pyfunction]
+fn frf_fit(
+    py: Python<'_>,
+    f: &Bound<'_, PyAny>,
+    x: &Bound<'_, PyAny>,
+    stiffness: f64,
+    base_amplitude: f64,
+    damping: f64,
+    weighting: &str,
+) -> PyResult<(String, String, String)> {
+    let (f, x) = (series("f", f)?, series("x", x)?);
+    let w = match weighting {
+        "relative" => pdamp::analysis::frf::Weighting::Relative,
+        "absolute" => pdamp::analysis::frf::Weighting::Absolute,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "weighting: {other:?} is not one of \"relative\", \"absolute\""
+            )))
+        }
+    };
+    let model = pdamp::analysis::frf::FrfModel {
+        stiffness,
+        base_amplitude,
+        damping,
+    };
+    let (f, x) = (f.as_slice()?, x.as_slice()?);
+    let r = py.allow_threads(|| analyze::frf_fit(f, x, &model, w));
+    report(py, r)
+}
+
+#[pyfunction]
+fn amplitude(
+    py: Python<'_>,
+    t: &Bound<'_, PyAny>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    freq: f64,
+) -> PyResult<(String, String, String)> {
+    let (t, x) = (series("t", t)?, series("x", x)?);
+    let (t, x) = (t.as_slice()?, x.as_slice()?);
+    let r = py.allow_threads(|| analyze::amplitude(t, x, name, freq));
+    report(py, r)
+}
+
+/// The scene of TOML `text`, validated, in pdamp's canonical TOML (every key, as `scene.toml`
+/// in a run's directory has them).
+#[pyfunction]
+fn scene_toml(py: Python<'_>, text: &str) -> PyResult<String> {
+    Scene::from_toml(text)
+        .map(|s| s.to_toml())
+        .map_err(|e| scene_error(py, &e))
+}
+
+/// The scene of TOML `text` with the sections of `overrides_json` (a JSON object of
+/// sections, each an object of keys) merged over it, validated, as canonical TOML. A section
+/// or key the scene does not have is refused by the scene's own parser, with its message.
+#[pyfunction]
+fn scene_with(py: Python<'_>, text: &str, overrides_json: &str) -> PyResult<String> {
+    let parse = |m: String| scene_error(py, &SceneError::Parse { message: m });
+    let mut base: toml::Table = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+    let overrides: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(overrides_json).map_err(|e| parse(e.to_string()))?;
+    for (section, keys) in overrides {
+        let serde_json::Value::Object(keys) = keys else {
+            return Err(parse(format!(
+                "section `{section}` must be a dict of keys, got {keys}"
+            )));
+        };
+        let entry = base
+            .entry(section.clone())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let Some(table) = entry.as_table_mut() else {
+            return Err(parse(format!("`{section}` is not a section")));
+        };
+        for (key, value) in keys {
+            let v: toml::Value = serde_json::from_value(value.clone()).map_err(|_| {
+                parse(format!("{section}.{key}: {value} is not a TOML value"))
+            })?;
+            table.insert(key, v);
+        }
+    }
+    let merged = toml::to_string(&base).map_err(|e| parse(e.to_string()))?;
+    scene_toml(py, &merged)
+}
+
+/// The scene of TOML `text` as JSON (sections of keys), for `Scene.to_dict`.
+#[pyfunction]
+fn scene_json(py: Python<'_>, text: &str) -> PyResult<String> {
+    let t: toml::Table = toml::from_str(text)
+        .map_err(|e| scene_error(py, &SceneError::Parse { message: e.to_string() }))?;
+    Ok(serde_json::to_string(&t).expect("a TOML table serialises"))
+}
+
+/// The settled-bed cache directory the command line uses: $PDAMP_CACHE or .pdamp-cache.
+#[pyfunction]
+fn default_cache() -> PathBuf {
+    pdamp::io::cache::default_dir()
+}
+
+/// The bundled paper scene's TOML, with its comments.
+#[pyfunction]
+fn paper_scene() -> &'static str {
+    pdamp::scene::PAPER_SCENE
+}
+
+/// The columns of a CSV file pdamp wrote (`series.csv`, a record's files): the header and
+/// each column as a float64 array, parsed by the same reader as `pdamp analyze`.
+#[pyfunction]
+fn read_columns<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>)> {
+    let file_error = |what: String| {
+        exception(
+            py,
+            "FileError",
+            &format!("{}: {what}", path.display()),
+            &[(
+                "path",
+                path.display()
+                    .to_string()
+                    .into_pyobject(py)
+                    .unwrap()
+                    .into_any()
+                    .unbind(),
+            )],
+        )
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| file_error(format!("cannot read: {e}")))?;
+    let table = pdamp::io::series::Table::parse(&text).map_err(|e| file_error(e.to_string()))?;
+    let header = table
+        .header
+        .clone()
+        .ok_or_else(|| file_error("no header line".into()))?;
+    let mut columns = Vec::with_capacity(header.len());
+    for name in &header {
+        let c = table
+            .column(&pdamp::io::series::Column::Name(name.clone()))
+            .map_err(|e| file_error(e.to_string()))?;
+        columns.push(PyArray1::from_vec(py, c));
+    }
+    Ok((header, columns))
+}
+
+/// Sleep between the checks of a long call for Ctrl-C and progress, s.
+const POLL_S: f64 = 0.05;
+
+/// One run, as `pdamp run` makes it: the scene of `scene_text` with the overrides, admitted
+/// (the same refusals; with `force` a warning each), its bed settled (from `cache` when it
+/// holds it), run into `out`. The GIL is released; every `POLL_S` the main thread checks for
+/// Ctrl-C (then the run stops, flushes what it wrote, and KeyboardInterrupt is raised) and
+/// calls `progress(phase, done, total)` when given. Returns the summary as JSON.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scene_text, out, cache, freq=None, duration=None, dt=None, engine=None, force=false, record_only=false, checkpoint_every=None, snapshots=None, progress=None))]
+fn run(
+    py: Python<'_>,
+    scene_text: &str,
+    out: PathBuf,
+    cache: PathBuf,
+    freq: Option<f64>,
+    duration: Option<f64>,
+    dt: Option<f64>,
+    engine: Option<&str>,
+    force: bool,
+    record_only: bool,
+    checkpoint_every: Option<f64>,
+    snapshots: Option<f64>,
+    progress: Option<PyObject>,
+) -> PyResult<String> {
+    let mut scene = Scene::from_toml(scene_text).map_err(|e| scene_error(py, &e))?;
+    if let Some(f) = freq {
+        scene.excitation.frequency_hz = f;
+    }
+    if let Some(d) = duration {
+        scene.run.duration_s = d;
+    }
+    if let Some(d) = dt {
+        scene.run.dt_s = d;
+    }
+    if let Some(e) = engine {
+        scene.run.engine = serde_json::from_value(serde_json::Value::String(e.into())).map_err(
+            |_| {
+                PyValueError::new_err(format!(
+                    "engine: {e:?} is not one of \"reference\", \"fast\""
+                ))
+            },
+        )?;
+    }
+    scene.validate().map_err(|e| scene_error(py, &e))?;
+    if let Some(s) = checkpoint_every {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(study_error(
+                py,
+                &Error::option(
+                    "checkpoint_every",
+                    format!("checkpoint_every must be a positive time in s, got {s}"),
+                ),
+            ));
+        }
+    }
+    let checks = pdamp::study::admit::Checks {
+        duration: true,
+        force,
+    };
+    let overridden =
+        pdamp::study::admit::admit(&scene, None, checks).map_err(|e| study_error(py, &e))?;
+    for w in overridden {
+        let text = std::ffi::CString::new(format!("(force) {w}")).unwrap_or_default();
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let steps = Arc::new(AtomicU64::new(0));
+    let settle_bits = Arc::new(AtomicU64::new(0));
+    let total_steps = (scene.run.duration_s / scene.run.dt_s).round() as u64;
+    let settle_max = scene.prepare.settle_max_s;
+    let worker = {
+        let (interrupt, steps, settle_bits) = (interrupt.clone(), steps.clone(), settle_bits.clone());
+        std::thread::spawn(move || -> Result<pdamp::study::run::RunSummary, Error> {
+            let (bed, report, cached) = pdamp::study::bed::settled(&scene, &cache, |t, _| {
+                settle_bits.store(t.to_bits(), Ordering::Relaxed);
+                !interrupt.load(Ordering::SeqCst)
+            })?;
+            let start = pdamp::dem::prepare::start_state(&scene, &bed);
+            let opts = pdamp::study::run::RunOptions {
+                out_dir: out,
+                snapshot_interval_s: snapshots,
+                show_progress: false,
+                checkpoint_every_s: checkpoint_every,
+                step_counter: Some(steps),
+                record_only,
+            };
+            pdamp::study::run::run(&scene, start, Some((report, cached)), &opts, &interrupt)
+        })
+    };
+    let mut stopped: Option<PyErr> = None;
+    while !worker.is_finished() {
+        py.allow_threads(|| std::thread::sleep(std::time::Duration::from_secs_f64(POLL_S)));
+        if stopped.is_none() {
+            if let Err(e) = py.check_signals() {
+                interrupt.store(true, Ordering::SeqCst);
+                stopped = Some(e);
+            }
+        }
+        if let Some(p) = &progress {
+            let done = steps.load(Ordering::Relaxed);
+            let r = if done == 0 {
+                let t = f64::from_bits(settle_bits.load(Ordering::Relaxed));
+                p.call1(py, ("settling", t.min(settle_max), settle_max))
+            } else {
+                p.call1(py, ("running", done as f64, total_steps as f64))
+            };
+            if let Err(e) = r {
+                // A progress callback that fails stops the run as Ctrl-C does.
+                interrupt.store(true, Ordering::SeqCst);
+                stopped.get_or_insert(e);
+            }
+        }
+    }
+    let result = worker.join();
+    let summary = match result {
+        Ok(Ok(s)) => s,
+        Ok(Err(e)) => return Err(stopped.unwrap_or_else(|| study_error(py, &e))),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            return Err(study_error(py, &Error::Bug(format!("pdamp panicked: {what}"))));
+        }
+    };
+    if let Some(e) = stopped {
+        return Err(e);
+    }
+    Ok(serde_json::to_string(&summary).expect("a summary serialises"))
+}
+
+/// The pdamp crate's version.
+#[pyfunction]
+fn version() -> &'static str {
+    env!("CARGO_PKG_VERSION")
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(poincare, m)?)?;
+    m.add_function(wrap_pyfunction!(embed, m)?)?;
+    m.add_function(wrap_pyfunction!(mutual, m)?)?;
+    m.add_function(wrap_pyfunction!(fnn, m)?)?;
+    m.add_function(wrap_pyfunction!(lyapunov, m)?)?;
+    m.add_function(wrap_pyfunction!(frf_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(amplitude, m)?)?;
+    m.add_function(wrap_pyfunction!(scene_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(scene_with, m)?)?;
+    m.add_function(wrap_pyfunction!(scene_json, m)?)?;
+    m.add_function(wrap_pyfunction!(default_cache, m)?)?;
+    m.add_function(wrap_pyfunction!(read_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,113 @@
+"""Invariant: a run from Python is the run `pdamp run` makes: the same scene and options give
+the same series.csv bytes, and the arrays hold exactly the values written there; Ctrl-C stops
+it with its output kept and its summary saying it is incomplete, as on the command line.
+Catches: an override applied to the wrong key, a different start (bed, cache, engine), a
+series converted through a lossy path, a run that cannot be interrupted or loses its output."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import pdamp
+
+SMALL = {"particles": {"count": 30}}
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    d = tmp_path_factory.mktemp("run")
+    scene = pdamp.Scene(SMALL)
+    (d / "scene.toml").write_text(scene.toml)
+    return d, scene
+
+
+def test_a_run_equals_the_clis_to_the_byte(cli, small):
+    d, scene = small
+    args = ["--freq", "13", "--duration", "0.01", "--engine", "fast"]
+    cli("run", d / "scene.toml", *args, "--out", d / "cli", "--cache", d / "cache")
+    r = pdamp.run(scene, freq=13.0, duration=0.01, engine="fast", out=d / "py",
+                  cache=d / "cache", progress=False)
+    assert r.complete and r.summary["frequency_hz"] == 13.0
+    assert (d / "py" / "series.csv").read_bytes() == (d / "cli" / "series.csv").read_bytes()
+    want = json.loads((d / "cli" / "summary.json").read_text())
+    for key in ["scene_hash", "steps", "simulated_s", "particles", "balance_residual_j"]:
+        assert r.summary[key] == want[key], key
+    # The arrays are the file's values, parsed exactly.
+    lines = (d / "cli" / "series.csv").read_text().splitlines()
+    rows = [l for l in lines if not l.startswith("#")]
+    header = rows[0].split(",")
+    column = header.index("z_com")
+    z = np.array([float(l.split(",")[column]) for l in rows[1:]])
+    assert np.array_equal(r.series["z_com"], z)
+    assert set(r.series) == set(header)
+
+
+def test_the_reference_engine_and_a_dict_scene(cli, small):
+    d, _ = small
+    scene = pdamp.Scene({"particles": {"count": 30}, "excitation": {"frequency_hz": 9.0}})
+    assert scene.to_dict()["excitation"]["frequency_hz"] == 9.0
+    r = pdamp.run(scene, duration=0.005, out=d / "ref", cache=d / "cache", progress=False)
+    assert r.summary["frequency_hz"] == 9.0 and r.complete
+    cli("run", d / "scene.toml", "--freq", "9", "--duration", "0.005", "--out", d / "ref-cli",
+        "--cache", d / "cache")
+    assert (d / "ref" / "series.csv").read_bytes() == (d / "ref-cli" / "series.csv").read_bytes()
+
+
+def test_force_warns_where_the_cli_warns(small):
+    d, scene = small
+    with pytest.warns(UserWarning, match="excitation.frequency_hz"):
+        r = pdamp.run(scene, freq=1e6, duration=2e-6, force=True, out=d / "forced",
+                      cache=d / "cache", progress=False)
+    assert r.summary["steps"] > 0
+
+
+def test_progress_is_called_and_a_failing_callback_stops_the_run(small):
+    d, scene = small
+    seen = []
+    pdamp.run(scene, freq=13.0, duration=0.02, engine="fast", out=d / "p", cache=d / "cache",
+              progress=lambda phase, done, total: seen.append((phase, done, total)))
+    assert seen and all(phase in ("settling", "running") for phase, _, _ in seen)
+
+    def fail(phase, done, total):
+        raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        pdamp.run(scene, freq=13.0, duration=2.0, engine="fast", out=d / "f",
+                  cache=d / "cache", progress=fail)
+    summary = json.loads((d / "f" / "summary.json").read_text())
+    assert summary["complete"] is False
+
+
+def test_ctrl_c_stops_a_run_and_keeps_what_it_wrote(small, tmp_path):
+    d, _ = small
+    out = tmp_path / "interrupted"
+    script = textwrap.dedent(f"""
+        import sys, pdamp
+        try:
+            pdamp.run(pdamp.Scene({SMALL!r}), freq=13.0, duration=20.0, engine="fast",
+                      out={str(out)!r}, cache={str(d / 'cache')!r}, progress=False)
+        except KeyboardInterrupt:
+            print("interrupted")
+            sys.exit(0)
+        print("finished")
+    """)
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not (out / "series.csv").exists() or (out / "series.csv").stat().st_size < 2000:
+        assert time.time() < deadline and p.poll() is None, "the run did not start"
+        time.sleep(0.1)
+    p.send_signal(signal.SIGINT)
+    stdout, _ = p.communicate(timeout=60)
+    assert stdout.strip() == "interrupted"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False
+    assert 0 < summary["simulated_s"] < 20.0
+    lines = (out / "series.csv").read_text().splitlines()
+    assert len(lines) > 3 and lines[-1].count(",") == lines[1].count(",")
