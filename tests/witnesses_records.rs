@@ -10,7 +10,6 @@
 mod support;
 use support::succeeds;
 
-
 #[test]
 fn the_committed_witness_table_is_what_the_command_prints() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/paper/long");

@@ -50,15 +50,19 @@ __all__ = [
     "Scene",
     "SceneError",
     "amplitude",
+    "correlation",
     "embed",
     "fnn",
     "frf_fit",
+    "generate",
     "lyapunov",
     "mutual",
     "poincare",
     "read_columns",
     "run",
     "spectrum",
+    "sweep",
+    "Sweep",
 ]
 
 ArrayLike = Union[np.ndarray, Sequence[float]]
@@ -79,6 +83,9 @@ def _arrays(v: Any) -> Any:
         number = lambda x: isinstance(x, (int, float)) and not isinstance(x, bool)
         if all(number(x) for x in v):
             return np.asarray(v, dtype=np.float64)
+        # JSON has no NaN: pdamp writes a missing value (a slope with too few pairs) as null.
+        if any(number(x) for x in v) and all(number(x) or x is None for x in v):
+            return np.asarray([np.nan if x is None else x for x in v], dtype=np.float64)
         if all(isinstance(r, list) and r and all(number(x) for x in r) for r in v) and (
             len({len(r) for r in v}) == 1
         ):
@@ -150,6 +157,23 @@ def mutual(x: ArrayLike, *, bins: int = 16, max_delay: int = 20, name: str = "x"
     """The time-delayed mutual information of ``x`` in ``bins`` boxes up to ``max_delay``
     samples, and its first minimum (TISEAN's ``mutual -b -D``; ``pdamp analyze mutual``)."""
     return Report(*_native.mutual(_array(x), name, bins, max_delay))
+
+
+def correlation(
+    x: ArrayLike,
+    *,
+    dim: int = 2,
+    delay: int = 1,
+    theiler: int = 0,
+    octaves: int = 8,
+    name: str = "x",
+) -> Report:
+    """The correlation sum of ``x`` in delay space (``dim``, ``delay``; pairs within
+    ``theiler`` samples left out) over ``octaves`` octaves below its range: its local slopes
+    d ln C / d ln r (``result["r"]``, ``["slope"]``, NaN where a scale has too few pairs) and
+    the plateau read from them (``["dimension"]``, ``["spread"]``, ``["scales"]``; None when
+    there is none). TISEAN's ``d2`` and ``c2d``; ``pdamp analyze d2``."""
+    return Report(*_native.correlation(_array(x), name, dim, delay, theiler, octaves))
 
 
 def fnn(
@@ -225,6 +249,12 @@ def amplitude(t: ArrayLike, x: ArrayLike, freq: float, *, name: str = "x") -> Re
     """The first-harmonic amplitude of ``x`` (at times ``t``) at ``freq`` Hz
     (``pdamp analyze amplitude``)."""
     return Report(*_native.amplitude(_array(t), _array(x), name, freq))
+
+
+def generate(system: str, n: int = 20_000, *, dt: float = 0.01) -> "tuple[np.ndarray, float]":
+    """A known system's series as ``pdamp generate`` writes it (x of "henon", "logistic",
+    "lorenz", "rossler" or "sine"; flows sampled every ``dt``) and its sampling interval."""
+    return _native.generate(system, n, dt)
 
 
 def read_columns(path: Union[str, os.PathLike]) -> Dict[str, np.ndarray]:
@@ -383,3 +413,102 @@ def run(
         progress=progress,
     )
     return Run(json.loads(summary), out_dir)
+
+
+class Sweep:
+    """A sweep's directory after :func:`sweep`: ``outcomes`` (per frequency run now: its
+    ``outcome`` — "done", "skipped", "failed", "interrupted", "busy" — and ``message``),
+    ``missing`` (the plan's frequencies without a result), ``complete``, ``out``, ``rows``
+    (``sweep.csv`` by column: numbers as float64 arrays, text as lists) and ``frame()``."""
+
+    def __init__(self, result: Dict[str, Any], out: Path) -> None:
+        self.outcomes: list = result["outcomes"]
+        self.missing: list = result["missing"]
+        self.complete = not self.missing and all(
+            o["outcome"] in ("done", "skipped") for o in self.outcomes
+        )
+        self.out = out
+
+    @property
+    def rows(self) -> Dict[str, Any]:
+        import csv
+
+        with open(self.out / "sweep.csv", newline="") as f:
+            lines = [l for l in f if not l.startswith("#")]
+        table = list(csv.reader(lines))
+        header, body = table[0], table[1:]
+        columns: Dict[str, Any] = {}
+        for k, name in enumerate(header):
+            cells = [r[k] for r in body]
+            try:
+                columns[name] = np.array([float(c) if c else np.nan for c in cells])
+            except ValueError:
+                columns[name] = cells
+        return columns
+
+    def frame(self) -> Any:
+        """``sweep.csv`` as a pandas DataFrame (pandas must be installed)."""
+        import pandas as pd
+
+        return pd.read_csv(self.out / "sweep.csv", comment="#")
+
+    def __repr__(self) -> str:
+        state = "complete" if self.complete else f"INCOMPLETE ({len(self.missing)} missing)"
+        return f"Sweep({len(self.outcomes)} frequencies, {state}, {self.out})"
+
+
+def sweep(
+    scene: Optional[Scene] = None,
+    *,
+    freqs: str = "5:25:1",
+    duration: float = 0.6,
+    transient: Optional[float] = None,
+    dt: float = 1.75e-7,
+    engine: Optional[str] = None,
+    jobs: Optional[int] = None,
+    out: Union[str, os.PathLike] = "pdamp-out/sweep",
+    cache: Union[None, str, os.PathLike] = None,
+    model: str = "dem",
+    record: str = "full",
+    start: str = "lumped",
+    checkpoint_every: Optional[float] = None,
+    force: bool = False,
+    progress: Union[None, bool, Callable[[str, float, float], None]] = None,
+) -> Sweep:
+    """The frequency sweep, as ``pdamp sweep`` runs it, with its defaults: ``freqs`` as the
+    command line takes them ("0.5:30:0.5", "5,7.5", or both), ``duration`` s each (the
+    paper's is 196.83), the steady-state window from ``transient`` (default duration/3),
+    ``jobs`` frequencies at a time (default all cores), ``model`` "dem" or "auto". Resumable:
+    the same call on the same ``out`` skips what is finished. Ctrl-C stops it, keeping what
+    it wrote. The result is read from ``out/sweep.csv``."""
+    scene = scene if scene is not None else Scene()
+    if record not in ("full", "analysis"):
+        err = OptionError(f'record: {record!r} is not one of "full", "analysis"')
+        err.option = "record"
+        raise err
+    out_dir = Path(out)
+    cache_dir = Path(cache) if cache is not None else Path(_native.default_cache())
+    if progress is None:
+        progress = _tqdm_progress() if _interactive() else None
+    elif progress is True:
+        progress = _tqdm_progress()
+    elif progress is False:
+        progress = None
+    result = _native.sweep(
+        scene.toml,
+        freqs,
+        os.fspath(out_dir),
+        os.fspath(cache_dir),
+        duration=duration,
+        transient=transient,
+        dt=dt,
+        engine=engine,
+        jobs=jobs,
+        model=model,
+        record_only=record == "analysis",
+        start=start,
+        checkpoint_every=checkpoint_every,
+        force=force,
+        progress=progress,
+    )
+    return Sweep(json.loads(result), out_dir)

@@ -78,7 +78,10 @@ fn analysis_error(py: Python<'_>, e: &AnalysisError) -> PyErr {
 fn analysis_error_saying(py: Python<'_>, e: &AnalysisError, message: &str) -> PyErr {
     let mut attrs: Vec<(&str, PyObject)> = Vec::new();
     if let AnalysisError::TooShort { needed, got, .. } = e {
-        attrs.push(("needed", needed.into_pyobject(py).unwrap().into_any().unbind()));
+        attrs.push((
+            "needed",
+            needed.into_pyobject(py).unwrap().into_any().unbind(),
+        ));
         attrs.push(("got", got.into_pyobject(py).unwrap().into_any().unbind()));
     }
     exception(py, "AnalysisError", message, &attrs)
@@ -91,9 +94,12 @@ fn study_error(py: Python<'_>, e: &Error) -> PyErr {
     match e.root() {
         Error::Scene(s) => scene_error_saying(py, s, &message),
         Error::Analysis(a) => analysis_error_saying(py, a, &message),
-        Error::Option { option, .. } => {
-            exception(py, "OptionError", &message, &[("option", obj(option.clone()))])
-        }
+        Error::Option { option, .. } => exception(
+            py,
+            "OptionError",
+            &message,
+            &[("option", obj(option.clone()))],
+        ),
         Error::File(f) => {
             let path = match f {
                 pdamp::io::FileError::Io { path, .. } => path,
@@ -128,10 +134,7 @@ fn study_error(py: Python<'_>, e: &Error) -> PyErr {
 
 /// `x` as a read-only view of a contiguous 1-D float64 array of finite values, or the
 /// exception that says what it is instead, naming the argument `name`.
-fn series<'py>(
-    name: &str,
-    x: &Bound<'py, PyAny>,
-) -> PyResult<numpy::PyReadonlyArray1<'py, f64>> {
+fn series<'py>(name: &str, x: &Bound<'py, PyAny>) -> PyResult<numpy::PyReadonlyArray1<'py, f64>> {
     if let Ok(a) = x.downcast::<PyArray1<f64>>() {
         let view = a.readonly();
         let Ok(values) = view.as_slice() else {
@@ -245,6 +248,22 @@ fn embed(
     let x = series("x", x)?;
     let x = x.as_slice()?;
     let r = py.allow_threads(|| analyze::embed(x, name, dim, delay));
+    report(py, r)
+}
+
+#[pyfunction]
+fn correlation(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    name: &str,
+    dim: usize,
+    delay: usize,
+    theiler: usize,
+    octaves: usize,
+) -> PyResult<(String, String, String)> {
+    let x = series("x", x)?;
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analyze::correlation(x, name, dim, delay, theiler, octaves));
     report(py, r)
 }
 
@@ -409,9 +428,8 @@ fn scene_with(py: Python<'_>, text: &str, overrides_json: &str) -> PyResult<Stri
             return Err(parse(format!("`{section}` is not a section")));
         };
         for (key, value) in keys {
-            let v: toml::Value = serde_json::from_value(value.clone()).map_err(|_| {
-                parse(format!("{section}.{key}: {value} is not a TOML value"))
-            })?;
+            let v: toml::Value = serde_json::from_value(value.clone())
+                .map_err(|_| parse(format!("{section}.{key}: {value} is not a TOML value")))?;
             table.insert(key, v);
         }
     }
@@ -422,8 +440,14 @@ fn scene_with(py: Python<'_>, text: &str, overrides_json: &str) -> PyResult<Stri
 /// The scene of TOML `text` as JSON (sections of keys), for `Scene.to_dict`.
 #[pyfunction]
 fn scene_json(py: Python<'_>, text: &str) -> PyResult<String> {
-    let t: toml::Table = toml::from_str(text)
-        .map_err(|e| scene_error(py, &SceneError::Parse { message: e.to_string() }))?;
+    let t: toml::Table = toml::from_str(text).map_err(|e| {
+        scene_error(
+            py,
+            &SceneError::Parse {
+                message: e.to_string(),
+            },
+        )
+    })?;
     Ok(serde_json::to_string(&t).expect("a TOML table serialises"))
 }
 
@@ -462,7 +486,8 @@ fn read_columns<'py>(
             )],
         )
     };
-    let text = std::fs::read_to_string(&path).map_err(|e| file_error(format!("cannot read: {e}")))?;
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| file_error(format!("cannot read: {e}")))?;
     let table = pdamp::io::series::Table::parse(&text).map_err(|e| file_error(e.to_string()))?;
     let header = table
         .header
@@ -481,11 +506,126 @@ fn read_columns<'py>(
 /// Sleep between the checks of a long call for Ctrl-C and progress, s.
 const POLL_S: f64 = 0.05;
 
+/// Wait for `worker` with the GIL released, every [`POLL_S`] checking for Ctrl-C and calling
+/// `report(py, progress)` when a progress callback is given. Ctrl-C, or a callback that
+/// raises, sets `interrupt` (the study stops and flushes what it wrote) and is returned, to
+/// be raised once the worker has ended.
+fn wait<T>(
+    py: Python<'_>,
+    worker: &std::thread::JoinHandle<T>,
+    interrupt: &AtomicBool,
+    progress: Option<&PyObject>,
+    report: impl Fn(Python<'_>, &PyObject) -> PyResult<PyObject>,
+) -> Option<PyErr> {
+    let mut stopped: Option<PyErr> = None;
+    while !worker.is_finished() {
+        py.allow_threads(|| std::thread::sleep(std::time::Duration::from_secs_f64(POLL_S)));
+        if stopped.is_none() {
+            if let Err(e) = py.check_signals() {
+                interrupt.store(true, Ordering::SeqCst);
+                stopped = Some(e);
+            }
+        }
+        if let Some(p) = progress {
+            if let Err(e) = report(py, p) {
+                interrupt.store(true, Ordering::SeqCst);
+                stopped.get_or_insert(e);
+            }
+        }
+    }
+    stopped
+}
+
+/// A panic of a worker thread as the library's `Bug` kind.
+fn panicked(py: Python<'_>, panic: Box<dyn std::any::Any + Send>) -> PyErr {
+    let what = panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default();
+    study_error(py, &Error::Bug(format!("pdamp panicked: {what}")))
+}
+
+/// A value of a command-line choice (`--model`, `--start`) from its name.
+fn choice<T: clap::ValueEnum>(option: &str, name: &str) -> Result<T, Error> {
+    T::from_str(name, false).map_err(|_| {
+        let names: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value().map(|p| format!("{:?}", p.get_name())))
+            .collect();
+        Error::option(
+            option,
+            format!("{option}: {name:?} is not one of {}", names.join(", ")),
+        )
+    })
+}
+
+/// The scene of `scene_text` with the overrides every study takes, validated.
+fn overridden(
+    py: Python<'_>,
+    scene_text: &str,
+    freq: Option<f64>,
+    duration: Option<f64>,
+    dt: Option<f64>,
+    engine: Option<&str>,
+) -> PyResult<Scene> {
+    let mut scene = Scene::from_toml(scene_text).map_err(|e| scene_error(py, &e))?;
+    if let Some(f) = freq {
+        scene.excitation.frequency_hz = f;
+    }
+    if let Some(d) = duration {
+        scene.run.duration_s = d;
+    }
+    if let Some(d) = dt {
+        scene.run.dt_s = d;
+    }
+    if let Some(e) = engine {
+        scene.run.engine =
+            serde_json::from_value(serde_json::Value::String(e.into())).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "engine: {e:?} is not one of \"reference\", \"fast\""
+                ))
+            })?;
+    }
+    scene.validate().map_err(|e| scene_error(py, &e))?;
+    Ok(scene)
+}
+
+/// Admit `scene` (at each of `sweep_hz`), each check `force` overrode a Python warning.
+fn admitted(py: Python<'_>, scene: &Scene, sweep_hz: Option<&[f64]>, force: bool) -> PyResult<()> {
+    let checks = pdamp::study::admit::Checks {
+        duration: true,
+        force,
+    };
+    let overridden =
+        pdamp::study::admit::admit(scene, sweep_hz, checks).map_err(|e| study_error(py, &e))?;
+    for w in overridden {
+        let text = std::ffi::CString::new(format!("(force) {w}")).unwrap_or_default();
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+    Ok(())
+}
+
+/// A positive `checkpoint_every`, or the option's error.
+fn checkpoint_interval(py: Python<'_>, every: Option<f64>) -> PyResult<()> {
+    match every {
+        Some(s) if !(s.is_finite() && s > 0.0) => Err(study_error(
+            py,
+            &Error::option(
+                "checkpoint_every",
+                format!("checkpoint_every must be a positive time in s, got {s}"),
+            ),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// One run, as `pdamp run` makes it: the scene of `scene_text` with the overrides, admitted
 /// (the same refusals; with `force` a warning each), its bed settled (from `cache` when it
-/// holds it), run into `out`. The GIL is released; every `POLL_S` the main thread checks for
-/// Ctrl-C (then the run stops, flushes what it wrote, and KeyboardInterrupt is raised) and
-/// calls `progress(phase, done, total)` when given. Returns the summary as JSON.
+/// holds it), run into `out`. The GIL is released; Ctrl-C stops the run (it flushes what it
+/// wrote, and KeyboardInterrupt is raised); `progress(phase, done, total)` is called when
+/// given. Returns the summary as JSON.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
 #[pyo3(signature = (scene_text, out, cache, freq=None, duration=None, dt=None, engine=None, force=false, record_only=false, checkpoint_every=None, snapshots=None, progress=None))]
@@ -504,48 +644,9 @@ fn run(
     snapshots: Option<f64>,
     progress: Option<PyObject>,
 ) -> PyResult<String> {
-    let mut scene = Scene::from_toml(scene_text).map_err(|e| scene_error(py, &e))?;
-    if let Some(f) = freq {
-        scene.excitation.frequency_hz = f;
-    }
-    if let Some(d) = duration {
-        scene.run.duration_s = d;
-    }
-    if let Some(d) = dt {
-        scene.run.dt_s = d;
-    }
-    if let Some(e) = engine {
-        scene.run.engine = serde_json::from_value(serde_json::Value::String(e.into())).map_err(
-            |_| {
-                PyValueError::new_err(format!(
-                    "engine: {e:?} is not one of \"reference\", \"fast\""
-                ))
-            },
-        )?;
-    }
-    scene.validate().map_err(|e| scene_error(py, &e))?;
-    if let Some(s) = checkpoint_every {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(study_error(
-                py,
-                &Error::option(
-                    "checkpoint_every",
-                    format!("checkpoint_every must be a positive time in s, got {s}"),
-                ),
-            ));
-        }
-    }
-    let checks = pdamp::study::admit::Checks {
-        duration: true,
-        force,
-    };
-    let overridden =
-        pdamp::study::admit::admit(&scene, None, checks).map_err(|e| study_error(py, &e))?;
-    for w in overridden {
-        let text = std::ffi::CString::new(format!("(force) {w}")).unwrap_or_default();
-        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
-        PyErr::warn(py, &category, &text, 1)?;
-    }
+    let scene = overridden(py, scene_text, freq, duration, dt, engine)?;
+    checkpoint_interval(py, checkpoint_every)?;
+    admitted(py, &scene, None, force)?;
 
     let interrupt = Arc::new(AtomicBool::new(false));
     let steps = Arc::new(AtomicU64::new(0));
@@ -553,7 +654,8 @@ fn run(
     let total_steps = (scene.run.duration_s / scene.run.dt_s).round() as u64;
     let settle_max = scene.prepare.settle_max_s;
     let worker = {
-        let (interrupt, steps, settle_bits) = (interrupt.clone(), steps.clone(), settle_bits.clone());
+        let (interrupt, steps, settle_bits) =
+            (interrupt.clone(), steps.clone(), settle_bits.clone());
         std::thread::spawn(move || -> Result<pdamp::study::run::RunSummary, Error> {
             let (bed, report, cached) = pdamp::study::bed::settled(&scene, &cache, |t, _| {
                 settle_bits.store(t.to_bits(), Ordering::Relaxed);
@@ -571,47 +673,169 @@ fn run(
             pdamp::study::run::run(&scene, start, Some((report, cached)), &opts, &interrupt)
         })
     };
-    let mut stopped: Option<PyErr> = None;
-    while !worker.is_finished() {
-        py.allow_threads(|| std::thread::sleep(std::time::Duration::from_secs_f64(POLL_S)));
-        if stopped.is_none() {
-            if let Err(e) = py.check_signals() {
-                interrupt.store(true, Ordering::SeqCst);
-                stopped = Some(e);
-            }
+    let stopped = wait(py, &worker, &interrupt, progress.as_ref(), |py, p| {
+        let done = steps.load(Ordering::Relaxed);
+        if done == 0 {
+            let t = f64::from_bits(settle_bits.load(Ordering::Relaxed));
+            p.call1(py, ("settling", t.min(settle_max), settle_max))
+        } else {
+            p.call1(py, ("running", done as f64, total_steps as f64))
         }
-        if let Some(p) = &progress {
-            let done = steps.load(Ordering::Relaxed);
-            let r = if done == 0 {
-                let t = f64::from_bits(settle_bits.load(Ordering::Relaxed));
-                p.call1(py, ("settling", t.min(settle_max), settle_max))
-            } else {
-                p.call1(py, ("running", done as f64, total_steps as f64))
-            };
-            if let Err(e) = r {
-                // A progress callback that fails stops the run as Ctrl-C does.
-                interrupt.store(true, Ordering::SeqCst);
-                stopped.get_or_insert(e);
-            }
-        }
-    }
-    let result = worker.join();
-    let summary = match result {
+    });
+    let summary = match worker.join() {
         Ok(Ok(s)) => s,
         Ok(Err(e)) => return Err(stopped.unwrap_or_else(|| study_error(py, &e))),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            return Err(study_error(py, &Error::Bug(format!("pdamp panicked: {what}"))));
-        }
+        Err(panic) => return Err(panicked(py, panic)),
     };
     if let Some(e) = stopped {
         return Err(e);
     }
     Ok(serde_json::to_string(&summary).expect("a summary serialises"))
+}
+
+/// A frequency sweep, as `pdamp sweep` runs it into `out` (resumable: a finished frequency is
+/// skipped, an unfinished one continues from its checkpoints): the plan of `freqs` ("5:25:1",
+/// a list, or both) on the scene with the overrides, admitted at every frequency, its bed
+/// settled once, `jobs` frequencies at a time, then collected into `out/sweep.csv`. The GIL is
+/// released; Ctrl-C stops it as `run` does; `progress(phase, done, total)` when given.
+/// Returns JSON: per frequency its outcome, and the frequencies still missing.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scene_text, freqs, out, cache, duration=None, transient=None, dt=None, engine=None, jobs=None, model="dem", record_only=false, start="lumped", checkpoint_every=None, force=false, progress=None))]
+fn sweep(
+    py: Python<'_>,
+    scene_text: &str,
+    freqs: &str,
+    out: PathBuf,
+    cache: PathBuf,
+    duration: Option<f64>,
+    transient: Option<f64>,
+    dt: Option<f64>,
+    engine: Option<&str>,
+    jobs: Option<usize>,
+    model: &str,
+    record_only: bool,
+    start: &str,
+    checkpoint_every: Option<f64>,
+    force: bool,
+    progress: Option<PyObject>,
+) -> PyResult<String> {
+    use pdamp::study::sweep::{self as sw, Outcome, Plan, SweepEvent};
+    let err = |e: Error| study_error(py, &e);
+    let frequencies = sw::parse_frequencies(freqs).map_err(err)?;
+    let scene = overridden(py, scene_text, Some(frequencies[0]), duration, dt, engine)?;
+    admitted(py, &scene, Some(&frequencies), force)?;
+    checkpoint_interval(py, checkpoint_every)?;
+    let model: pdamp::models::Model = choice("model", model).map_err(err)?;
+    if !matches!(
+        model,
+        pdamp::models::Model::Dem | pdamp::models::Model::Auto
+    ) {
+        return Err(err(Error::option(
+            "model",
+            "model: a sweep from Python runs \"dem\" or \"auto\"; the lumped and impact \
+             models are `pdamp sweep --model lumped|impact`",
+        )));
+    }
+    let transient = transient.unwrap_or(scene.run.duration_s / 3.0);
+    let mut plan = Plan::new(&scene, frequencies.clone(), transient, checkpoint_every)
+        .and_then(|p| p.with_model(model))
+        .map_err(err)?;
+    plan.record_only = record_only;
+    plan.start = choice("start", start).map_err(err)?;
+    let jobs = threads(jobs);
+
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let fraction_bits = Arc::new(AtomicU64::new(0));
+    let settle_bits = Arc::new(AtomicU64::new(0));
+    let settled = Arc::new(AtomicBool::new(false));
+    let settle_max = scene.prepare.settle_max_s;
+    let worker = {
+        let (interrupt, fraction_bits, settle_bits, settled) = (
+            interrupt.clone(),
+            fraction_bits.clone(),
+            settle_bits.clone(),
+            settled.clone(),
+        );
+        std::thread::spawn(move || -> Result<String, Error> {
+            let plan = sw::open(&out, &plan)?;
+            let bed = sw::bed(&plan, &cache, |t, _| {
+                settle_bits.store(t.to_bits(), Ordering::Relaxed);
+                !interrupt.load(Ordering::SeqCst)
+            })?;
+            settled.store(true, Ordering::SeqCst);
+            let results = sw::run_local(&plan, &frequencies, &bed, &out, jobs, &interrupt, |ev| {
+                if let SweepEvent::Progress { fraction, .. } = ev {
+                    fraction_bits.store(fraction.to_bits(), Ordering::Relaxed);
+                }
+            });
+            let collected = sw::collect(&out, false)?;
+            let outcomes: Vec<serde_json::Value> = results
+                .iter()
+                .map(|(f, o)| {
+                    let (state, why) = match o {
+                        Outcome::Skipped => ("skipped", String::new()),
+                        Outcome::Done(_) => ("done", String::new()),
+                        Outcome::Failed(e) => ("failed", e.to_string()),
+                        Outcome::Interrupted(m) => ("interrupted", m.clone()),
+                        Outcome::Busy(who) => ("busy", who.clone()),
+                    };
+                    serde_json::json!({"frequency_hz": f, "outcome": state, "message": why})
+                })
+                .collect();
+            let missing: Vec<serde_json::Value> = collected
+                .missing
+                .iter()
+                .map(|(f, why)| serde_json::json!({"frequency_hz": f, "why": why}))
+                .collect();
+            Ok(serde_json::json!({"outcomes": outcomes, "missing": missing}).to_string())
+        })
+    };
+    let stopped = wait(py, &worker, &interrupt, progress.as_ref(), |py, p| {
+        if settled.load(Ordering::SeqCst) {
+            let f = f64::from_bits(fraction_bits.load(Ordering::Relaxed));
+            p.call1(py, ("sweeping", f, 1.0))
+        } else {
+            let t = f64::from_bits(settle_bits.load(Ordering::Relaxed));
+            p.call1(py, ("settling", t.min(settle_max), settle_max))
+        }
+    });
+    let result = match worker.join() {
+        Ok(Ok(s)) => s,
+        Ok(Err(e)) => return Err(stopped.unwrap_or_else(|| study_error(py, &e))),
+        Err(panic) => return Err(panicked(py, panic)),
+    };
+    if let Some(e) = stopped {
+        return Err(e);
+    }
+    Ok(result)
+}
+
+/// A known system's series, as `pdamp generate` writes it: the samples and their interval.
+#[pyfunction]
+fn generate<'py>(
+    py: Python<'py>,
+    system: &str,
+    n: usize,
+    dt: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+    if !(dt.is_finite() && dt > 0.0) || n == 0 {
+        return Err(PyValueError::new_err("dt must be > 0 and n at least 1"));
+    }
+    use pdamp::systems;
+    let (x, dt) = match system {
+        "henon" => (systems::henon(n), 1.0),
+        "logistic" => (systems::logistic(n), 1.0),
+        "lorenz" => (systems::lorenz_x(n, dt), dt),
+        "rossler" => (systems::rossler_x(n, dt), dt),
+        "sine" => (systems::sine(n, dt, 1.0, 1.0), dt),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "system: {other:?} is not one of \"henon\", \"logistic\", \"lorenz\", \"rossler\", \"sine\""
+            )))
+        }
+    };
+    Ok((PyArray1::from_vec(py, x), dt))
 }
 
 /// The pdamp crate's version.
@@ -626,6 +850,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(poincare, m)?)?;
     m.add_function(wrap_pyfunction!(embed, m)?)?;
     m.add_function(wrap_pyfunction!(mutual, m)?)?;
+    m.add_function(wrap_pyfunction!(correlation, m)?)?;
     m.add_function(wrap_pyfunction!(fnn, m)?)?;
     m.add_function(wrap_pyfunction!(lyapunov, m)?)?;
     m.add_function(wrap_pyfunction!(frf_fit, m)?)?;
@@ -637,6 +862,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_cache, m)?)?;
     m.add_function(wrap_pyfunction!(read_columns, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add_function(wrap_pyfunction!(generate, m)?)?;
     Ok(())
 }

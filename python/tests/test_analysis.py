@@ -67,6 +67,9 @@ def same(cli, args, report):
 CASES = [
     ("mutual", [], {}),
     ("mutual", ["-b", "32", "-D", "40"], {"bins": 32, "max_delay": 40}),
+    ("correlation", [], {}),
+    ("correlation", ["-m", "3", "-d", "2", "-t", "10", "--octaves", "6"],
+     {"dim": 3, "delay": 2, "theiler": 10, "octaves": 6}),
     ("embed", [], {}),
     ("embed", ["-m", "4", "-d", "3"], {"dim": 4, "delay": 3}),
     ("fnn", ["--threads", "1"], {"threads": 1}),
@@ -85,7 +88,8 @@ def test_series_methods_equal_the_cli(cli, data, method, args, kw):
         t = data["t"]
         kw = {**kw, "dt": (t[-1] - t[0]) / (len(t) - 1)}
     r = getattr(pdamp, method)(data["x"], name="x", **kw)
-    same(cli, [method, data["series"], "-c", "x", *args], r)
+    command = {"correlation": "d2"}.get(method, method)
+    same(cli, [command, data["series"], "-c", "x", *args], r)
 
 
 def test_the_csv_table_equals_the_clis(cli, data, tmp_path):
@@ -116,6 +120,20 @@ def test_results_carry_arrays(data):
     curve = r["curve"]
     assert isinstance(curve, np.ndarray) and curve.dtype == np.float64 and curve.shape == (31,)
     assert list(curve) == r.raw["curve"]
+
+
+def test_the_henon_attractor_reads_its_dimension(data):
+    r = pdamp.correlation(data["x"], dim=2)
+    assert abs(r["dimension"] - 1.22) < 0.1, r.text
+    assert np.isnan(r["slope"][0]) and r.raw["slope"][0] is None
+
+
+def test_generate_equals_the_clis_series(cli, tmp_path):
+    x, dt = pdamp.generate("lorenz", 500, dt=0.02)
+    cli("generate", "lorenz", "-n", "500", "--dt", "0.02", "-o", tmp_path / "l.csv")
+    assert dt == 0.02 and np.array_equal(x, pdamp.read_columns(tmp_path / "l.csv")["x"])
+    with pytest.raises(ValueError, match="system"):
+        pdamp.generate("duffing", 10)
 
 
 def test_lists_are_accepted_as_arrays(data):

@@ -111,3 +111,24 @@ def test_ctrl_c_stops_a_run_and_keeps_what_it_wrote(small, tmp_path):
     assert 0 < summary["simulated_s"] < 20.0
     lines = (out / "series.csv").read_text().splitlines()
     assert len(lines) > 3 and lines[-1].count(",") == lines[1].count(",")
+
+
+def test_a_sweep_equals_the_clis_and_resumes(cli, small):
+    d, scene = small
+    args = ["--freqs", "10,12", "--duration", "0.1", "--engine", "fast", "--jobs", "2"]
+    cli("sweep", d / "scene.toml", *args, "--no-figures", "--out", d / "sweep-cli",
+        "--cache", d / "cache")
+    s = pdamp.sweep(scene, freqs="10,12", duration=0.1, engine="fast", jobs=1,
+                    out=d / "sweep-py", cache=d / "cache", progress=False)
+    assert [o["outcome"] for o in s.outcomes] == ["done", "done"] and s.complete
+    assert (d / "sweep-py" / "sweep.csv").read_bytes() == (d / "sweep-cli" / "sweep.csv").read_bytes()
+    rows = s.rows
+    assert list(rows["frequency_hz"]) == [10.0, 12.0]
+    again = pdamp.sweep(scene, freqs="10,12", duration=0.1, engine="fast", out=d / "sweep-py",
+                        cache=d / "cache", progress=False)
+    assert [o["outcome"] for o in again.outcomes] == ["skipped", "skipped"]
+    with pytest.raises(pdamp.OptionError) as e:
+        pdamp.sweep(scene, freqs="5:1:1", out=d / "bad")
+    assert e.value.option == "--freqs"
+    with pytest.raises(pdamp.OptionError, match="model"):
+        pdamp.sweep(scene, freqs="10", model="lumpy", out=d / "bad")

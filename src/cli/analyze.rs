@@ -74,6 +74,23 @@ enum Method {
         #[arg(long, default_value_t = 0.01)]
         tol: f64,
     },
+    /// The correlation sum's local slopes over scales and their plateau (TISEAN's d2 and c2d).
+    D2 {
+        #[command(flatten)]
+        input: Input,
+        /// Embedding dimension.
+        #[arg(short = 'm', long = "dim", default_value_t = 2)]
+        dim: usize,
+        /// Delay, samples.
+        #[arg(short = 'd', long = "delay", default_value_t = 1)]
+        delay: usize,
+        /// Theiler window: pairs closer in time than this many samples are left out.
+        #[arg(short = 't', long = "theiler", default_value_t = 0)]
+        theiler: usize,
+        /// Octaves of scales below the series' range.
+        #[arg(long, default_value_t = 8)]
+        octaves: usize,
+    },
     /// Delay vectors (m, τ) and their 2-D projection.
     Embed {
         #[command(flatten)]
@@ -402,6 +419,18 @@ pub fn main(a: Args) -> Result<i32, String> {
                 .map(|c| other_column(&l, &input, c))
                 .transpose()?;
             let r = analyze::poincare(&t, &l.values, v.as_deref(), &l.name, freq, t0, tol)
+                .map_err(e)?;
+            report(&input, r)?;
+        }
+        Method::D2 {
+            input,
+            dim,
+            delay,
+            theiler,
+            octaves,
+        } => {
+            let l = load(&input)?;
+            let r = analyze::correlation(&l.values, &l.name, dim, delay, theiler, octaves)
                 .map_err(e)?;
             report(&input, r)?;
         }

@@ -14,8 +14,8 @@
 //! ```
 
 use crate::analysis::{
-    amplitude as amp, embed as emb, fnn as false_nn, frf, lyapunov as kantz, mutual as mi,
-    poincare as sec, spectrum as spec, AnalysisError,
+    amplitude as amp, correlation as corr, embed as emb, fnn as false_nn, frf, lyapunov as kantz,
+    mutual as mi, poincare as sec, spectrum as spec, AnalysisError,
 };
 use crate::io::plot::Figure;
 use serde_json::{json, Value};
@@ -214,6 +214,53 @@ pub fn mutual(
     Ok(Report {
         human: format!("mutual information of {name} ({bins} boxes): {first}\n{table}"),
         json: json!({"column": name, "bins": bins, "shannon": m.shannon, "first_minimum": m.first_minimum, "curve": m.curve}),
+        table,
+        figure: Some(figure),
+    })
+}
+
+/// The correlation sum of `x` in delay space (`dim`, `delay`; pairs within `theiler` samples
+/// left out) over `octaves` octaves below its range, its local slopes (TISEAN's `d2` and
+/// `c2d`) and the plateau read from them ([`corr::plateau`]).
+pub fn correlation(
+    x: &[f64],
+    name: &str,
+    dim: usize,
+    delay: usize,
+    theiler: usize,
+    octaves: usize,
+) -> Result<Report, AnalysisError> {
+    let s = corr::local_slopes(x, dim, delay, theiler, octaves)?;
+    let p = corr::plateau(&s);
+    let mut table = String::from("r,pairs,slope\n");
+    for k in 0..s.r.len() {
+        let _ = writeln!(table, "{},{},{}", s.r[k], s.pairs[k], s.slope[k]);
+    }
+    let mut figure = Figure::new(
+        &format!("Local slope of the correlation sum of {name} (m = {dim})"),
+        "r",
+        "d ln C / d ln r",
+    );
+    figure.log_x = true;
+    let figure = figure.line(
+        "D(r)",
+        (0..s.r.len())
+            .filter(|&k| s.slope[k].is_finite())
+            .map(|k| (s.r[k], s.slope[k]))
+            .collect(),
+    );
+    let read = match &p {
+        Some(p) => format!(
+            "plateau D = {:.3} (spread {:.3}) at {:.4}–{:.4} of the range",
+            p.dimension, p.spread, p.scales.0, p.scales.1
+        ),
+        None => "no plateau: no two-octave window of scales with enough pairs".into(),
+    };
+    Ok(Report {
+        human: format!(
+            "correlation dimension of {name} (m = {dim}, d = {delay}, Theiler window {theiler}): {read}\n"
+        ),
+        json: json!({"column": name, "dim": dim, "delay": delay, "theiler": theiler, "range": s.range, "r": s.r, "pairs": s.pairs, "slope": s.slope, "dimension": p.as_ref().map(|p| p.dimension), "spread": p.as_ref().map(|p| p.spread), "scales": p.as_ref().map(|p| [p.scales.0, p.scales.1])}),
         table,
         figure: Some(figure),
     })
