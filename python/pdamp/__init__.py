@@ -322,6 +322,13 @@ class Run:
             self._series = read_columns(path)
         return self._series
 
+    def analyse(self, transient: Optional[float] = None) -> Dict[str, Any]:
+        """The steady-state analysis a sweep makes of each frequency, of this run from
+        ``transient`` s on (default a third of it): amplitudes (``x_half_pp_m``,
+        ``x_first_harmonic_m``), the loss factor, the Poincaré section, the spectrum's peaks,
+        the impacts and the regime verdict (``regime``), lists of numbers as arrays."""
+        return _arrays(json.loads(_native.analyse(os.fspath(self.out), transient)))
+
     def frame(self) -> Any:
         """``series`` as a pandas DataFrame (pandas must be installed)."""
         import pandas as pd

@@ -463,13 +463,16 @@ fn paper_scene() -> &'static str {
     pdamp::scene::PAPER_SCENE
 }
 
+/// A table's header and its columns.
+type Columns<'py> = (Vec<String>, Vec<Bound<'py, PyArray1<f64>>>);
+
 /// The columns of a CSV file pdamp wrote (`series.csv`, a record's files): the header and
 /// each column as a float64 array, parsed by the same reader as `pdamp analyze`.
 #[pyfunction]
 fn read_columns<'py>(
     py: Python<'py>,
     path: PathBuf,
-) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>)> {
+) -> PyResult<Columns<'py>> {
     let file_error = |what: String| {
         exception(
             py,
@@ -811,6 +814,28 @@ fn sweep(
     Ok(result)
 }
 
+/// The steady-state analysis of the run in `dir` (its compact record, or its series.csv
+/// compacted), as a sweep analyses each frequency: amplitudes, the loss factor, the section,
+/// spectrum and regime verdict, from `transient` s on (default a third of the run). JSON.
+#[pyfunction]
+#[pyo3(signature = (dir, transient=None))]
+fn analyse(py: Python<'_>, dir: PathBuf, transient: Option<f64>) -> PyResult<String> {
+    let scene = Scene::load(&dir.join("scene.toml")).map_err(|e| scene_error(py, &e))?;
+    let setting = pdamp::analysis::response::Setting {
+        frequency_hz: scene.excitation.frequency_hz,
+        transient_s: transient.unwrap_or(scene.run.duration_s / 3.0),
+        stiffness_n_m: scene.primary.stiffness_n_m,
+    };
+    let response = py.allow_threads(|| {
+        let record = pdamp::study::sweep::read_record(&dir, &scene)?;
+        Ok::<_, Error>(pdamp::analysis::response::analyse_record(&record, &setting)?)
+    });
+    match response {
+        Ok(r) => Ok(serde_json::to_string(&r).expect("a response serialises")),
+        Err(e) => Err(study_error(py, &e)),
+    }
+}
+
 /// A known system's series, as `pdamp generate` writes it: the samples and their interval.
 #[pyfunction]
 fn generate<'py>(
@@ -863,6 +888,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_columns, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(analyse, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     Ok(())

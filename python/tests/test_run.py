@@ -132,3 +132,18 @@ def test_a_sweep_equals_the_clis_and_resumes(cli, small):
     assert e.value.option == "--freqs"
     with pytest.raises(pdamp.OptionError, match="model"):
         pdamp.sweep(scene, freqs="10", model="lumpy", out=d / "bad")
+
+
+def test_a_runs_analysis_is_the_sweeps_of_the_same_run(small):
+    d, scene = small
+    kw = dict(duration=0.2, dt=1.75e-7, engine="fast", cache=d / "cache", progress=False)
+    pdamp.sweep(scene, freqs="12", start="rest", out=d / "sweep-rest", **kw)
+    r = pdamp.run(scene, freq=12.0, out=d / "run-12", **kw)
+    saved = json.loads((d / "sweep-rest" / "f-012.000Hz" / "analysis.json").read_text())
+    # A sweep started from rest runs what `run` runs, and analyses it from duration/3 on.
+    assert json.loads(pdamp._native.analyse(str(r.out), None)) == saved["payload"]
+    a = r.analyse()
+    assert a["regime"]["kind"] == saved["payload"]["regime"]["kind"]
+    assert isinstance(a["window_s"], np.ndarray)
+    with pytest.raises(pdamp.SceneError):
+        pdamp.Run({"complete": True}, d / "nowhere").analyse()
