@@ -292,6 +292,11 @@ impl Job<'_> {
 
     /// The same code compiled for AVX2 (4 lanes instead of SSE2's 2). No FMA: every sum is
     /// rounded as in the portable build, so the curves are the same bits on any x86-64.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must support AVX2 (`is_x86_feature_detected!("avx2")`); the body itself is
+    /// safe code.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn chunk_avx2(&self, refs: std::ops::Range<usize>) -> Partial {
