@@ -20,6 +20,7 @@ import json
 import os
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Union
 
@@ -61,6 +62,7 @@ __all__ = [
     "read_columns",
     "run",
     "spectrum",
+    "estimate",
     "sweep",
     "Sweep",
 ]
@@ -367,6 +369,27 @@ def _tqdm_progress() -> Optional[Callable[[str, float, float], None]]:
     return progress
 
 
+def _record_only(record: str) -> bool:
+    """`record`: "full" (series.csv and the compact record) or "analysis" (the record only)."""
+    if record not in ("full", "analysis"):
+        err = OptionError(f'record: {record!r} is not one of "full", "analysis"')
+        err.option = "record"
+        raise err
+    return record == "analysis"
+
+
+def _progress(progress: Any) -> Optional[Callable[[str, float, float], None]]:
+    """A callable as given, True for a tqdm bar, False for none, None for a bar when
+    interactive (a terminal or Jupyter) and tqdm is installed."""
+    if progress is None:
+        return _tqdm_progress() if _interactive() else None
+    if progress is True:
+        return _tqdm_progress()
+    if progress is False:
+        return None
+    return progress
+
+
 def run(
     scene: Optional[Scene] = None,
     *,
@@ -393,18 +416,10 @@ def run(
     ``(phase, done, total)``, or True for a tqdm bar; by default a bar when interactive and
     tqdm is installed."""
     scene = scene if scene is not None else Scene()
-    if record not in ("full", "analysis"):
-        err = OptionError(f'record: {record!r} is not one of "full", "analysis"')
-        err.option = "record"
-        raise err
+    record_only = _record_only(record)
     out_dir = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="pdamp-run-"))
     cache_dir = Path(cache) if cache is not None else Path(_native.default_cache())
-    if progress is None:
-        progress = _tqdm_progress() if _interactive() else None
-    elif progress is True:
-        progress = _tqdm_progress()
-    elif progress is False:
-        progress = None
+    progress = _progress(progress)
     summary = _native.run(
         scene.toml,
         os.fspath(out_dir),
@@ -414,12 +429,17 @@ def run(
         dt=dt,
         engine=engine,
         force=force,
-        record_only=record == "analysis",
+        record_only=record_only,
         checkpoint_every=checkpoint_every,
         snapshots=snapshots,
         progress=progress,
     )
-    return Run(json.loads(summary), out_dir)
+    r = Run(json.loads(summary), out_dir)
+    if not r.complete:
+        # As `pdamp run` exits 1: the run stopped before its end (a guard, a failed write);
+        # what it wrote is kept.
+        warnings.warn(f"pdamp run INCOMPLETE: {r.summary.get('stopped_because')}", RuntimeWarning, 2)
+    return r
 
 
 class Sweep:
@@ -489,18 +509,10 @@ def sweep(
     the same call on the same ``out`` skips what is finished. Ctrl-C stops it, keeping what
     it wrote. The result is read from ``out/sweep.csv``."""
     scene = scene if scene is not None else Scene()
-    if record not in ("full", "analysis"):
-        err = OptionError(f'record: {record!r} is not one of "full", "analysis"')
-        err.option = "record"
-        raise err
+    record_only = _record_only(record)
     out_dir = Path(out)
     cache_dir = Path(cache) if cache is not None else Path(_native.default_cache())
-    if progress is None:
-        progress = _tqdm_progress() if _interactive() else None
-    elif progress is True:
-        progress = _tqdm_progress()
-    elif progress is False:
-        progress = None
+    progress = _progress(progress)
     result = _native.sweep(
         scene.toml,
         freqs,
@@ -512,10 +524,45 @@ def sweep(
         engine=engine,
         jobs=jobs,
         model=model,
-        record_only=record == "analysis",
+        record_only=record_only,
         start=start,
         checkpoint_every=checkpoint_every,
         force=force,
         progress=progress,
     )
     return Sweep(json.loads(result), out_dir)
+
+
+def estimate(
+    scene: Optional[Scene] = None,
+    *,
+    freqs: str = "5:25:1",
+    duration: float = 0.6,
+    transient: Optional[float] = None,
+    dt: float = 1.75e-7,
+    engine: Optional[str] = None,
+    jobs: Optional[int] = None,
+    cache: Union[None, str, os.PathLike] = None,
+    force: bool = False,
+    progress: Union[None, bool, Callable[[str, float, float], None]] = None,
+) -> Dict[str, Any]:
+    """What :func:`sweep` with these arguments would cost, as ``pdamp sweep --estimate``
+    gives it: per frequency (``frequencies``) the model ``--model auto`` would choose, the
+    particle-steps and the core-hours from a one-period probe of its throughput on this core;
+    the totals (``dem_core_hours``, ``auto_core_hours``) and the wall hours on ``jobs`` cores
+    and as a Slurm array. The probes time this machine, so two calls differ by its noise."""
+    scene = scene if scene is not None else Scene()
+    cache_dir = Path(cache) if cache is not None else Path(_native.default_cache())
+    result = _native.estimate(
+        scene.toml,
+        freqs,
+        os.fspath(cache_dir),
+        duration=duration,
+        transient=transient,
+        dt=dt,
+        engine=engine,
+        jobs=jobs,
+        force=force,
+        progress=_progress(progress),
+    )
+    return _arrays(json.loads(result))

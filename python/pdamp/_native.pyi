@@ -54,6 +54,18 @@ def sweep(
     force: bool = False,
     progress: Optional[Callable[[str, float, float], None]] = None,
 ) -> str: ...
+def estimate(
+    scene_text: str,
+    freqs: str,
+    cache: str,
+    duration: Optional[float] = None,
+    transient: Optional[float] = None,
+    dt: Optional[float] = None,
+    engine: Optional[str] = None,
+    jobs: Optional[int] = None,
+    force: bool = False,
+    progress: Optional[Callable[[str, float, float], None]] = None,
+) -> str: ...
 def analyse(dir: str, transient: Optional[float] = None) -> str: ...
 def version() -> str: ...
 def generate(system: str, n: int, dt: float) -> Tuple[_Array, float]: ...

@@ -306,10 +306,10 @@ fn fnn(
         ratio,
         theiler,
         kennel_second: kennel,
-        attractor_ratio: 2.0,
         dimension_ratio: dim_ratio,
         threshold,
         threads: self::threads(threads),
+        ..Default::default()
     };
     let x = x.as_slice()?;
     let r = py.allow_threads(|| analyze::fnn(x, name, &p));
@@ -469,10 +469,7 @@ type Columns<'py> = (Vec<String>, Vec<Bound<'py, PyArray1<f64>>>);
 /// The columns of a CSV file pdamp wrote (`series.csv`, a record's files): the header and
 /// each column as a float64 array, parsed by the same reader as `pdamp analyze`.
 #[pyfunction]
-fn read_columns<'py>(
-    py: Python<'py>,
-    path: PathBuf,
-) -> PyResult<Columns<'py>> {
+fn read_columns<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Columns<'py>> {
     let file_error = |what: String| {
         exception(
             py,
@@ -814,6 +811,66 @@ fn sweep(
     Ok(result)
 }
 
+/// The cost of a sweep, as `pdamp sweep --estimate` gives it: per frequency the model
+/// `--model auto` would choose, the particle-steps and the core-hours from a one-period probe
+/// of its throughput on this core, and the totals on `jobs` cores and as a Slurm array. JSON.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scene_text, freqs, cache, duration=None, transient=None, dt=None, engine=None, jobs=None, force=false, progress=None))]
+fn estimate(
+    py: Python<'_>,
+    scene_text: &str,
+    freqs: &str,
+    cache: PathBuf,
+    duration: Option<f64>,
+    transient: Option<f64>,
+    dt: Option<f64>,
+    engine: Option<&str>,
+    jobs: Option<usize>,
+    force: bool,
+    progress: Option<PyObject>,
+) -> PyResult<String> {
+    use pdamp::study::sweep::{self as sw, Plan};
+    let err = |e: Error| study_error(py, &e);
+    let frequencies = sw::parse_frequencies(freqs).map_err(err)?;
+    let scene = overridden(py, scene_text, Some(frequencies[0]), duration, dt, engine)?;
+    admitted(py, &scene, Some(&frequencies), force)?;
+    let transient = transient.unwrap_or(scene.run.duration_s / 3.0);
+    let plan = Plan::new(&scene, frequencies.clone(), transient, None).map_err(err)?;
+    let jobs = threads(jobs);
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let done = Arc::new(AtomicU64::new(0));
+    let count = frequencies.len() as f64;
+    let worker = {
+        let (interrupt, done) = (interrupt.clone(), done.clone());
+        std::thread::spawn(move || -> Result<String, Error> {
+            let scene = plan.scene()?;
+            let bed = sw::bed(&plan, &cache, |_, _| !interrupt.load(Ordering::SeqCst))?;
+            let e = pdamp::study::estimate::estimate(
+                &scene,
+                &bed.state,
+                &frequencies,
+                jobs,
+                &interrupt,
+                |k, _| done.store(k as u64 + 1, Ordering::Relaxed),
+            )?;
+            Ok(serde_json::to_string(&e).expect("an estimate serialises"))
+        })
+    };
+    let stopped = wait(py, &worker, &interrupt, progress.as_ref(), |py, p| {
+        p.call1(py, ("probing", done.load(Ordering::Relaxed) as f64, count))
+    });
+    let result = match worker.join() {
+        Ok(Ok(s)) => s,
+        Ok(Err(e)) => return Err(stopped.unwrap_or_else(|| study_error(py, &e))),
+        Err(panic) => return Err(panicked(py, panic)),
+    };
+    if let Some(e) = stopped {
+        return Err(e);
+    }
+    Ok(result)
+}
+
 /// The steady-state analysis of the run in `dir` (its compact record, or its series.csv
 /// compacted), as a sweep analyses each frequency: amplitudes, the loss factor, the section,
 /// spectrum and regime verdict, from `transient` s on (default a third of the run). JSON.
@@ -828,7 +885,9 @@ fn analyse(py: Python<'_>, dir: PathBuf, transient: Option<f64>) -> PyResult<Str
     };
     let response = py.allow_threads(|| {
         let record = pdamp::study::sweep::read_record(&dir, &scene)?;
-        Ok::<_, Error>(pdamp::analysis::response::analyse_record(&record, &setting)?)
+        Ok::<_, Error>(pdamp::analysis::response::analyse_record(
+            &record, &setting,
+        )?)
     });
     match response {
         Ok(r) => Ok(serde_json::to_string(&r).expect("a response serialises")),
@@ -889,6 +948,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(analyse, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     Ok(())

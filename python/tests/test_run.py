@@ -88,8 +88,11 @@ def test_progress_is_called_and_a_failing_callback_stops_the_run(small):
 def test_ctrl_c_stops_a_run_and_keeps_what_it_wrote(small, tmp_path):
     d, _ = small
     out = tmp_path / "interrupted"
+    # The handler an interactive Python has: a process started in the background by a
+    # non-interactive shell (as CI may be) inherits SIGINT ignored, and Python keeps that.
     script = textwrap.dedent(f"""
-        import sys, pdamp
+        import signal, sys, pdamp
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         try:
             pdamp.run(pdamp.Scene({SMALL!r}), freq=13.0, duration=20.0, engine="fast",
                       out={str(out)!r}, cache={str(d / 'cache')!r}, progress=False)
@@ -104,7 +107,10 @@ def test_ctrl_c_stops_a_run_and_keeps_what_it_wrote(small, tmp_path):
         assert time.time() < deadline and p.poll() is None, "the run did not start"
         time.sleep(0.1)
     p.send_signal(signal.SIGINT)
-    stdout, _ = p.communicate(timeout=60)
+    try:
+        stdout, _ = p.communicate(timeout=60)
+    finally:
+        p.kill()
     assert stdout.strip() == "interrupted"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["complete"] is False
@@ -147,3 +153,15 @@ def test_a_runs_analysis_is_the_sweeps_of_the_same_run(small):
     assert isinstance(a["window_s"], np.ndarray)
     with pytest.raises(pdamp.SceneError):
         pdamp.Run({"complete": True}, d / "nowhere").analyse()
+
+
+def test_an_estimate_costs_each_frequency(small):
+    d, scene = small
+    e = pdamp.estimate(scene, freqs="8,20", duration=1.0, engine="fast", jobs=1,
+                       cache=d / "cache", progress=False)
+    rows = e["frequencies"]
+    assert [r["frequency_hz"] for r in rows] == [8.0, 20.0]
+    assert all(r["auto_model"] in ("lumped", "dem") and r["dem_core_hours"] > 0 for r in rows)
+    # Particle-steps are counted, not timed: 30 grains for 1 s at 1.75e-7 s.
+    assert all(abs(r["particle_steps"] - 30 * 1.0 / 1.75e-7) < 1e3 for r in rows)
+    assert e["dem_core_hours"] >= e["auto_core_hours"] > 0

@@ -470,10 +470,10 @@ pub fn main(a: Args) -> Result<i32, String> {
                 ratio,
                 theiler,
                 kennel_second: kennel,
-                attractor_ratio: 2.0,
                 dimension_ratio: dim_ratio,
                 threshold,
                 threads: threads.unwrap_or_else(all_cores),
+                ..Default::default()
             };
             report(&input, analyze::fnn(&l.values, &l.name, &p).map_err(e)?)?;
         }
