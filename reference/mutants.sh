@@ -48,7 +48,12 @@ for entry in "${PLAN[@]}"; do
   out="mutants-out/${file//\//_}"
   mkdir -p "$out"
   echo "mutants: $file (cargo test $args)"
-  # shellcheck disable=SC2086
+  # The filter goes to the build too (--cargo-arg), so that a mutant builds only the
+  # test targets that run, not all sixty; --iterate skips what an earlier run caught, so an
+  # interrupted run resumes.
+  test_args=()
+  for a in $args; do test_args+=("--cargo-arg=$a"); done
+  [ -f "$out/mutants.out/caught.txt" ] && test_args+=(--iterate)
   cargo mutants --in-place --profile mutants --no-shuffle --timeout 300 \
-    -f "$file" -o "$out" -- $args || true   # missed mutants make cargo-mutants exit non-zero
+    -f "$file" -o "$out" "${test_args[@]}" || true   # missed mutants make cargo-mutants exit non-zero
 done

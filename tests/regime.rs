@@ -12,19 +12,11 @@ use pdamp::analysis::regime::Regime;
 use pdamp::analysis::response::{analyse, impacts, RunSeries, Setting};
 use std::f64::consts::PI;
 
-/// A record of (z, ż) sampled every dt as the sweep would read it (no contacts, no dissipation).
-fn series(z: Vec<f64>, v: Vec<f64>, dt: f64) -> RunSeries {
-    let n = z.len();
-    RunSeries {
-        t: (0..n).map(|k| k as f64 * dt).collect(),
-        z: z.clone(),
-        z_com: z,
-        v_com: v,
-        floor_contacts: vec![0.0; n],
-        ceiling_contacts: vec![0.0; n],
-        grain_dissipated_j: vec![0.0; n],
-        f_part: vec![0.0; n],
-    }
+/// A record of (z, ż) sampled every dt as the sweep would read it (no contacts, no
+/// dissipation); ż from z's differences where `v` is None.
+fn series(z: Vec<f64>, v: Option<Vec<f64>>, dt: f64) -> RunSeries {
+    let t: Vec<f64> = (0..z.len()).map(|k| k as f64 * dt).collect();
+    RunSeries::of_one(&t, &z, v.as_deref())
 }
 
 fn setting(f: f64) -> Setting {
@@ -35,19 +27,8 @@ fn setting(f: f64) -> Setting {
     }
 }
 
-fn derivative(x: &[f64], dt: f64) -> Vec<f64> {
-    let n = x.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
-            (x[b] - x[a]) / ((b - a) as f64 * dt)
-        })
-        .collect()
-}
-
 fn regime_of(z: Vec<f64>, dt: f64, f: f64) -> (Regime, String) {
-    let v = derivative(&z, dt);
-    let r = analyse(&series(z, v, dt), &setting(f)).unwrap();
+    let r = analyse(&series(z, None, dt), &setting(f)).unwrap();
     (r.regime, r.evidence)
 }
 
@@ -84,14 +65,14 @@ fn ueda_duffing_is_chaotic_and_weakly_forced_duffing_is_period_1() {
     let f = 1.0 / (2.0 * PI);
     let dt = 2.0 * PI / 100.0;
     let (x, v) = support::duffing(100 * 600, dt, 0.05, 7.5);
-    let r = analyse(&series(x, v, dt), &setting(f)).unwrap();
+    let r = analyse(&series(x, Some(v), dt), &setting(f)).unwrap();
     assert_eq!(r.regime, Regime::Chaotic, "{}", r.evidence);
     // Ueda's attractor: λ ≈ 0.1 per time unit (module doc of systems::duffing); loosely.
     let l = r.mle_per_s.unwrap();
     assert!(l > 0.03 && l < 0.3, "λ = {l} per time unit");
 
     let (x, v) = support::duffing(100 * 200, dt, 0.05, 0.5);
-    let r = analyse(&series(x, v, dt), &setting(f)).unwrap();
+    let r = analyse(&series(x, Some(v), dt), &setting(f)).unwrap();
     assert_eq!(r.regime, Regime::Periodic { period: 1 }, "{}", r.evidence);
 }
 
@@ -122,9 +103,8 @@ fn effective_mass_of_a_bolted_mass_and_of_a_dashpot() {
     let (f, dt, a) = (10.0, 1.0 / 1000.0, 0.01);
     let w = 2.0 * PI * f;
     let z: Vec<f64> = (0..20_000).map(|k| a * (w * k as f64 * dt).cos()).collect();
-    let v = derivative(&z, dt);
     let (m, c, weight) = (0.25, 3.0, 2.45);
-    let mut s = series(z.clone(), v, dt);
+    let mut s = series(z.clone(), None, dt);
     s.f_part =
         s.t.iter()
             .map(|t| m * w * w * a * (w * t).cos() + c * w * a * (w * t).sin() + weight)
@@ -146,12 +126,12 @@ fn effective_mass_of_a_bolted_mass_and_of_a_dashpot() {
 fn a_run_with_columns_of_different_lengths_is_an_error_not_a_panic() {
     let dt = 1e-3;
     let z = support::sine(2000, dt, 10.0, 1.0);
-    let mut s = series(z.clone(), derivative(&z, dt), dt);
+    let mut s = series(z.clone(), None, dt);
     s.f_part.truncate(100);
     let e = analyse(&s, &setting(10.0)).unwrap_err().to_string();
     assert!(e.contains("differ in length"), "{e}");
     let e = analyse(
-        &series(z.clone(), z, dt),
+        &series(z.clone(), Some(z), dt),
         &Setting {
             transient_s: 5.0,
             ..setting(10.0)
@@ -227,11 +207,11 @@ fn smallest_windows() {
         let fu = 1.0 / (2.0 * PI);
         let du = 2.0 * PI / 100.0;
         let (x, v) = support::duffing(100 * periods, du, 0.05, 7.5);
-        let ueda = analyse(&series(x, v, du), &setting(fu))
+        let ueda = analyse(&series(x, Some(v), du), &setting(fu))
             .map(|r| r.regime.to_string())
             .unwrap_or_else(|e| format!("error {e}"));
         let (x, v) = support::duffing(100 * periods, du, 0.05, 0.5);
-        let weak = analyse(&series(x, v, du), &setting(fu))
+        let weak = analyse(&series(x, Some(v), du), &setting(fu))
             .map(|r| r.regime.to_string())
             .unwrap_or_else(|e| format!("error {e}"));
         println!("{periods:>4} periods: sine {sine}, period-2 {p2}, torus {qp}, noise {noise}, Ueda {ueda}, weak Duffing {weak}");
@@ -276,8 +256,7 @@ fn a_modulated_period_2_motion_is_strobed_every_two_periods() {
                 + (1.0 + 0.5 * th.cos()) * (PI * f * t + 0.5 * th.sin()).sin()
         })
         .collect();
-    let v = derivative(&z, dt);
-    let r = analyse(&series(z, v, dt), &setting(f)).unwrap();
+    let r = analyse(&series(z, None, dt), &setting(f)).unwrap();
     let at_f = r
         .peaks
         .iter()
@@ -295,4 +274,67 @@ fn a_modulated_period_2_motion_is_strobed_every_two_periods() {
     assert_eq!(r.section_every_periods, 2, "{}", r.evidence);
     assert_eq!(r.regime, Regime::QuasiPeriodic, "{}", r.evidence);
     assert!(r.evidence.contains("main response f/2"), "{}", r.evidence);
+}
+
+#[test]
+fn times_off_a_uniform_grid_are_refused_not_misread() {
+    // The record resamples by counting samples, so a series with one sample half an
+    // interval late would be read at a wrong phase; it must be refused, naming the sample.
+    let dt = 1e-3;
+    let z = support::sine(4000, dt, 10.0, 1.0);
+    let mut t: Vec<f64> = (0..z.len()).map(|k| k as f64 * dt).collect();
+    t[1000] += 0.5 * dt;
+    let e = analyse(&RunSeries::of_one(&t, &z, None), &setting(10.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("not uniformly sampled") && e.contains("sample 1001"),
+        "{e}"
+    );
+}
+
+#[test]
+fn analyze_regime_gives_the_library_s_verdict_from_a_file() {
+    // `pdamp analyze regime` is the rule of this file on a column read from disk: a sine is
+    // period-1 and the two-frequency torus quasi-periodic, with or without a velocity column.
+    let dir = std::env::temp_dir().join(format!("pdamp-regime-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (f, dt) = (10.0, 1.0 / 1000.0);
+    let (torus, _) = support::quasi_periodic(40_000, dt, f);
+    let sine = support::sine(40_000, dt, f, 1.0);
+    let v: Vec<f64> = (0..sine.len())
+        .map(|k| 2.0 * PI * f * (2.0 * PI * f * k as f64 * dt).cos())
+        .collect();
+    let mut text = String::from("t,sine,v_sine,torus\n");
+    for k in 0..sine.len() {
+        text += &format!("{},{},{},{}\n", k as f64 * dt, sine[k], v[k], torus[k]);
+    }
+    let file = dir.join("series.csv");
+    std::fs::write(&file, text).unwrap();
+    let kind = |args: &[&str]| {
+        let out = support::succeeds(
+            support::pdamp()
+                .args(["analyze", "regime"])
+                .arg(&file)
+                .args(["--freq", "10", "--json"])
+                .args(args),
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        j["regime"]["kind"].as_str().unwrap().to_string()
+    };
+    assert_eq!(kind(&["-c", "sine"]), "periodic");
+    assert_eq!(
+        kind(&["-c", "sine", "--velocity-column", "v_sine"]),
+        "periodic"
+    );
+    assert_eq!(kind(&["-c", "torus"]), "quasi-periodic");
+    let out = support::pdamp()
+        .args(["analyze", "regime"])
+        .arg(&file)
+        .args(["-c", "sine", "--freq", "10", "--transient", "41"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && e.contains("transient"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -60,6 +60,7 @@ __all__ = [
     "mutual",
     "poincare",
     "read_columns",
+    "regime",
     "run",
     "spectrum",
     "estimate",
@@ -251,6 +252,24 @@ def amplitude(t: ArrayLike, x: ArrayLike, freq: float, *, name: str = "x") -> Re
     """The first-harmonic amplitude of ``x`` (at times ``t``) at ``freq`` Hz
     (``pdamp analyze amplitude``)."""
     return Report(*_native.amplitude(_array(t), _array(x), name, freq))
+
+
+def regime(
+    t: ArrayLike,
+    x: ArrayLike,
+    freq: float,
+    *,
+    v: Optional[ArrayLike] = None,
+    transient: float = 0.0,
+    name: str = "x",
+) -> Report:
+    """The regime of ``x`` (at uniform times ``t``) driven at ``freq`` Hz by the sweep's rule:
+    period-k, quasi-periodic, chaotic or undecided, with the evidence (the Poincaré section
+    and its shape, the spectrum's peaks, Kantz's exponent) from the forcing period nearest
+    ``transient`` s on (``pdamp analyze regime``). ``v``: the velocity for the section
+    (default: the differences of ``x``). ``r["regime"]["kind"]`` is the verdict."""
+    vv = None if v is None else _array(v)
+    return Report(*_native.regime(_array(t), _array(x), vv, name, freq, transient))
 
 
 def generate(system: str, n: int = 20_000, *, dt: float = 0.01) -> "tuple[np.ndarray, float]":
@@ -446,7 +465,9 @@ class Sweep:
     """A sweep's directory after :func:`sweep`: ``outcomes`` (per frequency run now: its
     ``outcome`` — "done", "skipped", "failed", "interrupted", "busy" — and ``message``),
     ``missing`` (the plan's frequencies without a result), ``complete``, ``out``, ``rows``
-    (``sweep.csv`` by column: numbers as float64 arrays, text as lists) and ``frame()``."""
+    (``sweep.csv`` by column: numbers as float64 arrays, text as lists) and ``frame()``. A
+    sweep of the lumped or impact model reads ``sweep-lumped.csv`` or ``sweep-impact.csv``
+    instead (``table``)."""
 
     def __init__(self, result: Dict[str, Any], out: Path) -> None:
         self.outcomes: list = result["outcomes"]
@@ -455,12 +476,13 @@ class Sweep:
             o["outcome"] in ("done", "skipped") for o in self.outcomes
         )
         self.out = out
+        self.table: Path = out / result.get("table", "sweep.csv")
 
     @property
     def rows(self) -> Dict[str, Any]:
         import csv
 
-        with open(self.out / "sweep.csv", newline="") as f:
+        with open(self.table, newline="") as f:
             lines = [l for l in f if not l.startswith("#")]
         table = list(csv.reader(lines))
         header, body = table[0], table[1:]
@@ -474,10 +496,10 @@ class Sweep:
         return columns
 
     def frame(self) -> Any:
-        """``sweep.csv`` as a pandas DataFrame (pandas must be installed)."""
+        """The sweep's table as a pandas DataFrame (pandas must be installed)."""
         import pandas as pd
 
-        return pd.read_csv(self.out / "sweep.csv", comment="#")
+        return pd.read_csv(self.table, comment="#")
 
     def __repr__(self) -> str:
         state = "complete" if self.complete else f"INCOMPLETE ({len(self.missing)} missing)"
@@ -505,9 +527,10 @@ def sweep(
     """The frequency sweep, as ``pdamp sweep`` runs it, with its defaults: ``freqs`` as the
     command line takes them ("0.5:30:0.5", "5,7.5", or both), ``duration`` s each (the
     paper's is 196.83), the steady-state window from ``transient`` (default duration/3),
-    ``jobs`` frequencies at a time (default all cores), ``model`` "dem" or "auto". Resumable:
+    ``jobs`` frequencies at a time (default all cores), ``model`` "dem", "auto", or the
+    cheap "lumped" or "impact" (X(f) in seconds, into ``out/sweep-MODEL.csv``). Resumable:
     the same call on the same ``out`` skips what is finished. Ctrl-C stops it, keeping what
-    it wrote. The result is read from ``out/sweep.csv``."""
+    it wrote. The result is read from ``out/sweep.csv`` (or the model's table)."""
     scene = scene if scene is not None else Scene()
     record_only = _record_only(record)
     out_dir = Path(out)

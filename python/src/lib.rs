@@ -187,6 +187,22 @@ fn threads(n: Option<usize>) -> usize {
     n.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
+/// `analysis` on the one series `x` (checked by [`series`]), with the GIL released, as a
+/// [`report`]: what every single-series function below does around its own options.
+fn on_series<F>(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    analysis: F,
+) -> PyResult<(String, String, String)>
+where
+    F: FnOnce(&[f64]) -> Result<Report, AnalysisError> + Send,
+{
+    let x = series("x", x)?;
+    let x = x.as_slice()?;
+    let r = py.allow_threads(|| analysis(x));
+    report(py, r)
+}
+
 #[pyfunction]
 #[pyo3(signature = (x, name, dt, window, freq, min_peak))]
 fn spectrum(
@@ -198,7 +214,6 @@ fn spectrum(
     freq: Option<f64>,
     min_peak: f64,
 ) -> PyResult<(String, String, String)> {
-    let x = series("x", x)?;
     let w = match window {
         "hann" => pdamp::analysis::spectrum::Window::Hann,
         "rectangular" => pdamp::analysis::spectrum::Window::Rectangular,
@@ -208,9 +223,7 @@ fn spectrum(
             )))
         }
     };
-    let x = x.as_slice()?;
-    let r = py.allow_threads(|| analyze::spectrum(x, name, dt, w, freq, min_peak));
-    report(py, r)
+    on_series(py, x, |x| analyze::spectrum(x, name, dt, w, freq, min_peak))
 }
 
 #[pyfunction]
@@ -245,10 +258,7 @@ fn embed(
     dim: usize,
     delay: usize,
 ) -> PyResult<(String, String, String)> {
-    let x = series("x", x)?;
-    let x = x.as_slice()?;
-    let r = py.allow_threads(|| analyze::embed(x, name, dim, delay));
-    report(py, r)
+    on_series(py, x, |x| analyze::embed(x, name, dim, delay))
 }
 
 #[pyfunction]
@@ -261,10 +271,9 @@ fn correlation(
     theiler: usize,
     octaves: usize,
 ) -> PyResult<(String, String, String)> {
-    let x = series("x", x)?;
-    let x = x.as_slice()?;
-    let r = py.allow_threads(|| analyze::correlation(x, name, dim, delay, theiler, octaves));
-    report(py, r)
+    on_series(py, x, |x| {
+        analyze::correlation(x, name, dim, delay, theiler, octaves)
+    })
 }
 
 #[pyfunction]
@@ -275,10 +284,7 @@ fn mutual(
     bins: usize,
     max_delay: usize,
 ) -> PyResult<(String, String, String)> {
-    let x = series("x", x)?;
-    let x = x.as_slice()?;
-    let r = py.allow_threads(|| analyze::mutual(x, name, bins, max_delay));
-    report(py, r)
+    on_series(py, x, |x| analyze::mutual(x, name, bins, max_delay))
 }
 
 #[pyfunction]
@@ -298,7 +304,6 @@ fn fnn(
     kennel: bool,
     threads: Option<usize>,
 ) -> PyResult<(String, String, String)> {
-    let x = series("x", x)?;
     let p = pdamp::analysis::fnn::FnnParams {
         min_dim: dim,
         max_dim,
@@ -311,9 +316,7 @@ fn fnn(
         threads: self::threads(threads),
         ..Default::default()
     };
-    let x = x.as_slice()?;
-    let r = py.allow_threads(|| analyze::fnn(x, name, &p));
-    report(py, r)
+    on_series(py, x, |x| analyze::fnn(x, name, &p))
 }
 
 #[pyfunction]
@@ -335,7 +338,6 @@ fn lyapunov(
     dt: Option<f64>,
     threads: Option<usize>,
 ) -> PyResult<(String, String, String)> {
-    let x = series("x", x)?;
     let p = pdamp::analysis::lyapunov::KantzParams {
         min_dim: dim,
         max_dim,
@@ -348,9 +350,7 @@ fn lyapunov(
         reference_points: reference,
         threads: self::threads(threads),
     };
-    let x = x.as_slice()?;
-    let r = py.allow_threads(|| analyze::lyapunov(x, name, &p, dt));
-    report(py, r)
+    on_series(py, x, |x| analyze::lyapunov(x, name, &p, dt))
 }
 
 #[pyfunction]
@@ -394,6 +394,28 @@ fn amplitude(
     let (t, x) = (series("t", t)?, series("x", x)?);
     let (t, x) = (t.as_slice()?, x.as_slice()?);
     let r = py.allow_threads(|| analyze::amplitude(t, x, name, freq));
+    report(py, r)
+}
+
+#[pyfunction]
+#[pyo3(signature = (t, x, v, name, freq, transient))]
+fn regime(
+    py: Python<'_>,
+    t: &Bound<'_, PyAny>,
+    x: &Bound<'_, PyAny>,
+    v: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    freq: f64,
+    transient: f64,
+) -> PyResult<(String, String, String)> {
+    let (t, x) = (series("t", t)?, series("x", x)?);
+    let v = v.map(|v| series("v", v)).transpose()?;
+    let (t, x) = (t.as_slice()?, x.as_slice()?);
+    let v = match &v {
+        Some(v) => Some(v.as_slice()?),
+        None => None,
+    };
+    let r = py.allow_threads(|| analyze::regime(t, x, v, name, freq, transient));
     report(py, r)
 }
 
@@ -727,17 +749,36 @@ fn sweep(
     admitted(py, &scene, Some(&frequencies), force)?;
     checkpoint_interval(py, checkpoint_every)?;
     let model: pdamp::models::Model = choice("model", model).map_err(err)?;
+    let transient = transient.unwrap_or(scene.run.duration_s / 3.0);
     if !matches!(
         model,
         pdamp::models::Model::Dem | pdamp::models::Model::Auto
     ) {
-        return Err(err(Error::option(
-            "model",
-            "model: a sweep from Python runs \"dem\" or \"auto\"; the lumped and impact \
-             models are `pdamp sweep --model lumped|impact`",
-        )));
+        // The cheap models: X(f) in seconds into OUT/sweep-MODEL.csv, as `pdamp sweep
+        // --model lumped|impact` writes it (no plan, nothing to resume or interrupt).
+        let points = py
+            .allow_threads(|| {
+                pdamp::study::model_runs::sweep(
+                    &scene,
+                    model,
+                    &frequencies,
+                    transient,
+                    &out,
+                    &cache,
+                )
+            })
+            .map_err(err)?;
+        let outcomes: Vec<serde_json::Value> = points
+            .iter()
+            .map(|p| serde_json::json!({"frequency_hz": p.frequency_hz, "outcome": "done", "message": ""}))
+            .collect();
+        return Ok(serde_json::json!({
+            "outcomes": outcomes,
+            "missing": [],
+            "table": format!("sweep-{}.csv", model.name()),
+        })
+        .to_string());
     }
-    let transient = transient.unwrap_or(scene.run.duration_s / 3.0);
     let mut plan = Plan::new(&scene, frequencies.clone(), transient, checkpoint_every)
         .and_then(|p| p.with_model(model))
         .map_err(err)?;
@@ -939,6 +980,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lyapunov, m)?)?;
     m.add_function(wrap_pyfunction!(frf_fit, m)?)?;
     m.add_function(wrap_pyfunction!(amplitude, m)?)?;
+    m.add_function(wrap_pyfunction!(regime, m)?)?;
     m.add_function(wrap_pyfunction!(scene_toml, m)?)?;
     m.add_function(wrap_pyfunction!(paper_scene, m)?)?;
     m.add_function(wrap_pyfunction!(scene_with, m)?)?;

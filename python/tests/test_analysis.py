@@ -107,6 +107,24 @@ def test_spectrum_poincare_amplitude_equal_the_cli(cli, data):
     same(cli, ["amplitude", data["series"], "-c", "z", "--freq", "1.3"], a)
 
 
+def test_regime_equals_the_cli_and_names_known_systems(cli, tmp_path):
+    # A sine is period-1 and two incommensurate sines quasi-periodic, by the sweep's rule on
+    # bare arrays, with the CLI's numbers for the same file.
+    f, dt, n = 10.0, 1e-3, 40_000
+    t = dt * np.arange(n)
+    sine = np.sin(2 * np.pi * f * t)
+    torus = np.sin(2 * np.pi * f * t) + 0.6 * np.sin(2 * np.pi * f * (np.sqrt(5) - 1) / 2 * t)
+    path = write(tmp_path / "r.csv", {"t": t, "sine": sine, "torus": torus})
+    s = pdamp.regime(t, sine, f, name="sine")
+    same(cli, ["regime", path, "-c", "sine", "--freq", "10"], s)
+    assert s["regime"] == {"kind": "periodic", "period": 1}, s.text
+    q = pdamp.regime(t, torus, f, transient=1.0, name="torus")
+    same(cli, ["regime", path, "-c", "torus", "--freq", "10", "--transient", "1"], q)
+    assert q["regime"]["kind"] == "quasi-periodic", q.text
+    with pytest.raises(pdamp.AnalysisError, match="transient"):
+        pdamp.regime(t, sine, f, transient=41.0)
+
+
 def test_frf_fit_equals_the_cli(cli, data):
     r = pdamp.frf_fit(data["f_hz"], data["x_m"])
     same(cli, ["frf-fit", data["frf"]], r)

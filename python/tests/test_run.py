@@ -140,6 +140,30 @@ def test_a_sweep_equals_the_clis_and_resumes(cli, small):
         pdamp.sweep(scene, freqs="10", model="lumpy", out=d / "bad")
 
 
+@pytest.mark.parametrize("model", ["lumped", "impact"])
+def test_a_cheap_model_sweep_equals_the_clis(cli, small, model):
+    # The lumped and impact models' X(f) table is the CLI's, cell for cell but the wall time.
+    d, scene = small
+    cli("sweep", d / "scene.toml", "--model", model, "--freqs", "6,14", "--duration", "0.5",
+        "--out", d / f"{model}-cli", "--cache", d / "cache")
+    s = pdamp.sweep(scene, freqs="6,14", duration=0.5, model=model, out=d / f"{model}-py",
+                    cache=d / "cache", progress=False)
+    assert s.complete and s.table.name == f"sweep-{model}.csv"
+    ours, theirs = s.rows, _table(d / f"{model}-cli" / f"sweep-{model}.csv")
+    assert set(ours) == set(theirs) and "wall_time_s" in ours
+    for name in ours:
+        if name != "wall_time_s":
+            assert np.array_equal(ours[name], theirs[name], equal_nan=True), name
+    assert list(ours["frequency_hz"]) == [6.0, 14.0] and np.all(ours["x_first_harmonic_m"] > 0)
+
+
+def _table(path):
+    lines = [l for l in path.read_text().splitlines() if not l.startswith("#")]
+    header = lines[0].split(",")
+    cells = [l.split(",") for l in lines[1:]]
+    return {h: np.array([float(r[k]) if r[k] else np.nan for r in cells]) for k, h in enumerate(header)}
+
+
 def test_a_runs_analysis_is_the_sweeps_of_the_same_run(small):
     d, scene = small
     kw = dict(duration=0.2, dt=1.75e-7, engine="fast", cache=d / "cache", progress=False)

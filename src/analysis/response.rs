@@ -55,6 +55,37 @@ pub struct RunSeries {
     pub f_part: Vec<f64>,
 }
 
+impl RunSeries {
+    /// One series x(t) as the analysis reads a run whose box and bed move as x: z = z_com = x,
+    /// no contacts, no dissipation, no grain force. The velocity is `v`, or without it x's
+    /// differences (central inside, one-sided at the ends). This is the regime rule's input for
+    /// data from elsewhere (`pdamp analyze regime`; the known systems of `tests/regime.rs`).
+    pub fn of_one(t: &[f64], x: &[f64], v: Option<&[f64]>) -> RunSeries {
+        let n = x.len();
+        let v = match v {
+            Some(v) => v.to_vec(),
+            None if t.len() == n && n >= 2 => (0..n)
+                .map(|i| {
+                    let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                    (x[b] - x[a]) / (t[b] - t[a])
+                })
+                .collect(),
+            // Lengths that differ are refused by `analyse`, which names them.
+            None => vec![0.0; n],
+        };
+        RunSeries {
+            t: t.to_vec(),
+            z: x.to_vec(),
+            z_com: x.to_vec(),
+            v_com: v,
+            floor_contacts: vec![0.0; n],
+            ceiling_contacts: vec![0.0; n],
+            grain_dissipated_j: vec![0.0; n],
+            f_part: vec![0.0; n],
+        }
+    }
+}
+
 /// What is known about the system beyond the series.
 #[derive(Clone, Copy, Debug)]
 pub struct Setting {
@@ -246,6 +277,17 @@ pub fn analyse(s: &RunSeries, set: &Setting) -> Result<Response, AnalysisError> 
         )));
     }
     let h = (s.t[n - 1] - s.t[0]) / (n - 1) as f64;
+    // The compact record resamples by counting samples: times off a uniform grid would be
+    // read at the wrong phase without a word.
+    if let Some(k) = (0..n).find(|&k| (s.t[k] - (s.t[0] + k as f64 * h)).abs() > 0.01 * h) {
+        return Err(AnalysisError::Input(format!(
+            "the times are not uniformly sampled: sample {} is at t = {} s, {} s off the mean \
+             interval's grid ({h} s); resample the series first",
+            k + 1,
+            s.t[k],
+            s.t[k] - (s.t[0] + k as f64 * h)
+        )));
+    }
     let rows = (0..n).map(|i| Row {
         t: s.t[i],
         z: s.z[i],

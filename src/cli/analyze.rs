@@ -214,6 +214,24 @@ enum Method {
         #[arg(long, default_value = "t")]
         time_column: String,
     },
+    /// The regime of a driven series by the sweep's rule (section, spectral peaks, Kantz):
+    /// period-k, quasi-periodic, chaotic or undecided, with its evidence.
+    Regime {
+        #[command(flatten)]
+        input: Input,
+        /// Forcing frequency f, Hz.
+        #[arg(long)]
+        freq: f64,
+        /// Time column (name or index); the samples must be uniform in time.
+        #[arg(long, default_value = "t")]
+        time_column: String,
+        /// Velocity column for the section (e.g. v_com) [default: the column's differences].
+        #[arg(long)]
+        velocity_column: Option<String>,
+        /// The window starts at the forcing period nearest to this time, s.
+        #[arg(long, default_value_t = 0.0)]
+        transient: f64,
+    },
     /// A run's record window by window: the largest z_com peaks in a band, the box's half
     /// peak-to-peak and the floor impacts a period, in each window after the transient.
     Windows {
@@ -550,6 +568,22 @@ pub fn main(a: Args) -> Result<i32, String> {
                 &input,
                 analyze::amplitude(&t, &l.values, &l.name, freq).map_err(e)?,
             )?;
+        }
+        Method::Regime {
+            input,
+            freq,
+            time_column,
+            velocity_column,
+            transient,
+        } => {
+            let l = load(&input)?;
+            let t = other_column(&l, &input, &time_column)?;
+            let v = velocity_column
+                .as_deref()
+                .map(|c| other_column(&l, &input, c))
+                .transpose()?;
+            let r = analyze::regime(&t, &l.values, v.as_deref(), &l.name, freq, transient);
+            report(&input, r.map_err(e)?)?;
         }
     }
     Ok(0)

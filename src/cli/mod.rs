@@ -140,8 +140,9 @@ pub(crate) fn load_scene(path: Option<&Path>) -> Result<crate::scene::Scene, Str
     }
 }
 
-/// The scene after the command line's overrides: valid, and admitted by
-/// [`crate::study::admit`] (a warning for each check `--force` overrode).
+/// Whether `scene`, after the command line's overrides, is valid and admitted by
+/// [`crate::study::admit`]: `Ok` after a printed warning for each check `--force` overrode,
+/// or the refusal's message.
 pub(crate) fn admit(
     scene: &crate::scene::Scene,
     sweep_hz: Option<&[f64]>,

@@ -471,3 +471,92 @@ pub fn amplitude(
         figure: None,
     })
 }
+
+/// The regime of `x` (at times `t`, with velocity `v` or x's differences) driven at
+/// `forcing_hz`, by the sweep's rule ([`crate::analysis::regime`]) on the window from the
+/// period boundary nearest `transient_s`: the section, the spectrum's peaks and Kantz's
+/// exponent, read as the sweep reads a run's z_com, and steadiness judged on x's first
+/// harmonic. A verdict, not a curve: its table is one row, and it has no figure.
+pub fn regime(
+    t: &[f64],
+    x: &[f64],
+    v: Option<&[f64]>,
+    name: &str,
+    forcing_hz: f64,
+    transient_s: f64,
+) -> Result<Report, AnalysisError> {
+    use crate::analysis::response::{analyse, RunSeries, Setting};
+    if !(transient_s.is_finite() && transient_s >= 0.0) {
+        return Err(AnalysisError::Input(format!(
+            "--transient {transient_s} must be a finite number ≥ 0 (seconds)"
+        )));
+    }
+    let setting = Setting {
+        frequency_hz: forcing_hz,
+        transient_s,
+        // Only the loss factor reads it, and a series from elsewhere has none to report.
+        stiffness_n_m: 1.0,
+    };
+    let r = analyse(&RunSeries::of_one(t, x, v), &setting)?;
+    let human = format!(
+        "regime of {name} at f = {forcing_hz} Hz, {:.1} periods from t = {:.4} s: {}\n  evidence: {}\n",
+        r.periods_analysed, r.window_s.0, r.regime, r.evidence
+    );
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let cell = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
+    let rows = [
+        [
+            "f_hz",
+            "t_from_s",
+            "t_to_s",
+            "periods",
+            "regime",
+            "steady",
+            "steady_change",
+            "section_points",
+            "peaks",
+            "mi_delay_periods",
+            "fnn_dimension",
+            "mle_per_s",
+            "mle_uncertainty_per_s",
+            "evidence",
+        ]
+        .map(String::from),
+        [
+            forcing_hz.to_string(),
+            r.window_s.0.to_string(),
+            r.window_s.1.to_string(),
+            r.periods_analysed.to_string(),
+            r.regime.to_string(),
+            r.steady.to_string(),
+            cell(r.steady_change),
+            r.section_points.to_string(),
+            r.peaks.len().to_string(),
+            cell(r.mi_delay_periods),
+            r.fnn_dimension.map_or(String::new(), |d| d.to_string()),
+            cell(r.mle_per_s),
+            cell(r.mle_uncertainty_per_s),
+            r.evidence.clone(),
+        ],
+    ];
+    for row in &rows {
+        w.write_record(row).expect("a CSV row writes to memory");
+    }
+    let table = String::from_utf8(w.into_inner().expect("a CSV writer flushes to memory"))
+        .expect("the cells are text");
+    Ok(Report {
+        human,
+        json: json!({
+            "column": name, "frequency_hz": forcing_hz, "window_s": r.window_s,
+            "periods_analysed": r.periods_analysed, "regime": r.regime, "evidence": r.evidence,
+            "steady": r.steady, "steady_change": r.steady_change, "section": r.section,
+            "section_points": r.section_points, "section_phase": r.section_phase,
+            "section_every_periods": r.section_every_periods, "peaks": r.peaks,
+            "mi_delay_periods": r.mi_delay_periods, "fnn_dimension": r.fnn_dimension,
+            "mle_verdict": r.mle_verdict, "mle_per_s": r.mle_per_s,
+            "mle_uncertainty_per_s": r.mle_uncertainty_per_s,
+        }),
+        table,
+        figure: None,
+    })
+}
