@@ -670,28 +670,43 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
     )
 }
 
+/// `x` with three decimals, or in e-notation below 0.001, where the decimals would show 0.000
+/// (a resting bed's separations are 1e-14 of the spread).
+fn fraction(x: f64) -> String {
+    if x == 0.0 || x.abs() >= 1e-3 {
+        format!("{x:.3}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
 /// One line for people: the growth law and its numbers.
 pub fn describe(r: &Reading) -> String {
     use crate::analysis::fsle::GrowthLaw::*;
+    let floor = fraction(r.noise_floor);
     match &r.law {
         // The facts only: a level near the floor is a regular orbit held at the noise level,
         // one far above it a growth that stopped; `analysis::verdict` weighs it against the
         // section.
-        Saturating { level } => format!(
-            "saturating at {level:.3} of the spread, {:.1}× the noise floor {:.3}: the pairs \
-             have stopped separating",
+        Saturating { level } if *level < 0.1 * r.noise_floor => format!(
+            "saturating below the noise floor: the separation ends at {} of the spread, {:.1e}× \
+             the floor {floor}: the pairs have come back together",
+            fraction(*level),
             level / r.noise_floor,
-            r.noise_floor
+        ),
+        Saturating { level } => format!(
+            "saturating at {} of the spread, {:.1}× the noise floor {floor}: the pairs have \
+             stopped separating",
+            fraction(*level),
+            level / r.noise_floor,
         ),
         Exponential { lambda, stderr, .. } => format!(
             "exponential: collective exponent {lambda:.3} ± {stderr:.3} 1/s above the noise floor \
-             {:.3} (chaos)",
-            r.noise_floor
+             {floor} (chaos)"
         ),
         Diffusive { slope } => format!(
-            "diffusive: λ(δ) ∝ δ^{slope:.2} above the noise floor {:.3} (a phase wandering \
-             under the grains' noise: torus or cycle)",
-            r.noise_floor
+            "diffusive: λ(δ) ∝ δ^{slope:.2} above the noise floor {floor} (a phase wandering \
+             under the grains' noise: torus or cycle)"
         ),
         Undecided { reason } => format!("undecided: {reason}"),
     }
