@@ -14,17 +14,20 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 if [ "${1:-}" = "--table" ]; then
-  echo "| file | mutants | tested | caught | missed | unviable | timed out | caught of viable |"
-  echo "|---|---|---|---|---|---|---|---|"
+  # A resumed run (--iterate) lists what earlier runs caught or found unviable in
+  # previously_caught.txt, without saying which: the "earlier" column, counted as neither.
+  echo "| file | mutants | tested now | caught | missed | unviable | timed out | earlier (caught or unviable) | caught of viable, now |"
+  echo "|---|---|---|---|---|---|---|---|---|"
   for d in mutants-out/*/mutants.out; do
     [ -f "$d/mutants.json" ] || continue
     count() { local n=0; [ -f "$d/$1" ] && n=$(grep -c . "$d/$1" || true); echo "${n:-0}"; }
     c=$(count caught.txt); m=$(count missed.txt); u=$(count unviable.txt); t=$(count timeout.txt)
-    all=$(grep -o '"genre"' "$d/mutants.json" | wc -l)
+    p=$(count previously_caught.txt)
+    all=$(( $(grep -o '"genre"' "$d/mutants.json" | wc -l) + p ))
     file=$(grep -o '"file": *"[^"]*"' "$d/mutants.json" | head -1 | sed 's/.*"\(src[^"]*\)"/\1/')
     viable=$((c + m + t))
     pct=$([ "$viable" -gt 0 ] && echo "$((100 * c / viable)) %" || echo "—")
-    echo "| \`$file\` | $all | $((c + m + u + t)) | $c | $m | $u | $t | $pct |"
+    echo "| \`$file\` | $all | $((c + m + u + t)) | $c | $m | $u | $t | $p | $pct |"
   done
   exit 0
 fi
@@ -39,6 +42,19 @@ PLAN=(
   "src/analysis/fsle.rs|--test twins_known_systems"
   "src/analysis/verdict.rs|--lib"
   "src/dem/contact.rs|--lib --test contact_friction --test restitution --test energy"
+  # Not yet run (issue 37's list); the filters are a first guess from what each test file
+  # states it checks, so a mutant they miss is rerun against the whole suite before it is
+  # called a gap.
+  "src/dem/walls.rs|--lib --test contact_friction --test energy --test momentum --test empty_box"
+  "src/dem/ledger.rs|--lib --test energy --test checkpoint"
+  "src/dem/reference.rs|--lib --test energy --test momentum --test determinism --test empty_box"
+  "src/dem/collide.rs|--lib --test restitution"
+  "src/dem/observe.rs|--lib --test layers --test empty_box --test energy"
+  "src/dem/stability.rs|--lib --test scene_validation --test short_runs --test chart"
+  "src/sdof.rs|--lib --test energy --test empty_box"
+  "src/scene.rs|--lib --test scene_validation --test hostile_input"
+  "src/analysis/regime.rs|--test regime --test section_shape --test short_runs"
+  "src/analysis/record.rs|--lib --test record --test regime --test short_runs"
 )
 
 for entry in "${PLAN[@]}"; do
