@@ -45,9 +45,9 @@ PLAN=(
   # Not yet run (issue 37's list); the filters are a first guess from what each test file
   # states it checks, so a mutant they miss is rerun against the whole suite before it is
   # called a gap.
-  "src/dem/walls.rs|--lib --test contact_friction --test energy --test momentum --test empty_box"
+  "src/dem/walls.rs|--lib --test contact_friction --test energy --test momentum --test empty_box --test step_errors"
   "src/dem/ledger.rs|--lib --test energy --test checkpoint"
-  "src/dem/reference.rs|--lib --test energy --test momentum --test determinism --test empty_box"
+  "src/dem/reference.rs|--lib --test energy --test momentum --test determinism --test empty_box --test step_errors"
   "src/dem/collide.rs|--lib --test restitution"
   "src/dem/observe.rs|--lib --test layers --test empty_box --test energy"
   "src/dem/stability.rs|--lib --test scene_validation --test short_runs --test chart"

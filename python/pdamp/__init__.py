@@ -528,9 +528,11 @@ def sweep(
     command line takes them ("0.5:30:0.5", "5,7.5", or both), ``duration`` s each (the
     paper's is 196.83), the steady-state window from ``transient`` (default duration/3),
     ``jobs`` frequencies at a time (default all cores), ``model`` "dem", "auto", or the
-    cheap "lumped" or "impact" (X(f) in seconds, into ``out/sweep-MODEL.csv``). Resumable:
-    the same call on the same ``out`` skips what is finished. Ctrl-C stops it, keeping what
-    it wrote. The result is read from ``out/sweep.csv`` (or the model's table)."""
+    cheap "lumped" or "impact" (X(f) in seconds, into ``out/sweep-MODEL.csv``). With "dem"
+    or "auto" it is resumable (the same call on the same ``out`` skips what is finished) and
+    Ctrl-C stops it, keeping what it wrote; "lumped" and "impact" take seconds, so they
+    simply run again, whole. The result is read from ``out/sweep.csv`` (or the model's
+    table)."""
     scene = scene if scene is not None else Scene()
     record_only = _record_only(record)
     out_dir = Path(out)

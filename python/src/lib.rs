@@ -203,6 +203,30 @@ where
     report(py, r)
 }
 
+/// `analysis` on the timed series `t`, `x` (named `x_name` in errors) and the optional
+/// velocity `v`, each checked by [`series`], with the GIL released, as a [`report`]: what the
+/// functions on a sampled trajectory (section, amplitude, regime) do around their own options.
+fn on_timed_series<F>(
+    py: Python<'_>,
+    t: &Bound<'_, PyAny>,
+    (x_name, x): (&str, &Bound<'_, PyAny>),
+    v: Option<&Bound<'_, PyAny>>,
+    analysis: F,
+) -> PyResult<(String, String, String)>
+where
+    F: FnOnce(&[f64], &[f64], Option<&[f64]>) -> Result<Report, AnalysisError> + Send,
+{
+    let (t, x) = (series("t", t)?, series(x_name, x)?);
+    let v = v.map(|v| series("v", v)).transpose()?;
+    let (t, x) = (t.as_slice()?, x.as_slice()?);
+    let v = match &v {
+        Some(v) => Some(v.as_slice()?),
+        None => None,
+    };
+    let r = py.allow_threads(|| analysis(t, x, v));
+    report(py, r)
+}
+
 #[pyfunction]
 #[pyo3(signature = (x, name, dt, window, freq, min_peak))]
 fn spectrum(
@@ -239,15 +263,9 @@ fn poincare(
     t0: f64,
     tol: f64,
 ) -> PyResult<(String, String, String)> {
-    let (t, z) = (series("t", t)?, series("z", z)?);
-    let v = v.map(|v| series("v", v)).transpose()?;
-    let (t, z) = (t.as_slice()?, z.as_slice()?);
-    let v = match &v {
-        Some(v) => Some(v.as_slice()?),
-        None => None,
-    };
-    let r = py.allow_threads(|| analyze::poincare(t, z, v, name, freq, t0, tol));
-    report(py, r)
+    on_timed_series(py, t, ("z", z), v, |t, z, v| {
+        analyze::poincare(t, z, v, name, freq, t0, tol)
+    })
 }
 
 #[pyfunction]
@@ -391,10 +409,9 @@ fn amplitude(
     name: &str,
     freq: f64,
 ) -> PyResult<(String, String, String)> {
-    let (t, x) = (series("t", t)?, series("x", x)?);
-    let (t, x) = (t.as_slice()?, x.as_slice()?);
-    let r = py.allow_threads(|| analyze::amplitude(t, x, name, freq));
-    report(py, r)
+    on_timed_series(py, t, ("x", x), None, |t, x, _| {
+        analyze::amplitude(t, x, name, freq)
+    })
 }
 
 #[pyfunction]
@@ -408,15 +425,9 @@ fn regime(
     freq: f64,
     transient: f64,
 ) -> PyResult<(String, String, String)> {
-    let (t, x) = (series("t", t)?, series("x", x)?);
-    let v = v.map(|v| series("v", v)).transpose()?;
-    let (t, x) = (t.as_slice()?, x.as_slice()?);
-    let v = match &v {
-        Some(v) => Some(v.as_slice()?),
-        None => None,
-    };
-    let r = py.allow_threads(|| analyze::regime(t, x, v, name, freq, transient));
-    report(py, r)
+    on_timed_series(py, t, ("x", x), v, |t, x, v| {
+        analyze::regime(t, x, v, name, freq, transient)
+    })
 }
 
 /// The scene of TOML `text`, validated, in pdamp's canonical TOML (every key, as `scene.toml`

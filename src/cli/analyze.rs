@@ -35,6 +35,22 @@ struct Input {
     plot: Option<PathBuf>,
 }
 
+/// The options of the methods on a sampled trajectory under a known forcing: the section
+/// and the regime.
+#[derive(clap::Args, Clone)]
+struct Driven {
+    /// Forcing frequency f, Hz (the section's period is T = 1/f).
+    #[arg(long)]
+    freq: f64,
+    /// Time column (name or index).
+    #[arg(long, default_value = "t")]
+    time_column: String,
+    /// Velocity column (e.g. v_com), for the section's Hermite interpolation [default: none;
+    /// poincare then interpolates linearly, regime differences the column].
+    #[arg(long)]
+    velocity_column: Option<String>,
+}
+
 #[derive(clap::Subcommand)]
 enum Method {
     /// Amplitude spectrum (Hann window) and its peaks named against the forcing.
@@ -58,15 +74,8 @@ enum Method {
     Poincare {
         #[command(flatten)]
         input: Input,
-        /// Forcing frequency f, Hz (section period T = 1/f).
-        #[arg(long)]
-        freq: f64,
-        /// Time column (name or index).
-        #[arg(long, default_value = "t")]
-        time_column: String,
-        /// Velocity column for Hermite interpolation (e.g. v_com); linear without it.
-        #[arg(long)]
-        velocity_column: Option<String>,
+        #[command(flatten)]
+        driven: Driven,
         /// Section phase: first section time t0, s.
         #[arg(long, default_value_t = 0.0)]
         t0: f64,
@@ -215,19 +224,13 @@ enum Method {
         time_column: String,
     },
     /// The regime of a driven series by the sweep's rule (section, spectral peaks, Kantz):
-    /// period-k, quasi-periodic, chaotic or undecided, with its evidence.
+    /// period-k, quasi-periodic, chaotic or undecided, with its evidence. The samples must be
+    /// uniform in time.
     Regime {
         #[command(flatten)]
         input: Input,
-        /// Forcing frequency f, Hz.
-        #[arg(long)]
-        freq: f64,
-        /// Time column (name or index); the samples must be uniform in time.
-        #[arg(long, default_value = "t")]
-        time_column: String,
-        /// Velocity column for the section (e.g. v_com) [default: the column's differences].
-        #[arg(long)]
-        velocity_column: Option<String>,
+        #[command(flatten)]
+        driven: Driven,
         /// The window starts at the forcing period nearest to this time, s.
         #[arg(long, default_value_t = 0.0)]
         transient: f64,
@@ -337,6 +340,20 @@ fn other_column(l: &Loaded, input: &Input, name: &str) -> Result<Vec<f64>, Strin
     skip(v, input.skip, &input.file)
 }
 
+/// The analysed column, the time column and the velocity column if one is named.
+type DrivenColumns = (Loaded, Vec<f64>, Option<Vec<f64>>);
+
+fn load_driven(input: &Input, driven: &Driven) -> Result<DrivenColumns, String> {
+    let l = load(input)?;
+    let t = other_column(&l, input, &driven.time_column)?;
+    let v = driven
+        .velocity_column
+        .as_deref()
+        .map(|c| other_column(&l, input, c))
+        .transpose()?;
+    Ok((l, t, v))
+}
+
 /// The sampling interval: --dt, else the mean step of a `t` column.
 fn sampling(l: &Loaded, input: &Input, dt: Option<f64>) -> Result<f64, String> {
     if let Some(d) = dt {
@@ -424,18 +441,12 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
         Method::Poincare {
             input,
-            freq,
-            time_column,
-            velocity_column,
+            driven,
             t0,
             tol,
         } => {
-            let l = load(&input)?;
-            let t = other_column(&l, &input, &time_column)?;
-            let v = velocity_column
-                .as_deref()
-                .map(|c| other_column(&l, &input, c))
-                .transpose()?;
+            let (l, t, v) = load_driven(&input, &driven)?;
+            let freq = driven.freq;
             let r = analyze::poincare(&t, &l.values, v.as_deref(), &l.name, freq, t0, tol)
                 .map_err(e)?;
             report(&input, r)?;
@@ -571,17 +582,11 @@ pub fn main(a: Args) -> Result<i32, String> {
         }
         Method::Regime {
             input,
-            freq,
-            time_column,
-            velocity_column,
+            driven,
             transient,
         } => {
-            let l = load(&input)?;
-            let t = other_column(&l, &input, &time_column)?;
-            let v = velocity_column
-                .as_deref()
-                .map(|c| other_column(&l, &input, c))
-                .transpose()?;
+            let (l, t, v) = load_driven(&input, &driven)?;
+            let freq = driven.freq;
             let r = analyze::regime(&t, &l.values, v.as_deref(), &l.name, freq, transient);
             report(&input, r.map_err(e)?)?;
         }
