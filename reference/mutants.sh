@@ -55,6 +55,18 @@ PLAN=(
   "src/scene.rs|--lib --test scene_validation --test hostile_input"
   "src/analysis/regime.rs|--test regime --test section_shape --test short_runs"
   "src/analysis/record.rs|--lib --test record --test regime --test short_runs"
+  "src/analysis/embed.rs|--lib --test analysis_known_systems --test analysis_errors"
+  "src/analysis/series.rs|--lib --test analysis_errors --test analysis_known_systems"
+  "src/analysis/mutual.rs|--lib --test analysis_known_systems --test analysis_errors"
+  "src/analysis/boxgrid.rs|--lib --test analysis_neighbours --test analysis_fast --test analysis_known_systems"
+  "src/analysis/windows.rs|--lib --test windows_records"
+  "src/analysis/spectrum.rs|--lib --test analysis_known_systems --test analysis_errors"
+  "src/analysis/amplitude.rs|--lib --test empty_box --test analysis_known_systems --test short_runs"
+  "src/analysis/frf.rs|--lib --test frf_fit"
+  "src/analysis/response.rs|--lib --test record --test regime --test short_runs"
+  "src/analysis/fnn.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours"
+  "src/analysis/lyapunov.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours --test section_shape"
+  "src/analysis/poincare.rs|--lib --test analysis_known_systems --test section_shape --test regime"
 )
 
 for entry in "${PLAN[@]}"; do
