@@ -49,7 +49,7 @@ PLAN=(
   "src/dem/ledger.rs|--lib --test energy --test checkpoint"
   "src/dem/reference.rs|--lib --test energy --test momentum --test determinism --test empty_box --test step_errors"
   "src/dem/collide.rs|--lib --test restitution"
-  "src/dem/observe.rs|--lib --test layers --test empty_box --test energy"
+  "src/dem/observe.rs|--lib --test layers --test empty_box --test energy --test run_summary"
   "src/dem/stability.rs|--lib --test scene_validation --test short_runs --test chart"
   "src/sdof.rs|--lib --test energy --test empty_box"
   "src/scene.rs|--lib --test scene_validation --test hostile_input"

@@ -140,3 +140,85 @@ impl SecondHalf {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each column of `series.csv` holds the field its header names (`Sample::COLUMNS` against
+    /// `Sample::values`): a sample with a different value in every field, read back by name.
+    /// Catches a column dropped, swapped or zeroed, which the runs' own comparisons (both
+    /// engines, the record against the series) write identically and so cannot see.
+    #[test]
+    fn each_column_holds_the_field_it_is_named_for() {
+        let s = Sample {
+            t: 1.0,
+            u: 2.0,
+            z: 3.0,
+            z_dot: 4.0,
+            z_com: 5.5,
+            v_com: 6.0,
+            z_low: 7.0,
+            z_high: 8.0,
+            f_part: 9.0,
+            floor_contacts: 10,
+            ceiling_contacts: 11,
+            pair_contacts: 12,
+            energies: Energies {
+                kinetic_translational_j: 13.0,
+                kinetic_rotational_j: 14.0,
+                gravitational_j: 15.0,
+                elastic_j: 16.0,
+                box_kinetic_j: 17.0,
+                spring_j: 18.0,
+            },
+            flows: Flows {
+                normal_dissipated_j: 19.0,
+                friction_dissipated_j: 20.0,
+                damper_dissipated_j: 21.0,
+                base_work_j: 22.0,
+            },
+            balance: Balance {
+                residual_j: 23.0,
+                scale_j: 99.0,
+                relative: 24.0,
+            },
+        };
+        let v = s.values();
+        let column = |name: &str| {
+            let i = Sample::COLUMNS.iter().position(|c| *c == name);
+            v[i.unwrap_or_else(|| panic!("no column {name}"))]
+        };
+        let want = [
+            ("t", 1.0),
+            ("u", 2.0),
+            ("z", 3.0),
+            ("z_dot", 4.0),
+            ("z_com", 5.5),
+            ("v_com", 6.0),
+            ("z_com_rel", 2.5), // z_com − z: the grains' height in the box's frame
+            ("z_low", 7.0),
+            ("z_high", 8.0),
+            ("f_part", 9.0),
+            ("floor_contacts", 10.0),
+            ("ceiling_contacts", 11.0),
+            ("pair_contacts", 12.0),
+            ("ke_trans", 13.0),
+            ("ke_rot", 14.0),
+            ("pe_grav", 15.0),
+            ("e_elastic", 16.0),
+            ("e_box_kin", 17.0),
+            ("e_spring", 18.0),
+            ("diss_normal", 19.0),
+            ("diss_friction", 20.0),
+            ("diss_damper", 21.0),
+            ("work_base", 22.0),
+            ("residual_j", 23.0),
+            ("residual_rel", 24.0),
+        ];
+        assert_eq!(want.len(), Sample::COLUMNS.len(), "every column is checked");
+        for (name, value) in want {
+            assert_eq!(column(name), value, "column {name}");
+        }
+    }
+}
