@@ -54,7 +54,7 @@ fn the_summary_states_the_second_half_of_its_own_series() {
     assert!(p > 0.0, "the grains should dissipate in this run: {p}");
     let got = summary.grain_dissipation_w;
     assert!((got - p).abs() <= 1e-12 * p, "summary P {got} W, series {p} W");
-    // Neither half of the dissipation alone, nor the whole run's.
+    // The second half's, not the whole run's.
     let p_whole = dissipated[last] / t[last];
     assert!((got - p_whole).abs() > 1e-6 * p, "P is the second half's, not the run's");
 
