@@ -53,10 +53,16 @@ fn the_summary_states_the_second_half_of_its_own_series() {
     let p = (dissipated[last] - d0) / (t[last] - t[half]);
     assert!(p > 0.0, "the grains should dissipate in this run: {p}");
     let got = summary.grain_dissipation_w;
-    assert!((got - p).abs() <= 1e-12 * p, "summary P {got} W, series {p} W");
+    assert!(
+        (got - p).abs() <= 1e-12 * p,
+        "summary P {got} W, series {p} W"
+    );
     // The second half's, not the whole run's.
     let p_whole = dissipated[last] / t[last];
-    assert!((got - p_whole).abs() > 1e-6 * p, "P is the second half's, not the run's");
+    assert!(
+        (got - p_whole).abs() > 1e-6 * p,
+        "P is the second half's, not the run's"
+    );
 
     // X: the summary sees every step of the second half, the series every tenth. The
     // sampled extremes are inside the seen ones, and short of them by at most the box's
@@ -76,9 +82,11 @@ fn the_summary_states_the_second_half_of_its_own_series() {
         "summary X {x} m, sampled {x_sampled} m, slack {slack} m"
     );
     // The first half moves differently (the box starts at rest at its equilibrium).
-    let (lo_all, hi_all) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &z| {
-        (lo.min(z), hi.max(z))
-    });
+    let (lo_all, hi_all) = z
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &z| {
+            (lo.min(z), hi.max(z))
+        });
     assert!(
         (0.5 * (hi_all - lo_all) - x).abs() > 10.0 * slack,
         "the test needs a second half unlike the whole run"

@@ -57,7 +57,9 @@ fn a_grain_too_deep_in_a_wall_is_refused_naming_the_wall() {
         for (wall, at) in cases {
             let msg = refusal(&scene, kind, State::at_rest(vec![at]));
             assert!(
-                msg.contains(&format!("overlap of particle 0 with {wall} reached 0.500 R")),
+                msg.contains(&format!(
+                    "overlap of particle 0 with {wall} reached 0.500 R"
+                )),
                 "{kind:?}, {wall}: {msg}"
             );
             assert!(msg.contains("run.max_overlap_fraction"), "{msg}");
