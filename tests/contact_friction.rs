@@ -70,12 +70,8 @@ proptest! {
     fn oblique_impacts_respect_the_bound_at_every_step(
         angle in 0.05f64..1.5, speed in 0.05f64..3.0, spin in -2000.0f64..2000.0, wall in any::<bool>(),
     ) {
-        let mut scene = support::small_scene(2);
-        scene.physics.gravity_m_s2 = 0.0;
+        let mut scene = support::weightless_cube(2, 30.0);
         let r = scene.particles.radius_m;
-        scene.enclosure.lx_m = 30.0 * r;
-        scene.enclosure.ly_m = 30.0 * r;
-        scene.enclosure.lz_m = 30.0 * r;
         let c = 15.0 * r;
         let dir = Vec3::new(angle.sin(), 0.0, -angle.cos());
         let state = if wall {

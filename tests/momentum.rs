@@ -10,12 +10,8 @@ use pdamp::dem::Vec3;
 
 #[test]
 fn pair_collisions_conserve_linear_momentum() {
-    let mut scene = support::small_scene(27);
-    scene.physics.gravity_m_s2 = 0.0;
+    let scene = support::weightless_cube(27, 60.0);
     let r = scene.particles.radius_m;
-    scene.enclosure.lx_m = 60.0 * r;
-    scene.enclosure.ly_m = 60.0 * r;
-    scene.enclosure.lz_m = 60.0 * r;
     let mut rng = pdamp::dem::rng::SplitMix64::new(7);
     // A 3×3×3 cluster in the middle, converging, far from every wall.
     let mut positions = Vec::new();

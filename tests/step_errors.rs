@@ -14,13 +14,7 @@ use pdamp::scene::Scene;
 
 /// One grain in a 20 R cube, still, without gravity.
 fn cube() -> Scene {
-    let mut s = support::small_scene(1);
-    s.physics.gravity_m_s2 = 0.0;
-    let r = s.particles.radius_m;
-    s.enclosure.lx_m = 20.0 * r;
-    s.enclosure.ly_m = 20.0 * r;
-    s.enclosure.lz_m = 20.0 * r;
-    s
+    support::weightless_cube(1, 20.0)
 }
 
 /// The message with which engine `kind` refuses `state` on `scene` (at the start, or at

@@ -35,6 +35,18 @@ pub fn small_scene(n: usize) -> Scene {
     s
 }
 
+/// [`small_scene`] with `n` grains, without gravity, in a cube of side `side_radii` R: room
+/// for grains placed by hand away from the walls.
+pub fn weightless_cube(n: usize, side_radii: f64) -> Scene {
+    let mut s = small_scene(n);
+    s.physics.gravity_m_s2 = 0.0;
+    let r = s.particles.radius_m;
+    s.enclosure.lx_m = side_radii * r;
+    s.enclosure.ly_m = side_radii * r;
+    s.enclosure.lz_m = side_radii * r;
+    s
+}
+
 // ---- Known systems for the analysis tests (issue 3) live in the library, `pdamp::systems`,
 // so the command line can write them too; the expected values are stated in the tests.
 #[allow(unused_imports)]
