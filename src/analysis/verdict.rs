@@ -169,8 +169,9 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
             decided(
                 DecidedRegime::Undecided,
                 format!(
-                    "twins saturate at {level:.3} of the spread but the section is \
+                    "twins saturate at {} of the spread but the section is \
                      deterministic and not regular; the record alone: {} ({})",
+                    of_the_spread(*level),
                     alone.regime.name(),
                     alone.reason.replace(" (no twins)", "")
                 ),
@@ -181,7 +182,8 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
         Some(GrowthLaw::Saturating { level }) => decided(
             DecidedRegime::Periodic,
             format!(
-                "twins saturate at {level:.3} of the spread; section {}",
+                "twins saturate at {} of the spread; section {}",
+                of_the_spread(*level),
                 match (constant, w.deterministic) {
                     (true, _) => "a fixed point".to_string(),
                     (_, Some(false)) => format!(
@@ -215,6 +217,16 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
             d
         }
         None => from_witnesses(w, constant),
+    }
+}
+
+/// A fraction of the attractor's spread to three decimals, or in scientific notation below
+/// 1e-3, so that a level of 9e-10 (5.5 Hz's twins) does not print as "0.000".
+fn of_the_spread(level: f64) -> String {
+    if level.abs() >= 1e-3 {
+        format!("{level:.3}")
+    } else {
+        format!("{level:.1e}")
     }
 }
 
@@ -314,6 +326,24 @@ mod tests {
         prediction: Some((1.05, None)),
         return_map: None,
     };
+
+    #[test]
+    fn a_level_far_below_the_spread_is_printed_with_its_digits() {
+        let tiny = GrowthLaw::Saturating { level: 8.9e-10 };
+        let d = decide(Some(&tiny), &DET);
+        assert!(
+            d.reason.starts_with("twins saturate at 8.9e-10 of"),
+            "{}",
+            d.reason
+        );
+        let small = GrowthLaw::Saturating { level: 0.0142 };
+        let d = decide(Some(&small), &DET);
+        assert!(
+            d.reason.starts_with("twins saturate at 0.014 of"),
+            "{}",
+            d.reason
+        );
+    }
 
     #[test]
     fn each_growth_law_with_each_witness_gives_its_regime() {
