@@ -2,7 +2,8 @@
 //! depend only on their plan: null twins (δ₀ = 0) stay bit-identical to the reference member
 //! at every sample (the second member resumes the reference's state and carry, and samples
 //! at the same steps); the files are the same bytes with one job or two; a rerun reads what
-//! is on disk and redoes nothing; a moved grain does separate the pair; a plan that cannot
+//! is on disk and redoes nothing; an interrupted pair is not reported done and a rerun
+//! completes it; a moved grain does separate the pair; a plan that cannot
 //! make an ensemble, or a directory holding another plan, is refused naming the option.
 //! Catches: a second member sampled a step off the reference (a false separation floor), a
 //! resume that is not bit-identical, results that depend on thread scheduling, a rerun that
@@ -109,6 +110,40 @@ fn null_twins_stay_identical_and_moved_grains_separate() {
         other => panic!("{other:?}"),
     }
     for d in [null, one, two] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// Ctrl-C between pairs: the pair it cut is not reported done, the error says to rerun, and
+/// the rerun keeps the finished pair and ends with the files of a run never interrupted.
+#[test]
+fn an_interrupted_pair_is_not_reported_done_and_a_rerun_completes_it() {
+    let s = scene();
+    let (bed, _) = pdamp::dem::prepare::settle(&s, |_, _| true).unwrap();
+    let stop = AtomicBool::new(false);
+    let cut = temp("cut");
+    let mut heard = Vec::new();
+    let err = run(&s, &bed, &plan(1e-9), &cut, 1, &stop, |l| {
+        if l.contains("pair 0 done") {
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        heard.push(l.to_string())
+    })
+    .unwrap_err();
+    assert!(matches!(err, Error::Interrupted(_)), "{err:?}");
+    assert!(
+        heard.iter().filter(|l| l.contains(" done (")).count() == 1,
+        "only pair 0 ended, but: {heard:?}"
+    );
+    assert!(cut.join("pairs/pair-000.csv").exists());
+    assert!(!cut.join("pairs/pair-002.csv").exists());
+
+    stop.store(false, std::sync::atomic::Ordering::Relaxed);
+    run(&s, &bed, &plan(1e-9), &cut, 1, &stop, |_| {}).unwrap();
+    let whole = temp("whole");
+    run(&s, &bed, &plan(1e-9), &whole, 1, &stop, |_| {}).unwrap();
+    assert!(files(&cut) == files(&whole), "the resumed run differs");
+    for d in [cut, whole] {
         let _ = std::fs::remove_dir_all(d);
     }
 }

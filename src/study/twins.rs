@@ -417,7 +417,13 @@ pub fn run(
             Ok(samples)
         },
         |event| {
-            if let crate::parallel::Event::Finished { index, .. } = event {
+            // Only a pair that ended is done: an interrupted or failed one is said by the
+            // error after the map, not counted here.
+            if let crate::parallel::Event::Finished {
+                index,
+                result: Ok(Ok(_)),
+            } = event
+            {
                 done += 1;
                 say(&format!(
                     "pdamp twins: pair {index} done ({done} of {} pairs)",
