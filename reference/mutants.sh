@@ -24,7 +24,7 @@ if [ "${1:-}" = "--table" ]; then
     c=$(count caught.txt); m=$(count missed.txt); u=$(count unviable.txt); t=$(count timeout.txt)
     p=$(count previously_caught.txt)
     all=$(( $(grep -o '"genre"' "$d/mutants.json" | wc -l) + p ))
-    file=$(grep -o '"file": *"[^"]*"' "$d/mutants.json" | head -1 | sed 's/.*"\(src[^"]*\)"/\1/')
+    file=$(grep -m1 -o '"file": *"[^"]*"' "$d/mutants.json" | sed 's/.*"\(src[^"]*\)"/\1/')
     viable=$((c + m + t))
     pct=$([ "$viable" -gt 0 ] && echo "$((100 * c / viable)) %" || echo "—")
     echo "| \`$file\` | $all | $((c + m + u + t)) | $c | $m | $u | $t | $p | $pct |"

@@ -145,6 +145,36 @@ impl SecondHalf {
 mod tests {
     use super::*;
 
+    /// The second half's mean grain power is NaN over no time, whatever the flows handed in:
+    /// a run whose second half is one sample has no mean, not an infinite one.
+    #[test]
+    fn the_mean_grain_power_over_no_time_is_undefined() {
+        let mut half = SecondHalf::new(3);
+        let at = |normal_dissipated_j| Flows {
+            normal_dissipated_j,
+            ..Flows::default()
+        };
+        assert!(
+            half.grain_power(1.0, &at(1.0)).is_nan(),
+            "nothing observed yet"
+        );
+        half.observe(2, 0.0, &at(5.0), 0.5);
+        assert!(
+            half.grain_power(1.0, &at(1.0)).is_nan(),
+            "step 2 is before the half"
+        );
+        half.observe(3, 0.0, &at(1.0), 1.0);
+        assert!(
+            half.grain_power(1.0, &at(2.0)).is_nan(),
+            "no time has passed"
+        );
+        assert!(
+            half.grain_power(0.5, &at(2.0)).is_nan(),
+            "a time before the half"
+        );
+        assert_eq!(half.grain_power(1.5, &at(2.0)), 2.0);
+    }
+
     /// Each column of `series.csv` holds the field its header names (`Sample::COLUMNS` against
     /// `Sample::values`): a sample with a different value in every field, read back by name.
     /// Catches a column dropped, swapped or zeroed, which the runs' own comparisons (both
