@@ -117,7 +117,12 @@ pub fn measure(pair: Pair, speed: f64, record: &[(f64, f64)], final_approach: f6
         e: -final_approach / speed,
         contact_time: end - start,
         max_overlap,
-        steps_in_contact: (last + 1).saturating_sub(first) as u64,
+        // No contact, no steps; a contact that outlasts the record counts to its end.
+        steps_in_contact: match (start.is_nan(), end.is_nan()) {
+            (true, _) => 0,
+            (false, true) => (record.len() - first) as u64,
+            (false, false) => (last + 1 - first) as u64,
+        },
     }
 }
 
@@ -144,4 +149,62 @@ pub fn collide(base: &Scene, pair: Pair, speed: f64, dt: f64) -> Result<Collisio
         record.push((engine.time(), at(&*engine).0));
     }
     Ok(measure(pair, speed, &record, at(&*engine).1))
+}
+
+#[cfg(test)]
+mod tests {
+    //! `measure` on hand-made overlap records whose crossings, extremes and step counts are
+    //! known exactly (the collision tests check e and the duration only, to a step).
+    use super::*;
+
+    fn record(alpha: &[f64]) -> Vec<(f64, f64)> {
+        alpha
+            .iter()
+            .enumerate()
+            .map(|(k, &a)| (k as f64, a))
+            .collect()
+    }
+
+    /// Crossings between steps are interpolated; a second contact after the first ends moves
+    /// neither its start, its end nor its largest overlap.
+    #[test]
+    fn a_contact_is_its_first_crossings_interpolated_and_its_largest_overlap() {
+        let alpha = [-1.0, -0.5, 0.5, 1.5, 0.5, -0.5, 2.0, 3.0, -1.0];
+        let c = measure(Pair::Pp, 2.0, &record(&alpha), -1.6);
+        assert_eq!(c.e, 0.8);
+        assert_eq!(c.contact_time, 4.5 - 1.5);
+        assert_eq!(c.max_overlap, 1.5);
+        // Positive at steps 2, 3 and 4.
+        assert_eq!(c.steps_in_contact, 3);
+        assert_eq!((c.pair, c.speed), (Pair::Pp, 2.0));
+    }
+
+    /// An overlap of exactly zero is not contact: the contact starts after it and ends at it.
+    #[test]
+    fn an_overlap_of_exactly_zero_is_not_contact() {
+        let c = measure(
+            Pair::Pw,
+            1.0,
+            &record(&[-1.0, 0.0, 1.0, 2.0, 0.0, -1.0]),
+            -0.5,
+        );
+        // Starts at the zero (t = 1), ends at the zero (t = 4); positive at steps 2 and 3.
+        assert_eq!(c.contact_time, 3.0);
+        assert_eq!(c.steps_in_contact, 2);
+        assert_eq!(c.max_overlap, 2.0);
+        assert_eq!(c.e, 0.5);
+    }
+
+    /// A record that never touches has no contact: no duration, no steps, no overlap (it
+    /// reported one step in contact before). One that ends in contact has no duration and
+    /// counts its steps to the end.
+    #[test]
+    fn a_record_without_contact_has_none_and_an_unended_one_no_duration() {
+        let c = measure(Pair::Pp, 1.0, &record(&[-3.0, -2.0, -1.0]), 1.0);
+        assert!(c.contact_time.is_nan());
+        assert_eq!((c.steps_in_contact, c.max_overlap, c.e), (0, 0.0, -1.0));
+        let c = measure(Pair::Pp, 1.0, &record(&[-1.0, 1.0, 2.0, 0.5]), 1.0);
+        assert!(c.contact_time.is_nan());
+        assert_eq!((c.steps_in_contact, c.max_overlap), (3, 2.0));
+    }
 }
