@@ -85,3 +85,68 @@ impl PrimarySystem {
         (self.stiffness_n_m / self.mass_kg).sqrt() / (2.0 * PI)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The primary system's formulas on numbers chosen so that each term is distinct: the
+    //! base motion and the spring–damper force as their docs write them, and the steady
+    //! state as the solution of M z̈ = −K(z − u) − C(ż − u̇) whose amplitude is eq. 4's.
+    use super::*;
+    use approx::assert_relative_eq;
+
+    const P: PrimarySystem = PrimarySystem {
+        mass_kg: 1.0,
+        stiffness_n_m: 3.0,
+        damping_n_s_m: 0.5,
+        base_amplitude_m: 2.0,
+        omega_rad_s: 2.0,
+    };
+
+    #[test]
+    fn the_base_moves_as_u_cos_omega_t() {
+        for t in [0.0, 0.3, 1.1, 2.5] {
+            let (u, u_dot) = P.base(t);
+            assert_relative_eq!(u, 2.0 * (2.0 * t).cos(), epsilon = 1e-15);
+            assert_relative_eq!(u_dot, -4.0 * (2.0 * t).sin(), epsilon = 1e-15);
+        }
+    }
+
+    #[test]
+    fn the_force_is_minus_k_stretch_minus_c_stretch_rate() {
+        let t = 0.3;
+        let (u, u_dot) = P.base(t);
+        let f = P.spring_damper_force(5.0, 7.0, t);
+        assert_relative_eq!(f, -3.0 * (5.0 - u) - 0.5 * (7.0 - u_dot), epsilon = 1e-14);
+    }
+
+    #[test]
+    fn the_amplitude_is_eq_4() {
+        // Cω = 1, K − Mω² = −1: X = U √((9 + 1) / (1 + 1)).
+        assert_relative_eq!(
+            PrimarySystem::amplitude(3.0, 0.5, 1.0, 2.0, 2.0),
+            2.0 * 5f64.sqrt()
+        );
+        assert_eq!(
+            P.empty_amplitude(),
+            PrimarySystem::amplitude(3.0, 0.5, 1.0, 2.0, 2.0)
+        );
+        assert_relative_eq!(P.natural_frequency_hz(), 3f64.sqrt() / (2.0 * PI));
+    }
+
+    #[test]
+    fn the_steady_state_solves_the_equation_of_motion_at_the_eq_4_amplitude() {
+        let w = P.omega_rad_s;
+        for t in [0.0, 0.2, 0.7, 1.9] {
+            let (z, z_dot) = P.steady_state(t);
+            // Harmonic at ω: z̈ = −ω² z, and ż is z's derivative (by a central difference).
+            let h = 1e-6;
+            let derivative = (P.steady_state(t + h).0 - P.steady_state(t - h).0) / (2.0 * h);
+            assert_relative_eq!(z_dot, derivative, epsilon = 1e-8);
+            let residual = P.mass_kg * (-w * w * z) - P.spring_damper_force(z, z_dot, t);
+            assert!(residual.abs() < 1e-13, "t = {t}: residual {residual}");
+            // The phase-plane ellipse's semi-axis in z is X.
+            let x = (z * z + (z_dot / w) * (z_dot / w)).sqrt();
+            assert_relative_eq!(x, P.empty_amplitude(), epsilon = 1e-14);
+        }
+    }
+}
