@@ -264,3 +264,107 @@ pub fn check_duration(scene: &Scene) -> Result<(), crate::scene::SceneError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    //! The bounds are the formulas their docs (and SPEC §3) state, checked as the physical
+    //! identities they come from, and the paper scene's numbers are SPEC §3's: the Rayleigh
+    //! time 3.25e-6 s, the bound at 3 m/s set by a pp contact's tangential damping at about
+    //! 6e-6 s with half-step velocities and half that with predicted ones, and a Hertz contact
+    //! of about 19 µs pp at 1 m/s.
+    use super::*;
+    use crate::scene::Scene;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn each_bound_is_the_identity_its_doc_states() {
+        let mut half_step = Scene::paper();
+        half_step.contact.damping_velocity = DampingVelocity::HalfStep;
+        // 2/rate with half-step velocities, 1/rate with predicted ones (the paper scene's).
+        for (s, steps) in [(half_step, 2.0), (Scene::paper(), 1.0)] {
+            let m = s.particle_mass();
+            for (wall, m_star, m_t) in [(false, 0.5 * m, m / 7.0), (true, m, 2.0 * m / 7.0)] {
+                let v = 2.5;
+                let b = pair_bounds(&s, wall, v);
+                let root = b.max_overlap_m.sqrt();
+                assert_relative_eq!(b.reduced_mass_kg, m_star);
+                // The largest overlap stores the approach's kinetic energy: (2/5) k_n α^{5/2}.
+                assert_relative_eq!(
+                    0.4 * b.k_n * b.max_overlap_m.powf(2.5),
+                    0.5 * m_star * v * v,
+                    max_relative = 1e-12
+                );
+                // 2/ω, ω² = 1.5 k_n √α / m*.
+                let omega2 = 1.5 * b.k_n * root / m_star;
+                assert_relative_eq!(
+                    b.hertz_dt_s * b.hertz_dt_s * omega2,
+                    4.0,
+                    max_relative = 1e-12
+                );
+                let rate = s.contact.normal_damping * root / m_star;
+                assert_relative_eq!(b.normal_damping_rate_per_s, rate, max_relative = 1e-12);
+                assert_relative_eq!(b.normal_damping_dt_s * rate, steps, max_relative = 1e-12);
+                assert_relative_eq!(
+                    b.tangential_dt_s * s.contact.shear_damping * root,
+                    steps * m_t,
+                    max_relative = 1e-12
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_paper_scene_has_spec_s_reference_times() {
+        let mut s = Scene::paper();
+        s.contact.damping_velocity = DampingVelocity::HalfStep;
+        let r = report(&s);
+        assert_relative_eq!(r.rayleigh_time_s, 3.25e-6, max_relative = 0.005);
+        let pp = pair_bounds(&s, false, 3.0);
+        assert_relative_eq!(pp.tangential_dt_s, 6e-6, max_relative = 0.05);
+        assert!(pp.tangential_dt_s < pp.hertz_dt_s && pp.tangential_dt_s < pp.normal_damping_dt_s);
+        assert_relative_eq!(
+            pair_bounds(&s, false, 1.0).contact_time_s,
+            19e-6,
+            max_relative = 0.05
+        );
+        // The report's bound is the smallest of the six, named, and the allowed step half it.
+        let all = [r.pp, r.pw].map(|b| [b.hertz_dt_s, b.normal_damping_dt_s, b.tangential_dt_s]);
+        let least = all.iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
+        assert_eq!(r.bound_dt_s, least);
+        assert_eq!(r.limited_by, "tangential damping, particle–particle");
+        assert_eq!(r.allowed_dt_s, SAFETY_FACTOR * least);
+        // Predicted velocities halve the damping bounds.
+        s.contact.damping_velocity = DampingVelocity::Predicted;
+        let predicted = pair_bounds(&s, false, 3.0);
+        assert_eq!(predicted.tangential_dt_s, 0.5 * pp.tangential_dt_s);
+        assert_eq!(predicted.normal_damping_dt_s, 0.5 * pp.normal_damping_dt_s);
+        // No friction, no tangential bound.
+        s.physics.friction = false;
+        assert_eq!(pair_bounds(&s, false, 3.0).tangential_dt_s, f64::INFINITY);
+    }
+
+    #[test]
+    fn the_impact_speed_is_twice_the_box_speed_plus_a_fall_through_the_box() {
+        let mut s = Scene::paper();
+        let fall = (2.0 * s.physics.gravity_m_s2 * s.enclosure.lz_m).sqrt();
+        let x = s.primary_system().empty_amplitude();
+        assert_relative_eq!(
+            impact_speed(&s).0,
+            2.0 * s.omega() * x + fall,
+            max_relative = 1e-12
+        );
+        s.primary.motion = Motion::Prescribed;
+        s.primary.prescribed_amplitude_m = -0.002;
+        assert_relative_eq!(
+            impact_speed(&s).0,
+            2.0 * s.omega() * 0.002 + fall,
+            max_relative = 1e-12
+        );
+        s.primary.motion = Motion::Fixed;
+        assert_relative_eq!(impact_speed(&s).0, fall + 0.1, max_relative = 1e-12);
+        s.physics.gravity_m_s2 = 0.0;
+        s.primary.motion = Motion::Prescribed;
+        s.primary.prescribed_amplitude_m = 0.0;
+        assert_eq!(impact_speed(&s).0, 1e-3, "the floor of the estimate");
+    }
+}
