@@ -130,7 +130,7 @@ fn an_interrupted_pair_is_not_reported_done_and_a_rerun_completes_it() {
         heard.push(l.to_string())
     })
     .unwrap_err();
-    assert!(matches!(err, Error::Interrupted(_)), "{err:?}");
+    assert!(matches!(err.root(), Error::Interrupted(_)), "{err:?}");
     assert!(
         heard.iter().filter(|l| l.contains(" done (")).count() == 1,
         "only pair 0 ended, but: {heard:?}"
