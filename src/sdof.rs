@@ -94,8 +94,9 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    // M ≠ 1, so that a product and a quotient by M differ.
     const P: PrimarySystem = PrimarySystem {
-        mass_kg: 1.0,
+        mass_kg: 0.5,
         stiffness_n_m: 3.0,
         damping_n_s_m: 0.5,
         base_amplitude_m: 2.0,
@@ -121,16 +122,16 @@ mod tests {
 
     #[test]
     fn the_amplitude_is_eq_4() {
-        // Cω = 1, K − Mω² = −1: X = U √((9 + 1) / (1 + 1)).
+        // Cω = 1, K − Mω² = 1: X = U √((9 + 1) / (1 + 1)).
         assert_relative_eq!(
-            PrimarySystem::amplitude(3.0, 0.5, 1.0, 2.0, 2.0),
+            PrimarySystem::amplitude(3.0, 0.5, 0.5, 2.0, 2.0),
             2.0 * 5f64.sqrt()
         );
         assert_eq!(
             P.empty_amplitude(),
-            PrimarySystem::amplitude(3.0, 0.5, 1.0, 2.0, 2.0)
+            PrimarySystem::amplitude(3.0, 0.5, 0.5, 2.0, 2.0)
         );
-        assert_relative_eq!(P.natural_frequency_hz(), 3f64.sqrt() / (2.0 * PI));
+        assert_relative_eq!(P.natural_frequency_hz(), 6f64.sqrt() / (2.0 * PI));
     }
 
     #[test]

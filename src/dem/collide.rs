@@ -195,6 +195,26 @@ mod tests {
         assert_eq!(c.e, 0.5);
     }
 
+    /// The collision's box is 20 radii a side, the LIGGGHTS decks' region is written from it
+    /// (`liggghts::cases`), and the bodies start at its centre line, 10 radii from every wall
+    /// but the floor: a box of another size runs the same collision, so only this pins it.
+    #[test]
+    fn the_collision_box_is_twenty_radii_a_side_with_the_bodies_at_its_centre() {
+        let base = Scene::paper();
+        let r = base.particles.radius_m;
+        for pair in [Pair::Pp, Pair::Pw] {
+            let (s, state) = collision_setup(&base, pair, 1.0, 1e-7);
+            let e = &s.enclosure;
+            assert_eq!((e.lx_m, e.ly_m, e.lz_m), (20.0 * r, 20.0 * r, 20.0 * r));
+            assert_eq!((s.run.dt_s, s.run.output_interval_s), (1e-7, 1e-7));
+            assert_eq!(s.physics.gravity_m_s2, 0.0);
+            for x in &state.positions {
+                assert_eq!((x.y, e.ly_m - x.y), (10.0 * r, 10.0 * r));
+                assert!(x.x > 8.0 * r && e.lx_m - x.x > 8.0 * r, "{x:?}");
+            }
+        }
+    }
+
     /// A record that never touches has no contact: no duration, no steps, no overlap (it
     /// reported one step in contact before). One that ends in contact has no duration and
     /// counts its steps to the end.
