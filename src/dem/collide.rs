@@ -166,14 +166,16 @@ mod tests {
     }
 
     /// Crossings between steps are interpolated; a second contact after the first ends moves
-    /// neither its start, its end nor its largest overlap.
+    /// neither its start, its end nor its largest overlap. The jumps across the crossings are
+    /// 2, not 1, so that the interpolation's quotient by the jump is pinned.
     #[test]
     fn a_contact_is_its_first_crossings_interpolated_and_its_largest_overlap() {
-        let alpha = [-1.0, -0.5, 0.5, 1.5, 0.5, -0.5, 2.0, 3.0, -1.0];
+        let alpha = [-1.0, -0.5, 1.5, 2.5, 1.0, -1.0, 2.0, 3.0, -1.0];
         let c = measure(Pair::Pp, 2.0, &record(&alpha), -1.6);
         assert_eq!(c.e, 0.8);
-        assert_eq!(c.contact_time, 4.5 - 1.5);
-        assert_eq!(c.max_overlap, 1.5);
+        // In at 2 − 1.5/2, out at 5 − 1/2.
+        assert_eq!(c.contact_time, 4.5 - 1.25);
+        assert_eq!(c.max_overlap, 2.5);
         // Positive at steps 2, 3 and 4.
         assert_eq!(c.steps_in_contact, 3);
         assert_eq!((c.pair, c.speed), (Pair::Pp, 2.0));
