@@ -217,6 +217,23 @@ mod tests {
         }
     }
 
+    /// The run's length, which the LIGGGHTS decks copy (`liggghts::cases`), is its doc's
+    /// budget: the approach's 10.37 steps, three Hertz durations of this pair (a grain on the
+    /// floor has twice the reduced mass and radius, so a longer contact) and 50 steps.
+    #[test]
+    fn a_collision_runs_its_approach_three_contact_times_of_its_pair_and_fifty_steps() {
+        let base = Scene::paper();
+        let (v, dt) = (1.0, 1e-7);
+        for (pair, wall) in [(Pair::Pp, false), (Pair::Pw, true)] {
+            let t_c = crate::dem::stability::pair_bounds(&base, wall, v).contact_time_s;
+            let budget = ((10.37 * dt + 3.0 * t_c) / dt).floor() as u64 + 50;
+            assert_eq!(collision_steps(&base, pair, v, dt), budget, "{pair:?}");
+        }
+        assert!(
+            collision_steps(&base, Pair::Pw, v, dt) > collision_steps(&base, Pair::Pp, v, dt) + 50
+        );
+    }
+
     /// A record that never touches has no contact: no duration, no steps, no overlap (it
     /// reported one step in contact before). One that ends in contact has no duration and
     /// counts its steps to the end.
