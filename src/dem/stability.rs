@@ -327,6 +327,12 @@ mod tests {
             19e-6,
             max_relative = 0.05
         );
+        // A Hertz contact lasts as v^{-1/5}: 32 times faster, half as long, for both pairs.
+        for wall in [false, true] {
+            let slow = pair_bounds(&s, wall, 1.0).contact_time_s;
+            let fast = pair_bounds(&s, wall, 32.0).contact_time_s;
+            assert_relative_eq!(slow / fast, 2.0, max_relative = 1e-12);
+        }
         // The report's bound is the smallest of the six, named, and the allowed step half it.
         let all = [r.pp, r.pw].map(|b| [b.hertz_dt_s, b.normal_damping_dt_s, b.tangential_dt_s]);
         let least = all.iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
