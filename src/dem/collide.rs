@@ -198,8 +198,9 @@ mod tests {
     }
 
     /// The collision's box is 20 radii a side, the LIGGGHTS decks' region is written from it
-    /// (`liggghts::cases`), and the bodies start at its centre line, 10 radii from every wall
-    /// but the floor: a box of another size runs the same collision, so only this pins it.
+    /// (`liggghts::cases`), and the bodies start in its middle plane y = 10 radii, more than 8
+    /// radii from the walls in x: a box of another size runs the same collision, so only this
+    /// pins it.
     #[test]
     fn the_collision_box_is_twenty_radii_a_side_with_the_bodies_at_its_centre() {
         let base = Scene::paper();
