@@ -132,6 +132,10 @@ fn an_interrupted_pair_is_not_reported_done_and_a_rerun_completes_it() {
     .unwrap_err();
     assert!(matches!(err.root(), Error::Interrupted(_)), "{err:?}");
     assert!(
+        err.to_string().contains("pair 1") && err.to_string().contains("rerun to continue"),
+        "the error does not name the cut pair and say how to continue: {err}"
+    );
+    assert!(
         heard.iter().filter(|l| l.contains(" done (")).count() == 1,
         "only pair 0 ended, but: {heard:?}"
     );

@@ -171,7 +171,7 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
                 format!(
                     "twins saturate at {} of the spread but the section is \
                      deterministic and not regular; the record alone: {} ({})",
-                    of_the_spread(*level),
+                    of_the_spread(*level, 1),
                     alone.regime.name(),
                     alone.reason.replace(" (no twins)", "")
                 ),
@@ -183,7 +183,7 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
             DecidedRegime::Periodic,
             format!(
                 "twins saturate at {} of the spread; section {}",
-                of_the_spread(*level),
+                of_the_spread(*level, 1),
                 match (constant, w.deterministic) {
                     (true, _) => "a fixed point".to_string(),
                     (_, Some(false)) => format!(
@@ -220,13 +220,15 @@ pub fn decide(twins: Option<&GrowthLaw>, w: &WitnessEvidence) -> Decision {
     }
 }
 
-/// A fraction of the attractor's spread to three decimals, or in scientific notation below
-/// 1e-3, so that a level of 9e-10 (5.5 Hz's twins) does not print as "0.000".
-fn of_the_spread(level: f64) -> String {
-    if level.abs() >= 1e-3 {
+/// A fraction of the attractor's spread to three decimals, or in scientific notation with
+/// `digits` after the point below 1e-3, so that a level of 9e-10 (5.5 Hz's twins) does not
+/// print as "0.000". Exactly 0 prints as "0.000". The twins' description and the verdict's
+/// reason both print with it, so that one level reads the same in both.
+pub fn of_the_spread(level: f64, digits: usize) -> String {
+    if level == 0.0 || level.abs() >= 1e-3 {
         format!("{level:.3}")
     } else {
-        format!("{level:.1e}")
+        format!("{level:.digits$e}")
     }
 }
 
@@ -309,6 +311,17 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one rule both the verdict and the twins' description print a level with: three
+    /// decimals from 1e-3 up and at exactly 0, e-notation with the digits asked for below.
+    #[test]
+    fn a_level_of_the_spread_prints_with_three_decimals_or_in_e_notation_below_a_thousandth() {
+        assert_eq!(of_the_spread(0.0, 1), "0.000");
+        assert_eq!(of_the_spread(0.0123, 2), "0.012");
+        assert_eq!(of_the_spread(1e-3, 2), "0.001");
+        assert_eq!(of_the_spread(9e-10, 1), "9.0e-10");
+        assert_eq!(of_the_spread(1.6e-13, 2), "1.60e-13");
+    }
 
     const DET: WitnessEvidence = WitnessEvidence {
         deterministic: Some(true),

@@ -21,6 +21,7 @@
 //! diffusion reads undecided ("still growing").
 
 use crate::analysis::fsle::{self, Fsle, Reading};
+use crate::analysis::verdict::of_the_spread;
 use crate::dem::engine::{Carry, DemEngine};
 use crate::dem::State;
 use crate::io::cache::{particle_rows, state_from_rows};
@@ -168,7 +169,8 @@ fn sample_steps(start: u64, samples: usize, per_period: usize, f_hz: f64, dt: f6
 }
 
 /// Step `engine` to each of `steps` in turn, recording its collective variables there;
-/// stops early (returning what it has) when `interrupt` is set.
+/// stops with [`Error::Interrupted`] when `interrupt` is set (the caller keeps nothing of a
+/// cut pair, so that a rerun redoes it whole).
 fn follow(
     engine: &mut dyn DemEngine,
     steps: &[u64],
@@ -180,7 +182,9 @@ fn follow(
             engine.step()?;
         }
         if interrupt.load(Ordering::SeqCst) {
-            return Err(Error::Interrupted("interrupted".into()));
+            return Err(Error::Interrupted(
+                "interrupted; the finished pairs are kept, rerun to continue".into(),
+            ));
         }
         out.push(collective(engine));
     }
@@ -676,20 +680,10 @@ fn write_results(out: &Path, scene: &Scene, plan: &TwinPlan, t: &Twins) -> Resul
     )
 }
 
-/// `x` with three decimals, or in e-notation below 0.001, where the decimals would show 0.000
-/// (a resting bed's separations are 1e-14 of the spread).
-fn fraction(x: f64) -> String {
-    if x == 0.0 || x.abs() >= 1e-3 {
-        format!("{x:.3}")
-    } else {
-        format!("{x:.2e}")
-    }
-}
-
 /// One line for people: the growth law and its numbers.
 pub fn describe(r: &Reading) -> String {
     use crate::analysis::fsle::GrowthLaw::*;
-    let floor = fraction(r.noise_floor);
+    let floor = of_the_spread(r.noise_floor, 2);
     match &r.law {
         // The facts only: a level near the floor is a regular orbit held at the noise level,
         // one far above it a growth that stopped; `analysis::verdict` weighs it against the
@@ -697,13 +691,13 @@ pub fn describe(r: &Reading) -> String {
         Saturating { level } if *level < 0.1 * r.noise_floor => format!(
             "saturating below the noise floor: the separation ends at {} of the spread, {:.1e}× \
              the floor {floor}: the pairs have come back together",
-            fraction(*level),
+            of_the_spread(*level, 2),
             level / r.noise_floor,
         ),
         Saturating { level } => format!(
             "saturating at {} of the spread, {:.1}× the noise floor {floor}: the pairs have \
              stopped separating",
-            fraction(*level),
+            of_the_spread(*level, 2),
             level / r.noise_floor,
         ),
         Exponential { lambda, stderr, .. } => format!(
