@@ -318,6 +318,8 @@ impl Job<'_> {
         let mut members = vec![0usize; cells];
         let mut zeros = vec![0usize; cells * s1];
         let mut d2 = vec![0.0f64; s1];
+        // ½ ln⟨d²(Δn)⟩ of the last level taken, per Δn.
+        let mut term = vec![0.0f64; s1];
         let mut dist = Vec::new();
         let mut within: Vec<u32> = Vec::new();
         let mut q = vec![0.0f64; p.max_dim];
@@ -360,7 +362,9 @@ impl Job<'_> {
                                 break;
                             }
                         }
-                        let level = self.eps2.iter().take_while(|&&e2| dx > e2).count();
+                        // The ε² ascend, so the count of those below dx is the first
+                        // level holding it; counted without a branch.
+                        let level: usize = self.eps2.iter().map(|&e2| (dx > e2) as usize).sum();
                         lists[self.cell(m, level)].push(j);
                     }
                 }
@@ -411,18 +415,28 @@ impl Job<'_> {
                     if members[cell] == 0 {
                         continue;
                     }
-                    let bucket = &sums[cell * span_max..cell * span_max + span];
-                    d2.copy_from_slice(&bucket[..s1]);
-                    for k in 1..m {
-                        d2.iter_mut()
-                            .zip(&bucket[k * tau..k * tau + s1])
-                            .for_each(|(a, b)| *a += b);
+                    // A level whose bucket is empty has the neighbours, sums and zeros of
+                    // the level below, which has members: its terms are the same bits, so
+                    // they are reused rather than taken again (the logarithms were a fifth
+                    // of the time at TISEAN's default ε, where most buckets are empty).
+                    let same_as_below = level > 0 && lists[cell].is_empty();
+                    if !same_as_below {
+                        let bucket = &sums[cell * span_max..cell * span_max + span];
+                        d2.copy_from_slice(&bucket[..s1]);
+                        for k in 1..m {
+                            d2.iter_mut()
+                                .zip(&bucket[k * tau..k * tau + s1])
+                                .for_each(|(a, b)| *a += b);
+                        }
                     }
                     for dn in 0..s1 {
                         let hits = members[cell] - zeros[cell * s1 + dn];
                         if hits > 0 {
+                            if !same_as_below {
+                                term[dn] = 0.5 * (d2[dn] / hits as f64).ln();
+                            }
                             out.count[cell * s1 + dn] += 1;
-                            out.lyap[cell * s1 + dn] += 0.5 * (d2[dn] / hits as f64).ln();
+                            out.lyap[cell * s1 + dn] += term[dn];
                         }
                     }
                 }
@@ -438,38 +452,48 @@ const BATCH: usize = 32;
 
 /// acc[i] += Σ_{j ∈ js} (x[n+i] − x[j+i])² for every i of acc, the neighbours added in
 /// order; true if any square is zero. Element-wise, so the sums are the same bits at any
-/// vector width. The span is gone over in blocks of [`LANES`] held in registers while all
-/// of `js` is added: one load, difference, square and add per neighbour and sample.
+/// vector width. The span is gone over in blocks held in registers while all of `js` is
+/// added: one load, difference, square and add per neighbour and sample. Blocks of
+/// [`LANES`] first, then of 4 and of 1 for the rest, so that a short span (Hénon's 22
+/// samples) does not go through memory for its last samples (a fifth of that case's time).
 #[inline(always)]
 fn add_squared_differences(acc: &mut [f64], x: &[f64], n: usize, js: &[u32]) -> bool {
     let span = acc.len();
     let mut smallest = f64::INFINITY;
     let mut from = 0;
     while from + LANES <= span {
-        let mut sum: [f64; LANES] = acc[from..from + LANES].try_into().expect("LANES");
-        let mut low = [f64::INFINITY; LANES];
-        let q: [f64; LANES] = x[n + from..n + from + LANES].try_into().expect("LANES");
-        for &j in js {
-            let at = j as usize + from;
-            let v: &[f64; LANES] = x[at..at + LANES].try_into().expect("LANES");
-            for l in 0..LANES {
-                let d = (q[l] - v[l]) * (q[l] - v[l]);
-                sum[l] += d;
-                low[l] = if d < low[l] { d } else { low[l] };
-            }
-        }
-        acc[from..from + LANES].copy_from_slice(&sum);
-        smallest = low.iter().fold(smallest, |a, &b| if b < a { b } else { a });
+        smallest = smallest.min(add_block::<LANES>(acc, x, n, js, from));
         from += LANES;
     }
-    for &j in js {
-        for i in from..span {
-            let d = (x[n + i] - x[j as usize + i]).powi(2);
-            acc[i] += d;
-            smallest = if d < smallest { d } else { smallest };
-        }
+    while from + 4 <= span {
+        smallest = smallest.min(add_block::<4>(acc, x, n, js, from));
+        from += 4;
+    }
+    while from < span {
+        smallest = smallest.min(add_block::<1>(acc, x, n, js, from));
+        from += 1;
     }
     smallest == 0.0
+}
+
+/// [`add_squared_differences`] on acc[from..from + W]; returns the smallest square.
+#[inline(always)]
+fn add_block<const W: usize>(acc: &mut [f64], x: &[f64], n: usize, js: &[u32], from: usize) -> f64 {
+    let mut sum: [f64; W] = acc[from..from + W].try_into().expect("W");
+    let mut low = [f64::INFINITY; W];
+    let q: [f64; W] = x[n + from..n + from + W].try_into().expect("W");
+    for &j in js {
+        let at = j as usize + from;
+        let v: &[f64; W] = x[at..at + W].try_into().expect("W");
+        for l in 0..W {
+            let d = (q[l] - v[l]) * (q[l] - v[l]);
+            sum[l] += d;
+            low[l] = if d < low[l] { d } else { low[l] };
+        }
+    }
+    acc[from..from + W].copy_from_slice(&sum);
+    low.iter()
+        .fold(f64::INFINITY, |a, &b| if b < a { b } else { a })
 }
 
 /// Samples per block of [`add_squared_differences`]: four AVX2 registers.
