@@ -32,7 +32,13 @@ if [ "${1:-}" = "--table" ]; then
   exit 0
 fi
 
-# file | cargo test arguments selecting the tests that check it
+# file | cargo test arguments selecting the tests that check it [| a quicker subset run first]
+#
+# With a third field, every mutant is first tested by that subset (the file's own unit
+# tests, seconds), and only those it misses go on to the whole filter (`--iterate` retests
+# what is not yet caught): a mutant the unit tests catch is caught by the filter too, which
+# includes them, so the outcomes are the filter's, at a fraction of the cost where the
+# filter holds a long physics test (energy: 100 s a mutant).
 PLAN=(
   "src/analysis/zero_one.rs|--test witnesses_known_systems"
   "src/analysis/surrogate.rs|--lib --test witnesses_known_systems"
@@ -47,12 +53,12 @@ PLAN=(
   # called a gap.
   "src/dem/walls.rs|--lib --test contact_friction --test energy --test momentum --test empty_box --test step_errors"
   "src/dem/ledger.rs|--lib --test energy --test checkpoint"
-  "src/dem/reference.rs|--lib --test energy --test momentum --test determinism --test empty_box --test step_errors"
+  "src/dem/reference.rs|--lib --test energy --test momentum --test determinism --test empty_box --test step_errors|--lib"
   "src/dem/collide.rs|--lib --test restitution"
   "src/dem/observe.rs|--lib --test layers --test empty_box --test energy --test run_summary"
-  "src/dem/stability.rs|--lib --test scene_validation --test short_runs --test chart"
-  "src/sdof.rs|--lib --test energy --test empty_box"
-  "src/scene.rs|--lib --test scene_validation --test hostile_input"
+  "src/dem/stability.rs|--lib --test scene_validation --test short_runs --test chart|--lib"
+  "src/sdof.rs|--lib --test energy --test empty_box|--lib"
+  "src/scene.rs|--lib --test scene_validation --test hostile_input|--lib"
   "src/analysis/regime.rs|--test regime --test section_shape --test short_runs"
   "src/analysis/record.rs|--lib --test record --test regime --test short_runs"
   "src/analysis/embed.rs|--lib --test analysis_known_systems --test analysis_errors"
@@ -69,19 +75,25 @@ PLAN=(
   "src/analysis/poincare.rs|--lib --test analysis_known_systems --test section_shape --test regime"
 )
 
-for entry in "${PLAN[@]}"; do
-  file=${entry%%|*}
-  args=${entry#*|}
-  if [ $# -gt 0 ] && [[ " $* " != *" $file "* ]]; then continue; fi
-  out="mutants-out/${file//\//_}"
-  mkdir -p "$out"
+# One cargo-mutants run of FILE's mutants against the tests ARGS selects, into OUT.
+mutate() {
+  local file=$1 args=$2 out=$3
   echo "mutants: $file (cargo test $args)"
   # The filter goes to the build too (--cargo-arg), so that a mutant builds only the
   # test targets that run, not all sixty; --iterate skips what an earlier run caught, so an
   # interrupted run resumes.
-  test_args=()
+  local test_args=()
   for a in $args; do test_args+=("--cargo-arg=$a"); done
   [ -f "$out/mutants.out/caught.txt" ] && test_args+=(--iterate)
   cargo mutants --in-place --profile mutants --no-shuffle --timeout 300 \
     -f "$file" -o "$out" "${test_args[@]}" || true   # missed mutants make cargo-mutants exit non-zero
+}
+
+for entry in "${PLAN[@]}"; do
+  IFS='|' read -r file args first <<< "$entry"
+  if [ $# -gt 0 ] && [[ " $* " != *" $file "* ]]; then continue; fi
+  out="mutants-out/${file//\//_}"
+  mkdir -p "$out"
+  [ -n "$first" ] && mutate "$file" "$first" "$out"
+  mutate "$file" "$args" "$out"
 done
