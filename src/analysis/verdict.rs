@@ -312,6 +312,111 @@ fn from_witnesses(w: &WitnessEvidence, constant: bool) -> Decision {
 mod tests {
     use super::*;
 
+    /// The paper's eye reading of a grain-noise section: tight (below [`TIGHT_SECTION`] of the
+    /// motion) periodic, broad chaotic, the bound itself broad.
+    #[test]
+    fn the_paper_would_have_read_a_tight_cloud_as_periodic_and_a_broad_one_as_chaotic() {
+        assert_eq!(paper_reading(0.01), "periodic");
+        assert_eq!(paper_reading(TIGHT_SECTION), "chaotic");
+        assert_eq!(paper_reading(0.4), "chaotic");
+    }
+
+    /// Each threshold of the rule at its own value: K = 0.2 is not regular, K = 0.5 not
+    /// regular enough for a torus under diffusing twins, D2 = [`POINTS_BELOW`] not a set of
+    /// points, |D2 − 1| = [`CURVE_WITHIN`] or a plateau of [`FLAT_PLATEAU`] not a curve; a section with K but no surrogate test is not a fixed point (only both
+    /// missing are).
+    #[test]
+    fn each_threshold_belongs_to_the_side_its_doc_gives_it() {
+        let exp = GrowthLaw::Exponential {
+            lambda: 2.0,
+            stderr: 0.5,
+            slope: -0.5,
+        };
+        let dif = GrowthLaw::Diffusive { slope: -2.0 };
+        let at = |k| WitnessEvidence { k: Some(k), ..DET };
+        assert_eq!(decide(Some(&exp), &at(0.2)).regime, DecidedRegime::Chaotic);
+        assert_eq!(
+            decide(Some(&dif), &at(0.5)).regime,
+            DecidedRegime::Undecided
+        );
+        assert_eq!(decide(None, &at(0.2)).regime, DecidedRegime::Undecided);
+        assert_eq!(decide(None, &at(0.19)).regime, DecidedRegime::Regular);
+        let edge = WitnessEvidence {
+            dimension: Some((POINTS_BELOW, 0.1)),
+            ..DET
+        };
+        assert_eq!(decide(None, &edge).regime, DecidedRegime::Regular);
+        for dimension in [(1.0 + CURVE_WITHIN, 0.1), (1.05, FLAT_PLATEAU)] {
+            let edge = WitnessEvidence {
+                dimension: Some(dimension),
+                ..DET
+            };
+            assert_eq!(
+                decide(None, &edge).regime,
+                DecidedRegime::Regular,
+                "{dimension:?}"
+            );
+        }
+        // A deterministic, irregular section: chaos only strictly past each bound.
+        let irregular = WitnessEvidence {
+            k: Some(0.99),
+            ..DET
+        };
+        for (return_map, prediction) in [
+            (Some((MAP_STRETCHES, 0.6, 0.1)), None),
+            (Some((0.6, MAP_STRETCHES, 0.1)), None),
+            (Some((0.6, 0.6, MAP_EXPLAINS)), None),
+            (None, Some((0.2, Some(GROWING)))),
+            (None, Some((0.5, Some(0.3)))),
+        ] {
+            let w = WitnessEvidence {
+                return_map,
+                prediction,
+                ..irregular
+            };
+            assert_eq!(
+                decide(None, &w).regime,
+                DecidedRegime::Undecided,
+                "{return_map:?} {prediction:?}"
+            );
+        }
+        let untested = WitnessEvidence {
+            deterministic: None,
+            k: Some(0.05),
+            ..DET
+        };
+        let d = decide(None, &untested);
+        assert_eq!(d.regime, DecidedRegime::Undecided, "{}", d.reason);
+    }
+
+    /// The names the witness table and the sweep print.
+    #[test]
+    fn each_regime_has_its_printed_name() {
+        use DecidedRegime::*;
+        let names: Vec<_> = [
+            Periodic,
+            QuasiPeriodic,
+            Regular,
+            Chaotic,
+            GrainNoise,
+            Undecided,
+        ]
+        .iter()
+        .map(|r| r.name())
+        .collect();
+        assert_eq!(
+            names,
+            [
+                "periodic",
+                "quasi-periodic",
+                "regular",
+                "chaotic",
+                "grain noise",
+                "undecided"
+            ]
+        );
+    }
+
     /// The one rule both the verdict and the twins' description print a level with: three
     /// decimals from 1e-3 up and at exactly 0, e-notation with the digits asked for below.
     #[test]
