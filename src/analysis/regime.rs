@@ -142,3 +142,26 @@ pub fn describe_section(section: &SectionVerdict) -> String {
         SectionVerdict::Undecided { reason } => format!("section undecided ({reason})"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The words the sweep's table and `pdamp run` print for each regime.
+    #[test]
+    fn each_regime_prints_its_name() {
+        let printed: Vec<String> = [
+            Regime::Periodic { period: 3 },
+            Regime::QuasiPeriodic,
+            Regime::Chaotic,
+            Regime::Undecided,
+        ]
+        .iter()
+        .map(|r| r.to_string())
+        .collect();
+        assert_eq!(
+            printed,
+            ["period-3", "quasi-periodic", "chaotic", "undecided"]
+        );
+    }
+}
