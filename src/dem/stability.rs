@@ -349,6 +349,79 @@ mod tests {
         assert_eq!(pair_bounds(&s, false, 3.0).tangential_dt_s, f64::INFINITY);
     }
 
+    /// The key a refusal names, or None for a run let through.
+    fn refused(r: Result<(), crate::scene::SceneError>) -> Option<&'static str> {
+        match r {
+            Ok(()) => None,
+            Err(crate::scene::SceneError::Invalid { key, .. }) => Some(key),
+            Err(e) => panic!("not a refusal by key: {e}"),
+        }
+    }
+
+    /// Each refusal of `check_forcing` and `check_duration` starts just past its bound: a
+    /// forcing period of exactly [`MIN_STEPS_PER_PERIOD`] steps or [`MIN_OUTPUTS_PER_PERIOD`]
+    /// output intervals runs, one a step or an interval shorter does not; an impact pressing
+    /// a contact exactly `max_overlap_fraction` of the radius deep runs, deeper does not; a
+    /// time step of exactly the allowed one runs; a duration of one step runs. Powers of two make the bounds exact in floating point.
+    #[test]
+    fn each_refusal_starts_just_past_its_bound_and_names_its_key() {
+        let mut s = Scene::paper();
+        s.excitation.frequency_hz = 1024.0;
+        let period = 1.0 / 1024.0;
+        s.run.max_overlap_fraction = 1.0;
+        s.run.dt_s = period / MIN_STEPS_PER_PERIOD;
+        s.run.output_interval_s = s.run.dt_s;
+        assert_eq!(refused(check_forcing(&s)), None);
+        s.run.dt_s *= 1.0 + 1e-12;
+        assert_eq!(refused(check_forcing(&s)), Some("excitation.frequency_hz"));
+        s.run.dt_s = period / 1024.0;
+        s.run.output_interval_s = period / MIN_OUTPUTS_PER_PERIOD;
+        assert_eq!(refused(check_forcing(&s)), None);
+        s.run.output_interval_s *= 1.0 + 1e-12;
+        assert_eq!(refused(check_forcing(&s)), Some("excitation.frequency_hz"));
+
+        let mut s = Scene::paper();
+        assert_eq!(refused(check_forcing(&s)), None, "the paper scene runs");
+        let v = impact_speed(&s).0;
+        let radius = s.particles.radius_m;
+        let deepest = [false, true]
+            .map(|wall| pair_bounds(&s, wall, v).max_overlap_m)
+            .into_iter()
+            .fold(0.0, f64::max);
+        // The fraction whose product with the radius is the deepest overlap to the bit.
+        let mut fraction = deepest / radius;
+        for _ in 0..8 {
+            if fraction * radius < deepest {
+                fraction = f64::from_bits(fraction.to_bits() + 1);
+            } else if fraction * radius > deepest {
+                fraction = f64::from_bits(fraction.to_bits() - 1);
+            }
+        }
+        assert_eq!(
+            fraction * radius,
+            deepest,
+            "no fraction meets the overlap exactly"
+        );
+        s.run.max_overlap_fraction = fraction;
+        assert_eq!(refused(check_forcing(&s)), None);
+        s.run.max_overlap_fraction = fraction * (1.0 - 1e-12);
+        assert_eq!(refused(check_forcing(&s)), Some("excitation.amplitude_m"));
+
+        let allowed = report(&s).allowed_dt_s;
+        s.run.dt_s = allowed;
+        assert!(
+            check_time_step(&s).is_ok(),
+            "a step at the allowed one runs"
+        );
+        s.run.dt_s = allowed * (1.0 + 1e-12);
+        assert_eq!(refused(check_time_step(&s).map(|_| ())), Some("run.dt_s"));
+
+        s.run.duration_s = s.run.dt_s;
+        assert_eq!(refused(check_duration(&s)), None);
+        s.run.duration_s = 0.5 * s.run.dt_s;
+        assert_eq!(refused(check_duration(&s)), Some("run.duration_s"));
+    }
+
     #[test]
     fn the_impact_speed_is_twice_the_box_speed_plus_a_fall_through_the_box() {
         let mut s = Scene::paper();
