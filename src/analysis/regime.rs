@@ -147,6 +147,88 @@ pub fn describe_section(section: &SectionVerdict) -> String {
 mod tests {
     use super::*;
 
+    fn peak(kind: PeakKind) -> Peak {
+        Peak {
+            frequency_hz: 10.0,
+            amplitude: 1.0,
+            kind,
+        }
+    }
+
+    /// The rule of the module's doc, step by step, with a window long enough for any
+    /// verdict: a positive exponent makes a non-periodic section chaotic and conflicts with
+    /// a periodic one; a periodic section is period-k only without an incommensurate peak; a
+    /// section too short to decide is period-1 only when every peak (at least one) is the
+    /// fundamental or a harmonic.
+    #[test]
+    fn each_step_of_the_rule_gives_its_regime() {
+        use PeakKind::*;
+        use SectionVerdict as S;
+        let (pos, none) = (Verdict::PositiveExponent, Verdict::NoPositiveExponent);
+        let two = S::Periodic {
+            period: 2,
+            jitter: 0.0,
+        };
+        let curve = S::ClosedCurve { dimension: 1.0 };
+        let cloud = S::Cloud { dimension: 2.5 };
+        let short = || S::Undecided {
+            reason: "too few points".into(),
+        };
+        let harmonics = [peak(Fundamental), peak(Harmonic { k: 2 })];
+        let odd = [peak(Fundamental), peak(Incommensurate)];
+        let long = 1e4;
+        for (section, peaks, mle, want) in [
+            (&two, &harmonics[..], pos, Regime::Undecided),
+            (&cloud, &harmonics[..], pos, Regime::Chaotic),
+            (&two, &harmonics[..], none, Regime::Periodic { period: 2 }),
+            (&two, &odd[..], none, Regime::Undecided),
+            (&curve, &odd[..], none, Regime::QuasiPeriodic),
+            (
+                &short(),
+                &harmonics[..],
+                none,
+                Regime::Periodic { period: 1 },
+            ),
+            (
+                &short(),
+                &harmonics[..1],
+                none,
+                Regime::Periodic { period: 1 },
+            ),
+            (&short(), &odd[..], none, Regime::Undecided),
+            (&short(), &[][..], none, Regime::Undecided),
+            (&cloud, &harmonics[..], none, Regime::Undecided),
+        ] {
+            let (got, why) = classify(section, peaks, mle, long);
+            assert_eq!(got, want, "{section:?} {peaks:?} {mle:?}: {why}");
+        }
+    }
+
+    /// Each verdict needs its own number of forcing periods in the window, and one just
+    /// short of it is undecided, "too short".
+    #[test]
+    fn each_verdict_needs_its_own_window() {
+        let two = SectionVerdict::Periodic {
+            period: 2,
+            jitter: 0.0,
+        };
+        let curve = SectionVerdict::ClosedCurve { dimension: 1.0 };
+        let cloud = SectionVerdict::Cloud { dimension: 2.5 };
+        let none = Verdict::NoPositiveExponent;
+        for (section, mle, needs) in [
+            (&two, none, MIN_PERIODS_PERIODIC),
+            (&curve, none, MIN_PERIODS_QUASI_PERIODIC),
+            (&cloud, Verdict::PositiveExponent, MIN_PERIODS_CHAOTIC),
+        ] {
+            let (at, _) = classify(section, &[], mle, needs);
+            assert_ne!(at, Regime::Undecided, "{section:?} at {needs} periods");
+            let (below, why) = classify(section, &[], mle, 0.99 * needs);
+            assert_eq!(below, Regime::Undecided, "{section:?}");
+            assert!(why.starts_with("too short"), "{why}");
+        }
+        assert_eq!(periods_needed(&Regime::Undecided), 0.0);
+    }
+
     /// The words the sweep's table and `pdamp run` print for each regime.
     #[test]
     fn each_regime_prints_its_name() {
