@@ -489,3 +489,30 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
     }
     h
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The canonical form leaves the default integrator and engine out, so that a scene
+    /// written before they existed keeps its hash, and writes the others, so that a Gear or
+    /// fast-engine scene reads back as itself.
+    #[test]
+    fn the_canonical_form_omits_only_the_default_integrator_and_engine() {
+        let paper = Scene::paper();
+        let text = paper.to_toml();
+        assert!(
+            !text.contains("integrator") && !text.contains("engine"),
+            "{text}"
+        );
+        // Separately: the fast engine integrates with Verlet only.
+        let mut gear = paper.clone();
+        gear.run.integrator = Integrator::Gear;
+        let back = Scene::from_toml(&gear.to_toml()).unwrap();
+        assert_eq!(back.run.integrator, Integrator::Gear);
+        let mut fast = paper.clone();
+        fast.run.engine = EngineKind::Fast;
+        let back = Scene::from_toml(&fast.to_toml()).unwrap();
+        assert_eq!(back.run.engine, EngineKind::Fast);
+    }
+}
