@@ -514,5 +514,10 @@ mod tests {
         fast.run.engine = EngineKind::Fast;
         let back = Scene::from_toml(&fast.to_toml()).unwrap();
         assert_eq!(back.run.engine, EngineKind::Fast);
+        // The names the CLI's `--engine` takes and the benchmarks print.
+        assert_eq!(
+            [EngineKind::Reference.name(), EngineKind::Fast.name()],
+            ["reference", "fast"]
+        );
     }
 }
