@@ -220,8 +220,11 @@ mod tests {
             (&curve, none, MIN_PERIODS_QUASI_PERIODIC),
             (&cloud, Verdict::PositiveExponent, MIN_PERIODS_CHAOTIC),
         ] {
-            let (at, _) = classify(section, &[], mle, needs);
-            assert_ne!(at, Regime::Undecided, "{section:?} at {needs} periods");
+            // At the minimum, and at the minimum less the round-off slack of n δt f.
+            for periods in [needs, needs * (1.0 - 1e-9)] {
+                let (at, _) = classify(section, &[], mle, periods);
+                assert_ne!(at, Regime::Undecided, "{section:?} at {periods} periods");
+            }
             let (below, why) = classify(section, &[], mle, 0.99 * needs);
             assert_eq!(below, Regime::Undecided, "{section:?}");
             assert!(why.starts_with("too short"), "{why}");
