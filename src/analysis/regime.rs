@@ -232,6 +232,24 @@ mod tests {
         assert_eq!(periods_needed(&Regime::Undecided), 0.0);
     }
 
+    /// A periodic section's jitter is named only when there is some.
+    #[test]
+    fn a_periodic_section_names_its_jitter_only_when_it_has_one() {
+        let exact = SectionVerdict::Periodic {
+            period: 2,
+            jitter: 0.0,
+        };
+        assert_eq!(describe_section(&exact), "section period-2");
+        let blurred = SectionVerdict::Periodic {
+            period: 2,
+            jitter: 0.012,
+        };
+        assert_eq!(
+            describe_section(&blurred),
+            "section period-2 (jitter 1.2 % of the range)"
+        );
+    }
+
     /// The words the sweep's table and `pdamp run` print for each regime.
     #[test]
     fn each_regime_prints_its_name() {
