@@ -323,8 +323,10 @@ mod tests {
 
     /// Each threshold of the rule at its own value: K = 0.2 is not regular, K = 0.5 not
     /// regular enough for a torus under diffusing twins, D2 = [`POINTS_BELOW`] not a set of
-    /// points, |D2 − 1| = [`CURVE_WITHIN`] or a plateau of [`FLAT_PLATEAU`] not a curve; a section with K but no surrogate test is not a fixed point (only both
-    /// missing are).
+    /// points, |D2 − 1| = [`CURVE_WITHIN`] or a plateau of [`FLAT_PLATEAU`] not a curve, a
+    /// deterministic irregular section chaotic only strictly past each bound of its return map
+    /// and its prediction error; a section with K but no surrogate test is not a fixed point
+    /// (only both missing are).
     #[test]
     fn each_threshold_belongs_to_the_side_its_doc_gives_it() {
         let exp = GrowthLaw::Exponential {
@@ -333,60 +335,55 @@ mod tests {
             slope: -0.5,
         };
         let dif = GrowthLaw::Diffusive { slope: -2.0 };
-        let at = |k| WitnessEvidence { k: Some(k), ..DET };
-        assert_eq!(decide(Some(&exp), &at(0.2)).regime, DecidedRegime::Chaotic);
-        assert_eq!(
-            decide(Some(&dif), &at(0.5)).regime,
-            DecidedRegime::Undecided
-        );
-        assert_eq!(decide(None, &at(0.2)).regime, DecidedRegime::Undecided);
-        assert_eq!(decide(None, &at(0.19)).regime, DecidedRegime::Regular);
-        let edge = WitnessEvidence {
-            dimension: Some((POINTS_BELOW, 0.1)),
+        let k = |k| WitnessEvidence { k: Some(k), ..DET };
+        let dimension = |d2, plateau| WitnessEvidence {
+            dimension: Some((d2, plateau)),
             ..DET
         };
-        assert_eq!(decide(None, &edge).regime, DecidedRegime::Regular);
-        for dimension in [(1.0 + CURVE_WITHIN, 0.1), (1.05, FLAT_PLATEAU)] {
-            let edge = WitnessEvidence {
-                dimension: Some(dimension),
-                ..DET
-            };
-            assert_eq!(
-                decide(None, &edge).regime,
-                DecidedRegime::Regular,
-                "{dimension:?}"
-            );
-        }
-        // A deterministic, irregular section: chaos only strictly past each bound.
-        let irregular = WitnessEvidence {
+        let irregular = |return_map, prediction| WitnessEvidence {
             k: Some(0.99),
+            return_map,
+            prediction,
             ..DET
         };
-        for (return_map, prediction) in [
-            (Some((MAP_STRETCHES, 0.6, 0.1)), None),
-            (Some((0.6, MAP_STRETCHES, 0.1)), None),
-            (Some((0.6, 0.6, MAP_EXPLAINS)), None),
-            (None, Some((0.2, Some(GROWING)))),
-            (None, Some((0.5, Some(0.3)))),
+        use DecidedRegime::*;
+        for (law, w, want) in [
+            (Some(&exp), k(0.2), Chaotic),
+            (Some(&dif), k(0.5), Undecided),
+            (None, k(0.2), Undecided),
+            (None, k(0.19), Regular),
+            (None, dimension(POINTS_BELOW, 0.1), Regular),
+            (None, dimension(1.0 + CURVE_WITHIN, 0.1), Regular),
+            (None, dimension(1.05, FLAT_PLATEAU), Regular),
+            (
+                None,
+                irregular(Some((MAP_STRETCHES, 0.6, 0.1)), None),
+                Undecided,
+            ),
+            (
+                None,
+                irregular(Some((0.6, MAP_STRETCHES, 0.1)), None),
+                Undecided,
+            ),
+            (
+                None,
+                irregular(Some((0.6, 0.6, MAP_EXPLAINS)), None),
+                Undecided,
+            ),
+            (None, irregular(None, Some((0.2, Some(GROWING)))), Undecided),
+            (None, irregular(None, Some((0.5, Some(0.3)))), Undecided),
+            (
+                None,
+                WitnessEvidence {
+                    deterministic: None,
+                    ..k(0.05)
+                },
+                Undecided,
+            ),
         ] {
-            let w = WitnessEvidence {
-                return_map,
-                prediction,
-                ..irregular
-            };
-            assert_eq!(
-                decide(None, &w).regime,
-                DecidedRegime::Undecided,
-                "{return_map:?} {prediction:?}"
-            );
+            let d = decide(law, &w);
+            assert_eq!(d.regime, want, "{law:?} {w:?}: {}", d.reason);
         }
-        let untested = WitnessEvidence {
-            deterministic: None,
-            k: Some(0.05),
-            ..DET
-        };
-        let d = decide(None, &untested);
-        assert_eq!(d.regime, DecidedRegime::Undecided, "{}", d.reason);
     }
 
     /// The names the witness table and the sweep print.
