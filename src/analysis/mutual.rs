@@ -76,3 +76,100 @@ pub fn mutual(
         bins,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! I(τ) of a two-valued series by hand: with two boxes each delay's joint histogram has
+    //! known counts, so the curve is a known entropy at every τ. Catches a wrong box index, a
+    //! wrong pair (x_{i−τ}, x_i), a wrong normalisation or sign in the sum, the first minimum
+    //! read at the wrong place, and the bounds of the refusals moved by one.
+    use super::*;
+
+    /// The entropy in nats of a histogram of counts.
+    fn entropy(counts: &[f64]) -> f64 {
+        let n: f64 = counts.iter().sum();
+        counts.iter().map(|&c| -(c / n) * (c / n).ln()).sum()
+    }
+
+    #[test]
+    fn an_alternating_series_by_hand() {
+        // 0, 1, 0, 1, … (8 samples): at odd τ every pair is (0, 1) or (1, 0), at even τ
+        // (0, 0) or (1, 1); x_i determines x_{i−τ}, so I(τ) is the entropy of the pairs.
+        let x: Vec<f64> = (0..8).map(|i| (i % 2) as f64 * 3.0 - 1.0).collect();
+        let mi = mutual(&x, 2, 4).unwrap();
+        let expected = [
+            entropy(&[4.0, 4.0]), // τ = 0: the Shannon entropy, ln 2
+            entropy(&[4.0, 3.0]), // 7 pairs: (0, 1) ×4, (1, 0) ×3
+            entropy(&[3.0, 3.0]), // 6 pairs: (0, 0) ×3, (1, 1) ×3
+            entropy(&[3.0, 2.0]),
+            entropy(&[2.0, 2.0]),
+        ];
+        for (tau, (&got, &want)) in mi.curve.iter().zip(&expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-15,
+                "I({tau}) = {got}, expected {want}"
+            );
+        }
+        assert_eq!(mi.curve.len(), 5);
+        assert_eq!(mi.shannon, mi.curve[0]);
+        // I(1) < I(2): the first minimum is at 1.
+        assert_eq!(mi.first_minimum, Some(1));
+        assert_eq!(mi.bins, 2);
+    }
+
+    #[test]
+    fn unequal_boxes_and_the_top_value() {
+        // Three boxes over [0, 1]: 0 → box 0, 0.5 → box 1, 1 (the maximum) → box 2, not 3.
+        // The series 0, 0.5, 1 repeated: at τ = 1 the pairs (0, 1), (1, 2), (2, 0) are
+        // each determined, so I(1) is the entropy of their counts (3, 3, 2 of 8).
+        let x: Vec<f64> = (0..9).map(|i| [0.0, 0.5, 1.0][i % 3]).collect();
+        let mi = mutual(&x, 3, 1).unwrap();
+        assert!((mi.shannon - 3f64.ln()).abs() < 1e-15, "{}", mi.shannon);
+        let want = entropy(&[3.0, 3.0, 2.0]);
+        assert!(
+            (mi.curve[1] - want).abs() < 1e-15,
+            "{} vs {want}",
+            mi.curve[1]
+        );
+        // No τ < max_delay to compare with its successor: no minimum.
+        assert_eq!(mi.first_minimum, None);
+    }
+
+    #[test]
+    fn a_falling_curve_has_no_minimum() {
+        // 0, ½, 1 repeated, 10 samples, three boxes: every pair is determined, so I(τ) is
+        // the entropy of the first values of the 10 − τ pairs: 3, 3, 3 at τ = 1, then 3, 3, 2
+        // and 3, 2, 2, falling, so no τ < 3 has I(τ) ≤ I(τ + 1).
+        let x: Vec<f64> = (0..10).map(|i| [0.0, 0.5, 1.0][i % 3]).collect();
+        let mi = mutual(&x, 3, 3).unwrap();
+        let expected = [
+            entropy(&[4.0, 3.0, 3.0]),
+            entropy(&[3.0, 3.0, 3.0]),
+            entropy(&[3.0, 3.0, 2.0]),
+            entropy(&[3.0, 2.0, 2.0]),
+        ];
+        for (tau, (&got, &want)) in mi.curve.iter().zip(&expected).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-15,
+                "I({tau}) = {got}, expected {want}"
+            );
+        }
+        assert_eq!(mi.first_minimum, None, "{:?}", mi.curve);
+    }
+
+    #[test]
+    fn refusals_at_their_bounds() {
+        let x: Vec<f64> = (0..6).map(|i| (i % 2) as f64).collect();
+        // max_delay + 2 points are enough, one fewer is not.
+        assert!(mutual(&x, 2, 4).is_ok());
+        assert!(matches!(
+            mutual(&x, 2, 5),
+            Err(AnalysisError::TooShort {
+                needed: 7,
+                got: 6,
+                ..
+            })
+        ));
+        assert!(mutual(&x, 1, 2).is_err());
+    }
+}
