@@ -112,3 +112,67 @@ impl Near {
         &self.ranges[..self.len]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The box grid's two promises, on random points of the unit square (rescaled data) at
+    //! sides small enough that the indices wrap: the boxes around a query hold every point
+    //! within ε of it in both keys, and only points of those boxes (by cyclic box distance),
+    //! each once; and the points are stored by box, ascending within a box. Catches a wrong
+    //! box index, a lost or doubled range, a range of the wrong boxes, and a broken sort.
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The cyclic distance between two box indices.
+    fn cyclic(p: usize, q: usize) -> usize {
+        let d = p.abs_diff(q);
+        d.min(BOXES - d)
+    }
+
+    proptest! {
+        #[test]
+        fn the_boxes_around_a_query_hold_its_neighbours_and_only_those(
+            points in prop::collection::vec((0.0f64..=1.0, 0.0f64..=1.0), 1..200),
+            queries in prop::collection::vec((0.0f64..=1.0, 0.0f64..=1.0), 1..8),
+            eps in prop::sample::select(vec![0.5, 0.05, 3e-3, 1.5e-3]),
+            reach in 1usize..=MAX_REACH,
+        ) {
+            let side = eps / reach as f64;
+            let grid = BoxGrid::new(side, points.len(), |j| points[j]);
+            // Stored by box, ascending within a box: a permutation of the points.
+            let cell = |j: usize| {
+                let (a, b) = points[j];
+                box_index(a, side) * BOXES + box_index(b, side)
+            };
+            let keys: Vec<(usize, u32)> = grid.order().iter().map(|&j| (cell(j as usize), j)).collect();
+            prop_assert!(keys.windows(2).all(|w| w[0] < w[1]), "not in box order");
+            prop_assert_eq!(keys.len(), points.len());
+            for &(a, b) in &queries {
+                let mut found = vec![false; points.len()];
+                for r in grid.near(a, b, reach).ranges() {
+                    for &j in &grid.order()[r.clone()] {
+                        let j = j as usize;
+                        prop_assert!(!found[j], "point {} returned twice", j);
+                        found[j] = true;
+                        let (aj, bj) = points[j];
+                        prop_assert!(cyclic(box_index(aj, side), box_index(a, side)) <= reach);
+                        prop_assert!(cyclic(box_index(bj, side), box_index(b, side)) <= reach);
+                    }
+                }
+                for (j, &(aj, bj)) in points.iter().enumerate() {
+                    if (aj - a).abs() < eps && (bj - b).abs() < eps {
+                        prop_assert!(found[j], "point {} within ε not returned", j);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tiseans_box_index() {
+        // (long)(a/ε) & (G − 1): truncation, then the wrap at G = 1024.
+        assert_eq!(box_index(0.35, 0.1), 3);
+        assert_eq!(box_index(0.0, 0.1), 0);
+        assert_eq!(box_index(1.0, 1.0 / 1100.0), 1100 - BOXES);
+    }
+}
