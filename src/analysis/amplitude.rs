@@ -142,3 +142,124 @@ impl FitSums {
         Ok(((b * b + c * c).sqrt(), (-c).atan2(b)))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The first-harmonic fit recovers a known a + A cos(ωt + φ) exactly (to round-off), with
+    //! an orthogonal second harmonic left as its residual, the same from sums merged in two
+    //! parts, and it refuses what cannot determine a sine at its bounds. Catches a wrong
+    //! normal-equation term, a merge that drops or negates a sum, a phase of the wrong sign
+    //! or quadrant, and a residual or half-range of the wrong scale.
+    use super::*;
+    use std::f64::consts::PI;
+
+    const OMEGA: f64 = 2.0 * PI * 5.0;
+
+    /// 2 + 3 cos(ωt + φ) + 0.5 cos(2ωt), 64 samples a period over 4 periods.
+    fn signal(phase: f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..256).map(|k| k as f64 / (64.0 * 5.0)).collect();
+        let x = t
+            .iter()
+            .map(|&t| 2.0 + 3.0 * (OMEGA * t + phase).cos() + 0.5 * (2.0 * OMEGA * t).cos())
+            .collect();
+        (t, x)
+    }
+
+    #[test]
+    fn a_known_first_harmonic() {
+        let (t, x) = signal(-2.2);
+        let a = amplitude(&t, &x, OMEGA).unwrap();
+        assert!((a.mean - 2.0).abs() < 1e-12, "{}", a.mean);
+        assert!(
+            (a.first_harmonic - 3.0).abs() < 1e-12,
+            "{}",
+            a.first_harmonic
+        );
+        assert!((a.phase_rad + 2.2).abs() < 1e-12, "{}", a.phase_rad);
+        // The second harmonic, orthogonal over whole periods, is what is left: rms 0.5/√2.
+        assert!(
+            (a.residual_rms - 0.5 / 2f64.sqrt()).abs() < 1e-12,
+            "{}",
+            a.residual_rms
+        );
+        // The samples' half range, at φ = 0: the extremes of 3 cos θ + 0.5 cos 2θ are 3.5 at
+        // θ = 0 and −2.5 at θ = π, both sampled.
+        let (t0, x0) = signal(0.0);
+        let h = amplitude(&t0, &x0, OMEGA).unwrap().half_peak_to_peak;
+        assert!((h - 3.0).abs() < 1e-12, "{h}");
+        // The sums' own fit gives the same amplitude and phase.
+        let mut s = FitSums::default();
+        for (&t, &x) in t.iter().zip(&x) {
+            s.add(OMEGA * t, x);
+        }
+        let (amp, phase) = s.first_harmonic().unwrap();
+        assert!((amp - 3.0).abs() < 1e-12 && (phase + 2.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sums_merged_in_parts_fit_as_the_whole() {
+        let (t, x) = signal(-2.2);
+        let (mut first, mut second, mut whole) = Default::default();
+        for (k, (&t, &x)) in t.iter().zip(&x).enumerate() {
+            let part: &mut FitSums = if k < 100 { &mut first } else { &mut second };
+            part.add(OMEGA * t, x);
+            FitSums::add(&mut whole, OMEGA * t, x);
+        }
+        first.merge(&second);
+        for (m, w) in [
+            (first.n, whole.n),
+            (first.c, whole.c),
+            (first.s, whole.s),
+            (first.cc, whole.cc),
+            (first.cs, whole.cs),
+            (first.ss, whole.ss),
+            (first.x, whole.x),
+            (first.xc, whole.xc),
+            (first.xs, whole.xs),
+        ] {
+            assert!((m - w).abs() < 1e-10 * (1.0 + w.abs()), "{m} vs {w}");
+        }
+        let (a, b, c) = first.solve().unwrap();
+        assert!((a - 2.0).abs() < 1e-12);
+        assert!((b - 3.0 * (-2.2f64).cos()).abs() < 1e-12);
+        assert!((c + 3.0 * (-2.2f64).sin()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn refusals_at_their_bounds() {
+        let t = [0.0, 0.01, 0.02];
+        let x = [1.0, 2.0, 0.5];
+        assert!(amplitude(&t, &x, OMEGA).is_ok());
+        assert!(matches!(
+            amplitude(&t[..2], &x[..2], OMEGA),
+            Err(AnalysisError::TooShort {
+                needed: 3,
+                got: 2,
+                ..
+            })
+        ));
+        assert!(amplitude(&t, &x[..2], OMEGA)
+            .unwrap_err()
+            .to_string()
+            .contains("3 times but 2 values"));
+        for omega in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(amplitude(&t, &x, omega).is_err(), "ω = {omega}");
+        }
+        // Every sample at one time: the three columns are dependent.
+        assert!(matches!(
+            amplitude(&[0.1; 5], &[1.0, 2.0, 3.0, 4.0, 5.0], OMEGA),
+            Err(AnalysisError::Degenerate(_))
+        ));
+        let mut two = FitSums::default();
+        two.add(0.0, 1.0);
+        two.add(1.0, 2.0);
+        assert!(matches!(
+            two.solve(),
+            Err(AnalysisError::TooShort {
+                needed: 3,
+                got: 2,
+                ..
+            })
+        ));
+    }
+}
