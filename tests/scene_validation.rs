@@ -55,6 +55,13 @@ fn each_bad_value_names_its_key() {
             "particles.poisson_ratio",
             "(−1, 0.5)",
         ),
+        // Both ends of the open interval (−1 itself is refused too).
+        (
+            "poisson_ratio",
+            "-1.0",
+            "particles.poisson_ratio",
+            "(−1, 0.5)",
+        ),
         ("count", "100000", "particles.count", "fit in this box"),
         ("normal_damping", "-1.0", "contact.normal_damping", "≥ 0"),
         ("shear_damping", "nan", "contact.shear_damping", "finite"),
