@@ -60,7 +60,7 @@ PLAN=(
   "src/sdof.rs|--lib --test energy --test empty_box|--lib"
   "src/scene.rs|--lib --test scene_validation --test hostile_input|--lib"
   "src/analysis/regime.rs|--lib --test regime --test section_shape --test short_runs"
-  "src/analysis/record.rs|--lib --test record --test regime --test short_runs"
+  "src/analysis/record.rs|--lib --test record --test regime --test short_runs|--lib"
   "src/analysis/embed.rs|--lib --test analysis_known_systems --test analysis_errors|--lib"
   "src/analysis/series.rs|--lib --test analysis_errors --test analysis_known_systems|--lib"
   "src/analysis/mutual.rs|--lib --test analysis_known_systems --test analysis_errors|--lib"

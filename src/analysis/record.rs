@@ -521,3 +521,131 @@ impl Record {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The recorder on a run whose every kept number is known: 2 Hz forcing sampled 203 times
+    //! a period (so no section time falls on a sample), z = sin ωt, z_com = 0.1 + cos ωt with
+    //! v_com its derivative, f_part = 3 + 2 cos ωt, floor contacts in three bursts. Each
+    //! period's fit sums give the known harmonics, its extremes lie within one sample of the
+    //! known ones, its section points are the known (z_com, v_com) at t = (p + q/8)/f, its
+    //! impacts are the bursts after a quiet quarter period; the resampling, the tail and the
+    //! partial last period are where the module doc puts them. Catches a period started at
+    //! the wrong sample, a sum or extreme of the wrong column, a section point of the wrong
+    //! time or period, an impact rule off by one, a wrong stride, and a tail of the wrong
+    //! length.
+    use super::*;
+    use std::f64::consts::PI;
+
+    const F: f64 = 2.0;
+    const PER_PERIOD: u64 = 203;
+    const OMEGA: f64 = 2.0 * PI * F;
+
+    fn row(k: u64) -> Row {
+        let t = k as f64 / (F * PER_PERIOD as f64);
+        let floor = [(10..20), (40..45), (150..160)]
+            .iter()
+            .any(|r| r.contains(&k)) as u64 as f64;
+        Row {
+            t,
+            z: (OMEGA * t).sin(),
+            z_com: 0.1 + (OMEGA * t).cos(),
+            v_com: -OMEGA * (OMEGA * t).sin(),
+            f_part: 3.0 + 2.0 * (OMEGA * t).cos(),
+            floor_contacts: floor,
+            grain_dissipated_j: 1e-3 * k as f64,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_run_whose_record_is_known() {
+        // Six whole periods and 50 samples of a seventh.
+        let n = 6 * PER_PERIOD + 50;
+        let dt = 1.0 / (F * PER_PERIOD as f64);
+        let rec = Record::compact(F, dt, (0..n).map(row));
+        // 203 samples a period: a resampling stride of round(203/40) = 5, impacts after
+        // round(203/4) = 51 quiet samples.
+        assert_eq!((rec.stride, rec.quiet), (5, 51));
+        assert_eq!(rec.periods.len(), 7);
+        for (p, period) in rec.periods.iter().enumerate() {
+            let first = p as u64 * PER_PERIOD;
+            assert_eq!((period.index, period.first_sample), (p as u64, first));
+            assert_eq!(period.t_first_s, row(first).t);
+            assert_eq!(period.dissipated_first_j, row(first).grain_dissipated_j);
+            let samples = if p < 6 { PER_PERIOD } else { 50 };
+            assert_eq!(period.z.n, samples as f64, "period {p}");
+            if p < 6 {
+                // z = sin ωt = cos(ωt − π/2) and f_part = 3 + 2 cos ωt, fitted exactly.
+                let (a, phase) = period.z.first_harmonic().unwrap();
+                assert!((a - 1.0).abs() < 1e-9 && (phase + PI / 2.0).abs() < 1e-9);
+                let (mean, b, c) = period.f_part.solve().unwrap();
+                assert!((mean - 3.0).abs() < 1e-9 && (b - 2.0).abs() < 1e-9 && c.abs() < 1e-9);
+                // Extremes of the samples, within one sample's step of ±1 (and 0.1 ± 1).
+                let near = |got: f64, want: f64| (got - want).abs() < 1e-3;
+                assert!(near(period.z_max, 1.0) && near(period.z_min, -1.0));
+                assert!(near(period.z_com_max, 1.1) && near(period.z_com_min, -0.9));
+                assert!(near(period.v_com_max / OMEGA, 1.0));
+                assert!(near(period.v_com_min / OMEGA, -1.0));
+                // The section at t = (p + q/8)/f: z_com = 0.1 + cos(2πq/8), interpolated.
+                for (q, &(z, v)) in period.section.iter().enumerate() {
+                    let phase = 2.0 * PI * q as f64 / SECTION_PHASES as f64;
+                    assert!((z - (0.1 + phase.cos())).abs() < 1e-7, "p {p} q {q}: {z}");
+                    assert!(
+                        (v + OMEGA * phase.sin()).abs() < 1e-5 * OMEGA,
+                        "p {p} q {q}: {v}"
+                    );
+                }
+            }
+            // The bursts at samples 10 and 150 begin impacts; the one at 40 follows 20 quiet
+            // samples only (< 51) and does not.
+            let floor = if p == 0 { 2 } else { 0 };
+            assert_eq!((period.floor_impacts, period.ceiling_impacts), (floor, 0));
+        }
+        // The seventh period's section points at q/8 of a period ≥ 50 samples in are not
+        // reached (q ≥ 2: 2/8 · 203 > 50); q = 0 and 1 are.
+        let last = &rec.periods[6].section;
+        assert!(last[0].0.is_finite() && last[1].0.is_finite());
+        assert!(last[2..].iter().all(|(z, v)| z.is_nan() && v.is_nan()));
+        // Every fifth sample's z_com, to nine digits.
+        assert_eq!(rec.z_com_resampled.len() as u64, n.div_ceil(5));
+        for (i, &z) in rec.z_com_resampled.iter().enumerate() {
+            assert_eq!(z, nine_digits(row(5 * i as u64).z_com), "resampled {i}");
+        }
+        assert_eq!(rec.resampled_interval_s(), 5.0 * dt);
+        assert_eq!(rec.z_com_from(11), rec.z_com_resampled[3..].to_vec());
+        // The tail: the samples of the last 4 periods, ending with the last sample.
+        let last_row = row(n - 1);
+        assert_eq!(*rec.tail.last().unwrap(), last_row);
+        let first_kept = rec.tail[0].t;
+        assert!(first_kept >= last_row.t - 4.0 / F);
+        assert!(row(n - rec.tail.len() as u64 - 1).t < last_row.t - 4.0 / F);
+        // Section points of every second period at phase 0: periods 0, 2, 4 and 6.
+        let (z, _) = section_points(&rec.periods, 0, 2);
+        assert_eq!(z.len(), 4);
+    }
+
+    #[test]
+    fn an_impact_begins_after_the_quiet_samples() {
+        let mut zeros = 3;
+        // Three samples without contact before: a new impact; then contact goes on.
+        assert!(impact(&mut zeros, 1.0, 3));
+        assert!(!impact(&mut zeros, 2.0, 3));
+        // Two quiet samples are fewer than three: not new.
+        assert!(!impact(&mut zeros, 0.0, 3) && !impact(&mut zeros, 0.0, 3));
+        assert!(!impact(&mut zeros, 1.0, 3));
+        for _ in 0..3 {
+            assert!(!impact(&mut zeros, 0.0, 3));
+        }
+        assert_eq!(zeros, 3);
+        assert!(impact(&mut zeros, 1.0, 3));
+    }
+
+    #[test]
+    fn nine_significant_digits() {
+        assert_eq!(nine_digits(1.234_567_891_23), 1.234_567_89);
+        assert_eq!(nine_digits(-9.876_543_216e-7), -9.876_543_22e-7);
+        assert!(nine_digits(f64::NAN).is_nan());
+        assert_eq!(nine_digits(f64::INFINITY), f64::INFINITY);
+    }
+}
