@@ -520,4 +520,32 @@ mod tests {
             ["reference", "fast"]
         );
     }
+
+    /// Each closed bound of `validate` accepts its own value and each open one refuses it:
+    /// the count that exactly fills the lattice, an output interval equal to the step, the
+    /// settling window of zero width; the overlap fraction at exactly 0 or 1 and a Poisson
+    /// ratio of exactly −1 are refused. Catches a bound compared with `<=` for `<` or the
+    /// reverse (the far-from-bound cases of `tests/scene_validation.rs` cannot).
+    #[test]
+    fn each_bound_at_its_own_value() {
+        let paper = Scene::paper();
+        let accepted = |edit: &dyn Fn(&mut Scene)| {
+            let mut s = paper.clone();
+            edit(&mut s);
+            s.validate()
+        };
+        let full = paper.lattice_capacity();
+        assert!(accepted(&|s| s.particles.count = full).is_ok());
+        assert!(accepted(&|s| s.particles.count = full + 1).is_err());
+        assert!(accepted(&|s| s.run.output_interval_s = s.run.dt_s).is_ok());
+        assert!(accepted(&|s| s.prepare.settle_max_s = s.prepare.settle_min_s).is_ok());
+        for bad in [0.0, 1.0] {
+            assert!(
+                accepted(&|s| s.run.max_overlap_fraction = bad).is_err(),
+                "{bad}"
+            );
+        }
+        assert!(accepted(&|s| s.particles.poisson_ratio = -1.0).is_err());
+        assert!(accepted(&|s| s.particles.poisson_ratio = -0.999).is_ok());
+    }
 }
