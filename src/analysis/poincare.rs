@@ -463,3 +463,50 @@ fn range(v: &[f64]) -> f64 {
     v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
         - v.iter().cloned().fold(f64::INFINITY, f64::min)
 }
+
+#[cfg(test)]
+mod tests {
+    //! The interpolation between two samples is exact where its error bound (module doc) is
+    //! zero: cubic Hermite on a cubic with its derivative, linear on a line, both in value and
+    //! derivative at any time between the samples and at the samples themselves. Catches a
+    //! wrong basis polynomial or derivative coefficient, a lost factor of the spacing, and the
+    //! two rules swapped.
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn hermite_is_exact_on_cubics_and_linear_on_lines(
+            c in prop::array::uniform4(-3.0f64..3.0),
+            ta in -2.0f64..2.0, h in 0.05f64..1.5, s in 0.0f64..=1.0,
+        ) {
+            let tb = ta + h;
+            let ts = ta + s * h;
+            let z = |t: f64| c[0] + c[1] * t + c[2] * t * t + c[3] * t * t * t;
+            let dz = |t: f64| c[1] + 2.0 * c[2] * t + 3.0 * c[3] * t * t;
+            let (zi, vi) = interpolate((ta, z(ta), Some(dz(ta))), (tb, z(tb), Some(dz(tb))), ts);
+            let scale = 1.0 + c.iter().map(|x| x.abs()).sum::<f64>() * 30.0;
+            prop_assert!((zi - z(ts)).abs() < 1e-11 * scale, "z {} vs {}", zi, z(ts));
+            prop_assert!((vi - dz(ts)).abs() < 1e-9 * scale / h, "ż {} vs {}", vi, dz(ts));
+            // Without the derivative column: linear, exact on the line c0 + c1 t, with the
+            // two samples' difference quotient as ż.
+            let line = |t: f64| c[0] + c[1] * t;
+            let (zl, vl) = interpolate((ta, line(ta), None), (tb, line(tb), None), ts);
+            prop_assert!((zl - line(ts)).abs() < 1e-12 * scale);
+            prop_assert!((vl - c[1]).abs() < 1e-11 * scale / h);
+        }
+    }
+
+    #[test]
+    fn hermite_uses_the_derivatives() {
+        // z = 0 at both samples and ż = 1 at both, h = 1: z(s) = h10 + h11 = 2s³ − 3s² + s,
+        // 0 at s = ½ with derivative 6s² − 6s + 1 = −½, and 0.09375 at s = ¼.
+        let (z, v) = interpolate((0.0, 0.0, Some(1.0)), (1.0, 0.0, Some(1.0)), 0.5);
+        assert!(z.abs() < 1e-15 && (v + 0.5).abs() < 1e-15, "{z} {v}");
+        let (z, _) = interpolate((0.0, 0.0, Some(1.0)), (1.0, 0.0, Some(1.0)), 0.25);
+        assert!((z - 0.09375).abs() < 1e-15, "{z}");
+        // One sample without its derivative: the linear rule.
+        let (z, v) = interpolate((0.0, 1.0, Some(5.0)), (2.0, 3.0, None), 0.5);
+        assert_eq!((z, v), (1.5, 1.0));
+    }
+}
