@@ -548,4 +548,48 @@ mod tests {
         assert!(accepted(&|s| s.particles.poisson_ratio = -1.0).is_err());
         assert!(accepted(&|s| s.particles.poisson_ratio = -0.999).is_ok());
     }
+
+    /// The quantities derived from a scene, as their formulas: ω = 2πf, m = (4/3)πR³ρ, the
+    /// lattice's spheres per axis ⌊(L − 2R)/(pitch R)⌋ + 1, the primary system's fields, and
+    /// FNV-1a on its published test values. Catches a constant or field swapped in any.
+    #[test]
+    fn derived_quantities_by_their_formulas() {
+        let mut s = Scene::paper();
+        s.excitation.frequency_hz = 2.5;
+        assert_eq!(s.omega(), 5.0 * std::f64::consts::PI);
+        s.particles.radius_m = 0.5;
+        s.particles.density_kg_m3 = 3.0;
+        assert_eq!(
+            s.particle_mass(),
+            4.0 / 3.0 * std::f64::consts::PI * 0.125 * 3.0
+        );
+        // Lengths of 2R + k·pitch·R hold k + 1 spheres; a hair less, k.
+        let pitch = LATTICE_PITCH_RADII * 0.5;
+        s.enclosure.lx_m = 1.0 + 3.0 * pitch;
+        s.enclosure.ly_m = 1.0 + 2.0 * pitch - 1e-9;
+        s.enclosure.lz_m = 1.0;
+        assert_eq!(s.lattice_counts(), [4, 2, 1]);
+        assert_eq!(s.lattice_capacity(), 8);
+        let p = s.primary_system();
+        assert_eq!(
+            (
+                p.mass_kg,
+                p.stiffness_n_m,
+                p.damping_n_s_m,
+                p.base_amplitude_m,
+                p.omega_rad_s
+            ),
+            (
+                s.primary.mass_kg,
+                s.primary.stiffness_n_m,
+                s.primary.damping_n_s_m,
+                s.excitation.amplitude_m,
+                s.omega()
+            )
+        );
+        // FNV-1a 64's published values for "" and "a".
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(s.hash(), format!("{:016x}", fnv1a(s.to_toml().as_bytes())));
+    }
 }
