@@ -69,10 +69,10 @@ PLAN=(
   "src/analysis/spectrum.rs|--lib --test analysis_known_systems --test analysis_errors|--lib"
   "src/analysis/amplitude.rs|--lib --test empty_box --test analysis_known_systems --test short_runs|--lib"
   "src/analysis/frf.rs|--lib --test frf_fit"
-  "src/analysis/response.rs|--lib --test record --test regime --test short_runs"
+  "src/analysis/response.rs|--lib --test record --test regime --test short_runs|--lib"
   "src/analysis/fnn.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours"
   "src/analysis/lyapunov.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours --test section_shape"
-  "src/analysis/poincare.rs|--lib --test analysis_known_systems --test section_shape --test regime"
+  "src/analysis/poincare.rs|--lib --test analysis_known_systems --test section_shape --test regime|--lib"
 )
 
 # One cargo-mutants run of FILE's mutants against the tests ARGS selects, into OUT.

@@ -623,3 +623,73 @@ pub fn impacts(count: &[f64], quiet: usize) -> usize {
     }
     found
 }
+
+#[cfg(test)]
+mod tests {
+    //! The small rules of the response by hand: an impact is a burst after `quiet` samples
+    //! without contact (the first burst counts), the main subharmonic is the f/k band (edges
+    //! included) whose peaks add up to more than the fundamental's and every other band's,
+    //! and the window starts at the period boundary nearest the transient. Catches a quiet
+    //! run counted off by one, a band edge excluded, a tie read as a subharmonic, the largest
+    //! band not chosen, and a boundary rounded the wrong way.
+    use super::*;
+    use crate::analysis::spectrum::PeakKind;
+
+    #[test]
+    fn impacts_are_bursts_after_the_quiet_samples() {
+        let c = [1.0, 2.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.0, 0.0];
+        // Bursts at 0 (the run starts quiet), 4 (after 2 quiet samples) and 8 (after 3).
+        assert_eq!(impacts(&c, 3), 2);
+        assert_eq!(impacts(&c, 2), 3);
+        assert_eq!(impacts(&c, 4), 1);
+        assert_eq!(impacts(&[0.0; 5], 1), 0);
+    }
+
+    fn peaks(list: &[(f64, f64)]) -> Vec<Peak> {
+        list.iter()
+            .map(|&(frequency_hz, amplitude)| Peak {
+                frequency_hz,
+                amplitude,
+                kind: PeakKind::Unclassified,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_main_subharmonic_is_the_largest_band_above_the_fundamental() {
+        // f = 10 Hz: bands of ±0.5 Hz. The f/2 band holds 4.9 and its edge 5.5: 1.1 > 1.
+        assert_eq!(
+            main_subharmonic(&peaks(&[(10.0, 1.0), (5.5, 0.6), (4.9, 0.5)]), 10.0),
+            Some(2)
+        );
+        // Just outside the band: 0.5 alone is below the fundamental.
+        assert_eq!(
+            main_subharmonic(&peaks(&[(10.0, 1.0), (5.51, 0.6), (4.9, 0.5)]), 10.0),
+            None
+        );
+        // A band equal to the fundamental is not above it.
+        assert_eq!(
+            main_subharmonic(&peaks(&[(10.0, 1.0), (5.0, 1.0)]), 10.0),
+            None
+        );
+        // Two bands above the fundamental: the larger, f/3, wins over f/2.
+        assert_eq!(
+            main_subharmonic(
+                &peaks(&[(10.0, 0.2), (5.0, 0.5), (10.0 / 3.0, 0.7), (1.25, 0.3)]),
+                10.0
+            ),
+            Some(3)
+        );
+        // f/8 is looked at: 0.85 Hz lies in its band (1.25 ± 0.5) and in no other (f/7 ± 0.5
+        // starts at 0.93 Hz).
+        assert_eq!(main_subharmonic(&peaks(&[(0.85, 0.3)]), 10.0), Some(8));
+    }
+
+    #[test]
+    fn the_window_starts_at_the_nearest_period_boundary() {
+        assert_eq!(first_period(1.24, 2.0), 2);
+        assert_eq!(first_period(1.26, 2.0), 3);
+        assert_eq!(first_period(10.0, 0.5), 5);
+        assert_eq!(first_period(0.0, 7.0), 0);
+    }
+}
