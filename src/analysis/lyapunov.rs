@@ -607,3 +607,116 @@ pub fn fit(curves: &[Curve]) -> KantzFit {
         ),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    //! The verdict of [`fit`] on curves whose answer is known by construction: straight
+    //! lines of agreeing slopes give that slope (the median) with their spread as its
+    //! uncertainty; lines that disagree, too few curves with a region, a step without a
+    //! sloped region, flat curves and curves with too few reference points each give their
+    //! own verdict; a curve flat then rising has its region where it rises. Catches a
+    //! threshold compared the wrong way, the median or spread of the wrong slopes, a count
+    //! rule off by one, and a scaling region found where the curve is flat.
+    use super::*;
+
+    /// S(Δn) = f(Δn) for Δn = 0..=40, with `points` reference points at every Δn.
+    fn curve(points: usize, f: impl Fn(f64) -> f64) -> Curve {
+        Curve {
+            eps: 0.01,
+            dim: 3,
+            s: (0..=40).map(|n| f(n as f64)).collect(),
+            count: vec![points; 41],
+        }
+    }
+
+    fn line(slope: f64) -> Curve {
+        curve(100, move |n| -3.0 + slope * n)
+    }
+
+    #[test]
+    fn agreeing_lines_give_their_median_slope() {
+        let k = fit(&[line(0.1), line(0.12), line(0.11)]);
+        assert_eq!(k.verdict, Verdict::PositiveExponent, "{}", k.reason);
+        assert!((k.lambda_per_sample.unwrap() - 0.11).abs() < 1e-12);
+        // The slopes' population deviation, √(2 · 0.01² / 3), plus fit errors of ~0.
+        let sd = (2.0 * 0.01f64.powi(2) / 3.0).sqrt();
+        assert!((k.uncertainty_per_sample.unwrap() - sd).abs() < 1e-9);
+        for c in &k.curves {
+            assert_eq!(c.region, Some((0, 40)));
+            assert!((c.rise - 40.0 * c.slope_per_sample).abs() < 1e-9);
+        }
+        // One line alone is enough.
+        assert_eq!(fit(&[line(0.1)]).verdict, Verdict::PositiveExponent);
+    }
+
+    #[test]
+    fn each_other_verdict_on_its_curves() {
+        // Slopes that differ by more than 30 % of their median.
+        assert_eq!(
+            fit(&[line(0.1), line(0.2)]).verdict,
+            Verdict::NoLinearScalingRegion
+        );
+        // Rising by less than 1 nat in all: neighbours do not separate.
+        let k = fit(&[line(0.02), line(0.02)]);
+        assert_eq!(k.verdict, Verdict::NoPositiveExponent, "{}", k.reason);
+        // A step of 2 nats: it rises, but no region of constant slope rises by 1 nat.
+        let step = || curve(100, |n| if n < 20.0 { 0.0 } else { 2.0 });
+        let k = fit(&[step(), step()]);
+        assert_eq!(k.verdict, Verdict::NoLinearScalingRegion, "{}", k.reason);
+        // One of three curves with a sloped region: not a majority.
+        let k = fit(&[line(0.1), step(), step()]);
+        assert_eq!(k.verdict, Verdict::NoLinearScalingRegion, "{}", k.reason);
+        // One of two: fewer than two agreeing curves.
+        assert_eq!(
+            fit(&[line(0.1), step()]).verdict,
+            Verdict::NoLinearScalingRegion
+        );
+        // Two of three agreeing: a majority.
+        assert_eq!(
+            fit(&[line(0.1), line(0.1), step()]).verdict,
+            Verdict::PositiveExponent
+        );
+    }
+
+    #[test]
+    fn curves_of_fewer_than_ten_reference_points_do_not_count() {
+        let k = fit(&[curve(9, |n| 0.1 * n), curve(9, |n| 0.1 * n)]);
+        assert_eq!(k.verdict, Verdict::TooShort);
+        assert!(k.curves.is_empty() && k.lambda_per_sample.is_none());
+        // Ten are enough, and the nine-point curve (slope 0.3) is left out of the median.
+        let k = fit(&[curve(10, |n| 0.1 * n), curve(9, |n| 0.3 * n)]);
+        assert_eq!(k.verdict, Verdict::PositiveExponent, "{}", k.reason);
+        assert!((k.lambda_per_sample.unwrap() - 0.1).abs() < 1e-12);
+        assert_eq!(k.curves.len(), 1);
+    }
+
+    #[test]
+    fn the_region_is_where_the_curve_rises() {
+        // Flat to Δn = 10, then slope 0.2: the region starts after the knee and runs to the end.
+        let c = curve(100, |n| if n < 10.0 { 0.0 } else { 0.2 * (n - 10.0) });
+        let f = fit_curve(&c);
+        let (from, to) = f.region.unwrap();
+        assert!((10..=12).contains(&from) && to == 40, "{from}..{to}");
+        assert!(
+            (f.slope_per_sample - 0.2).abs() < 1e-12,
+            "{}",
+            f.slope_per_sample
+        );
+        // A curve with a NaN, or too short for a window and a run of windows, has none.
+        let mut with_nan = line(0.1);
+        with_nan.s[5] = f64::NAN;
+        assert!(fit_curve(&with_nan).region.is_none());
+        let short = Curve {
+            s: (0..6).map(f64::from).collect(),
+            count: vec![100; 6],
+            ..line(0.1)
+        };
+        assert!(fit_curve(&short).region.is_none());
+        let just_enough = Curve {
+            s: (0..7).map(f64::from).collect(),
+            count: vec![100; 7],
+            ..line(0.1)
+        };
+        assert_eq!(fit_curve(&just_enough).region, Some((0, 6)));
+    }
+}
