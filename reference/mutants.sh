@@ -70,7 +70,7 @@ PLAN=(
   "src/analysis/amplitude.rs|--lib --test empty_box --test analysis_known_systems --test short_runs|--lib"
   "src/analysis/frf.rs|--lib --test frf_fit"
   "src/analysis/response.rs|--lib --test record --test regime --test short_runs|--lib"
-  "src/analysis/fnn.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours"
+  "src/analysis/fnn.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours|--lib"
   "src/analysis/lyapunov.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours --test section_shape|--lib"
   "src/analysis/poincare.rs|--lib --test analysis_known_systems --test section_shape --test regime|--lib"
 )

@@ -674,3 +674,71 @@ pub fn chosen_dimension(rows: &[FnnRow], threshold: f64, ratio: f64) -> (Option<
         rule,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    //! The small rules under the search, by hand: the dimension is the first m strictly below
+    //! the threshold; the counting sort by box size is stable; the max-norm distance reads
+    //! the delay vector at its delays, with m known or not; a tie goes to the point TISEAN's
+    //! box walk meets first (the lower-left box, then the latest point). Catches a threshold
+    //! compared with ≤, a sort that reorders equal keys, a distance at the wrong delay or of
+    //! the wrong norm, and a tie rule of the wrong order.
+    use super::*;
+
+    fn row(dim: usize, fraction: f64) -> FnnRow {
+        FnnRow {
+            dim,
+            fraction,
+            mean_distance: 0.0,
+            rms_distance: 0.0,
+            counted: 10,
+        }
+    }
+
+    #[test]
+    fn the_first_dimension_below_the_threshold() {
+        let rows = [row(1, 0.5), row(2, 0.01), row(3, 0.009), row(4, 0.0)];
+        assert_eq!(chosen_dimension(&rows, 0.01, 10.0).0, Some(3));
+        assert_eq!(chosen_dimension(&rows[..2], 0.01, 10.0).0, None);
+        let rule = chosen_dimension(&rows, 0.01, 10.0).1;
+        assert!(
+            rule.contains("below 0.01") && rule.contains("R = 10"),
+            "{rule}"
+        );
+    }
+
+    #[test]
+    fn the_sort_by_box_size_is_stable() {
+        let e = vec![(2, 'a'), (0, 'b'), (2, 'c'), (1, 'd'), (0, 'e')];
+        assert_eq!(
+            by_size(e, 3),
+            [(0, 'b'), (0, 'e'), (1, 'd'), (2, 'a'), (2, 'c')]
+        );
+    }
+
+    #[test]
+    fn the_max_norm_at_the_delays() {
+        let x = [0.0, 1.0, 4.0, 9.0, 16.0, 25.0, 36.0];
+        // Point 1 at τ = 2, m = 3: (1, 9, 25); against (0, 10, 20): max(1, 1, 5) = 5.
+        let q = [0.0, 10.0, 20.0];
+        assert_eq!(max_distance::<3>(&q, &x, 1, 2), 5.0);
+        assert_eq!(max_distance::<0>(&q, &x, 1, 2), 5.0);
+        // τ = 1: (4, 9, 16) against (0, 10, 20): max(4, 1, 4) = 4.
+        assert_eq!(max_distance::<3>(&q, &x, 2, 1), 4.0);
+        assert_eq!(max_distance::<0>(&q, &x, 2, 1), 4.0);
+        // Only the first M coordinates of the query count.
+        assert_eq!(max_distance::<2>(&[4.0, 9.0, 1e9], &x, 2, 1), 0.0);
+    }
+
+    #[test]
+    fn a_tie_goes_to_the_point_tiseans_walk_meets_first() {
+        // Boxes of 1: the query in box (5, 5). Points 0 and 1 in (4, 4), the lower-left box
+        // of the 3×3, which TISEAN visits first; point 2 in (5, 5); point 3 in (4, 6).
+        let keys = [(4.5, 4.5), (4.2, 4.9), (5.5, 5.5), (4.5, 6.5)];
+        let key = |j: usize| keys[j];
+        // Within a box the latest point first: 1 before 0.
+        assert_eq!(tisean_choice((5.5, 5.5), &[0, 1, 2, 3], 1.0, key), 1);
+        assert_eq!(tisean_choice((5.5, 5.5), &[2, 3], 1.0, key), 3);
+        assert_eq!(tisean_choice((5.5, 5.5), &[2], 1.0, key), 2);
+    }
+}
