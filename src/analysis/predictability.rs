@@ -62,3 +62,34 @@ pub fn growth(curve: &[f64]) -> Option<f64> {
     let ln: Vec<f64> = curve[..n].iter().map(|e| e.ln()).collect();
     Some(super::slope(&h, &ln).0)
 }
+
+#[cfg(test)]
+mod tests {
+    //! The growth rate of e(h) by hand: an exponential 0.01 e^{0.3h} reads 0.3 over the
+    //! horizons below saturation, a value of exactly 0.5 (or 0) ends them, and fewer than two
+    //! give none; the curve's refusals. Catches the saturation bound compared with ≤, the rate
+    //! read over the wrong horizons, and a lost refusal.
+    use super::*;
+
+    #[test]
+    fn an_exponential_error_grows_at_its_rate() {
+        let curve: Vec<f64> = (1..=20).map(|h| 0.01 * (0.3 * h as f64).exp()).collect();
+        // Below 0.5 up to h = 13 (0.494); the saturated rest is left out.
+        assert!((growth(&curve).unwrap() - 0.3).abs() < 1e-12);
+        // 0.5 itself is saturated: the rate of the first two, ln 2.
+        let g = growth(&[0.1, 0.2, 0.5, 0.3]).unwrap();
+        assert!((g - 2f64.ln()).abs() < 1e-12, "{g}");
+        // A zero error (round-off prediction) ends the horizons too.
+        assert_eq!(growth(&[0.1, 0.0, 0.2]), None);
+        assert_eq!(growth(&[0.1]), None);
+        assert_eq!(growth(&[0.6, 0.1, 0.2]), None);
+    }
+
+    #[test]
+    fn the_curves_refusals() {
+        let x: Vec<f64> = (0..200).map(|i| (i as f64 * 0.7).sin()).collect();
+        assert!(error_curve(&x, 2, 1, 4, 0).is_err());
+        assert!(error_curve(&[1.0; 200], 2, 1, 4, 3).is_err());
+        assert_eq!(error_curve(&x, 2, 1, 4, 3).unwrap().len(), 3);
+    }
+}

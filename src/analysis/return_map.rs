@@ -343,3 +343,34 @@ pub fn return_map(z: &[f64], v: &[f64]) -> Result<ReturnMap, ReturnMapError> {
         iterated_steps: steps,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! The local-linear fit by hand: exact on a line at any bandwidth, blind to the left-out
+    //! point and to points beyond 4 bandwidths, moved by an outlier within them, and refusing
+    //! points that cannot fix a line. Catches a wrong weighted sum, the leave-one-out or the
+    //! kernel's cut not applied, and a determinant test of the wrong sign.
+    use super::*;
+
+    #[test]
+    fn the_local_linear_fit() {
+        let x: Vec<f64> = (0..21).map(|i| i as f64 * 0.1).collect();
+        let mut y: Vec<f64> = x.iter().map(|&x| 2.0 + 3.0 * x).collect();
+        for h in [0.15, 0.5, 3.0] {
+            let (value, slope) = local_linear(&x, &y, 0.73, h, None).unwrap();
+            assert!((value - (2.0 + 3.0 * 0.73)).abs() < 1e-12 && (slope - 3.0).abs() < 1e-11);
+        }
+        // An outlier at index 10 (x = 1): left out, the fit is the line; kept, it is not.
+        y[10] += 5.0;
+        let (value, _) = local_linear(&x, &y, 0.9, 0.2, Some(10)).unwrap();
+        assert!((value - (2.0 + 3.0 * 0.9)).abs() < 1e-12, "{value}");
+        let (value, _) = local_linear(&x, &y, 0.9, 0.2, None).unwrap();
+        assert!((value - (2.0 + 3.0 * 0.9)).abs() > 0.1, "{value}");
+        // More than 4 bandwidths away (|1 − 0.3| = 0.7 > 4 · 0.15): no effect.
+        let (value, _) = local_linear(&x, &y, 0.3, 0.15, None).unwrap();
+        assert!((value - (2.0 + 3.0 * 0.3)).abs() < 1e-12, "{value}");
+        // Points all at one x cannot fix a line, nor points all beyond the kernel.
+        assert!(local_linear(&[1.0; 5], &[1.0, 2.0, 3.0, 4.0, 5.0], 1.0, 0.1, None).is_none());
+        assert!(local_linear(&x, &y, 10.0, 0.1, None).is_none());
+    }
+}
