@@ -121,3 +121,80 @@ fn bad_input_is_an_error() {
     )
     .is_err());
 }
+
+/// The standard errors, residuals and condition number against their definitions computed
+/// independently: the Jacobian of the weighted residuals by central differences of eq. 4
+/// ([`response`]) at the fitted values, s² = SSR/(n − p), and the covariance s² (JᵀJ)⁻¹.
+/// The proptest above bounds the errors only within a factor; this pins them, with each
+/// weighting and both modes, on data moved off the model by a fixed ±1 % pattern.
+#[test]
+fn standard_errors_are_their_definition() {
+    let f = sweep();
+    let w = |f: f64| 2.0 * std::f64::consts::PI * f;
+    let x: Vec<f64> = data(2.6, 11.0, 0.0, 0, &f)
+        .iter()
+        .enumerate()
+        .map(|(i, x)| x * (1.0 + 0.01 * [1.0, -1.0, 0.5][i % 3]))
+        .collect();
+    for weighting in [Weighting::Relative, Weighting::Absolute] {
+        let weight = |i: usize| match weighting {
+            Weighting::Relative => x[i],
+            Weighting::Absolute => 1.0,
+        };
+        for mode in [FitMode::MassOnly, FitMode::MassAndDamping] {
+            let r = fit(&f, &x, &MODEL, mode, weighting).unwrap();
+            let (m, c) = (r.m_eff, r.c_eff);
+            let (n, p) = (f.len(), if mode == FitMode::MassOnly { 1 } else { 2 });
+            let residual =
+                |i: usize, m: f64, c: f64| (response(&MODEL, m, c, w(f[i])) - x[i]) / weight(i);
+            let (hm, hc) = (1e-6 * m, 1e-6 * c);
+            let jac: Vec<[f64; 2]> = (0..n)
+                .map(|i| {
+                    [
+                        (residual(i, m + hm, c) - residual(i, m - hm, c)) / (2.0 * hm),
+                        (residual(i, m, c + hc) - residual(i, m, c - hc)) / (2.0 * hc),
+                    ]
+                })
+                .collect();
+            let ssr: f64 = (0..n).map(|i| residual(i, m, c).powi(2)).sum();
+            let s2 = ssr / (n - p) as f64;
+            let jtj = |a: usize, b: usize| (0..n).map(|i| jac[i][a] * jac[i][b]).sum::<f64>();
+            let (se_m, se_c) = if p == 1 {
+                ((s2 / jtj(0, 0)).sqrt(), 0.0)
+            } else {
+                let det = jtj(0, 0) * jtj(1, 1) - jtj(0, 1) * jtj(1, 0);
+                ((s2 * jtj(1, 1) / det).sqrt(), (s2 * jtj(0, 0) / det).sqrt())
+            };
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-5 * b.abs();
+            let what = format!("{weighting:?} {mode:?}: {r:?}");
+            assert!(
+                close(r.m_eff_se, se_m),
+                "M_eff se {} vs {se_m}: {what}",
+                r.m_eff_se
+            );
+            assert!(
+                (p == 1 && r.c_eff_se == 0.0 && r.c_eff == MODEL.damping)
+                    || close(r.c_eff_se, se_c),
+                "C_eff se {} vs {se_c}: {what}",
+                r.c_eff_se
+            );
+            assert!(close(r.residual_rms, (ssr / n as f64).sqrt()), "{what}");
+            for (i, &res) in r.residuals.iter().enumerate() {
+                let want = response(&MODEL, m, c, w(f[i])) - x[i];
+                assert!((res - want).abs() <= 1e-12 * x[i].abs(), "{what}");
+            }
+            // One column scaled to unit length has condition 1; two, at least 1.
+            assert!(if p == 1 {
+                (r.condition - 1.0).abs() < 1e-12
+            } else {
+                r.condition > 1.0
+            });
+            // The fit is at a minimum: the gradient Jᵀr vanishes against its scale.
+            let grad: f64 = (0..n).map(|i| jac[i][0] * residual(i, m, c)).sum();
+            assert!(
+                grad.abs() <= 1e-6 * (jtj(0, 0) * ssr).sqrt(),
+                "∂SSR/∂M {grad}: {what}"
+            );
+        }
+    }
+}
