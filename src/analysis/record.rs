@@ -648,4 +648,51 @@ mod tests {
         assert!(nine_digits(f64::NAN).is_nan());
         assert_eq!(nine_digits(f64::INFINITY), f64::INFINITY);
     }
+
+    /// A row's and a period's values go out in the order of their columns and come back as
+    /// themselves: each field distinct, so a field written to another column or read from
+    /// one shows.
+    #[test]
+    fn rows_and_periods_round_trip_through_their_values() {
+        let r = Row {
+            t: 1.0,
+            z: 2.0,
+            z_com: 3.0,
+            v_com: 4.0,
+            z_low: 5.0,
+            z_high: 6.0,
+            f_part: 7.0,
+            floor_contacts: 8.0,
+            ceiling_contacts: 9.0,
+            grain_dissipated_j: 10.0,
+        };
+        let v = r.values();
+        assert_eq!(v, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]);
+        assert_eq!(Row::COLUMNS[2], "z_com");
+        assert_eq!(Row::from_values(&v), r);
+        let rec = Record::compact(
+            F,
+            1.0 / (F * PER_PERIOD as f64),
+            (0..2 * PER_PERIOD).map(row),
+        );
+        let p = &rec.periods[1];
+        let values = p.values();
+        assert_eq!(values.len(), Period::columns().len());
+        let back = Period::from_values(&values);
+        assert_eq!(back.values(), values);
+        assert_eq!(
+            (back.index, back.first_sample, back.floor_impacts),
+            (1, PER_PERIOD, 0)
+        );
+        assert_eq!(back.z, p.z);
+        assert_eq!(back.f_part, p.f_part);
+        assert_eq!(back.section, p.section);
+        assert_eq!(
+            values[Period::columns()
+                .iter()
+                .position(|c| c == "z_com_max")
+                .unwrap()],
+            p.z_com_max
+        );
+    }
 }
