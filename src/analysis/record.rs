@@ -695,4 +695,33 @@ mod tests {
             p.z_com_max
         );
     }
+
+    /// A period's section survives a checkpoint's JSON: the points the run reached as
+    /// themselves, those it did not (NaN, or a point with one NaN coordinate) as null and back
+    /// as NaN; a section of the wrong length is refused. Catches the null rule applied to the
+    /// wrong points and a length check of the wrong sense.
+    #[test]
+    fn a_partial_section_round_trips_through_json() {
+        let rec = Record::compact(
+            F,
+            1.0 / (F * PER_PERIOD as f64),
+            (0..PER_PERIOD + 50).map(row),
+        );
+        let mut p = rec.periods[1].clone();
+        p.section[1].1 = f64::NAN;
+        let text = serde_json::to_string(&p).unwrap();
+        let back: Period = serde_json::from_str(&text).unwrap();
+        assert!(back.section[0].0.is_finite() && back.section[0] == p.section[0]);
+        assert!(back.section[1].0.is_nan() && back.section[1].1.is_nan());
+        assert!(back.section[2..]
+            .iter()
+            .all(|(z, v)| z.is_nan() && v.is_nan()));
+        let nulls = text.matches("null").count();
+        assert_eq!(nulls, SECTION_PHASES - 1, "{text}");
+        let short = text.replacen("null,", "", 1);
+        let e = serde_json::from_str::<Period>(&short)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("7 section points"), "{e}");
+    }
 }
