@@ -73,6 +73,7 @@ PLAN=(
   "src/analysis/fnn.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours|--lib"
   "src/analysis/lyapunov.rs|--lib --test analysis_known_systems --test analysis_errors --test analysis_fast --test analysis_neighbours --test section_shape|--lib"
   "src/analysis/poincare.rs|--lib --test analysis_known_systems --test section_shape --test regime|--lib"
+  "src/dem/fast/lanes.rs|--lib --test fast_engine|--lib"
 )
 
 # One cargo-mutants run of FILE's mutants against the tests ARGS selects, into OUT.

@@ -196,3 +196,119 @@ mod avx {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Every lane operation is its one IEEE operation: on `f64` by hand (signed zeros, NaN
+    //! and the `maxpd` rule included), and on [`Avx4`] bit for bit the `f64` one in every
+    //! lane, on random values and the special ones. Catches a lane operation swapped, a
+    //! comparison of the wrong sense or NaN rule, a sign mask lost, and a lane mixed up; the
+    //! pair law's bit-equality across builds rests on these.
+    use super::*;
+
+    #[test]
+    fn the_f64_lane_by_hand() {
+        assert_eq!(
+            (3.0.add(2.0), 3.0.sub(2.0), 3.0.mul(2.0), 3.0.div(2.0)),
+            (5.0, 1.0, 6.0, 1.5)
+        );
+        // Called as `Lane::…`: f64's own max, sqrt and abs would shadow the lane's.
+        assert_eq!(
+            (Lane::sqrt(9.0f64), 2.0.neg(), Lane::abs(-2.0f64)),
+            (3.0, -2.0, 2.0)
+        );
+        assert!(0.0.neg().is_sign_negative() && Lane::abs(-0.0f64).is_sign_positive());
+        // maxpd: the second operand where either is NaN or they are equal.
+        assert_eq!((Lane::max(3.0f64, 2.0), Lane::max(2.0f64, 3.0)), (3.0, 3.0));
+        assert_eq!(Lane::max(f64::NAN, 1.0), 1.0);
+        assert!(Lane::max(1.0f64, f64::NAN).is_nan());
+        assert!(Lane::max(0.0f64, -0.0).is_sign_negative());
+        assert!(1.0.le(1.0) && !2.0.le(1.0) && !f64::NAN.le(1.0));
+        assert!(2.0.gt(1.0) && !1.0.gt(1.0) && !f64::NAN.gt(1.0));
+        assert!(1.0.lt(2.0) && !1.0.lt(1.0) && !1.0.lt(f64::NAN));
+        assert_eq!(
+            (f64::select(true, 1.0, 2.0), f64::select(false, 1.0, 2.0)),
+            (1.0, 2.0)
+        );
+        assert!(f64::all(true) && !f64::all(false));
+        // (1·4 + 2·5) + 3·6 and the compaction's two tests.
+        assert_eq!(dot([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]), 32.0);
+        assert_eq!(closeness([1.0, 2.0, 2.0], 9.5, 9.0), (true, false));
+        assert_eq!(closeness([1.0, 2.0, 2.0], 9.0, 10.0), (false, true));
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    mod avx {
+        use super::super::*;
+        use proptest::prelude::*;
+        use std::arch::x86_64::*;
+
+        fn lanes(v: Avx4) -> [f64; 4] {
+            let mut out = [0.0; 4];
+            // SAFETY: an `Avx4` exists only where the CPU has AVX2; the store is unaligned.
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), v.get()) };
+            out
+        }
+
+        /// An operation's name, its result on the lanes, and the `f64` operation it must equal.
+        type Case<T> = (&'static str, Avx4, fn(f64, f64) -> T);
+
+        fn same(a: f64, b: f64) -> bool {
+            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+        }
+
+        fn value() -> impl Strategy<Value = f64> {
+            prop_oneof![
+                -1e3f64..1e3,
+                prop::sample::select(vec![0.0, -0.0, 1.0, -1.0, f64::NAN, f64::INFINITY, 1e-310]),
+            ]
+        }
+
+        proptest! {
+            #[test]
+            fn every_avx4_lane_is_the_f64_operation(
+                a in prop::array::uniform4(value()),
+                b in prop::array::uniform4(value()),
+            ) {
+                if !std::arch::is_x86_feature_detected!("avx2") {
+                    return Ok(());
+                }
+                // SAFETY: the CPU has AVX2 (checked above).
+                let (x, y) = unsafe {
+                    (Avx4::new(_mm256_loadu_pd(a.as_ptr())), Avx4::new(_mm256_loadu_pd(b.as_ptr())))
+                };
+                let one = |v: f64| unsafe { Avx4::new(_mm256_set1_pd(v)) };
+                let mask = |m: Avx4| lanes(Avx4::select(m, one(1.0), one(0.0)));
+                let ops: [Case<f64>; 9] = [
+                    ("add", x.add(y), |a, b| a.add(b)),
+                    ("sub", x.sub(y), |a, b| a.sub(b)),
+                    ("mul", x.mul(y), |a, b| a.mul(b)),
+                    ("div", x.div(y), |a, b| a.div(b)),
+                    ("max", x.max(y), |a, b| Lane::max(a, b)),
+                    ("sqrt", x.sqrt(), |a, _| Lane::sqrt(a)),
+                    ("neg", x.neg(), |a, _| a.neg()),
+                    ("abs", x.abs(), |a, _| Lane::abs(a)),
+                    ("select", Avx4::select(x.lt(y), x, y), |a, b| f64::select(a.lt(b), a, b)),
+                ];
+                for (name, v, f) in ops {
+                    let got = lanes(v);
+                    for l in 0..4 {
+                        prop_assert!(same(got[l], f(a[l], b[l])), "{} lane {}: {} {} -> {}", name, l, a[l], b[l], got[l]);
+                    }
+                }
+                let tests: [Case<bool>; 3] = [
+                    ("le", x.le(y), |a, b| a.le(b)),
+                    ("gt", x.gt(y), |a, b| a.gt(b)),
+                    ("lt", x.lt(y), |a, b| a.lt(b)),
+                ];
+                for (name, m, f) in tests {
+                    let got = mask(m);
+                    for l in 0..4 {
+                        prop_assert_eq!(got[l] == 1.0, f(a[l], b[l]), "{} lane {}: {} {}", name, l, a[l], b[l]);
+                    }
+                    prop_assert_eq!(Avx4::all(m), (0..4).all(|l| f(a[l], b[l])), "all({})", name);
+                }
+            }
+        }
+    }
+}
