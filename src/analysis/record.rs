@@ -724,4 +724,21 @@ mod tests {
             .to_string();
         assert!(e.contains("7 section points"), "{e}");
     }
+
+    /// The recorder's count of resampled points is the number it handed out, after each
+    /// sample (an upgraded record finds the checkpoint's place in `record-resampled.csv` by it).
+    #[test]
+    fn the_resampled_count_is_what_was_handed_out() {
+        let mut recorder = Recorder::new(F, 1.0 / (F * PER_PERIOD as f64));
+        let mut handed = 0u64;
+        for k in 0..(PER_PERIOD + 7) {
+            recorder.push(&row(k), &mut |e| {
+                if let Emitted::Resampled(_) = e {
+                    handed += 1;
+                }
+            });
+            assert_eq!(recorder.resampled_rows(), handed, "after sample {k}");
+        }
+        assert_eq!(handed, (PER_PERIOD + 7).div_ceil(5));
+    }
 }
