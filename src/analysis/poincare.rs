@@ -509,4 +509,62 @@ mod tests {
         let (z, v) = interpolate((0.0, 1.0, Some(5.0)), (2.0, 3.0, None), 0.5);
         assert_eq!((z, v), (1.5, 1.0));
     }
+
+    /// The periodic branch of [`verdict`] at its bounds: 7 points are too few and 8 enough;
+    /// a point exactly `tol` of the range from its class's first still repeats; clusters whose
+    /// jitter is exactly [`CLUSTER_TOLERANCE`] are a noisy period with that jitter; fewer than
+    /// 50 points that are not periodic stay undecided. Catches each bound compared the wrong
+    /// way and the jitter reported of the wrong points.
+    #[test]
+    fn the_periodic_verdicts_at_their_bounds() {
+        let period = |v: &SectionVerdict| match v {
+            SectionVerdict::Periodic { period, jitter } => Some((*period, *jitter)),
+            _ => None,
+        };
+        let flat = [0.0; 8];
+        assert!(matches!(
+            verdict(&flat[..7], &flat[..7], 1.0, 1.0, 0.02),
+            SectionVerdict::Undecided { .. }
+        ));
+        assert_eq!(
+            period(&verdict(&flat, &flat, 1.0, 1.0, 0.02)),
+            Some((1, 0.0))
+        );
+        // 0 and 0.25 in turn: period 1 within a tolerance of exactly 0.25 of the range, else 2.
+        let z: Vec<f64> = (0..12).map(|i| 0.25 * (i % 2) as f64).collect();
+        assert_eq!(
+            period(&verdict(&z, &[0.0; 12], 1.0, 1.0, 0.25)),
+            Some((1, 0.0))
+        );
+        assert_eq!(
+            period(&verdict(&z, &[0.0; 12], 1.0, 1.0, 0.24)),
+            Some((2, 0.0))
+        );
+        // Two clusters, 0 ± 1 and 100 ± 1, in a range of 20: a jitter of 1/20 = 0.05 exactly,
+        // the means 5 ranges apart (≥ 4 jitters).
+        // The deviations within each class sum to 0 and repeat with no period ≤ 4.
+        let deviation = [
+            [1.0, -1.0, -0.5, 0.5, 0.25, -0.25],
+            [0.5, -0.5, 1.0, -1.0, -0.25, 0.25],
+        ];
+        let z: Vec<f64> = (0..12)
+            .map(|i| 100.0 * (i % 2) as f64 + deviation[i % 2][i / 2])
+            .collect();
+        let (k, jitter) = period(&verdict(&z, &[0.0; 12], 20.0, 1.0, 1e-3)).unwrap();
+        assert_eq!((k, jitter), (2, 0.05));
+        // Neither periodic nor 50 points: too few to tell a curve from a cloud.
+        let spread: Vec<f64> = (0..49).map(|i| (i as f64 * 0.618).fract()).collect();
+        match verdict(
+            &spread,
+            &spread.iter().map(|x| x * x).collect::<Vec<_>>(),
+            1.0,
+            1.0,
+            0.02,
+        ) {
+            SectionVerdict::Undecided { reason } => {
+                assert!(reason.contains("49 section points"), "{reason}")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 }
