@@ -741,4 +741,29 @@ mod tests {
         }
         assert_eq!(handed, (PER_PERIOD + 7).div_ceil(5));
     }
+
+    /// A section time that falls on a sample is taken at that sample, so a run that ends on
+    /// one keeps its point: 2 Hz sampled 400 times a second puts phase 1/8 of period 0 at
+    /// sample 25 exactly (t = 0.0625 s in binary). Catches the due test `ts > t` turned into
+    /// `ts ≥ t`, which waits for a sample after it that a run ending there never has.
+    #[test]
+    fn a_section_time_on_the_last_sample_is_kept() {
+        let rows = (0..=25).map(|k| {
+            let t = k as f64 / 400.0;
+            Row {
+                t,
+                z_com: 1.0 + t,
+                v_com: 1.0,
+                ..Default::default()
+            }
+        });
+        let rec = Record::compact(2.0, 1.0 / 400.0, rows);
+        assert_eq!(rec.periods.len(), 1);
+        let (z, v) = rec.periods[0].section[1];
+        assert!(
+            (z - 1.0625).abs() < 1e-15 && (v - 1.0).abs() < 1e-12,
+            "{z} {v}"
+        );
+        assert!(rec.periods[0].section[2].0.is_nan());
+    }
 }

@@ -247,6 +247,20 @@ mod tests {
         );
         // Below 1 by the scalloping loss, never above.
         assert!(p.amplitude < 1.0 && p.amplitude > 0.85, "{}", p.amplitude);
+        // Off a bin the Hann window leaks into 0 Hz even with the mean removed: the bin is
+        // |Σ (x − x̄) w| / Σ w, one-sided without the factor 2.
+        let x = sine(n, dt, 10.15, 1.0, 0.0);
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let w = |k: usize| 0.5 - 0.5 * (2.0 * PI * k as f64 / n as f64).cos();
+        let dc: f64 = x.iter().enumerate().map(|(k, v)| (v - mean) * w(k)).sum();
+        let wsum: f64 = (0..n).map(w).sum();
+        let want = dc.abs() / wsum;
+        assert!(want > 1e-4, "{want}");
+        assert!(
+            (s.amplitude[0] - want).abs() < 1e-9 * want,
+            "{} vs {want}",
+            s.amplitude[0]
+        );
     }
 
     #[test]
