@@ -526,7 +526,7 @@ impl Record {
 mod tests {
     //! The recorder on a run whose every kept number is known: 2 Hz forcing sampled 203 times
     //! a period (so no section time falls on a sample), z = sin ωt, z_com = 0.1 + cos ωt with
-    //! v_com its derivative, f_part = 3 + 2 cos ωt, floor contacts in three bursts. Each
+    //! v_com its derivative, f_part = 3 + 2 cos ωt, floor contacts in three bursts and one on the lid. Each
     //! period's fit sums give the known harmonics, its extremes lie within one sample of the
     //! known ones, its section points are the known (z_com, v_com) at t = (p + q/8)/f, its
     //! impacts are the bursts after a quiet quarter period; the resampling, the tail and the
@@ -553,6 +553,8 @@ mod tests {
             v_com: -OMEGA * (OMEGA * t).sin(),
             f_part: 3.0 + 2.0 * (OMEGA * t).cos(),
             floor_contacts: floor,
+            // One burst against the lid, in period 1.
+            ceiling_contacts: (300..305).contains(&k) as u64 as f64,
             grain_dissipated_j: 1e-3 * k as f64,
             ..Default::default()
         }
@@ -600,7 +602,11 @@ mod tests {
             // The bursts at samples 10 and 150 begin impacts; the one at 40 follows 20 quiet
             // samples only (< 51) and does not.
             let floor = if p == 0 { 2 } else { 0 };
-            assert_eq!((period.floor_impacts, period.ceiling_impacts), (floor, 0));
+            let ceiling = if p == 1 { 1 } else { 0 };
+            assert_eq!(
+                (period.floor_impacts, period.ceiling_impacts),
+                (floor, ceiling)
+            );
         }
         // The seventh period's section points at q/8 of a period ≥ 50 samples in are not
         // reached (q ≥ 2: 2/8 · 203 > 50); q = 0 and 1 are.

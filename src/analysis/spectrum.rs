@@ -284,10 +284,12 @@ mod tests {
         assert!(matches!(s.peaks[1].kind, PeakKind::Harmonic { k: 2 }));
         assert!(matches!(s.peaks[2].kind, PeakKind::Harmonic { k: 3 }));
         // The threshold keeps the peaks above its fraction of the largest (0.5 is the 16-Hz
-        // line to round-off, so the bound itself is not tested here).
-        let s = spectrum(&x, dt, Window::Hann, Some(8.0), 0.49).unwrap();
+        // line to round-off, so the bound itself is not tested here), on the signal doubled
+        // so that the fraction is of a largest amplitude other than 1.
+        let x2: Vec<f64> = x.iter().map(|v| 2.0 * v).collect();
+        let s = spectrum(&x2, dt, Window::Hann, Some(8.0), 0.49).unwrap();
         assert_eq!(s.peaks.len(), 2);
-        let s = spectrum(&x, dt, Window::Hann, Some(8.0), 0.51).unwrap();
+        let s = spectrum(&x2, dt, Window::Hann, Some(8.0), 0.51).unwrap();
         assert_eq!(s.peaks.len(), 1);
         // Fewer than 8 forcing periods in the record: unnamed.
         let s = spectrum(&x, dt, Window::Hann, Some(7.9), 1e-6).unwrap();
