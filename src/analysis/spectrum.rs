@@ -245,6 +245,15 @@ mod tests {
             "{}",
             p.frequency_hz
         );
+        // And it is the vertex of the parabola through ln A of bins 19, 20 and 21 (the module
+        // doc's rule): a wrong curvature also lands within 3 % of a bin here (2.8 %).
+        let [l, c, r] = [19, 20, 21].map(|k| s.amplitude[k].ln());
+        let vertex = (20.0 + 0.5 * (l - r) / (l - 2.0 * c + r)) * 0.5;
+        assert!(
+            (p.frequency_hz - vertex).abs() < 1e-12,
+            "{} vs {vertex}",
+            p.frequency_hz
+        );
         // Below 1 by the scalloping loss, never above.
         assert!(p.amplitude < 1.0 && p.amplitude > 0.85, "{}", p.amplitude);
         // Off a bin the Hann window leaks into 0 Hz even with the mean removed: the bin is
