@@ -732,7 +732,9 @@ mod tests {
     }
 
     /// The recorder's count of resampled points is the number it handed out, after each
-    /// sample (an upgraded record finds the checkpoint's place in `record-resampled.csv` by it).
+    /// sample (an upgraded record finds the checkpoint's place in `record-resampled.csv` by it),
+    /// and the section points it holds back are only those of the period under way (a closed
+    /// period's kept would grow a checkpoint by a period's points every period).
     #[test]
     fn the_resampled_count_is_what_was_handed_out() {
         let mut recorder = Recorder::new(F, 1.0 / (F * PER_PERIOD as f64));
@@ -744,6 +746,8 @@ mod tests {
                 }
             });
             assert_eq!(recorder.resampled_rows(), handed, "after sample {k}");
+            // Only points of a period not yet closed wait (at most a period's worth).
+            assert!(recorder.pending.len() <= SECTION_PHASES, "after sample {k}");
         }
         assert_eq!(handed, (PER_PERIOD + 7).div_ceil(5));
     }
