@@ -199,11 +199,12 @@ mod tests {
     #[test]
     fn sums_merged_in_parts_fit_as_the_whole() {
         let (t, x) = signal(-2.2);
-        let (mut first, mut second, mut whole) = Default::default();
+        let (mut first, mut second, mut whole) =
+            (FitSums::default(), FitSums::default(), FitSums::default());
         for (k, (&t, &x)) in t.iter().zip(&x).enumerate() {
             let part: &mut FitSums = if k < 100 { &mut first } else { &mut second };
             part.add(OMEGA * t, x);
-            FitSums::add(&mut whole, OMEGA * t, x);
+            whole.add(OMEGA * t, x);
         }
         first.merge(&second);
         for (m, w) in [

@@ -540,6 +540,8 @@ mod tests {
     const F: f64 = 2.0;
     const PER_PERIOD: u64 = 203;
     const OMEGA: f64 = 2.0 * PI * F;
+    /// The output interval, s.
+    const DT: f64 = 1.0 / (F * PER_PERIOD as f64);
 
     fn row(k: u64) -> Row {
         let t = k as f64 / (F * PER_PERIOD as f64);
@@ -564,8 +566,7 @@ mod tests {
     fn a_run_whose_record_is_known() {
         // Six whole periods and 50 samples of a seventh.
         let n = 6 * PER_PERIOD + 50;
-        let dt = 1.0 / (F * PER_PERIOD as f64);
-        let rec = Record::compact(F, dt, (0..n).map(row));
+        let rec = Record::compact(F, DT, (0..n).map(row));
         // 203 samples a period: a resampling stride of round(203/40) = 5, impacts after
         // round(203/4) = 51 quiet samples.
         assert_eq!((rec.stride, rec.quiet), (5, 51));
@@ -618,7 +619,7 @@ mod tests {
         for (i, &z) in rec.z_com_resampled.iter().enumerate() {
             assert_eq!(z, nine_digits(row(5 * i as u64).z_com), "resampled {i}");
         }
-        assert_eq!(rec.resampled_interval_s(), 5.0 * dt);
+        assert_eq!(rec.resampled_interval_s(), 5.0 * DT);
         assert_eq!(rec.z_com_from(11), rec.z_com_resampled[3..].to_vec());
         // The tail: the samples of the last 4 periods, ending with the last sample.
         let last_row = row(n - 1);
@@ -676,11 +677,7 @@ mod tests {
         assert_eq!(v, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]);
         assert_eq!(Row::COLUMNS[2], "z_com");
         assert_eq!(Row::from_values(&v), r);
-        let rec = Record::compact(
-            F,
-            1.0 / (F * PER_PERIOD as f64),
-            (0..2 * PER_PERIOD).map(row),
-        );
+        let rec = Record::compact(F, DT, (0..2 * PER_PERIOD).map(row));
         let p = &rec.periods[1];
         let values = p.values();
         assert_eq!(values.len(), Period::columns().len());
@@ -708,11 +705,7 @@ mod tests {
     /// wrong points and a length check of the wrong sense.
     #[test]
     fn a_partial_section_round_trips_through_json() {
-        let rec = Record::compact(
-            F,
-            1.0 / (F * PER_PERIOD as f64),
-            (0..PER_PERIOD + 50).map(row),
-        );
+        let rec = Record::compact(F, DT, (0..PER_PERIOD + 50).map(row));
         let mut p = rec.periods[1].clone();
         p.section[1].1 = f64::NAN;
         let text = serde_json::to_string(&p).unwrap();
@@ -737,7 +730,7 @@ mod tests {
     /// period's kept would grow a checkpoint by a period's points every period).
     #[test]
     fn the_resampled_count_is_what_was_handed_out() {
-        let mut recorder = Recorder::new(F, 1.0 / (F * PER_PERIOD as f64));
+        let mut recorder = Recorder::new(F, DT);
         let mut handed = 0u64;
         for k in 0..(PER_PERIOD + 7) {
             recorder.push(&row(k), &mut |e| {

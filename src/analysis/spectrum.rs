@@ -234,11 +234,12 @@ mod tests {
     }
 
     #[test]
-    fn a_sine_between_bins_is_refined_towards_it() {
+    fn a_sine_between_bins_is_refined_towards_it_and_leaks_into_0_hz() {
         // 10.15 Hz lies 0.3 bin above bin 20; the parabola through the log-amplitudes puts
         // the peak within a few per cent of a bin of it (Hann), not on the bin.
         let (n, dt) = (256, 1.0 / 128.0);
-        let s = spectrum(&sine(n, dt, 10.15, 1.0, 0.0), dt, Window::Hann, None, 0.0).unwrap();
+        let x = sine(n, dt, 10.15, 1.0, 0.0);
+        let s = spectrum(&x, dt, Window::Hann, None, 0.0).unwrap();
         let p = &s.peaks[0];
         assert!(
             (p.frequency_hz - 10.15).abs() < 0.03 * 0.5,
@@ -258,7 +259,6 @@ mod tests {
         assert!(p.amplitude < 1.0 && p.amplitude > 0.85, "{}", p.amplitude);
         // Off a bin the Hann window leaks into 0 Hz even with the mean removed: the bin is
         // |Σ (x − x̄) w| / Σ w, one-sided without the factor 2.
-        let x = sine(n, dt, 10.15, 1.0, 0.0);
         let mean = x.iter().sum::<f64>() / n as f64;
         let w = |k: usize| 0.5 - 0.5 * (2.0 * PI * k as f64 / n as f64).cos();
         let dc: f64 = x.iter().enumerate().map(|(k, v)| (v - mean) * w(k)).sum();

@@ -277,6 +277,7 @@ mod tests {
                 let (x, y) = unsafe {
                     (Avx4::new(_mm256_loadu_pd(a.as_ptr())), Avx4::new(_mm256_loadu_pd(b.as_ptr())))
                 };
+                // SAFETY: as above.
                 let one = |v: f64| unsafe { Avx4::new(_mm256_set1_pd(v)) };
                 let mask = |m: Avx4| lanes(Avx4::select(m, one(1.0), one(0.0)));
                 let ops: [Case<f64>; 9] = [
